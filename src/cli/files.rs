@@ -1,0 +1,138 @@
+//! `check`, `fmt`, `info` and `pose`: commands on VRML97 files.
+
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+
+use animdb::scene::{hanim, motion, summary};
+use animdb::vrml::{self, Parsed, ReadOptions};
+
+fn read(path: &Path) -> Result<Parsed, String> {
+    vrml::read_file(path, &ReadOptions::default()).map_err(|e| e.to_string())
+}
+
+fn print_warnings(p: &Parsed) {
+    for w in &p.warnings {
+        eprintln!("{w}");
+    }
+}
+
+pub fn check(files: &[std::path::PathBuf], quiet: bool) -> Result<ExitCode, String> {
+    let mut failed = false;
+    for f in files {
+        match read(f) {
+            Ok(p) => {
+                if !quiet {
+                    print_warnings(&p);
+                }
+                let s = &p.scene;
+                let joints: usize = hanim::humanoids(s).iter().map(|h| hanim::joints_under(s, *h).len()).sum();
+                let motions = motion::motions(s).len();
+                let warn = match p.warnings.len() {
+                    0 => String::new(),
+                    1 => ", 1 warning".into(),
+                    n => format!(", {n} warnings"),
+                };
+                println!(
+                    "{}: ok: {} nodes, {} routes, {} protos, {joints} joints, {motions} motions{warn}",
+                    f.display(),
+                    s.reachable().len(),
+                    s.routes().len(),
+                    s.protos.len()
+                );
+            }
+            Err(e) => {
+                failed = true;
+                eprintln!("{e}");
+            }
+        }
+    }
+    Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })
+}
+
+pub fn fmt(file: &Path) -> Result<ExitCode, String> {
+    let p = read(file)?;
+    print_warnings(&p);
+    let text = vrml::write(&p.scene);
+    std::io::stdout().write_all(text.as_bytes()).map_err(|e| e.to_string())?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn json<T: serde::Serialize>(v: &T) -> Result<ExitCode, String> {
+    println!("{}", serde_json::to_string_pretty(v).map_err(|e| e.to_string())?);
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn info(file: &Path, as_json: bool) -> Result<ExitCode, String> {
+    let p = read(file)?;
+    let info = summary::info(&p.scene);
+    if as_json {
+        return json(&info);
+    }
+    print_warnings(&p);
+    println!("{}: {} nodes, {} routes", file.display(), info.nodes, info.routes);
+    if !info.protos.is_empty() {
+        println!("protos: {}", info.protos.join(", "));
+    }
+    println!("models ({}):", info.models.len());
+    for m in &info.models {
+        println!("  {} ({}, {} shapes)", m.name, m.node_type, m.shapes);
+    }
+    println!("humanoids ({}):", info.humanoids.len());
+    for h in &info.humanoids {
+        println!("  {} ({} joints)", h.name, h.joints.len());
+        for j in &h.joints {
+            let def = j.def.as_deref().map(|d| format!(" [{d}]")).unwrap_or_default();
+            println!("    {}{}{def}", "  ".repeat(j.depth), j.name);
+        }
+    }
+    println!("motions ({}):", info.motions.len());
+    for m in &info.motions {
+        println!(
+            "  {}: {}s{}, {} keys, {} interpolators -> {}",
+            m.name,
+            m.duration,
+            if m.looping { " looping" } else { "" },
+            m.keys,
+            m.interpolators,
+            m.targets.join(", ")
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn pose(file: &Path, motion_name: Option<&str>, time: f64, as_json: bool) -> Result<ExitCode, String> {
+    if !time.is_finite() {
+        return Err(format!("error: --time must be a finite number of seconds, not {time}"));
+    }
+    let p = read(file)?;
+    let motions = motion::motions(&p.scene);
+    let chosen = match motion_name {
+        None => None,
+        Some(name) => Some(motion::find_motion(&motions, &p.scene, name).ok_or_else(|| {
+            let names: Vec<&str> = motions.iter().map(|m| m.name.as_str()).collect();
+            let hint = vrml::error::suggest(name, names.iter().copied()).map(|s| format!("; did you mean {s}?")).unwrap_or_default();
+            format!("error: {} has no motion {name}{hint} (its motions: {})", file.display(), if names.is_empty() { "none".into() } else { names.join(", ") })
+        })?),
+    };
+    let report = summary::pose(&p.scene, time, chosen);
+    if as_json {
+        return json(&report);
+    }
+    print_warnings(&p);
+    let fmt3 = |p: [f64; 3]| format!("{:>10.5} {:>10.5} {:>10.5}", p[0], p[1], p[2]);
+    println!("t = {time}{}", report.motion.as_deref().map(|m| format!(" (motion {m})")).unwrap_or_default());
+    if !report.joints.is_empty() {
+        println!("joints:");
+        for j in &report.joints {
+            println!("  {:<16} {}", j.name, fmt3(j.position));
+        }
+    }
+    if !report.nodes.is_empty() {
+        println!("nodes:");
+        for n in &report.nodes {
+            println!("  {:<24} {}", n.name, fmt3(n.position));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

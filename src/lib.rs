@@ -1,0 +1,12 @@
+//! animdb: build new 3D animations by reusing the models and motions of an animation database.
+//!
+//! This library is the engine; it knows nothing of terminals. The `animdb` binary (CLI, and later the
+//! TUI) is a thin layer over it.
+//!
+//! - [`scene`]: the scene graph (VRML97 nodes, PROTOs, ROUTEs, H-Anim), motions, and time evaluation.
+//! - [`vrml`]: reading VRML97 (plain or gzip) with located errors, and writing canonical VRML97.
+
+pub mod scene;
+pub mod vrml;
+
+pub use scene::Scene;

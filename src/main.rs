@@ -1,0 +1,7 @@
+//! The `animdb` command: a thin layer over the engine in the library.
+
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::run()
+}

@@ -1,0 +1,397 @@
+//! Evaluation of a scene at a time t: TimeSensors, interpolators, ROUTE propagation, and the world
+//! transform of every node. The preview, IK, `pose` and the writer's baking all go through here.
+//!
+//! The scene clock starts at 0 when the world loads, as in a VRML browser that has just opened the file.
+
+use std::borrow::Cow;
+use std::collections::{HashMap, HashSet, VecDeque};
+
+use super::hanim::HAnim;
+use super::math::{self, Mat4};
+use super::{Builtin, FieldValue, NodeId, NodeKind, ProtoBody, Scene, Statement};
+
+/// The name of an event with VRML97's `set_` / `_changed` decorations taken off, so that an exposedField
+/// and its events compare equal (`set_rotation`, `rotation_changed` → `rotation`).
+pub fn event_base(name: &str) -> &str {
+    let n = name.strip_prefix("set_").unwrap_or(name);
+    n.strip_suffix("_changed").unwrap_or(n)
+}
+
+/// Which clocks run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EvalOptions {
+    /// Play only this TimeSensor, started at time 0 (a motion looked at by itself); all others stay idle.
+    pub solo: Option<NodeId>,
+}
+
+/// The fields that events changed at one time, over the values of the scene.
+#[derive(Debug, Clone)]
+pub struct Evaluation<'s> {
+    pub scene: &'s Scene,
+    pub time: f64,
+    overrides: HashMap<(NodeId, String), FieldValue>,
+}
+
+impl<'s> Evaluation<'s> {
+    /// A field's value at this time: what an event set, else the scene's value or default.
+    pub fn value(&self, id: NodeId, name: &str) -> Option<Cow<'_, FieldValue>> {
+        if let Some(v) = self.overrides.get(&(id, name.to_string())) {
+            return Some(Cow::Borrowed(v));
+        }
+        self.scene.field_value(id, name)
+    }
+
+    /// The fields events changed, e.g. for showing what a motion drives.
+    pub fn changed(&self) -> impl Iterator<Item = (&(NodeId, String), &FieldValue)> {
+        self.overrides.iter()
+    }
+}
+
+/// The state of a TimeSensor at time `t`: the fraction it last sent and whether it is still running.
+/// `None` when it has sent nothing since the world started.
+pub fn sensor_state(scene: &Scene, id: NodeId, t: f64, opts: &EvalOptions) -> Option<(f64, bool)> {
+    let get = |name: &str| scene.field_value(id, name);
+    if !get("enabled").and_then(|v| v.as_bool()).unwrap_or(true) {
+        return None;
+    }
+    let cycle = get("cycleInterval").and_then(|v| v.as_f64()).unwrap_or(1.0);
+    if cycle.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    let looping = get("loop").and_then(|v| v.as_bool()).unwrap_or(false);
+    let (start, stop) = match opts.solo {
+        Some(s) if s == id => (0.0, 0.0),
+        Some(_) => return None,
+        None => (
+            get("startTime").and_then(|v| v.as_f64()).unwrap_or(0.0),
+            get("stopTime").and_then(|v| v.as_f64()).unwrap_or(0.0),
+        ),
+    };
+    if t < start {
+        return None;
+    }
+    let mut end = f64::INFINITY;
+    if stop > start {
+        end = stop;
+    }
+    if !looping {
+        end = end.min(start + cycle);
+    }
+    // A sensor whose whole run lies before the world started never sends anything.
+    if end <= 0.0 && start < 0.0 {
+        return None;
+    }
+    let te = t.min(end);
+    let f = (te - start) / cycle;
+    let mut frac = f - f.floor();
+    if frac == 0.0 && te > start {
+        frac = 1.0;
+    }
+    Some((frac, t < end))
+}
+
+/// Index of the segment for fraction `f` and the weight within it, over `n` keys.
+fn segment(keys: &[f32], n: usize, f: f64) -> (usize, usize, f64) {
+    let k = &keys[..n];
+    let idx = k.partition_point(|&x| (x as f64) <= f);
+    if idx == 0 {
+        return (0, 0, 0.0);
+    }
+    if idx >= n {
+        return (n - 1, n - 1, 0.0);
+    }
+    let (a, b) = (k[idx - 1] as f64, k[idx] as f64);
+    let w = if b > a { (f - a) / (b - a) } else { 1.0 };
+    (idx - 1, idx, w.clamp(0.0, 1.0))
+}
+
+fn lerp3(a: [f32; 3], b: [f32; 3], w: f64) -> [f32; 3] {
+    let l = |x: f32, y: f32| (x as f64 + (y as f64 - x as f64) * w) as f32;
+    [l(a[0], b[0]), l(a[1], b[1]), l(a[2], b[2])]
+}
+
+/// The value an interpolator of type `kind` with these `key` and `keyValue` sends for fraction `f`.
+/// Keys beyond the shorter of the two lists are ignored, as browsers do.
+pub fn interpolate(kind: Builtin, key: &FieldValue, key_value: &FieldValue, f: f64) -> Option<FieldValue> {
+    let keys: &[f32] = match key {
+        FieldValue::MFloat(k) => k,
+        _ => return None,
+    };
+    match (kind, key_value) {
+        (Builtin::OrientationInterpolator, FieldValue::MRotation(v)) => {
+            let n = keys.len().min(v.len());
+            if n == 0 {
+                return None;
+            }
+            let (i, j, w) = segment(keys, n, f);
+            let q = math::slerp(&math::quat(v[i]), &math::quat(v[j]), w);
+            Some(FieldValue::Rotation(if i == j || w == 0.0 { v[i] } else { math::rotation(&q) }))
+        }
+        (Builtin::PositionInterpolator, FieldValue::MVec3f(v)) | (Builtin::ColorInterpolator, FieldValue::MColor(v)) => {
+            let n = keys.len().min(v.len());
+            if n == 0 {
+                return None;
+            }
+            let (i, j, w) = segment(keys, n, f);
+            let out = lerp3(v[i], v[j], w);
+            Some(if kind == Builtin::ColorInterpolator { FieldValue::Color(out) } else { FieldValue::Vec3f(out) })
+        }
+        (Builtin::ScalarInterpolator, FieldValue::MFloat(v)) => {
+            let n = keys.len().min(v.len());
+            if n == 0 {
+                return None;
+            }
+            let (i, j, w) = segment(keys, n, f);
+            Some(FieldValue::Float((v[i] as f64 + (v[j] as f64 - v[i] as f64) * w) as f32))
+        }
+        (Builtin::CoordinateInterpolator | Builtin::NormalInterpolator, FieldValue::MVec3f(v)) => {
+            if keys.is_empty() {
+                return None;
+            }
+            let per = v.len() / keys.len();
+            let n = keys.len().min(if per == 0 { 0 } else { v.len() / per });
+            if n == 0 || per == 0 {
+                return None;
+            }
+            let (i, j, w) = segment(keys, n, f);
+            let out = (0..per).map(|k| lerp3(v[i * per + k], v[j * per + k], w)).collect();
+            Some(FieldValue::MVec3f(out))
+        }
+        _ => None,
+    }
+}
+
+/// Runs the clocks to time `t` and propagates their events along the ROUTEs.
+pub fn evaluate<'s>(scene: &'s Scene, t: f64, opts: &EvalOptions) -> Evaluation<'s> {
+    let mut ev = Evaluation { scene, time: t, overrides: HashMap::new() };
+    let routes = scene.routes();
+    let mut by_source: HashMap<(NodeId, &str), Vec<usize>> = HashMap::new();
+    for (k, r) in routes.iter().enumerate() {
+        by_source.entry((r.from, event_base(&r.from_field))).or_default().push(k);
+    }
+    let mut queue: VecDeque<(NodeId, String, FieldValue)> = VecDeque::new();
+    for id in scene.reachable() {
+        if scene.node(id).builtin() != Some(Builtin::TimeSensor) {
+            continue;
+        }
+        if let Some((frac, active)) = sensor_state(scene, id, t, opts) {
+            queue.push_back((id, "fraction".into(), FieldValue::Float(frac as f32)));
+            queue.push_back((id, "isActive".into(), FieldValue::Bool(active)));
+            queue.push_back((id, "time".into(), FieldValue::Time(t)));
+        }
+    }
+    // Each ROUTE carries at most one event per timestamp (VRML97 4.10.5), which also ends any loop.
+    let mut fired: HashSet<usize> = HashSet::new();
+    while let Some((node, event, value)) = queue.pop_front() {
+        let Some(targets) = by_source.get(&(node, event.as_str())) else { continue };
+        for &k in targets {
+            if !fired.insert(k) {
+                continue;
+            }
+            let r = routes[k];
+            let field = event_base(&r.to_field).to_string();
+            let to_kind = scene.node(r.to).builtin();
+            if let Some(b) = to_kind.filter(|b| b.is_interpolator())
+                && field == "fraction"
+            {
+                let f = value.as_f64().unwrap_or(0.0);
+                let out = match (ev.value(r.to, "key"), ev.value(r.to, "keyValue")) {
+                    (Some(k), Some(kv)) => interpolate(b, &k, &kv, f),
+                    _ => None,
+                };
+                if let Some(out) = out {
+                    queue.push_back((r.to, "value".into(), out));
+                }
+                continue;
+            }
+            let value = coerce(scene, r.to, &field, value.clone());
+            ev.overrides.insert((r.to, field.clone()), value.clone());
+            queue.push_back((r.to, field, value));
+        }
+    }
+    ev
+}
+
+/// Events carry the sender's type; a receiver declared with a compatible type gets it in its own.
+fn coerce(scene: &Scene, id: NodeId, field: &str, v: FieldValue) -> FieldValue {
+    use super::FieldType as T;
+    let want = scene.decl_of(id, field).map(|d| d.field_type);
+    match (want, v) {
+        (Some(T::SFTime), FieldValue::Float(x)) => FieldValue::Time(x as f64),
+        (Some(T::SFFloat), FieldValue::Time(x)) => FieldValue::Float(x as f32),
+        (Some(T::SFColor), FieldValue::Vec3f(a)) => FieldValue::Color(a),
+        (Some(T::SFVec3f), FieldValue::Color(a)) => FieldValue::Vec3f(a),
+        (_, v) => v,
+    }
+}
+
+/// One node as placed in the world: a node reached twice through USE is placed twice.
+#[derive(Debug, Clone)]
+pub struct Placement {
+    pub node: NodeId,
+    /// Index of the placement of the enclosing node.
+    pub parent: Option<usize>,
+    /// From the node's own coordinate system to the world's (the node's transform included).
+    pub world: Mat4,
+    /// The PROTO instances this placement is inside, innermost last.
+    pub instances: Vec<NodeId>,
+}
+
+impl Evaluation<'_> {
+    /// A field's value as seen from inside PROTO instances: `IS` is followed out to the instance.
+    pub fn resolved(&self, id: NodeId, name: &str, instances: &[NodeId]) -> Option<Cow<'_, FieldValue>> {
+        let mut v = self.value(id, name)?;
+        let mut depth = instances.len();
+        while let FieldValue::Is(outer) = v.as_ref() {
+            if depth == 0 {
+                return None;
+            }
+            depth -= 1;
+            let outer = outer.clone();
+            v = self.value(instances[depth], &outer)?;
+        }
+        Some(v)
+    }
+
+    fn transform_fields(&self, id: NodeId, inst: &[NodeId]) -> Mat4 {
+        let v3 = |n: &str, d: [f32; 3]| self.resolved(id, n, inst).and_then(|v| v.as_vec3()).unwrap_or(d);
+        let rot = |n: &str| self.resolved(id, n, inst).and_then(|v| v.as_rotation()).unwrap_or([0.0, 0.0, 1.0, 0.0]);
+        math::transform_matrix(
+            v3("translation", [0.0; 3]),
+            v3("center", [0.0; 3]),
+            rot("rotation"),
+            v3("scale", [1.0; 3]),
+            rot("scaleOrientation"),
+        )
+    }
+
+    fn nodes_of(&self, id: NodeId, field: &str, inst: &[NodeId]) -> Vec<NodeId> {
+        self.resolved(id, field, inst).map(|v| v.child_nodes()).unwrap_or_default()
+    }
+
+    /// Every node in the world with its world transform, depth first in file order.
+    pub fn placements(&self) -> Vec<Placement> {
+        let mut out = Vec::new();
+        let mut path = Vec::new();
+        for id in self.scene.roots() {
+            self.place(id, Mat4::identity(), None, &[], &mut out, &mut path);
+        }
+        out
+    }
+
+    fn place(
+        &self,
+        id: NodeId,
+        parent_world: Mat4,
+        parent: Option<usize>,
+        inst: &[NodeId],
+        out: &mut Vec<Placement>,
+        path: &mut Vec<NodeId>,
+    ) {
+        // A node inside itself (possible only through edits) is placed once.
+        if path.contains(&id) {
+            return;
+        }
+        path.push(id);
+        let node = self.scene.node(id);
+        let hanim = node.hanim();
+        let local = match (hanim, node.kind) {
+            (Some(HAnim::Joint | HAnim::Humanoid | HAnim::Site), _) | (_, NodeKind::Builtin(Builtin::Transform)) => {
+                self.transform_fields(id, inst)
+            }
+            _ => Mat4::identity(),
+        };
+        let world = parent_world * local;
+        out.push(Placement { node: id, parent, world, instances: inst.to_vec() });
+        let me = out.len() - 1;
+        let kids: Vec<NodeId> = match (hanim, node.kind) {
+            (Some(HAnim::Humanoid), _) => {
+                let mut k = self.nodes_of(id, "viewpoints", inst);
+                k.extend(self.nodes_of(id, "humanoidBody", inst));
+                k.extend(self.nodes_of(id, "skeleton", inst));
+                k
+            }
+            (Some(HAnim::Joint | HAnim::Segment | HAnim::Site), _) => self.nodes_of(id, "children", inst),
+            (_, NodeKind::Proto(p)) => {
+                // A PROTO instance is its body's first node, seen with this instance's field values.
+                let first = match &self.scene.proto(p).body {
+                    ProtoBody::Inline(stmts) => stmts.iter().find_map(|s| match s {
+                        Statement::Node(n) => Some(*n),
+                        _ => None,
+                    }),
+                    ProtoBody::Extern(_) => None,
+                };
+                if let Some(first) = first {
+                    let mut inner = inst.to_vec();
+                    inner.push(id);
+                    self.place(first, world, Some(me), &inner, out, path);
+                }
+                path.pop();
+                return;
+            }
+            (_, NodeKind::Builtin(Builtin::Switch)) => {
+                let which = self.resolved(id, "whichChoice", inst).and_then(|v| v.as_i32()).unwrap_or(-1);
+                let choice = self.nodes_of(id, "choice", inst);
+                usize::try_from(which).ok().and_then(|w| choice.get(w).copied()).into_iter().collect()
+            }
+            (_, NodeKind::Builtin(Builtin::LOD)) => self.nodes_of(id, "level", inst).into_iter().take(1).collect(),
+            _ => {
+                let mut k = Vec::new();
+                for f in &node.fields {
+                    self.resolved(id, &f.name, inst).map(|v| v.for_each_node(|c| k.push(c)));
+                }
+                k
+            }
+        };
+        for k in kids {
+            self.place(k, world, Some(me), inst, out, path);
+        }
+        path.pop();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vrml::read_str;
+
+    #[test]
+    fn looping_sensor_drives_position() {
+        let p = read_str(
+            "#VRML V2.0 utf8\nDEF T TimeSensor { loop TRUE cycleInterval 4 }\n\
+             DEF I PositionInterpolator { key [0 1] keyValue [0 0 0, 8 0 0] }\n\
+             DEF X Transform { }\nROUTE T.fraction_changed TO I.set_fraction\nROUTE I.value_changed TO X.set_translation",
+        )
+        .unwrap();
+        let s = &p.scene;
+        let x = s.find_def("X").unwrap();
+        let at = |t: f64| evaluate(s, t, &EvalOptions::default()).value(x, "translation").unwrap().as_vec3().unwrap()[0];
+        assert_eq!(at(0.0), 0.0);
+        assert_eq!(at(1.0), 2.0);
+        assert_eq!(at(5.0), 2.0); // second cycle
+        assert_eq!(at(4.0), 8.0); // the end of a cycle sends fraction 1
+    }
+
+    #[test]
+    fn finished_sensor_holds_last_value_and_idle_sensor_sends_nothing() {
+        let p = read_str(
+            "#VRML V2.0 utf8\nDEF T TimeSensor { cycleInterval 2 }\nDEF U TimeSensor { startTime -1 stopTime 0 loop TRUE }\n\
+             DEF I ScalarInterpolator { key [0 1] keyValue [0 10] }\n",
+        )
+        .unwrap();
+        let s = &p.scene;
+        let t = s.find_def("T").unwrap();
+        let u = s.find_def("U").unwrap();
+        assert_eq!(sensor_state(s, t, 5.0, &EvalOptions::default()), Some((1.0, false)));
+        assert_eq!(sensor_state(s, u, 5.0, &EvalOptions::default()), None);
+        assert_eq!(sensor_state(s, u, 0.5, &EvalOptions { solo: Some(u) }), Some((0.5, true)));
+        let i = s.find_def("I").unwrap();
+        let v = interpolate(
+            Builtin::ScalarInterpolator,
+            &s.field_value(i, "key").unwrap(),
+            &s.field_value(i, "keyValue").unwrap(),
+            0.25,
+        );
+        assert_eq!(v, Some(FieldValue::Float(2.5)));
+    }
+}

@@ -1,0 +1,90 @@
+//! Rotations and transforms as VRML97 defines them, on nalgebra, in f64.
+
+use nalgebra::{Matrix4, Quaternion, Unit, UnitQuaternion, Vector3};
+
+pub type Mat4 = Matrix4<f64>;
+pub type Vec3 = Vector3<f64>;
+
+pub fn vec3(a: [f32; 3]) -> Vec3 {
+    Vec3::new(a[0] as f64, a[1] as f64, a[2] as f64)
+}
+
+/// An SFRotation as a unit quaternion; a zero axis is no rotation (as browsers read it).
+pub fn quat(r: [f32; 4]) -> UnitQuaternion<f64> {
+    let axis = vec3([r[0], r[1], r[2]]);
+    let n = axis.norm();
+    if n < 1e-12 || !n.is_finite() || !r[3].is_finite() {
+        return UnitQuaternion::identity();
+    }
+    UnitQuaternion::from_axis_angle(&Unit::new_unchecked(axis / n), r[3] as f64)
+}
+
+/// A unit quaternion as an SFRotation (axis, angle in [0, π]); no rotation is `0 0 1 0`.
+pub fn rotation(q: &UnitQuaternion<f64>) -> [f32; 4] {
+    match q.axis_angle() {
+        Some((axis, angle)) => [axis.x as f32, axis.y as f32, axis.z as f32, angle as f32],
+        None => [0.0, 0.0, 1.0, 0.0],
+    }
+}
+
+/// Spherical interpolation along the shortest arc (VRML97 6.32). Unlike nalgebra's `slerp` it is defined
+/// for opposite rotations too, so it never panics.
+pub fn slerp(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>, t: f64) -> UnitQuaternion<f64> {
+    let qa = a.quaternion();
+    let mut qb = *b.quaternion();
+    let mut dot = qa.dot(&qb);
+    if dot < 0.0 {
+        qb = -qb;
+        dot = -dot;
+    }
+    let q: Quaternion<f64> = if dot > 0.9995 {
+        qa * (1.0 - t) + qb * t
+    } else {
+        let theta = dot.clamp(-1.0, 1.0).acos();
+        let s = theta.sin();
+        qa * (((1.0 - t) * theta).sin() / s) + qb * ((t * theta).sin() / s)
+    };
+    if q.norm() < 1e-12 { *a } else { UnitQuaternion::new_normalize(q) }
+}
+
+pub fn translation(v: Vec3) -> Mat4 {
+    Mat4::new_translation(&v)
+}
+
+/// The matrix of a Transform: T × C × R × SR × S × −SR × −C (VRML97 6.52).
+pub fn transform_matrix(t: [f32; 3], c: [f32; 3], r: [f32; 4], s: [f32; 3], so: [f32; 4]) -> Mat4 {
+    let c = vec3(c);
+    let sr = quat(so).to_homogeneous();
+    let sr_inv = quat(so).inverse().to_homogeneous();
+    let scale = Mat4::new_nonuniform_scaling(&vec3(s));
+    translation(vec3(t)) * translation(c) * quat(r).to_homogeneous() * sr * scale * sr_inv * translation(-c)
+}
+
+pub fn apply(m: &Mat4, p: Vec3) -> Vec3 {
+    m.transform_point(&nalgebra::Point3::from(p)).coords
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slerp_is_total_and_shortest() {
+        let a = quat([0.0, 1.0, 0.0, 0.0]);
+        let b = quat([0.0, 1.0, 0.0, std::f32::consts::PI]);
+        let m = slerp(&a, &b, 0.5);
+        assert!((m.angle() - std::f64::consts::FRAC_PI_2).abs() < 1e-6);
+        // 350° is reached the short way, through 355°, not through 175°.
+        let c = quat([0.0, 1.0, 0.0, 350f32.to_radians()]);
+        let h = slerp(&a, &c, 0.5);
+        assert!((h.angle() - 5f64.to_radians()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn transform_order() {
+        let m = transform_matrix([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0, std::f32::consts::FRAC_PI_2], [1.0; 3], [0.0, 0.0, 1.0, 0.0]);
+        // The point (1,1,0) is 1 right of the centre (0,1,0); a quarter turn about z puts it 1 above it.
+        let p = apply(&m, Vec3::new(1.0, 1.0, 0.0));
+        assert!((p - Vec3::new(1.0, 2.0, 0.0)).norm() < 1e-6, "{p}");
+    }
+}

@@ -1,0 +1,322 @@
+//! The scene graph: VRML97 nodes in an arena, PROTO declarations, ROUTEs, and the views over them that
+//! animation needs (H-Anim skeletons, motions, time evaluation).
+//!
+//! A [`Scene`] keeps everything a file said, in the order it said it, so that writing it back and reading
+//! the result gives an equal scene. DEF/USE sharing is real sharing: a `USE` refers to the same [`NodeId`].
+
+pub mod eval;
+pub mod hanim;
+pub mod math;
+pub mod motion;
+pub mod schema;
+pub mod summary;
+pub mod value;
+
+use std::borrow::Cow;
+use std::collections::HashMap;
+
+pub use schema::Builtin;
+pub use value::{FieldType, FieldValue, GenericItem, Image};
+
+/// Index of a node in [`Scene::nodes`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+pub struct NodeId(pub u32);
+
+/// Index of a PROTO or EXTERNPROTO in [`Scene::protos`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ProtoId(pub u32);
+
+/// How an interface member may be used (VRML97 clause 4.7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Access {
+    Field,
+    ExposedField,
+    EventIn,
+    EventOut,
+}
+
+impl Access {
+    pub fn keyword(self) -> &'static str {
+        match self {
+            Access::Field => "field",
+            Access::ExposedField => "exposedField",
+            Access::EventIn => "eventIn",
+            Access::EventOut => "eventOut",
+        }
+    }
+
+    pub fn from_keyword(s: &[u8]) -> Option<Access> {
+        Some(match s {
+            b"field" => Access::Field,
+            b"exposedField" => Access::ExposedField,
+            b"eventIn" => Access::EventIn,
+            b"eventOut" => Access::EventOut,
+            _ => return None,
+        })
+    }
+}
+
+/// One member of a PROTO, EXTERNPROTO or Script interface, or of a built-in node type.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InterfaceDecl {
+    pub access: Access,
+    pub field_type: FieldType,
+    pub name: String,
+    /// The initial value of a `field` or `exposedField` (`None` for events and in EXTERNPROTOs).
+    pub value: Option<FieldValue>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum ProtoBody {
+    /// `PROTO name [ … ] { statements }`.
+    Inline(Vec<Statement>),
+    /// `EXTERNPROTO name [ … ] "url" …`: the implementation lives elsewhere.
+    Extern(Vec<String>),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Proto {
+    pub name: String,
+    pub interface: Vec<InterfaceDecl>,
+    pub body: ProtoBody,
+}
+
+impl Proto {
+    pub fn decl(&self, name: &str) -> Option<&InterfaceDecl> {
+        self.interface.iter().find(|d| d.name == name)
+    }
+
+    /// The statements of a PROTO body, empty for an EXTERNPROTO.
+    pub fn statements(&self) -> &[Statement] {
+        match &self.body {
+            ProtoBody::Inline(s) => s,
+            ProtoBody::Extern(_) => &[],
+        }
+    }
+}
+
+/// `ROUTE from.fromField TO to.toField`, with the node names resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route {
+    pub from: NodeId,
+    pub from_field: String,
+    pub to: NodeId,
+    pub to_field: String,
+}
+
+/// A statement of a file, a PROTO body or a node body, in the order written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Statement {
+    /// A node (a `USE` at statement level names an existing node again).
+    Node(NodeId),
+    Route(Route),
+    Proto(ProtoId),
+}
+
+/// What a node's type name resolved to when it was read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NodeKind {
+    Builtin(Builtin),
+    Proto(ProtoId),
+    /// Not a VRML97 type and not declared by a PROTO (an Inventor node, say): kept as written.
+    Unknown,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Field {
+    pub name: String,
+    pub value: FieldValue,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Node {
+    /// The type name as written (`Transform`, `Joint`, `hanim_Joint`, …).
+    pub type_name: String,
+    pub kind: NodeKind,
+    pub def: Option<String>,
+    /// The fields written in the file, in file order; a field not written has its default.
+    pub fields: Vec<Field>,
+    /// A Script's own interface (`eventIn SFTime touched`, `field SFNode x USE y`).
+    pub decls: Vec<InterfaceDecl>,
+    /// ROUTE and PROTO statements written inside the node's body.
+    pub inner: Vec<Statement>,
+}
+
+impl Node {
+    pub fn new(type_name: impl Into<String>, kind: NodeKind) -> Node {
+        Node { type_name: type_name.into(), kind, def: None, fields: Vec::new(), decls: Vec::new(), inner: Vec::new() }
+    }
+
+    pub fn field(&self, name: &str) -> Option<&FieldValue> {
+        self.fields.iter().find(|f| f.name == name).map(|f| &f.value)
+    }
+
+    pub fn builtin(&self) -> Option<Builtin> {
+        match self.kind {
+            NodeKind::Builtin(b) => Some(b),
+            _ => None,
+        }
+    }
+
+    pub fn hanim(&self) -> Option<hanim::HAnim> {
+        hanim::HAnim::from_type_name(&self.type_name)
+    }
+
+    /// The name a user knows the node by: the DEF name, else an H-Anim `name` field.
+    pub fn label(&self) -> Option<&str> {
+        self.def.as_deref().or_else(|| self.field("name").and_then(|v| v.as_str()))
+    }
+}
+
+/// A whole VRML97 world: the node arena, PROTO declarations, and the top-level statements.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Scene {
+    pub nodes: Vec<Node>,
+    pub protos: Vec<Proto>,
+    pub statements: Vec<Statement>,
+}
+
+impl Scene {
+    pub fn node(&self, id: NodeId) -> &Node {
+        &self.nodes[id.0 as usize]
+    }
+
+    pub fn node_mut(&mut self, id: NodeId) -> &mut Node {
+        &mut self.nodes[id.0 as usize]
+    }
+
+    pub fn proto(&self, id: ProtoId) -> &Proto {
+        &self.protos[id.0 as usize]
+    }
+
+    pub fn add_node(&mut self, node: Node) -> NodeId {
+        self.nodes.push(node);
+        NodeId((self.nodes.len() - 1) as u32)
+    }
+
+    /// The nodes named by top-level statements, in order (without repeats from statement-level USE).
+    pub fn roots(&self) -> Vec<NodeId> {
+        let mut seen = std::collections::HashSet::new();
+        self.statements
+            .iter()
+            .filter_map(|s| match s {
+                Statement::Node(id) if seen.insert(*id) => Some(*id),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The interface of a node's type: a built-in's schema, a PROTO's declarations, a Script's own decls.
+    pub fn interface_of(&self, id: NodeId) -> Vec<&InterfaceDecl> {
+        let node = self.node(id);
+        let mut out: Vec<&InterfaceDecl> = match node.kind {
+            NodeKind::Builtin(b) => schema::interface(b).iter().collect(),
+            NodeKind::Proto(p) => self.proto(p).interface.iter().collect(),
+            NodeKind::Unknown => Vec::new(),
+        };
+        out.extend(node.decls.iter());
+        out
+    }
+
+    /// The declaration of one field or event of a node's type.
+    pub fn decl_of(&self, id: NodeId, name: &str) -> Option<&InterfaceDecl> {
+        let node = self.node(id);
+        match node.kind {
+            NodeKind::Builtin(b) => schema::decl(b, name),
+            NodeKind::Proto(p) => self.proto(p).decl(name),
+            NodeKind::Unknown => None,
+        }
+        .or_else(|| node.decls.iter().find(|d| d.name == name))
+    }
+
+    /// A field's value: as written, else the default of the node's type.
+    pub fn field_value(&self, id: NodeId, name: &str) -> Option<Cow<'_, FieldValue>> {
+        if let Some(v) = self.node(id).field(name) {
+            return Some(Cow::Borrowed(v));
+        }
+        self.decl_of(id, name).and_then(|d| d.value.as_ref()).map(Cow::Borrowed)
+    }
+
+    /// The nodes a node contains, through every SFNode / MFNode field (and a Script's SFNode fields).
+    pub fn children_of(&self, id: NodeId) -> Vec<NodeId> {
+        let node = self.node(id);
+        let mut out = Vec::new();
+        for f in &node.fields {
+            f.value.for_each_node(|c| out.push(c));
+        }
+        for d in &node.decls {
+            if let Some(v) = &d.value {
+                v.for_each_node(|c| out.push(c));
+            }
+        }
+        out
+    }
+
+    /// The top-level DEF names and the nodes they name (a name DEFined twice names its last node).
+    /// Nodes inside PROTO bodies live in their own name spaces and are not included.
+    pub fn def_index(&self) -> HashMap<&str, NodeId> {
+        let mut map = HashMap::new();
+        let mut seen = std::collections::HashSet::new();
+        let mut stack: Vec<NodeId> = self.roots().into_iter().rev().collect();
+        while let Some(id) = stack.pop() {
+            if !seen.insert(id) {
+                continue;
+            }
+            let node = self.node(id);
+            if let Some(d) = &node.def {
+                map.insert(d.as_str(), id);
+            }
+            let mut kids = self.children_of(id);
+            kids.reverse();
+            stack.extend(kids);
+        }
+        map
+    }
+
+    pub fn find_def(&self, name: &str) -> Option<NodeId> {
+        self.def_index().get(name).copied()
+    }
+
+    /// Every ROUTE of the top-level name space: top-level ones and those written inside node bodies.
+    pub fn routes(&self) -> Vec<&Route> {
+        let mut out = Vec::new();
+        let mut seen = std::collections::HashSet::new();
+        let mut stack: Vec<NodeId> = Vec::new();
+        for s in &self.statements {
+            match s {
+                Statement::Route(r) => out.push(r),
+                Statement::Node(id) => stack.push(*id),
+                Statement::Proto(_) => {}
+            }
+        }
+        while let Some(id) = stack.pop() {
+            if !seen.insert(id) {
+                continue;
+            }
+            for s in &self.node(id).inner {
+                if let Statement::Route(r) = s {
+                    out.push(r);
+                }
+            }
+            stack.extend(self.children_of(id));
+        }
+        out
+    }
+
+    /// Every node reachable from the top-level statements, each once, in depth-first file order.
+    pub fn reachable(&self) -> Vec<NodeId> {
+        let mut out = Vec::new();
+        let mut seen = std::collections::HashSet::new();
+        let mut stack: Vec<NodeId> = self.roots().into_iter().rev().collect();
+        while let Some(id) = stack.pop() {
+            if !seen.insert(id) {
+                continue;
+            }
+            out.push(id);
+            let mut kids = self.children_of(id);
+            kids.reverse();
+            stack.extend(kids);
+        }
+        out
+    }
+}

@@ -1,0 +1,116 @@
+//! Motions as first-class values: a TimeSensor, the interpolators it drives, and what they drive.
+
+use std::collections::HashSet;
+
+use super::eval::event_base;
+use super::{Builtin, FieldValue, NodeId, Scene};
+
+/// Where an interpolator's output goes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Target {
+    pub node: NodeId,
+    /// The receiving field, without `set_` (`rotation`, `translation`).
+    pub field: String,
+}
+
+/// One interpolator of a motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    pub interpolator: NodeId,
+    pub kind: Builtin,
+    pub keys: usize,
+    pub targets: Vec<Target>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Motion {
+    /// The sensor's DEF name without a clock suffix (`Walk_Time` → `Walk`).
+    pub name: String,
+    pub sensor: NodeId,
+    /// The TimeSensor's cycleInterval, in seconds.
+    pub duration: f64,
+    pub looping: bool,
+    pub channels: Vec<Channel>,
+}
+
+impl Motion {
+    /// The distinct key fractions of all channels, sorted: the motion's key frames.
+    pub fn key_fractions(&self, scene: &Scene) -> Vec<f32> {
+        let mut all: Vec<f32> = Vec::new();
+        for c in &self.channels {
+            if let Some(FieldValue::MFloat(k)) = scene.field_value(c.interpolator, "key").as_deref() {
+                all.extend(k.iter().copied().filter(|x| x.is_finite()));
+            }
+        }
+        all.sort_by(f32::total_cmp);
+        all.dedup();
+        all
+    }
+
+    /// Every node the motion moves, each once.
+    pub fn target_nodes(&self) -> Vec<NodeId> {
+        let mut seen = HashSet::new();
+        self.channels.iter().flat_map(|c| c.targets.iter().map(|t| t.node)).filter(|n| seen.insert(*n)).collect()
+    }
+}
+
+const CLOCK_SUFFIXES: [&str; 9] =
+    ["_TimeSensor", "TimeSensor", "_Timer", "_Time", "_Clock", "Timer", "Time", "Clock", "_TS"];
+
+/// The motion name a TimeSensor's DEF name suggests.
+pub fn motion_name(def: &str) -> String {
+    for s in CLOCK_SUFFIXES {
+        if let Some(base) = def.strip_suffix(s)
+            && !base.is_empty()
+        {
+            return base.to_string();
+        }
+    }
+    def.to_string()
+}
+
+/// The motions of a scene: each TimeSensor whose fraction reaches at least one interpolator.
+pub fn motions(scene: &Scene) -> Vec<Motion> {
+    let routes = scene.routes();
+    let mut out = Vec::new();
+    for id in scene.reachable() {
+        let node = scene.node(id);
+        if node.builtin() != Some(Builtin::TimeSensor) {
+            continue;
+        }
+        let mut channels = Vec::new();
+        let mut seen = HashSet::new();
+        for r in routes.iter().filter(|r| r.from == id && event_base(&r.from_field) == "fraction") {
+            let Some(kind) = scene.node(r.to).builtin().filter(|b| b.is_interpolator()) else { continue };
+            if !seen.insert(r.to) {
+                continue;
+            }
+            let targets = routes
+                .iter()
+                .filter(|o| o.from == r.to && event_base(&o.from_field) == "value")
+                .map(|o| Target { node: o.to, field: event_base(&o.to_field).to_string() })
+                .collect();
+            let keys = scene.field_value(r.to, "key").map(|v| v.len()).unwrap_or(0);
+            channels.push(Channel { interpolator: r.to, kind, keys, targets });
+        }
+        if channels.is_empty() {
+            continue;
+        }
+        let name = node.def.as_deref().map(motion_name).unwrap_or_else(|| format!("motion{}", out.len() + 1));
+        out.push(Motion {
+            name,
+            sensor: id,
+            duration: scene.field_value(id, "cycleInterval").and_then(|v| v.as_f64()).unwrap_or(1.0),
+            looping: scene.field_value(id, "loop").and_then(|v| v.as_bool()).unwrap_or(false),
+            channels,
+        });
+    }
+    out
+}
+
+/// The motion called `name` (its derived name, or its TimeSensor's DEF name), ignoring case.
+pub fn find_motion<'m>(motions: &'m [Motion], scene: &Scene, name: &str) -> Option<&'m Motion> {
+    motions.iter().find(|m| {
+        m.name.eq_ignore_ascii_case(name) || scene.node(m.sensor).def.as_deref().is_some_and(|d| d.eq_ignore_ascii_case(name))
+    })
+}

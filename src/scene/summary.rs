@@ -1,0 +1,220 @@
+//! What a scene holds, as plain data for `animdb info` and `animdb pose` (and their `--json`).
+
+use serde::Serialize;
+
+use super::eval::{EvalOptions, evaluate};
+use super::hanim::{self, HAnim};
+use super::math::{self, Vec3};
+use super::motion::{self, Motion};
+use super::{Builtin, NodeId, Scene};
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Info {
+    pub nodes: usize,
+    pub routes: usize,
+    pub protos: Vec<String>,
+    pub models: Vec<ModelInfo>,
+    pub humanoids: Vec<HumanoidInfo>,
+    pub motions: Vec<MotionInfo>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ModelInfo {
+    pub name: String,
+    pub node_type: String,
+    pub shapes: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct HumanoidInfo {
+    pub name: String,
+    pub def: Option<String>,
+    pub joints: Vec<JointInfo>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct JointInfo {
+    pub name: String,
+    pub def: Option<String>,
+    pub parent: Option<String>,
+    pub depth: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct MotionInfo {
+    pub name: String,
+    pub sensor: Option<String>,
+    pub duration: f64,
+    #[serde(rename = "loop")]
+    pub looping: bool,
+    /// Distinct key frames over all interpolators.
+    pub keys: usize,
+    pub interpolators: usize,
+    pub targets: Vec<String>,
+}
+
+fn label(scene: &Scene, id: NodeId) -> String {
+    let n = scene.node(id);
+    n.def.clone().or_else(|| n.field("name").and_then(|v| v.as_str()).map(str::to_string)).unwrap_or_else(|| n.type_name.clone())
+}
+
+/// Nodes that hold nothing to look at: bindables, sensors, interpolators, scripts, info.
+fn is_scaffolding(scene: &Scene, id: NodeId) -> bool {
+    matches!(
+        scene.node(id).builtin(),
+        Some(
+            Builtin::Viewpoint
+                | Builtin::NavigationInfo
+                | Builtin::WorldInfo
+                | Builtin::Background
+                | Builtin::Fog
+                | Builtin::TimeSensor
+                | Builtin::Script
+                | Builtin::DirectionalLight
+                | Builtin::PointLight
+                | Builtin::SpotLight
+        )
+    ) || scene.node(id).builtin().is_some_and(|b| b.is_interpolator())
+}
+
+fn subtree(scene: &Scene, root: NodeId) -> Vec<NodeId> {
+    let mut seen = std::collections::HashSet::new();
+    let mut stack = vec![root];
+    let mut out = Vec::new();
+    while let Some(id) = stack.pop() {
+        if seen.insert(id) {
+            out.push(id);
+            stack.extend(scene.children_of(id));
+        }
+    }
+    out
+}
+
+/// The models of a scene: top-level nodes that hold shapes, and humanoids.
+pub fn models(scene: &Scene) -> Vec<ModelInfo> {
+    scene
+        .roots()
+        .into_iter()
+        .filter(|id| !is_scaffolding(scene, *id))
+        .filter_map(|id| {
+            let nodes = subtree(scene, id);
+            let shapes = nodes.iter().filter(|n| scene.node(**n).builtin() == Some(Builtin::Shape)).count();
+            let humanoid = scene.node(id).hanim() == Some(HAnim::Humanoid);
+            (shapes > 0 || humanoid).then(|| ModelInfo { name: label(scene, id), node_type: scene.node(id).type_name.clone(), shapes })
+        })
+        .collect()
+}
+
+pub fn motion_info(scene: &Scene, m: &Motion) -> MotionInfo {
+    let mut targets: Vec<String> = Vec::new();
+    for c in &m.channels {
+        for t in &c.targets {
+            let s = format!("{}.{}", label(scene, t.node), t.field);
+            if !targets.contains(&s) {
+                targets.push(s);
+            }
+        }
+    }
+    MotionInfo {
+        name: m.name.clone(),
+        sensor: scene.node(m.sensor).def.clone(),
+        duration: m.duration,
+        looping: m.looping,
+        keys: m.key_fractions(scene).len(),
+        interpolators: m.channels.len(),
+        targets,
+    }
+}
+
+pub fn info(scene: &Scene) -> Info {
+    let humanoids = hanim::humanoids(scene)
+        .into_iter()
+        .map(|h| {
+            let joints = hanim::joints_under(scene, h);
+            let depth = |mut k: Option<usize>| {
+                let mut d = 0;
+                while let Some(p) = k {
+                    d += 1;
+                    k = joints[p].parent;
+                }
+                d
+            };
+            HumanoidInfo {
+                name: label(scene, h),
+                def: scene.node(h).def.clone(),
+                joints: joints
+                    .iter()
+                    .map(|j| JointInfo {
+                        name: j.name.clone(),
+                        def: j.def.clone(),
+                        parent: j.parent.map(|p| joints[p].name.clone()),
+                        depth: depth(j.parent),
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    Info {
+        nodes: scene.reachable().len(),
+        routes: scene.routes().len(),
+        protos: scene.protos.iter().map(|p| p.name.clone()).collect(),
+        models: models(scene),
+        humanoids,
+        motions: motion::motions(scene).iter().map(|m| motion_info(scene, m)).collect(),
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PoseReport {
+    pub time: f64,
+    pub motion: Option<String>,
+    pub joints: Vec<NodePosition>,
+    pub nodes: Vec<NodePosition>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct NodePosition {
+    pub name: String,
+    pub def: Option<String>,
+    pub node_type: String,
+    pub position: [f64; 3],
+}
+
+/// World positions at time `t` of every joint (its center) and every DEF-named node (its origin).
+/// With a motion, only that motion plays, started at 0.
+pub fn pose(scene: &Scene, t: f64, motion: Option<&Motion>) -> PoseReport {
+    let opts = EvalOptions { solo: motion.map(|m| m.sensor) };
+    let ev = evaluate(scene, t, &opts);
+    let mut joints = Vec::new();
+    let mut nodes = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for p in ev.placements() {
+        if !seen.insert(p.node) {
+            continue;
+        }
+        let node = scene.node(p.node);
+        let is_joint = node.hanim() == Some(HAnim::Joint);
+        if !is_joint && node.def.is_none() {
+            continue;
+        }
+        let local = if is_joint {
+            ev.resolved(p.node, "center", &p.instances).and_then(|v| v.as_vec3()).map(math::vec3).unwrap_or(Vec3::zeros())
+        } else {
+            Vec3::zeros()
+        };
+        let w = math::apply(&p.world, local);
+        let entry = NodePosition {
+            name: label(scene, p.node),
+            def: node.def.clone(),
+            node_type: node.type_name.clone(),
+            position: [w.x, w.y, w.z],
+        };
+        if is_joint {
+            let name = node.field("name").and_then(|v| v.as_str()).map(str::to_string).unwrap_or(entry.name.clone());
+            joints.push(NodePosition { name, ..entry });
+        } else {
+            nodes.push(entry);
+        }
+    }
+    PoseReport { time: t, motion: motion.map(|m| m.name.clone()), joints, nodes }
+}

@@ -1,0 +1,187 @@
+//! Errors and warnings of the VRML reader, located by file, line and column.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use crate::scene::FieldType;
+
+/// What went wrong, without where.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SyntaxErrorKind {
+    #[error("expected {expected}, found {found}")]
+    Unexpected { expected: String, found: String },
+    #[error("unexpected end of file: expected {expected}")]
+    UnexpectedEof { expected: String },
+    #[error("not a VRML97 file: the first line must start with `#VRML V2.0 utf8`, found `{found}`")]
+    BadHeader { found: String },
+    #[error("`USE {name}`: no node DEFined before this point has that name")]
+    UnknownDef { name: String, suggestion: Option<String> },
+    #[error("ROUTE names `{name}`, but no node DEFined before this point has that name")]
+    UnknownRouteNode { name: String, suggestion: Option<String> },
+    #[error("field `{field}` of {node} is an {field_type}: expected {expected}, found {found}", field_type = .field_type.name(), expected = .field_type.describe())]
+    WrongFieldType { node: String, field: String, field_type: FieldType, found: String },
+    #[error("`{field}` of {node} is an {access}, which takes no value in a node")]
+    EventGivenValue { node: String, field: String, access: &'static str },
+    #[error("unknown field type `{found}`")]
+    UnknownFieldType { found: String, suggestion: Option<String> },
+    #[error("string is not terminated: no closing `\"` before the end of the file")]
+    UnterminatedString,
+    #[error("integer `{text}` does not fit in 32 bits")]
+    IntegerOverflow { text: String },
+    #[error("nodes nested deeper than {limit} levels")]
+    TooDeep { limit: usize },
+    #[error("gzip data expands past the limit of {limit} bytes")]
+    GzipTooLarge { limit: u64 },
+    #[error("corrupt gzip data: {reason}")]
+    CorruptGzip { reason: String },
+}
+
+impl SyntaxErrorKind {
+    /// A hint on how to fix the input, where there is one.
+    pub fn help(&self) -> Option<String> {
+        match self {
+            SyntaxErrorKind::UnknownDef { suggestion: Some(s), .. }
+            | SyntaxErrorKind::UnknownRouteNode { suggestion: Some(s), .. }
+            | SyntaxErrorKind::UnknownFieldType { suggestion: Some(s), .. } => Some(format!("did you mean `{s}`?")),
+            SyntaxErrorKind::UnknownDef { .. } | SyntaxErrorKind::UnknownRouteNode { .. } => {
+                Some("a node must be named with DEF before USE or ROUTE can refer to it".into())
+            }
+            SyntaxErrorKind::BadHeader { found } if found.starts_with("#VRML V1.0") => {
+                Some("this is VRML 1.0; animdb reads VRML97 (VRML 2.0)".into())
+            }
+            SyntaxErrorKind::BadHeader { found } if found.starts_with("#X3D") => {
+                Some("this is X3D classic encoding; animdb reads VRML97".into())
+            }
+            SyntaxErrorKind::BadHeader { .. } => Some("a VRML97 file begins with the line `#VRML V2.0 utf8`".into()),
+            SyntaxErrorKind::UnexpectedEof { .. } => Some("the file may be truncated".into()),
+            SyntaxErrorKind::UnterminatedString => Some("add the closing `\"`; inside a string write `\\\"` for a quote".into()),
+            SyntaxErrorKind::TooDeep { .. } => Some("this is far deeper than any real scene; the file may be corrupt".into()),
+            SyntaxErrorKind::GzipTooLarge { .. } => Some("raise the limit only for a file you trust".into()),
+            SyntaxErrorKind::CorruptGzip { .. } => Some("the file may be truncated or not gzip at all".into()),
+            SyntaxErrorKind::WrongFieldType { field_type, .. } => {
+                Some(format!("write {} {}", field_type.describe(), example(*field_type)))
+            }
+            _ => None,
+        }
+    }
+}
+
+fn example(t: FieldType) -> &'static str {
+    match t {
+        FieldType::SFVec3f => "(e.g. `0 1.5 0`)",
+        FieldType::SFRotation => "(e.g. `0 1 0 1.57`)",
+        FieldType::SFColor => "(e.g. `0.8 0.2 0.2`)",
+        FieldType::SFBool => "(in capitals)",
+        FieldType::SFString | FieldType::MFString => "(in double quotes)",
+        _ => "",
+    }
+}
+
+/// A located syntax error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntaxError {
+    pub file: Option<PathBuf>,
+    pub line: usize,
+    pub col: usize,
+    pub kind: SyntaxErrorKind,
+    /// The text of the line the error is on, for showing it with a caret.
+    pub line_text: String,
+}
+
+impl SyntaxError {
+    pub fn location(&self) -> String {
+        let file = self.file.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "<input>".into());
+        format!("{file}:{}:{}", self.line, self.col)
+    }
+}
+
+impl fmt::Display for SyntaxError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: error: {}", self.location(), self.kind)?;
+        if !self.line_text.is_empty() {
+            let caret_pad: String =
+                self.line_text.chars().take(self.col.saturating_sub(1)).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
+            write!(f, "\n  | {}\n  | {}^", self.line_text, caret_pad)?;
+        }
+        if let Some(h) = self.kind.help() {
+            write!(f, "\n  = help: {h}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for SyntaxError {}
+
+/// Why a file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("{}: error: cannot read: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{0}")]
+    Syntax(Box<SyntaxError>),
+}
+
+impl ReadError {
+    pub fn syntax(&self) -> Option<&SyntaxError> {
+        match self {
+            ReadError::Syntax(e) => Some(e),
+            ReadError::Io { .. } => None,
+        }
+    }
+}
+
+/// Something wrong in a file that a VRML browser reads anyway.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Warning {
+    pub file: Option<PathBuf>,
+    pub line: usize,
+    pub col: usize,
+    pub message: String,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let file = self.file.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "<input>".into());
+        write!(f, "{file}:{}:{}: warning: {}", self.line, self.col, self.message)
+    }
+}
+
+/// Line and column (both from 1, columns in characters) of a byte offset, and the text of that line.
+pub fn locate(src: &[u8], offset: usize) -> (usize, usize, String) {
+    let offset = offset.min(src.len());
+    let before = &src[..offset];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let line_start = before.iter().rposition(|&b| b == b'\n').map(|p| p + 1).unwrap_or(0);
+    let col = String::from_utf8_lossy(&src[line_start..offset]).chars().count() + 1;
+    let line_end = src[line_start..].iter().position(|&b| b == b'\n').map(|p| line_start + p).unwrap_or(src.len());
+    let text: String = String::from_utf8_lossy(&src[line_start..line_end]).trim_end_matches('\r').chars().take(160).collect();
+    (line, col, text)
+}
+
+/// The closest of `candidates` to `name`, if it is close enough to be a likely typo.
+pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        let d = edit_distance(&name.to_lowercase(), &c.to_lowercase());
+        if best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
+        }
+    }
+    best.filter(|(d, c)| *d <= (name.chars().count().max(c.chars().count()) / 3).max(1)).map(|(_, c)| c.to_string())
+}
+
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for i in 1..=a.len() {
+        cur[0] = i;
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            cur[j] = (prev[j] + 1).min(cur[j - 1] + 1).min(prev[j - 1] + cost);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}

@@ -1,0 +1,763 @@
+//! The VRML97 reader: bytes (plain or gzip) to a [`Scene`], with located errors and warnings.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use super::error::{ReadError, SyntaxError, SyntaxErrorKind, Warning, locate, suggest};
+use super::lex::{
+    PErr, PResult, commit, describe, expected, float32, float64, hard, ident, int32, peek, peek_number, peek_word,
+    skip_ws, string, sym,
+};
+use super::source;
+use crate::scene::{
+    Access, Builtin, Field, FieldType, FieldValue, GenericItem, Image, InterfaceDecl, Node, NodeId, NodeKind, Proto,
+    ProtoBody, ProtoId, Route, Scene, Statement, schema,
+};
+
+/// Limits that keep hostile input from exhausting memory or the stack.
+#[derive(Debug, Clone)]
+pub struct ReadOptions {
+    /// Deepest nesting of nodes accepted.
+    pub max_depth: usize,
+    /// Largest size a gzip file may expand to.
+    pub max_inflated: u64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions { max_depth: 200, max_inflated: 512 << 20 }
+    }
+}
+
+/// A scene read from a file, with what was wrong in it but readable anyway.
+#[derive(Debug, Clone)]
+pub struct Parsed {
+    pub scene: Scene,
+    pub warnings: Vec<Warning>,
+}
+
+/// Reads a `.wrl` or gzip-compressed `.wrl(.gz)` file. Inline urls that name missing files give warnings.
+pub fn read_file(path: &Path, opts: &ReadOptions) -> Result<Parsed, ReadError> {
+    let bytes = std::fs::read(path).map_err(|source| ReadError::Io { path: path.to_path_buf(), source })?;
+    let text = inflate(&bytes, Some(path), opts)?;
+    let (mut parsed, inline_sites) = parse_text(&text, Some(path.to_path_buf()), opts)?;
+    check_inlines(&mut parsed, path, &text, inline_sites);
+    Ok(parsed)
+}
+
+/// Reads VRML97 from bytes (gzip detected by its magic bytes); `origin` names the file in messages.
+pub fn read_bytes(bytes: &[u8], origin: Option<&Path>, opts: &ReadOptions) -> Result<Parsed, ReadError> {
+    let text = inflate(bytes, origin, opts)?;
+    parse_text(&text, origin.map(Path::to_path_buf), opts).map(|(p, _)| p)
+}
+
+/// Reads VRML97 text held in memory.
+pub fn read_str(text: &str) -> Result<Parsed, ReadError> {
+    read_bytes(text.as_bytes(), None, &ReadOptions::default())
+}
+
+fn inflate<'b>(bytes: &'b [u8], origin: Option<&Path>, opts: &ReadOptions) -> Result<std::borrow::Cow<'b, [u8]>, ReadError> {
+    source::inflate(bytes, opts.max_inflated).map_err(|kind| {
+        let file = origin.map(Path::to_path_buf);
+        ReadError::Syntax(Box::new(SyntaxError { file, line: 1, col: 1, kind, line_text: String::new() }))
+    })
+}
+
+type InlineSites = Vec<(NodeId, usize)>;
+
+fn parse_text(src: &[u8], file: Option<PathBuf>, opts: &ReadOptions) -> Result<(Parsed, InlineSites), ReadError> {
+    let located = |e: PErr| {
+        let offset = src.len() - e.rest_len.min(src.len());
+        let (line, col, line_text) = locate(src, offset);
+        ReadError::Syntax(Box::new(SyntaxError { file: file.clone(), line, col, kind: e.kind, line_text }))
+    };
+    let body = header(src).map_err(located)?;
+    let mut r = Reader::new(src, opts.max_depth);
+    match r.statements(body, None) {
+        Ok((_, stmts)) => r.scene.statements = stmts,
+        Err(nom::Err::Error(e)) | Err(nom::Err::Failure(e)) => return Err(located(e)),
+        Err(nom::Err::Incomplete(_)) => {
+            return Err(located(PErr { rest_len: 0, kind: SyntaxErrorKind::UnexpectedEof { expected: "more input".into() } }));
+        }
+    }
+    r.check_interpolators();
+    let warnings = r
+        .warnings
+        .iter()
+        .map(|(off, message)| {
+            let (line, col, _) = locate(src, *off);
+            Warning { file: file.clone(), line, col, message: message.clone() }
+        })
+        .collect();
+    Ok((Parsed { scene: r.scene, warnings }, r.inline_sites))
+}
+
+fn check_inlines(parsed: &mut Parsed, path: &Path, src: &[u8], sites: InlineSites) {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    for (id, off) in sites {
+        let urls: Vec<String> = parsed
+            .scene
+            .field_value(id, "url")
+            .map(|v| v.as_strings().into_iter().map(str::to_string).collect())
+            .unwrap_or_default();
+        let local: Vec<&String> = urls.iter().filter(|u| !u.contains("://") || u.starts_with("file:")).collect();
+        if local.is_empty() {
+            continue;
+        }
+        if !local.iter().any(|u| dir.join(u.trim_start_matches("file://")).exists()) {
+            let (line, col, _) = locate(src, off);
+            parsed.warnings.push(Warning {
+                file: Some(path.to_path_buf()),
+                line,
+                col,
+                message: format!("Inline file {} not found; the Inline stays empty", local[0]),
+            });
+        }
+    }
+}
+
+fn header(src: &[u8]) -> Result<&[u8], PErr> {
+    let src_nobom = src.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(src);
+    if src_nobom.starts_with(b"#VRML V2.0 utf8") {
+        let rest = &src_nobom[15..];
+        // Anything after the header on its line is a comment (exporters put their name there).
+        let end = rest.iter().position(|&b| b == b'\n' || b == b'\r').unwrap_or(rest.len());
+        return Ok(&rest[end..]);
+    }
+    let first_line: String = String::from_utf8_lossy(&src_nobom[..src_nobom.len().min(40)])
+        .lines()
+        .next()
+        .unwrap_or("")
+        .chars()
+        .filter(|c| !c.is_control())
+        .collect();
+    Err(PErr { rest_len: src.len(), kind: SyntaxErrorKind::BadHeader { found: first_line } })
+}
+
+#[derive(Default)]
+struct Scope {
+    defs: HashMap<String, NodeId>,
+    protos: HashMap<String, ProtoId>,
+    /// The interface of the PROTO whose body this scope is, for checking `IS`.
+    interface: Option<Vec<InterfaceDecl>>,
+}
+
+struct Reader<'a> {
+    src: &'a [u8],
+    scene: Scene,
+    warnings: Vec<(usize, String)>,
+    depth: usize,
+    max_depth: usize,
+    scopes: Vec<Scope>,
+    inline_sites: Vec<(NodeId, usize)>,
+    interpolator_sites: Vec<(NodeId, usize)>,
+}
+
+impl<'a> Reader<'a> {
+    fn new(src: &'a [u8], max_depth: usize) -> Self {
+        Reader {
+            src,
+            scene: Scene::default(),
+            warnings: Vec::new(),
+            depth: 0,
+            max_depth,
+            scopes: vec![Scope::default()],
+            inline_sites: Vec::new(),
+            interpolator_sites: Vec::new(),
+        }
+    }
+
+    fn offset(&self, i: &[u8]) -> usize {
+        self.src.len() - skip_ws(i).len()
+    }
+
+    fn warn(&mut self, i: &[u8], msg: String) {
+        let off = self.offset(i);
+        self.warnings.push((off, msg));
+    }
+
+    fn scope(&mut self) -> &mut Scope {
+        self.scopes.last_mut().expect("there is always a scope")
+    }
+
+    fn lookup_proto(&self, name: &str) -> Option<ProtoId> {
+        self.scopes.iter().rev().find_map(|s| s.protos.get(name).copied())
+    }
+
+    /// Statements up to the end of input, or up to (not including) the byte `until`.
+    fn statements(&mut self, mut i: &'a [u8], until: Option<u8>) -> PResult<'a, Vec<Statement>> {
+        let mut out = Vec::new();
+        loop {
+            i = skip_ws(i);
+            match (i.first(), until) {
+                (None, None) => return Ok((i, out)),
+                (None, Some(c)) => return expected(i, &format!("`{}`", c as char)),
+                (Some(&b), Some(c)) if b == c => return Ok((i, out)),
+                _ => {}
+            }
+            let (rest, s) = self.statement(i)?;
+            out.push(s);
+            i = rest;
+        }
+    }
+
+    fn statement(&mut self, i: &'a [u8]) -> PResult<'a, Statement> {
+        let (rest, word) = commit(ident(i), i, "a node, PROTO, EXTERNPROTO or ROUTE")?;
+        match word {
+            b"PROTO" => self.proto(rest).map(|(r, p)| (r, Statement::Proto(p))),
+            b"EXTERNPROTO" => self.externproto(rest).map(|(r, p)| (r, Statement::Proto(p))),
+            b"ROUTE" => self.route(rest).map(|(r, rt)| (r, Statement::Route(rt))),
+            _ => self.node_statement(i).map(|(r, n)| (r, Statement::Node(n))),
+        }
+    }
+
+    /// `DEF name Node { … }`, `USE name` or `Node { … }`.
+    fn node_statement(&mut self, i: &'a [u8]) -> PResult<'a, NodeId> {
+        let (rest, word) = commit(ident(i), i, "a node")?;
+        match word {
+            b"USE" => {
+                let (rest2, name) = commit(ident(rest), rest, "the DEF name after USE")?;
+                let name = String::from_utf8_lossy(name).into_owned();
+                match self.scopes.last().and_then(|s| s.defs.get(&name)) {
+                    Some(&id) => Ok((rest2, id)),
+                    None => {
+                        let suggestion = suggest(&name, self.scopes.last().unwrap().defs.keys().map(String::as_str));
+                        hard(skip_ws(rest), SyntaxErrorKind::UnknownDef { name, suggestion })
+                    }
+                }
+            }
+            b"DEF" => {
+                let (rest2, name) = commit(ident(rest), rest, "a name after DEF")?;
+                let name = String::from_utf8_lossy(name).into_owned();
+                let (rest3, id) = self.node(rest2, Some(name.clone()))?;
+                self.scope().defs.insert(name, id);
+                Ok((rest3, id))
+            }
+            _ => self.node(i, None),
+        }
+    }
+
+    fn node(&mut self, i: &'a [u8], def: Option<String>) -> PResult<'a, NodeId> {
+        let start = skip_ws(i);
+        let (rest, tname) = commit(ident(i), i, "a node type")?;
+        let tname = String::from_utf8_lossy(tname).into_owned();
+        let kind = if let Some(p) = self.lookup_proto(&tname) {
+            NodeKind::Proto(p)
+        } else if let Some(b) = Builtin::from_name(&tname) {
+            NodeKind::Builtin(b)
+        } else {
+            if matches!(tname.as_str(), "IS" | "TO" | "NULL" | "TRUE" | "FALSE") {
+                return expected(start, "a node type");
+            }
+            let known = Builtin::ALL.iter().map(|b| b.name());
+            let hint = suggest(&tname, known).map(|s| format!(" (did you mean {s}?)")).unwrap_or_default();
+            self.warn(start, format!("unknown node type {tname}{hint}: not VRML97 and not declared by a PROTO; kept as written"));
+            NodeKind::Unknown
+        };
+        let open = skip_ws(rest);
+        let Ok((mut i, ())) = sym(b'{')(open) else {
+            return expected(open, &format!("`{{` after the node type {tname}"));
+        };
+        self.depth += 1;
+        if self.depth > self.max_depth {
+            return hard(start, SyntaxErrorKind::TooDeep { limit: self.max_depth });
+        }
+        let mut node = Node::new(tname.clone(), kind);
+        node.def = def;
+        // The node takes its id before its children do, so ids follow the order of the file.
+        let id = self.scene.add_node(Node::new(String::new(), kind));
+        match kind {
+            NodeKind::Builtin(Builtin::Inline) => self.inline_sites.push((id, self.offset(start))),
+            NodeKind::Builtin(b) if b.is_interpolator() => self.interpolator_sites.push((id, self.offset(start))),
+            _ => {}
+        }
+        loop {
+            i = skip_ws(i);
+            if i.first() == Some(&b'}') {
+                i = &i[1..];
+                break;
+            }
+            if i.is_empty() {
+                let (line, _, _) = locate(self.src, self.offset(start));
+                return expected(i, &format!("`}}` closing the {tname} opened on line {line}"));
+            }
+            let (rest, fname) = commit(ident(i), i, &format!("a field of {tname} or `}}`"))?;
+            match fname {
+                b"ROUTE" => {
+                    let (r, rt) = self.route(rest)?;
+                    node.inner.push(Statement::Route(rt));
+                    i = r;
+                    continue;
+                }
+                b"PROTO" => {
+                    let (r, p) = self.proto(rest)?;
+                    node.inner.push(Statement::Proto(p));
+                    i = r;
+                    continue;
+                }
+                b"EXTERNPROTO" => {
+                    let (r, p) = self.externproto(rest)?;
+                    node.inner.push(Statement::Proto(p));
+                    i = r;
+                    continue;
+                }
+                _ => {}
+            }
+            if kind == NodeKind::Builtin(Builtin::Script)
+                && let Some(access) = Access::from_keyword(fname)
+            {
+                let (r, d) = self.decl(rest, access, true, true)?;
+                node.decls.push(d);
+                i = r;
+                continue;
+            }
+            let fname_s = String::from_utf8_lossy(fname).into_owned();
+            let (r, value) = self.field_value(rest, i, &node, &fname_s)?;
+            node.fields.push(Field { name: fname_s, value });
+            i = r;
+        }
+        self.depth -= 1;
+        *self.scene.node_mut(id) = node;
+        Ok((i, id))
+    }
+
+    /// The value of field `fname` of `node`, typed by the node type's interface.
+    fn field_value(&mut self, i: &'a [u8], at: &'a [u8], node: &Node, fname: &str) -> PResult<'a, FieldValue> {
+        if peek_word(i, b"IS") {
+            let (r, _) = ident(i)?;
+            let (r, target) = commit(ident(r), r, "an interface field name after IS")?;
+            let target = String::from_utf8_lossy(target).into_owned();
+            match self.scopes.last().and_then(|s| s.interface.as_ref()) {
+                None => self.warn(at, format!("`{fname} IS {target}` outside a PROTO body")),
+                Some(iface) if !iface.iter().any(|d| d.name == target) => {
+                    let names: Vec<String> = iface.iter().map(|d| d.name.clone()).collect();
+                    let hint = suggest(&target, names.iter().map(String::as_str))
+                        .map(|s| format!(" (did you mean {s}?)"))
+                        .unwrap_or_default();
+                    self.warn(at, format!("`IS {target}`: the PROTO declares no such field{hint}"))
+                }
+                _ => {}
+            }
+            return Ok((r, FieldValue::Is(target)));
+        }
+        let decl = match node.kind {
+            NodeKind::Builtin(b) => schema::decl(b, fname).map(|d| (d.access, d.field_type)),
+            NodeKind::Proto(p) => self.scene.proto(p).decl(fname).map(|d| (d.access, d.field_type)),
+            NodeKind::Unknown => None,
+        }
+        .or_else(|| node.decls.iter().find(|d| d.name == fname).map(|d| (d.access, d.field_type)));
+        match decl {
+            Some((access @ (Access::EventIn | Access::EventOut), _)) => hard(
+                skip_ws(at),
+                SyntaxErrorKind::EventGivenValue { node: node.type_name.clone(), field: fname.into(), access: access.keyword() },
+            ),
+            Some((_, ft)) => self.value(i, ft, &node.type_name, fname),
+            None => {
+                if node.kind != NodeKind::Unknown {
+                    let names: Vec<String> = match node.kind {
+                        NodeKind::Builtin(b) => schema::interface(b).iter().map(|d| d.name.clone()).collect(),
+                        NodeKind::Proto(p) => self.scene.proto(p).interface.iter().map(|d| d.name.clone()).collect(),
+                        NodeKind::Unknown => Vec::new(),
+                    };
+                    let hint =
+                        suggest(fname, names.iter().map(String::as_str)).map(|s| format!(" (did you mean {s}?)")).unwrap_or_default();
+                    self.warn(at, format!("{} has no field {fname}{hint}; kept as written", node.type_name));
+                }
+                self.generic(i)
+            }
+        }
+    }
+
+    /// A value of a declared type.
+    fn value(&mut self, i: &'a [u8], ft: FieldType, node: &str, field: &str) -> PResult<'a, FieldValue> {
+        let wrong = |i: &'a [u8]| -> PResult<'a, FieldValue> {
+            if skip_ws(i).is_empty() {
+                return hard(i, SyntaxErrorKind::UnexpectedEof { expected: format!("a value for {field}: {}", ft.describe()) });
+            }
+            hard(
+                skip_ws(i),
+                SyntaxErrorKind::WrongFieldType { node: node.into(), field: field.into(), field_type: ft, found: describe(i) },
+            )
+        };
+        macro_rules! sf {
+            ($p:expr) => {
+                match $p(i) {
+                    Ok(ok) => Ok(ok),
+                    Err(nom::Err::Error(_)) => return wrong(i),
+                    Err(e) => Err(e),
+                }
+            };
+        }
+        macro_rules! mf {
+            ($elem:expr, $ctor:path) => {{
+                let mut out = Vec::new();
+                if let Ok((mut r, ())) = sym(b'[')(i) {
+                    loop {
+                        r = skip_ws(r);
+                        if r.first() == Some(&b']') {
+                            break Ok((&r[1..], $ctor(out)));
+                        }
+                        match $elem(r) {
+                            Ok((r2, v)) => {
+                                out.push(v);
+                                r = r2;
+                            }
+                            Err(nom::Err::Error(_)) if out.is_empty() => return wrong(r),
+                            Err(nom::Err::Error(_)) => {
+                                return commit(soft_err(r), r, &format!("another value of {field} or `]`"));
+                            }
+                            Err(e) => return Err(e),
+                        }
+                    }
+                } else {
+                    match $elem(i) {
+                        Ok((r, v)) => Ok((r, $ctor(vec![v]))),
+                        Err(nom::Err::Error(_)) => wrong(i),
+                        Err(e) => Err(e),
+                    }
+                }
+            }};
+        }
+        match ft {
+            FieldType::SFBool => sf!(boolean).map(|(r, v)| (r, FieldValue::Bool(v))),
+            FieldType::SFFloat => sf!(float32).map(|(r, v)| (r, FieldValue::Float(v))),
+            FieldType::SFTime => sf!(float64).map(|(r, v)| (r, FieldValue::Time(v))),
+            FieldType::SFInt32 => sf!(int32).map(|(r, v)| (r, FieldValue::Int32(v))),
+            FieldType::SFString => sf!(string).map(|(r, v)| (r, FieldValue::String(v))),
+            FieldType::SFVec2f => sf!(vec2).map(|(r, v)| (r, FieldValue::Vec2f(v))),
+            FieldType::SFVec3f => sf!(vec3).map(|(r, v)| (r, FieldValue::Vec3f(v))),
+            FieldType::SFColor => sf!(vec3).map(|(r, v)| (r, FieldValue::Color(v))),
+            FieldType::SFRotation => {
+                let (r, v) = sf!(rotation)?;
+                self.check_axis(i, &[v]);
+                Ok((r, FieldValue::Rotation(v)))
+            }
+            FieldType::SFImage => self.image(i).or_else(|e| match e {
+                nom::Err::Error(_) => wrong(i),
+                e => Err(e),
+            }),
+            FieldType::SFNode => {
+                if peek_word(i, b"NULL") {
+                    let (r, _) = ident(i)?;
+                    return Ok((r, FieldValue::Node(None)));
+                }
+                match ident(i) {
+                    Ok(_) => self.node_statement(i).map(|(r, id)| (r, FieldValue::Node(Some(id)))),
+                    Err(_) => wrong(i),
+                }
+            }
+            FieldType::MFNode => {
+                if let Ok((mut r, ())) = sym(b'[')(i) {
+                    let mut out = Vec::new();
+                    loop {
+                        r = skip_ws(r);
+                        if r.first() == Some(&b']') {
+                            return Ok((&r[1..], FieldValue::MNode(out)));
+                        }
+                        if ident(r).is_err() {
+                            return expected(r, &format!("a node or `]` in {field}"));
+                        }
+                        let (r2, id) = self.node_statement(r)?;
+                        out.push(id);
+                        r = r2;
+                    }
+                }
+                if peek_word(i, b"NULL") {
+                    let (r, _) = ident(i)?;
+                    return Ok((r, FieldValue::MNode(Vec::new())));
+                }
+                match ident(i) {
+                    Ok(_) => self.node_statement(i).map(|(r, id)| (r, FieldValue::MNode(vec![id]))),
+                    Err(_) => wrong(i),
+                }
+            }
+            FieldType::MFFloat => mf!(float32, FieldValue::MFloat),
+            FieldType::MFInt32 => mf!(int32, FieldValue::MInt32),
+            FieldType::MFTime => mf!(float64, FieldValue::MTime),
+            FieldType::MFString => mf!(string, FieldValue::MString),
+            FieldType::MFVec2f => mf!(vec2, FieldValue::MVec2f),
+            FieldType::MFVec3f => mf!(vec3, FieldValue::MVec3f),
+            FieldType::MFColor => mf!(vec3, FieldValue::MColor),
+            FieldType::MFRotation => {
+                let (r, v) = mf!(rotation, FieldValue::MRotation)?;
+                if let FieldValue::MRotation(rs) = &v {
+                    self.check_axis(i, rs);
+                }
+                Ok((r, v))
+            }
+        }
+    }
+
+    fn check_axis(&mut self, at: &[u8], rs: &[[f32; 4]]) {
+        if let Some(r) = rs.iter().find(|r| r[0] == 0.0 && r[1] == 0.0 && r[2] == 0.0) {
+            self.warn(at, format!("rotation axis {} {} {} has zero length; read as no rotation", r[0], r[1], r[2]));
+        }
+    }
+
+    fn image(&mut self, i: &'a [u8]) -> PResult<'a, FieldValue> {
+        let (r, w) = int32(i)?;
+        let (r, h) = commit(int32(r), r, "the image height")?;
+        let (mut r, c) = commit(int32(r), r, "the number of components")?;
+        if w < 0 || h < 0 || !(0..=4).contains(&c) {
+            return expected(i, "an image size `width height components` (components 0 to 4)");
+        }
+        let n = (w as u64) * (h as u64);
+        let mut pixels = Vec::new();
+        for _ in 0..n {
+            let (r2, p) = commit(int32(r), r, &format!("{n} pixel values"))?;
+            pixels.push(p as u32);
+            r = r2;
+        }
+        Ok((r, FieldValue::Image(Image { width: w as u32, height: h as u32, components: c as u32, pixels })))
+    }
+
+    /// A value nobody declared a type for, read by its shape.
+    fn generic(&mut self, i: &'a [u8]) -> PResult<'a, FieldValue> {
+        if let Ok((mut r, ())) = sym(b'[')(i) {
+            let mut items = Vec::new();
+            loop {
+                r = skip_ws(r);
+                if r.first() == Some(&b']') {
+                    return Ok((&r[1..], FieldValue::Generic { items, bracketed: true }));
+                }
+                let (r2, item) = self.generic_item(r)?;
+                items.push(item);
+                r = r2;
+            }
+        }
+        let (mut r, first) = self.generic_item(i)?;
+        let mut items = vec![first];
+        if matches!(items[0], GenericItem::Number(_)) {
+            while peek_number(r) {
+                let (r2, v) = float64(r)?;
+                items.push(GenericItem::Number(v));
+                r = r2;
+            }
+        }
+        Ok((r, FieldValue::Generic { items, bracketed: false }))
+    }
+
+    fn generic_item(&mut self, i: &'a [u8]) -> PResult<'a, GenericItem> {
+        if peek(i, b'"') {
+            return string(i).map(|(r, s)| (r, GenericItem::String(s)));
+        }
+        if peek_number(i) {
+            return float64(i).map(|(r, v)| (r, GenericItem::Number(v)));
+        }
+        let Ok((r, w)) = ident(i) else {
+            return expected(i, "a value");
+        };
+        match w {
+            b"TRUE" => Ok((r, GenericItem::Bool(true))),
+            b"FALSE" => Ok((r, GenericItem::Bool(false))),
+            b"NULL" => Ok((r, GenericItem::Null)),
+            b"USE" | b"DEF" => self.node_statement(i).map(|(r, id)| (r, GenericItem::Node(id))),
+            _ if peek(r, b'{') => self.node_statement(i).map(|(r, id)| (r, GenericItem::Node(id))),
+            _ => Ok((r, GenericItem::Word(String::from_utf8_lossy(w).into_owned()))),
+        }
+    }
+
+    /// One interface declaration: `access type name [value]`.
+    fn decl(&mut self, i: &'a [u8], access: Access, with_values: bool, allow_is: bool) -> PResult<'a, InterfaceDecl> {
+        let (r, tname) = commit(ident(i), i, "a field type such as SFVec3f")?;
+        let tname_s = String::from_utf8_lossy(tname).into_owned();
+        let Some(ft) = FieldType::from_name(&tname_s) else {
+            let suggestion = suggest(&tname_s, FieldType::ALL.iter().map(|t| t.name()));
+            return hard(skip_ws(i), SyntaxErrorKind::UnknownFieldType { found: tname_s, suggestion });
+        };
+        let (r, name) = commit(ident(r), r, "the name of the field")?;
+        let name = String::from_utf8_lossy(name).into_owned();
+        if allow_is && peek_word(r, b"IS") {
+            let (r, _) = ident(r)?;
+            let (r, target) = commit(ident(r), r, "an interface field name after IS")?;
+            let target = String::from_utf8_lossy(target).into_owned();
+            return Ok((r, InterfaceDecl { access, field_type: ft, name, value: Some(FieldValue::Is(target)) }));
+        }
+        let has_value = with_values && matches!(access, Access::Field | Access::ExposedField);
+        let (r, value) = if has_value {
+            let (r, v) = self.value(r, ft, "the interface", &name)?;
+            (r, Some(v))
+        } else {
+            (r, None)
+        };
+        Ok((r, InterfaceDecl { access, field_type: ft, name, value }))
+    }
+
+    fn interface(&mut self, i: &'a [u8], with_values: bool) -> PResult<'a, Vec<InterfaceDecl>> {
+        let Ok((mut r, ())) = sym(b'[')(i) else {
+            return expected(i, "`[` opening the interface declarations");
+        };
+        let mut out = Vec::new();
+        loop {
+            r = skip_ws(r);
+            if r.first() == Some(&b']') {
+                return Ok((&r[1..], out));
+            }
+            let (r2, kw) = commit(ident(r), r, "field, exposedField, eventIn, eventOut or `]`")?;
+            let Some(access) = Access::from_keyword(kw) else {
+                return expected(r, "field, exposedField, eventIn, eventOut or `]`");
+            };
+            let (r3, d) = self.decl(r2, access, with_values, false)?;
+            out.push(d);
+            r = r3;
+        }
+    }
+
+    fn proto_name(&mut self, i: &'a [u8]) -> PResult<'a, String> {
+        let (r, name) = commit(ident(i), i, "the PROTO's name")?;
+        Ok((r, String::from_utf8_lossy(name).into_owned()))
+    }
+
+    fn proto(&mut self, i: &'a [u8]) -> PResult<'a, ProtoId> {
+        let (r, name) = self.proto_name(i)?;
+        let (r, iface) = self.interface(r, true)?;
+        let Ok((r, ())) = sym(b'{')(r) else {
+            return expected(r, &format!("`{{` opening the body of PROTO {name}"));
+        };
+        self.scopes.push(Scope { interface: Some(iface.clone()), ..Scope::default() });
+        let body = self.statements(r, Some(b'}'));
+        self.scopes.pop();
+        let (r, stmts) = body?;
+        let r = &skip_ws(r)[1..];
+        Ok((r, self.register_proto(Proto { name, interface: iface, body: ProtoBody::Inline(stmts) })))
+    }
+
+    fn externproto(&mut self, i: &'a [u8]) -> PResult<'a, ProtoId> {
+        let (r, name) = self.proto_name(i)?;
+        let (r, iface) = self.interface(r, false)?;
+        let (r, urls) = self.value(r, FieldType::MFString, &format!("EXTERNPROTO {name}"), "url")?;
+        let urls = match urls {
+            FieldValue::MString(v) => v,
+            _ => Vec::new(),
+        };
+        Ok((r, self.register_proto(Proto { name, interface: iface, body: ProtoBody::Extern(urls) })))
+    }
+
+    fn register_proto(&mut self, p: Proto) -> ProtoId {
+        let name = p.name.clone();
+        self.scene.protos.push(p);
+        let id = ProtoId((self.scene.protos.len() - 1) as u32);
+        self.scope().protos.insert(name, id);
+        id
+    }
+
+    /// `ROUTE node.eventOut TO node.eventIn` (after the keyword).
+    fn route(&mut self, i: &'a [u8]) -> PResult<'a, Route> {
+        let (r, (from, from_field)) = self.route_end(i, "the source node of the ROUTE")?;
+        let Ok((r, kw)) = ident(r) else { return expected(r, "TO") };
+        if kw != b"TO" {
+            return expected(r, "TO");
+        }
+        let (r, (to, to_field)) = self.route_end(r, "the destination node of the ROUTE")?;
+        for (id, field, at) in [(from, &from_field, i), (to, &to_field, r)] {
+            let node = self.scene.node(id);
+            if node.kind == NodeKind::Unknown {
+                continue;
+            }
+            let base = crate::scene::eval::event_base(field);
+            if self.scene.decl_of(id, field).is_none() && self.scene.decl_of(id, base).is_none() {
+                let msg = format!("ROUTE: {} has no field or event {field}", node.type_name);
+                self.warn(at, msg);
+            }
+        }
+        Ok((r, Route { from, from_field, to, to_field }))
+    }
+
+    fn route_end(&mut self, i: &'a [u8], what: &str) -> PResult<'a, (NodeId, String)> {
+        let (r, name) = commit(ident(i), i, what)?;
+        let name_s = String::from_utf8_lossy(name).into_owned();
+        let Ok((r, ())) = sym(b'.')(r) else {
+            return expected(r, &format!("`.` and an event name after {name_s}"));
+        };
+        let (r, field) = commit(ident(r), r, "an event name")?;
+        let Some(&id) = self.scopes.last().and_then(|s| s.defs.get(&name_s)) else {
+            let suggestion = suggest(&name_s, self.scopes.last().unwrap().defs.keys().map(String::as_str));
+            return hard(skip_ws(i), SyntaxErrorKind::UnknownRouteNode { name: name_s, suggestion });
+        };
+        Ok((r, (id, String::from_utf8_lossy(field).into_owned())))
+    }
+
+    /// Interpolators whose key and keyValue counts differ are played on the shorter of the two, as browsers
+    /// do; say so.
+    fn check_interpolators(&mut self) {
+        for (id, off) in std::mem::take(&mut self.interpolator_sites) {
+            let keys = self.scene.field_value(id, "key").map(|v| v.len()).unwrap_or(0);
+            let values = self.scene.field_value(id, "keyValue").map(|v| v.len()).unwrap_or(0);
+            let per_key = match self.scene.node(id).builtin() {
+                Some(Builtin::CoordinateInterpolator | Builtin::NormalInterpolator) if keys > 0 => values / keys.max(1),
+                _ => 1,
+            };
+            let mismatch = match self.scene.node(id).builtin() {
+                Some(Builtin::CoordinateInterpolator | Builtin::NormalInterpolator) => keys > 0 && values % keys != 0,
+                _ => keys != values,
+            };
+            if mismatch {
+                let name = self.scene.node(id).def.clone().unwrap_or_else(|| self.scene.node(id).type_name.clone());
+                let used = keys.min(values / per_key.max(1));
+                self.warnings.push((
+                    off,
+                    format!("{name} has {keys} keys but {values} keyValues; the first {used} of each are used"),
+                ));
+            }
+        }
+    }
+}
+
+fn soft_err<'a>(i: &'a [u8]) -> PResult<'a, FieldValue> {
+    super::lex::soft(i, "a value")
+}
+
+fn boolean(i: &[u8]) -> PResult<'_, bool> {
+    match ident(i) {
+        Ok((r, b"TRUE")) => Ok((r, true)),
+        Ok((r, b"FALSE")) => Ok((r, false)),
+        _ => super::lex::soft(i, "TRUE or FALSE"),
+    }
+}
+
+fn vec2(i: &[u8]) -> PResult<'_, [f32; 2]> {
+    let (r, x) = float32(i)?;
+    let (r, y) = commit(float32(r), r, "the second number of a 2D vector")?;
+    Ok((r, [x, y]))
+}
+
+fn vec3(i: &[u8]) -> PResult<'_, [f32; 3]> {
+    let (r, x) = float32(i)?;
+    let (r, y) = commit(float32(r), r, "the second of 3 numbers")?;
+    let (r, z) = commit(float32(r), r, "the third of 3 numbers")?;
+    Ok((r, [x, y, z]))
+}
+
+fn rotation(i: &[u8]) -> PResult<'_, [f32; 4]> {
+    let (r, x) = float32(i)?;
+    let (r, y) = commit(float32(r), r, "the axis y of a rotation (x y z angle)")?;
+    let (r, z) = commit(float32(r), r, "the axis z of a rotation (x y z angle)")?;
+    let (r, a) = commit(float32(r), r, "the angle of a rotation (x y z angle)")?;
+    Ok((r, [x, y, z, a]))
+}
+
+/// Reads the built-in node table (`scene/schema.txt`): `Name [ interface ]` entries.
+pub fn parse_schema(text: &str) -> Result<Vec<(String, Vec<InterfaceDecl>)>, String> {
+    let src = text.as_bytes();
+    let mut r = Reader::new(src, 8);
+    let mut i = src;
+    let mut out = Vec::new();
+    loop {
+        i = skip_ws(i);
+        if i.is_empty() {
+            return Ok(out);
+        }
+        let step = (|| {
+            let (rest, name) = ident(i)?;
+            let (rest, iface) = r.interface(rest, true)?;
+            Ok::<_, nom::Err<PErr>>((rest, (String::from_utf8_lossy(name).into_owned(), iface)))
+        })();
+        match step {
+            Ok((rest, entry)) => {
+                out.push(entry);
+                i = rest;
+            }
+            Err(_) => return Err(format!("schema.txt: bad entry near {:?}", describe(i))),
+        }
+    }
+}
