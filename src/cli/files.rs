@@ -111,8 +111,14 @@ pub fn pose(file: &Path, motion_name: Option<&str>, time: f64, as_json: bool) ->
         None => None,
         Some(name) => Some(motion::find_motion(&motions, &p.scene, name).ok_or_else(|| {
             let names: Vec<&str> = motions.iter().map(|m| m.name.as_str()).collect();
-            let hint = vrml::error::suggest(name, names.iter().copied()).map(|s| format!("; did you mean {s}?")).unwrap_or_default();
-            format!("error: {} has no motion {name}{hint} (its motions: {})", file.display(), if names.is_empty() { "none".into() } else { names.join(", ") })
+            let hint = vrml::error::suggest(name, names.iter().copied())
+                .map(|s| format!("; did you mean {s}?"))
+                .unwrap_or_default();
+            format!(
+                "error: {} has no motion {name}{hint} (its motions: {})",
+                file.display(),
+                if names.is_empty() { "none".into() } else { names.join(", ") }
+            )
         })?),
     };
     let report = summary::pose(&p.scene, time, chosen);

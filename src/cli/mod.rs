@@ -8,7 +8,11 @@ use std::process::ExitCode;
 use clap::{CommandFactory, Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "animdb", version, about = "Build new 3D animations by reusing the models and motions of an animation database")]
+#[command(
+    name = "animdb",
+    version,
+    about = "Build new 3D animations by reusing the models and motions of an animation database"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

@@ -127,7 +127,8 @@ pub fn interpolate(kind: Builtin, key: &FieldValue, key_value: &FieldValue, f: f
             let q = math::slerp(&math::quat(v[i]), &math::quat(v[j]), w);
             Some(FieldValue::Rotation(if i == j || w == 0.0 { v[i] } else { math::rotation(&q) }))
         }
-        (Builtin::PositionInterpolator, FieldValue::MVec3f(v)) | (Builtin::ColorInterpolator, FieldValue::MColor(v)) => {
+        (Builtin::PositionInterpolator, FieldValue::MVec3f(v))
+        | (Builtin::ColorInterpolator, FieldValue::MColor(v)) => {
             let n = keys.len().min(v.len());
             if n == 0 {
                 return None;
@@ -149,7 +150,7 @@ pub fn interpolate(kind: Builtin, key: &FieldValue, key_value: &FieldValue, f: f
                 return None;
             }
             let per = v.len() / keys.len();
-            let n = keys.len().min(if per == 0 { 0 } else { v.len() / per });
+            let n = keys.len().min(v.len().checked_div(per).unwrap_or(0));
             if n == 0 || per == 0 {
                 return None;
             }
@@ -338,7 +339,9 @@ impl Evaluation<'_> {
             _ => {
                 let mut k = Vec::new();
                 for f in &node.fields {
-                    self.resolved(id, &f.name, inst).map(|v| v.for_each_node(|c| k.push(c)));
+                    if let Some(v) = self.resolved(id, &f.name, inst) {
+                        v.for_each_node(|c| k.push(c))
+                    }
                 }
                 k
             }
@@ -365,7 +368,8 @@ mod tests {
         .unwrap();
         let s = &p.scene;
         let x = s.find_def("X").unwrap();
-        let at = |t: f64| evaluate(s, t, &EvalOptions::default()).value(x, "translation").unwrap().as_vec3().unwrap()[0];
+        let at =
+            |t: f64| evaluate(s, t, &EvalOptions::default()).value(x, "translation").unwrap().as_vec3().unwrap()[0];
         assert_eq!(at(0.0), 0.0);
         assert_eq!(at(1.0), 2.0);
         assert_eq!(at(5.0), 2.0); // second cycle

@@ -82,7 +82,13 @@ mod tests {
 
     #[test]
     fn transform_order() {
-        let m = transform_matrix([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0, std::f32::consts::FRAC_PI_2], [1.0; 3], [0.0, 0.0, 1.0, 0.0]);
+        let m = transform_matrix(
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0, std::f32::consts::FRAC_PI_2],
+            [1.0; 3],
+            [0.0, 0.0, 1.0, 0.0],
+        );
         // The point (1,1,0) is 1 right of the centre (0,1,0); a quarter turn about z puts it 1 above it.
         let p = apply(&m, Vec3::new(1.0, 1.0, 0.0));
         assert!((p - Vec3::new(1.0, 2.0, 0.0)).norm() < 1e-6, "{p}");

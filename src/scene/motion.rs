@@ -54,8 +54,19 @@ impl Motion {
     }
 }
 
-const CLOCK_SUFFIXES: [&str; 9] =
-    ["_TimeSensor", "TimeSensor", "_Timer", "_Time", "_Clock", "Timer", "Time", "Clock", "_TS"];
+const CLOCK_SUFFIXES: [&str; 11] = [
+    "_TimeSensor",
+    "TimeSensor",
+    "_TimeSource",
+    "TimeSource",
+    "_Timer",
+    "_Time",
+    "_Clock",
+    "Timer",
+    "Time",
+    "Clock",
+    "_TS",
+];
 
 /// The motion name a TimeSensor's DEF name suggests.
 pub fn motion_name(def: &str) -> String {
@@ -111,6 +122,7 @@ pub fn motions(scene: &Scene) -> Vec<Motion> {
 /// The motion called `name` (its derived name, or its TimeSensor's DEF name), ignoring case.
 pub fn find_motion<'m>(motions: &'m [Motion], scene: &Scene, name: &str) -> Option<&'m Motion> {
     motions.iter().find(|m| {
-        m.name.eq_ignore_ascii_case(name) || scene.node(m.sensor).def.as_deref().is_some_and(|d| d.eq_ignore_ascii_case(name))
+        m.name.eq_ignore_ascii_case(name)
+            || scene.node(m.sensor).def.as_deref().is_some_and(|d| d.eq_ignore_ascii_case(name))
     })
 }

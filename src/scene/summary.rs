@@ -55,7 +55,10 @@ pub struct MotionInfo {
 
 fn label(scene: &Scene, id: NodeId) -> String {
     let n = scene.node(id);
-    n.def.clone().or_else(|| n.field("name").and_then(|v| v.as_str()).map(str::to_string)).unwrap_or_else(|| n.type_name.clone())
+    n.def
+        .clone()
+        .or_else(|| n.field("name").and_then(|v| v.as_str()).map(str::to_string))
+        .unwrap_or_else(|| n.type_name.clone())
 }
 
 /// Nodes that hold nothing to look at: bindables, sensors, interpolators, scripts, info.
@@ -100,7 +103,11 @@ pub fn models(scene: &Scene) -> Vec<ModelInfo> {
             let nodes = subtree(scene, id);
             let shapes = nodes.iter().filter(|n| scene.node(**n).builtin() == Some(Builtin::Shape)).count();
             let humanoid = scene.node(id).hanim() == Some(HAnim::Humanoid);
-            (shapes > 0 || humanoid).then(|| ModelInfo { name: label(scene, id), node_type: scene.node(id).type_name.clone(), shapes })
+            (shapes > 0 || humanoid).then(|| ModelInfo {
+                name: label(scene, id),
+                node_type: scene.node(id).type_name.clone(),
+                shapes,
+            })
         })
         .collect()
 }
@@ -194,11 +201,18 @@ pub fn pose(scene: &Scene, t: f64, motion: Option<&Motion>) -> PoseReport {
         }
         let node = scene.node(p.node);
         let is_joint = node.hanim() == Some(HAnim::Joint);
-        if !is_joint && node.def.is_none() {
+        // Named nodes with a place of their own: grouping nodes, shapes, segments, sites, PROTO instances.
+        let placed = node.builtin().is_some_and(|b| b.is_grouping() || b == Builtin::Shape)
+            || node.hanim().is_some()
+            || matches!(node.kind, super::NodeKind::Proto(_));
+        if !is_joint && (node.def.is_none() || !placed) {
             continue;
         }
         let local = if is_joint {
-            ev.resolved(p.node, "center", &p.instances).and_then(|v| v.as_vec3()).map(math::vec3).unwrap_or(Vec3::zeros())
+            ev.resolved(p.node, "center", &p.instances)
+                .and_then(|v| v.as_vec3())
+                .map(math::vec3)
+                .unwrap_or(Vec3::zeros())
         } else {
             Vec3::zeros()
         };

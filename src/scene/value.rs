@@ -156,7 +156,10 @@ pub enum FieldValue {
     /// `field IS interfaceField` inside a PROTO body.
     Is(String),
     /// A value of undeclared type; `bracketed` records whether it was written as a `[ … ]` list.
-    Generic { items: Vec<GenericItem>, bracketed: bool },
+    Generic {
+        items: Vec<GenericItem>,
+        bracketed: bool,
+    },
 }
 
 impl FieldValue {

@@ -54,8 +54,12 @@ impl SyntaxErrorKind {
             }
             SyntaxErrorKind::BadHeader { .. } => Some("a VRML97 file begins with the line `#VRML V2.0 utf8`".into()),
             SyntaxErrorKind::UnexpectedEof { .. } => Some("the file may be truncated".into()),
-            SyntaxErrorKind::UnterminatedString => Some("add the closing `\"`; inside a string write `\\\"` for a quote".into()),
-            SyntaxErrorKind::TooDeep { .. } => Some("this is far deeper than any real scene; the file may be corrupt".into()),
+            SyntaxErrorKind::UnterminatedString => {
+                Some("add the closing `\"`; inside a string write `\\\"` for a quote".into())
+            }
+            SyntaxErrorKind::TooDeep { .. } => {
+                Some("this is far deeper than any real scene; the file may be corrupt".into())
+            }
             SyntaxErrorKind::GzipTooLarge { .. } => Some("raise the limit only for a file you trust".into()),
             SyntaxErrorKind::CorruptGzip { .. } => Some("the file may be truncated or not gzip at all".into()),
             SyntaxErrorKind::WrongFieldType { field_type, .. } => {
@@ -99,8 +103,12 @@ impl fmt::Display for SyntaxError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}: error: {}", self.location(), self.kind)?;
         if !self.line_text.is_empty() {
-            let caret_pad: String =
-                self.line_text.chars().take(self.col.saturating_sub(1)).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
+            let caret_pad: String = self
+                .line_text
+                .chars()
+                .take(self.col.saturating_sub(1))
+                .map(|c| if c == '\t' { '\t' } else { ' ' })
+                .collect();
             write!(f, "\n  | {}\n  | {}^", self.line_text, caret_pad)?;
         }
         if let Some(h) = self.kind.help() {
@@ -154,7 +162,8 @@ pub fn locate(src: &[u8], offset: usize) -> (usize, usize, String) {
     let line_start = before.iter().rposition(|&b| b == b'\n').map(|p| p + 1).unwrap_or(0);
     let col = String::from_utf8_lossy(&src[line_start..offset]).chars().count() + 1;
     let line_end = src[line_start..].iter().position(|&b| b == b'\n').map(|p| line_start + p).unwrap_or(src.len());
-    let text: String = String::from_utf8_lossy(&src[line_start..line_end]).trim_end_matches('\r').chars().take(160).collect();
+    let text: String =
+        String::from_utf8_lossy(&src[line_start..line_end]).trim_end_matches('\r').chars().take(160).collect();
     (line, col, text)
 }
 
@@ -167,7 +176,7 @@ pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
             best = Some((d, c));
         }
     }
-    best.filter(|(d, c)| *d <= (name.chars().count().max(c.chars().count()) / 3).max(1)).map(|(_, c)| c.to_string())
+    best.filter(|(d, c)| *d <= name.chars().count().max(c.chars().count()).div_ceil(3)).map(|(_, c)| c.to_string())
 }
 
 pub fn edit_distance(a: &str, b: &str) -> usize {

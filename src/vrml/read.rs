@@ -56,7 +56,11 @@ pub fn read_str(text: &str) -> Result<Parsed, ReadError> {
     read_bytes(text.as_bytes(), None, &ReadOptions::default())
 }
 
-fn inflate<'b>(bytes: &'b [u8], origin: Option<&Path>, opts: &ReadOptions) -> Result<std::borrow::Cow<'b, [u8]>, ReadError> {
+fn inflate<'b>(
+    bytes: &'b [u8],
+    origin: Option<&Path>,
+    opts: &ReadOptions,
+) -> Result<std::borrow::Cow<'b, [u8]>, ReadError> {
     source::inflate(bytes, opts.max_inflated).map_err(|kind| {
         let file = origin.map(Path::to_path_buf);
         ReadError::Syntax(Box::new(SyntaxError { file, line: 1, col: 1, kind, line_text: String::new() }))
@@ -77,7 +81,10 @@ fn parse_text(src: &[u8], file: Option<PathBuf>, opts: &ReadOptions) -> Result<(
         Ok((_, stmts)) => r.scene.statements = stmts,
         Err(nom::Err::Error(e)) | Err(nom::Err::Failure(e)) => return Err(located(e)),
         Err(nom::Err::Incomplete(_)) => {
-            return Err(located(PErr { rest_len: 0, kind: SyntaxErrorKind::UnexpectedEof { expected: "more input".into() } }));
+            return Err(located(PErr {
+                rest_len: 0,
+                kind: SyntaxErrorKind::UnexpectedEof { expected: "more input".into() },
+            }));
         }
     }
     r.check_interpolators();
@@ -151,6 +158,8 @@ struct Reader<'a> {
     scopes: Vec<Scope>,
     inline_sites: Vec<(NodeId, usize)>,
     interpolator_sites: Vec<(NodeId, usize)>,
+    /// Unknown node types already warned about (once per type is enough).
+    unknown_types: std::collections::HashSet<String>,
 }
 
 impl<'a> Reader<'a> {
@@ -164,6 +173,7 @@ impl<'a> Reader<'a> {
             scopes: vec![Scope::default()],
             inline_sites: Vec::new(),
             interpolator_sites: Vec::new(),
+            unknown_types: Default::default(),
         }
     }
 
@@ -238,6 +248,12 @@ impl<'a> Reader<'a> {
     }
 
     fn node(&mut self, i: &'a [u8], def: Option<String>) -> PResult<'a, NodeId> {
+        // Nesting is bounded by `max_depth`, but a debug build's frames are large and callers' threads
+        // may have small stacks: grow the stack on the heap rather than overflow it.
+        stacker::maybe_grow(64 * 1024, 1024 * 1024, || self.node_inner(i, def))
+    }
+
+    fn node_inner(&mut self, i: &'a [u8], def: Option<String>) -> PResult<'a, NodeId> {
         let start = skip_ws(i);
         let (rest, tname) = commit(ident(i), i, "a node type")?;
         let tname = String::from_utf8_lossy(tname).into_owned();
@@ -249,9 +265,14 @@ impl<'a> Reader<'a> {
             if matches!(tname.as_str(), "IS" | "TO" | "NULL" | "TRUE" | "FALSE") {
                 return expected(start, "a node type");
             }
-            let known = Builtin::ALL.iter().map(|b| b.name());
-            let hint = suggest(&tname, known).map(|s| format!(" (did you mean {s}?)")).unwrap_or_default();
-            self.warn(start, format!("unknown node type {tname}{hint}: not VRML97 and not declared by a PROTO; kept as written"));
+            if self.unknown_types.insert(tname.clone()) {
+                let known = Builtin::ALL.iter().map(|b| b.name());
+                let hint = suggest(&tname, known).map(|s| format!(" (did you mean {s}?)")).unwrap_or_default();
+                self.warn(
+                    start,
+                    format!("unknown node type {tname}{hint}: not VRML97 and not declared by a PROTO; kept as written"),
+                );
+            }
             NodeKind::Unknown
         };
         let open = skip_ws(rest);
@@ -311,6 +332,13 @@ impl<'a> Reader<'a> {
                 i = r;
                 continue;
             }
+            // Open Inventor lists a node's children bare, without a field name (`Separator { Cube { } }`).
+            if node.kind == NodeKind::Unknown && (peek(rest, b'{') || fname == b"DEF" || fname == b"USE") {
+                let (r, child) = self.node_statement(i)?;
+                node.fields.push(Field { name: String::new(), value: FieldValue::Node(Some(child)) });
+                i = r;
+                continue;
+            }
             let fname_s = String::from_utf8_lossy(fname).into_owned();
             let (r, value) = self.field_value(rest, i, &node, &fname_s)?;
             node.fields.push(Field { name: fname_s, value });
@@ -346,10 +374,26 @@ impl<'a> Reader<'a> {
             NodeKind::Unknown => None,
         }
         .or_else(|| node.decls.iter().find(|d| d.name == fname).map(|d| (d.access, d.field_type)));
-        match decl {
+        // `set_x` and `x_changed` are the events of an exposedField x: they take no value either.
+        let implied = || {
+            let base = crate::scene::eval::event_base(fname);
+            let exposed = match node.kind {
+                NodeKind::Builtin(b) => schema::decl(b, base).map(|d| d.access),
+                NodeKind::Proto(p) => self.scene.proto(p).decl(base).map(|d| d.access),
+                NodeKind::Unknown => None,
+            };
+            (base != fname && exposed == Some(Access::ExposedField)).then(|| {
+                (if fname.starts_with("set_") { Access::EventIn } else { Access::EventOut }, FieldType::SFBool)
+            })
+        };
+        match decl.or_else(implied) {
             Some((access @ (Access::EventIn | Access::EventOut), _)) => hard(
                 skip_ws(at),
-                SyntaxErrorKind::EventGivenValue { node: node.type_name.clone(), field: fname.into(), access: access.keyword() },
+                SyntaxErrorKind::EventGivenValue {
+                    node: node.type_name.clone(),
+                    field: fname.into(),
+                    access: access.keyword(),
+                },
             ),
             Some((_, ft)) => self.value(i, ft, &node.type_name, fname),
             None => {
@@ -359,8 +403,9 @@ impl<'a> Reader<'a> {
                         NodeKind::Proto(p) => self.scene.proto(p).interface.iter().map(|d| d.name.clone()).collect(),
                         NodeKind::Unknown => Vec::new(),
                     };
-                    let hint =
-                        suggest(fname, names.iter().map(String::as_str)).map(|s| format!(" (did you mean {s}?)")).unwrap_or_default();
+                    let hint = suggest(fname, names.iter().map(String::as_str))
+                        .map(|s| format!(" (did you mean {s}?)"))
+                        .unwrap_or_default();
                     self.warn(at, format!("{} has no field {fname}{hint}; kept as written", node.type_name));
                 }
                 self.generic(i)
@@ -372,11 +417,19 @@ impl<'a> Reader<'a> {
     fn value(&mut self, i: &'a [u8], ft: FieldType, node: &str, field: &str) -> PResult<'a, FieldValue> {
         let wrong = |i: &'a [u8]| -> PResult<'a, FieldValue> {
             if skip_ws(i).is_empty() {
-                return hard(i, SyntaxErrorKind::UnexpectedEof { expected: format!("a value for {field}: {}", ft.describe()) });
+                return hard(
+                    i,
+                    SyntaxErrorKind::UnexpectedEof { expected: format!("a value for {field}: {}", ft.describe()) },
+                );
             }
             hard(
                 skip_ws(i),
-                SyntaxErrorKind::WrongFieldType { node: node.into(), field: field.into(), field_type: ft, found: describe(i) },
+                SyntaxErrorKind::WrongFieldType {
+                    node: node.into(),
+                    field: field.into(),
+                    field_type: ft,
+                    found: describe(i),
+                },
             )
         };
         macro_rules! sf {
@@ -688,7 +741,9 @@ impl<'a> Reader<'a> {
                 _ => 1,
             };
             let mismatch = match self.scene.node(id).builtin() {
-                Some(Builtin::CoordinateInterpolator | Builtin::NormalInterpolator) => keys > 0 && values % keys != 0,
+                Some(Builtin::CoordinateInterpolator | Builtin::NormalInterpolator) => {
+                    keys > 0 && !values.is_multiple_of(keys)
+                }
                 _ => keys != values,
             };
             if mismatch {

@@ -153,8 +153,11 @@ impl<'s> Writer<'s> {
         }
         for f in &node.fields {
             self.indent(level + 1);
-            self.out.push_str(&f.name);
-            self.out.push(' ');
+            // An unnamed field is a bare child of an Open Inventor node.
+            if !f.name.is_empty() {
+                self.out.push_str(&f.name);
+                self.out.push(' ');
+            }
             self.value(&f.value, level + 1);
             self.out.push('\n');
         }
@@ -205,9 +208,9 @@ impl<'s> Writer<'s> {
             FieldValue::MFloat(v) => self.list(v.iter().map(|x| fmt_f32(*x)), level),
             FieldValue::MTime(v) => self.list(v.iter().map(|x| fmt_f64(*x)), level),
             FieldValue::MInt32(v) => self.list(v.iter().map(|x| x.to_string()), level),
-            FieldValue::MVec2f(v) => self.list(v.iter().map(|a| tuple(a)), level),
-            FieldValue::MVec3f(v) | FieldValue::MColor(v) => self.list(v.iter().map(|a| tuple(a)), level),
-            FieldValue::MRotation(v) => self.list(v.iter().map(|a| tuple(a)), level),
+            FieldValue::MVec2f(v) => self.list(v.iter().map(tuple), level),
+            FieldValue::MVec3f(v) | FieldValue::MColor(v) => self.list(v.iter().map(tuple), level),
+            FieldValue::MRotation(v) => self.list(v.iter().map(tuple), level),
             FieldValue::MString(v) => self.strings(v, level),
             FieldValue::Is(name) => {
                 let _ = write!(self.out, "IS {name}");

@@ -1,0 +1,215 @@
+//! The reader never panics, on any bytes: random input, and real corpus files damaged at random.
+//! Whatever it accepts, it writes back to text that reads as the same scene.
+
+mod common;
+
+use animdb::vrml::{self, ReadOptions};
+use proptest::prelude::*;
+
+fn read_never_panics_and_round_trips(bytes: &[u8]) {
+    let opts = ReadOptions { max_inflated: 1 << 22, ..ReadOptions::default() };
+    if let Ok(parsed) = vrml::read_bytes(bytes, None, &opts) {
+        let text = vrml::write(&parsed.scene);
+        let again = vrml::read_str(&text).unwrap_or_else(|e| panic!("written text does not read back: {e}\n{text}"));
+        assert!(again.scene == parsed.scene, "round trip changed the scene:\n{text}");
+    }
+}
+
+/// Tokens that matter to the grammar, so that damage reaches deep into the parser.
+const TOKENS: &[&str] = &[
+    "{",
+    "}",
+    "[",
+    "]",
+    "\"",
+    "\\",
+    "#",
+    ",",
+    ".",
+    "DEF ",
+    "USE ",
+    "ROUTE ",
+    " TO ",
+    "IS ",
+    "PROTO ",
+    "EXTERNPROTO ",
+    "NULL",
+    "TRUE",
+    "FALSE",
+    "0x",
+    "-",
+    "1e40",
+    "1e-45",
+    " 1.5 ",
+    "Transform ",
+    "Group { children [ ",
+    "\n",
+    "\u{0}",
+    "\u{ff}",
+    "field SFNode x ",
+    "eventIn SFTime t ",
+    "Script { ",
+    "Joint { ",
+];
+
+#[derive(Debug, Clone)]
+enum Damage {
+    Flip(usize, u8),
+    Insert(usize, usize),
+    Delete(usize, usize),
+    Truncate(usize),
+}
+
+fn damage() -> impl Strategy<Value = Damage> {
+    prop_oneof![
+        (any::<usize>(), any::<u8>()).prop_map(|(p, b)| Damage::Flip(p, b)),
+        (any::<usize>(), 0..TOKENS.len()).prop_map(|(p, t)| Damage::Insert(p, t)),
+        (any::<usize>(), 1usize..64).prop_map(|(p, n)| Damage::Delete(p, n)),
+        any::<usize>().prop_map(Damage::Truncate),
+    ]
+}
+
+fn apply(mut v: Vec<u8>, ds: &[Damage]) -> Vec<u8> {
+    for d in ds {
+        if v.is_empty() {
+            break;
+        }
+        match *d {
+            Damage::Flip(p, b) => {
+                let p = p % v.len();
+                v[p] = b;
+            }
+            Damage::Insert(p, t) => {
+                let p = p % (v.len() + 1);
+                v.splice(p..p, TOKENS[t].bytes());
+            }
+            Damage::Delete(p, n) => {
+                let p = p % v.len();
+                let e = (p + n).min(v.len());
+                v.drain(p..e);
+            }
+            Damage::Truncate(p) => v.truncate(p % v.len()),
+        }
+    }
+    v
+}
+
+fn corpus() -> Vec<Vec<u8>> {
+    common::corpus_files("vrml", "wrl").iter().map(|p| std::fs::read(p).unwrap()).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+        read_never_panics_and_round_trips(&bytes);
+    }
+
+    #[test]
+    fn random_bytes_after_a_good_header(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+        let mut v = b"#VRML V2.0 utf8\n".to_vec();
+        v.extend(bytes);
+        read_never_panics_and_round_trips(&v);
+    }
+
+    #[test]
+    fn random_tokens(toks in proptest::collection::vec(0..TOKENS.len(), 0..64)) {
+        let mut v = b"#VRML V2.0 utf8\n".to_vec();
+        for t in toks {
+            v.extend(TOKENS[t].bytes());
+        }
+        read_never_panics_and_round_trips(&v);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn damaged_corpus_files(which in any::<usize>(), ds in proptest::collection::vec(damage(), 1..8)) {
+        let files = corpus();
+        if files.is_empty() {
+            return Ok(());
+        }
+        let v = apply(files[which % files.len()].clone(), &ds);
+        read_never_panics_and_round_trips(&v);
+    }
+
+    #[test]
+    fn damaged_gzip(which in any::<usize>(), ds in proptest::collection::vec(damage(), 1..4)) {
+        use std::io::Write;
+        let files = corpus();
+        if files.is_empty() {
+            return Ok(());
+        }
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        gz.write_all(&files[which % files.len()]).unwrap();
+        let v = apply(gz.finish().unwrap(), &ds);
+        read_never_panics_and_round_trips(&v);
+    }
+}
+
+/// Byte ranges of the numbers in a file (outside strings and comments, roughly: enough for damage).
+fn number_spans(v: &[u8]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < v.len() {
+        let c = v[i];
+        let prev_ok = i == 0 || matches!(v[i - 1], b' ' | b'\t' | b'\n' | b'\r' | b',' | b'[');
+        if prev_ok && (c.is_ascii_digit() || c == b'-' || c == b'.') {
+            let s = i;
+            while i < v.len() && (v[i].is_ascii_alphanumeric() || matches!(v[i], b'.' | b'-' | b'+')) {
+                i += 1;
+            }
+            out.push((s, i));
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Damage that keeps files valid: other numbers, comments and line breaks between tokens. These
+    /// nearly always read, so the write-and-read-back property is tried on real, large scenes.
+    #[test]
+    fn reworded_corpus_files(
+        which in any::<usize>(),
+        picks in proptest::collection::vec((any::<usize>(), prop_oneof![
+            any::<i16>().prop_map(|n| n.to_string()),
+            any::<f32>().prop_filter("finite", |x| x.is_finite()).prop_map(|x| format!("{x:e}")),
+            (-1e6f64..1e6).prop_map(|x| x.to_string()),
+        ]), 1..40),
+        comments in proptest::collection::vec(any::<usize>(), 0..10),
+    ) {
+        let files = corpus();
+        if files.is_empty() {
+            return Ok(());
+        }
+        let mut v = files[which % files.len()].clone();
+        let spans = number_spans(&v);
+        let mut edits: Vec<(usize, usize, Vec<u8>)> = picks
+            .iter()
+            .map(|(k, text)| {
+                let (s, e) = spans[k % spans.len()];
+                // An integer stays an integer (index fields take nothing else).
+                let int = !v[s..e].iter().any(|b| matches!(b, b'.' | b'e' | b'E'));
+                let text = if int { (text.len() % 7).to_string() } else { text.clone() };
+                (s, e, text.into_bytes())
+            })
+            .collect();
+        for c in comments {
+            let (s, _) = spans[c % spans.len()];
+            edits.push((s, s, b"# a comment, {[\"\n ".to_vec()));
+        }
+        edits.sort_by_key(|e| std::cmp::Reverse(e.0));
+        edits.dedup_by_key(|e| e.0);
+        for (s, e, text) in edits {
+            v.splice(s..e, text);
+        }
+        read_never_panics_and_round_trips(&v);
+    }
+}

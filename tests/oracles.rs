@@ -1,0 +1,106 @@
+//! animdb's output judged by another VRML implementation: Castle Game Engine's `tovrmlx3d` (a validating
+//! reader) and `view3dscene` (a browser that renders a frame), from Debian's package view3dscene.
+//! Skipped with a reason where they are not installed; CI installs them and makes their absence a failure.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::*;
+
+/// Writes `animdb fmt` of every corpus file into a temporary folder beside copies of the files they
+/// refer to (textures), so both versions see the same surroundings.
+fn formatted_corpus() -> Option<(tempfile::TempDir, Vec<(PathBuf, PathBuf)>)> {
+    let corpus = corpus()?.join("vrml");
+    let dir = tempfile::tempdir().unwrap();
+    let orig_dir = dir.path().join("orig");
+    std::fs::create_dir(&orig_dir).unwrap();
+    let mut pairs = Vec::new();
+    for e in std::fs::read_dir(&corpus).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap();
+        std::fs::copy(&p, orig_dir.join(name)).unwrap();
+        if p.extension().is_some_and(|x| x == "wrl") {
+            let out = animdb(&["fmt", p.to_str().unwrap()]);
+            assert!(out.status.success(), "fmt {}: {}", p.display(), stderr(&out));
+            let ours = dir.path().join(name);
+            std::fs::write(&ours, &out.stdout).unwrap();
+            pairs.push((orig_dir.join(name), ours));
+        } else {
+            std::fs::copy(&p, dir.path().join(name)).unwrap();
+        }
+    }
+    pairs.sort();
+    Some((dir, pairs))
+}
+
+fn warnings_of(tool: &Path, file: &Path) -> Vec<String> {
+    let out = Command::new(tool).arg(file).args(["--encoding", "classic"]).output().unwrap();
+    assert!(out.status.success(), "{} failed on {}", tool.display(), file.display());
+    String::from_utf8_lossy(&out.stderr).lines().filter(|l| l.contains("Warning")).map(str::to_string).collect()
+}
+
+#[test]
+fn tovrmlx3d_accepts_fmt_output_with_no_more_warnings() {
+    let Some(tool) = oracle("tovrmlx3d") else { return };
+    let Some((_dir, pairs)) = formatted_corpus() else { return };
+    for (orig, ours) in &pairs {
+        let (a, b) = (warnings_of(&tool, orig), warnings_of(&tool, ours));
+        assert!(
+            b.len() <= a.len(),
+            "{}: {} warnings, the original {}:\n{}",
+            ours.display(),
+            b.len(),
+            a.len(),
+            b.join("\n")
+        );
+    }
+}
+
+/// The pixels of view3dscene's picture of `file` at `time`, or why it made none.
+fn screenshot(file: &Path, time: f64, out: &Path) -> Result<Vec<u8>, String> {
+    let run = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 640x480x24", "view3dscene"])
+        .arg(file)
+        .args(["--geometry", "320x240", "--screenshot", &time.to_string()])
+        .arg(out)
+        .output()
+        .unwrap();
+    if !out.exists() {
+        return Err(String::from_utf8_lossy(&run.stderr).replace(&file.display().to_string(), "FILE"));
+    }
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(out).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    Ok(buf)
+}
+
+#[test]
+fn view3dscene_renders_fmt_output_as_the_original() {
+    let Some(_) = oracle("view3dscene") else { return };
+    let Some(_) = oracle("xvfb-run") else { return };
+    let Some((dir, pairs)) = formatted_corpus() else { return };
+    for (orig, ours) in &pairs {
+        let mut drawn = 0;
+        for t in [0.0, 0.7, 1.9, 4.9] {
+            let name = ours.file_stem().unwrap().to_string_lossy().to_string();
+            let a = screenshot(orig, t, &dir.path().join(format!("{name}-{t}-orig.png")));
+            let b = screenshot(ours, t, &dir.path().join(format!("{name}-{t}-ours.png")));
+            match (a, b) {
+                (Ok(a), Ok(b)) => {
+                    assert!(a == b, "{}: the picture at {t} s differs from the original's", ours.display());
+                    drawn += usize::from(a.iter().any(|&p| p != a[0]));
+                }
+                // view3dscene 4.2 throws on some originals (the finger's short keyValue list at some
+                // times); then it must throw the same way on ours.
+                (Err(a), Err(b)) => assert_eq!(a, b, "{}: view3dscene fails differently at {t} s", ours.display()),
+                (a, b) => panic!("{}: at {t} s view3dscene on the original: {a:?}; on ours: {b:?}", ours.display()),
+            }
+        }
+        // Comparing empty pictures would prove nothing.
+        assert!(drawn > 0, "{}: every screenshot is blank", orig.display());
+    }
+}
