@@ -54,7 +54,7 @@ pub fn generate() -> String {
         key_list(&mut s);
         s.push_str("  keyValue [\n");
         for k in 0..keys {
-            let _ = write!(s, "0 1 0 {}", (rng.next() * 6.283).round() / 1000.0 + k as f64 * 1e-4);
+            let _ = write!(s, "0 1 0 {}", (rng.next() * std::f64::consts::TAU * 1000.0).round() / 1000.0);
             s.push_str(if k % 4 == 3 { ",\n" } else { ", " });
         }
         s.push_str("  ]\n}\n");

@@ -255,22 +255,7 @@ impl Scene {
     /// The top-level DEF names and the nodes they name (a name DEFined twice names its last node).
     /// Nodes inside PROTO bodies live in their own name spaces and are not included.
     pub fn def_index(&self) -> HashMap<&str, NodeId> {
-        let mut map = HashMap::new();
-        let mut seen = std::collections::HashSet::new();
-        let mut stack: Vec<NodeId> = self.roots().into_iter().rev().collect();
-        while let Some(id) = stack.pop() {
-            if !seen.insert(id) {
-                continue;
-            }
-            let node = self.node(id);
-            if let Some(d) = &node.def {
-                map.insert(d.as_str(), id);
-            }
-            let mut kids = self.children_of(id);
-            kids.reverse();
-            stack.extend(kids);
-        }
-        map
+        self.reachable().into_iter().filter_map(|id| self.node(id).def.as_deref().map(|d| (d, id))).collect()
     }
 
     pub fn find_def(&self, name: &str) -> Option<NodeId> {
@@ -279,28 +264,14 @@ impl Scene {
 
     /// Every ROUTE of the top-level name space: top-level ones and those written inside node bodies.
     pub fn routes(&self) -> Vec<&Route> {
-        let mut out = Vec::new();
-        let mut seen = std::collections::HashSet::new();
-        let mut stack: Vec<NodeId> = Vec::new();
-        for s in &self.statements {
-            match s {
-                Statement::Route(r) => out.push(r),
-                Statement::Node(id) => stack.push(*id),
-                Statement::Proto(_) => {}
-            }
-        }
-        while let Some(id) = stack.pop() {
-            if !seen.insert(id) {
-                continue;
-            }
-            for s in &self.node(id).inner {
-                if let Statement::Route(r) = s {
-                    out.push(r);
-                }
-            }
-            stack.extend(self.children_of(id));
-        }
-        out
+        let top = self.statements.iter();
+        let inner = self.reachable().into_iter().flat_map(|id| self.node(id).inner.iter());
+        top.chain(inner)
+            .filter_map(|s| match s {
+                Statement::Route(r) => Some(r),
+                _ => None,
+            })
+            .collect()
     }
 
     /// Every node reachable from the top-level statements, each once, in depth-first file order.

@@ -182,24 +182,20 @@ pub fn peek_number(i: &[u8]) -> bool {
 }
 
 pub fn float32(i: &[u8]) -> PResult<'_, f32> {
-    let i = skip_ws(i);
-    let n = number_len(i);
-    if n == 0 {
-        return soft(i, "a number");
-    }
-    match fast_float2::parse::<f32, _>(&i[..n]) {
-        Ok(v) => Ok((&i[n..], v)),
-        Err(_) => soft(i, "a number"),
-    }
+    float(i)
 }
 
 pub fn float64(i: &[u8]) -> PResult<'_, f64> {
+    float(i)
+}
+
+fn float<T: fast_float2::FastFloat>(i: &[u8]) -> PResult<'_, T> {
     let i = skip_ws(i);
     let n = number_len(i);
     if n == 0 {
         return soft(i, "a number");
     }
-    match fast_float2::parse::<f64, _>(&i[..n]) {
+    match fast_float2::parse::<T, _>(&i[..n]) {
         Ok(v) => Ok((&i[n..], v)),
         Err(_) => soft(i, "a number"),
     }

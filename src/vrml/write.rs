@@ -333,21 +333,31 @@ pub fn fmt_f64(x: f64) -> String {
 }
 
 fn push_f32(out: &mut String, x: f32) {
-    if x.is_infinite() {
-        out.push_str(if x > 0.0 { "1e39" } else { "-1e39" });
-    } else if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e15) {
-        let _ = write!(out, "{x}");
-    } else {
-        let _ = write!(out, "{x:e}");
-    }
+    push_float(out, x as f64, x.is_infinite(), "1e39", |o| write!(o, "{x}"), |o| write!(o, "{x:e}"));
 }
 
 fn push_f64(out: &mut String, x: f64) {
-    if x.is_infinite() {
-        out.push_str(if x > 0.0 { "1e309" } else { "-1e309" });
+    push_float(out, x, x.is_infinite(), "1e309", |o| write!(o, "{x}"), |o| write!(o, "{x:e}"));
+}
+
+/// Plain notation for ordinary magnitudes, exponent notation beyond; infinities as a literal that
+/// overflows back to infinity in the same precision. Both notations print the shortest exact digits.
+fn push_float(
+    out: &mut String,
+    x: f64,
+    infinite: bool,
+    overflow: &str,
+    plain: impl FnOnce(&mut String) -> std::fmt::Result,
+    exp: impl FnOnce(&mut String) -> std::fmt::Result,
+) {
+    if infinite {
+        if x < 0.0 {
+            out.push('-');
+        }
+        out.push_str(overflow);
     } else if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e15) {
-        let _ = write!(out, "{x}");
+        let _ = plain(out);
     } else {
-        let _ = write!(out, "{x:e}");
+        let _ = exp(out);
     }
 }
