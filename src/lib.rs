@@ -6,6 +6,10 @@
 //! - [`scene`]: the scene graph (VRML97 nodes, PROTOs, ROUTEs, H-Anim), motions, and time evaluation.
 //! - [`vrml`]: reading VRML97 (plain or gzip) with located errors, and writing canonical VRML97.
 
+pub mod bvh;
+pub mod db;
+pub mod load;
+pub mod sample;
 pub mod scene;
 pub mod vrml;
 

@@ -5,10 +5,10 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use animdb::scene::{hanim, motion, summary};
-use animdb::vrml::{self, Parsed, ReadOptions};
+use animdb::vrml::{self, Parsed};
 
 fn read(path: &Path) -> Result<Parsed, String> {
-    vrml::read_file(path, &ReadOptions::default()).map_err(|e| e.to_string())
+    animdb::load::read_scene(path, &Default::default()).map(|l| l.parsed).map_err(|e| e.to_string())
 }
 
 fn print_warnings(p: &Parsed) {

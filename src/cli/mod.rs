@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and printing; the work is done by the library.
 
+mod db;
 mod files;
 
 use std::path::PathBuf;
@@ -16,6 +17,8 @@ use clap::{CommandFactory, Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    #[command(flatten)]
+    db: db::DbArgs,
 }
 
 #[derive(Subcommand)]
@@ -48,6 +51,64 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Store VRML97 (.wrl, .wrl.gz) and BVH files in the database: a scene, its models and its motions each.
+    Import {
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// The scene's name (default: the file's name without its extension).
+        #[arg(long)]
+        name: Option<String>,
+        /// Metadata for everything imported, as key=value (repeatable).
+        #[arg(long = "meta", value_name = "KEY=VALUE")]
+        meta: Vec<String>,
+        /// BVH units to metres (default: detected from the skeleton's height).
+        #[arg(long)]
+        scale: Option<f64>,
+    },
+    /// List the objects of the database (newest versions).
+    Ls {
+        /// Only scenes, models or motions.
+        #[arg(long)]
+        kind: Option<String>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Ranked metadata query: QUERY MODEL|MOTION|SCENE [WHERE cond {AND|OR cond}] [LIMIT n].
+    Query {
+        query: String,
+        #[arg(long)]
+        json: bool,
+    },
+    /// An object's metadata, containment, channels and history.
+    Show {
+        name: String,
+        #[arg(long)]
+        kind: Option<String>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write an object as a VRML97 file (a scene, a model, or a motion playing on its model).
+    Export {
+        name: String,
+        #[arg(long)]
+        kind: Option<String>,
+        /// The file to write (`-` for standard output).
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Remove an object and all its versions.
+    Rm {
+        name: String,
+        #[arg(long)]
+        kind: Option<String>,
+    },
+    /// Show the metadata weights of the ranked query, or set some (attribute=weight).
+    Weights { set: Vec<String> },
+    /// Write the sample library (VRML files and catalog) that the binary embeds.
+    SampleDb {
+        #[arg(long, value_name = "DIR")]
+        write: PathBuf,
+    },
 }
 
 pub fn run() -> ExitCode {
@@ -62,6 +123,20 @@ pub fn run() -> ExitCode {
         Some(Command::Fmt { file }) => files::fmt(&file),
         Some(Command::Info { file, json }) => files::info(&file, json),
         Some(Command::Pose { file, motion, time, json }) => files::pose(&file, motion.as_deref(), time, json),
+        Some(Command::Import { files, name, meta, scale }) => db::import(&cli.db, &files, name, &meta, scale),
+        Some(Command::Ls { kind, json }) => db::ls(&cli.db, &kind, json),
+        Some(Command::Query { query, json }) => db::run_query(&cli.db, &query, json),
+        Some(Command::Show { name, kind, json }) => db::show(&cli.db, &name, &kind, json),
+        Some(Command::Export { name, kind, output }) => db::export_cmd(&cli.db, &name, &kind, &output),
+        Some(Command::Rm { name, kind }) => db::rm(&cli.db, &name, &kind),
+        Some(Command::Weights { set }) => db::weights(&cli.db, &set),
+        Some(Command::SampleDb { write }) => match animdb::sample::write_dir(&write) {
+            Ok(names) => {
+                eprintln!("wrote {} files to {}", names.len(), write.display());
+                Ok(ExitCode::SUCCESS)
+            }
+            Err(e) => Err(format!("error: cannot write {}: {e}", write.display())),
+        },
     };
     match result {
         Ok(code) => code,

@@ -4,9 +4,14 @@
 //! A [`Scene`] keeps everything a file said, in the order it said it, so that writing it back and reading
 //! the result gives an equal scene. DEF/USE sharing is real sharing: a `USE` refers to the same [`NodeId`].
 
+pub mod attach;
+pub mod bounds;
+pub mod build;
 pub mod eval;
+pub mod extract;
 pub mod hanim;
 pub mod math;
+pub mod mesh;
 pub mod motion;
 pub mod schema;
 pub mod summary;

@@ -7,5 +7,5 @@ pub mod source;
 pub mod write;
 
 pub use error::{ReadError, SyntaxError, SyntaxErrorKind, Warning};
-pub use read::{Parsed, ReadOptions, read_bytes, read_file, read_str};
+pub use read::{Parsed, ReadOptions, read_bytes, read_bytes_at, read_file, read_str};
 pub use write::{write, write_node};

@@ -39,7 +39,12 @@ pub struct Parsed {
 /// Reads a `.wrl` or gzip-compressed `.wrl(.gz)` file. Inline urls that name missing files give warnings.
 pub fn read_file(path: &Path, opts: &ReadOptions) -> Result<Parsed, ReadError> {
     let bytes = std::fs::read(path).map_err(|source| ReadError::Io { path: path.to_path_buf(), source })?;
-    let text = inflate(&bytes, Some(path), opts)?;
+    read_bytes_at(&bytes, path, opts)
+}
+
+/// Reads the bytes of the file at `path` (already read), resolving Inline urls beside it.
+pub fn read_bytes_at(bytes: &[u8], path: &Path, opts: &ReadOptions) -> Result<Parsed, ReadError> {
+    let text = inflate(bytes, Some(path), opts)?;
     let (mut parsed, inline_sites) = parse_text(&text, Some(path.to_path_buf()), opts)?;
     check_inlines(&mut parsed, path, &text, inline_sites);
     Ok(parsed)

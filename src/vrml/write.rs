@@ -59,13 +59,28 @@ impl<'s> Writer<'s> {
 
     fn statements(&mut self, stmts: &[Statement], level: usize) {
         let mut prev_kind = None;
+        // A ROUTE can only name nodes written before it. Scenes read from files are in that order
+        // already; scenes built in code may not be, so such ROUTEs wait for the end.
+        let mut waiting: Vec<&Statement> = Vec::new();
         for s in stmts {
+            if let Statement::Route(r) = s
+                && !(self.written.contains(&r.from) && self.written.contains(&r.to))
+            {
+                waiting.push(s);
+                continue;
+            }
             let kind = std::mem::discriminant(s);
             // A blank line between runs of different statement kinds (nodes, routes) keeps files readable.
             if level == 0 && prev_kind.is_some_and(|k| k != kind || !matches!(s, Statement::Route(_))) {
                 self.out.push('\n');
             }
             prev_kind = Some(kind);
+            self.statement(s, level);
+        }
+        for (k, s) in waiting.into_iter().enumerate() {
+            if level == 0 && k == 0 {
+                self.out.push('\n');
+            }
             self.statement(s, level);
         }
     }

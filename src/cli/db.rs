@@ -1,0 +1,241 @@
+//! `import`, `ls`, `query`, `show`, `export`, `rm`, `weights`: commands on the animation database.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use animdb::db::import::{ImportOptions, import_file};
+use animdb::db::meta::{ATTRIBUTES, MetaEntry};
+use animdb::db::{self, Kind, SqliteStore, Store, export, query};
+use animdb::vrml;
+
+/// Where the database is and how to make it.
+#[derive(clap::Args, Clone, Debug)]
+pub struct DbArgs {
+    /// The database file (created, and seeded with the sample library, if it does not exist).
+    #[arg(long, global = true, value_name = "PATH")]
+    pub db: Option<PathBuf>,
+    /// Create a new database empty instead of seeding it with the sample library.
+    #[arg(long, global = true)]
+    pub empty: bool,
+}
+
+/// The user's database: in the data directory (e.g. ~/.local/share/animdb/animdb.db).
+pub fn default_db_path() -> PathBuf {
+    directories::ProjectDirs::from("", "", "animdb")
+        .map(|d| d.data_dir().join("animdb.db"))
+        .unwrap_or_else(|| PathBuf::from("animdb.db"))
+}
+
+pub fn open(args: &DbArgs) -> Result<SqliteStore, String> {
+    let path = args.db.clone().unwrap_or_else(default_db_path);
+    let fresh = !path.exists() || std::fs::metadata(&path).map(|m| m.len() == 0).unwrap_or(true);
+    if fresh && let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("error: cannot create {}: {e}", dir.display()))?;
+    }
+    let mut store = SqliteStore::open(&path, true).map_err(|e| format!("error: {e}"))?;
+    if fresh && !args.empty {
+        animdb::sample::seed(&mut store)
+            .map_err(|e| format!("error: seeding {} with the sample library: {e}", path.display()))?;
+    }
+    Ok(store)
+}
+
+fn err(e: impl std::fmt::Display) -> String {
+    format!("error: {e}")
+}
+
+fn kind_arg(k: &Option<String>) -> Result<Option<Kind>, String> {
+    match k {
+        None => Ok(None),
+        Some(s) => Kind::parse(s).map(Some).ok_or_else(|| format!("error: --kind is scene, model or motion, not {s}")),
+    }
+}
+
+pub fn import(
+    args: &DbArgs,
+    files: &[PathBuf],
+    name: Option<String>,
+    meta: &[String],
+    scale: Option<f64>,
+) -> Result<ExitCode, String> {
+    if name.is_some() && files.len() > 1 {
+        return Err("error: --name names one imported file; give one file or leave --name out".into());
+    }
+    let meta: Vec<MetaEntry> = meta
+        .iter()
+        .map(|m| {
+            MetaEntry::parse_pair(m)
+                .ok_or_else(|| format!("error: --meta takes key=value (key of letters, digits, _), not {m:?}"))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut store = open(args)?;
+    let opts = ImportOptions { name, meta, load: animdb::load::LoadOptions { bvh_scale: scale, ..Default::default() } };
+    let mut failed = 0;
+    let n = files.len();
+    let mut err_out = std::io::stderr().lock();
+    for (k, f) in files.iter().enumerate() {
+        match import_file(&mut store, f, &opts) {
+            Ok(imp) => {
+                for w in &imp.warnings {
+                    let _ = writeln!(err_out, "{w}");
+                }
+                let scene = imp.objects.iter().find(|o| o.0 == Kind::Scene).map(|o| o.1.clone()).unwrap_or_default();
+                let _ = writeln!(
+                    err_out,
+                    "[{}/{n}] {}: scene {scene}, {} models, {} motions",
+                    k + 1,
+                    f.display(),
+                    imp.count(Kind::Model),
+                    imp.count(Kind::Motion)
+                );
+            }
+            Err(e) => {
+                failed += 1;
+                let _ = writeln!(err_out, "[{}/{n}] {e}", k + 1);
+            }
+        }
+    }
+    if failed > 0 {
+        let _ = writeln!(err_out, "{failed} of {n} files not imported");
+        return Ok(ExitCode::FAILURE);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn meta_value(store: &SqliteStore, id: db::ObjectId, keys: &[&str]) -> String {
+    let Ok(o) = store.load(id) else { return String::new() };
+    keys.iter()
+        .filter_map(|k| {
+            o.meta.iter().find(|m| m.key == *k && m.origin != db::Origin::Propagated).map(|m| format!("{k}={}", m.text))
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+pub fn ls(args: &DbArgs, kind: &Option<String>, json: bool) -> Result<ExitCode, String> {
+    let store = open(args)?;
+    let list = store.list(kind_arg(kind)?).map_err(err)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&list).map_err(err)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    for o in &list {
+        let extra = meta_value(&store, o.id, &["category", "type", "size", "duration", "joints"]);
+        println!("{:<7} {:<32} v{:<3} {extra}", o.kind.as_str(), o.name, o.version);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn run_query(args: &DbArgs, text: &str, json: bool) -> Result<ExitCode, String> {
+    let q = query::parse_query(text).map_err(|e| {
+        let help = e.help().map(|h| format!("\n  = help: {h}")).unwrap_or_default();
+        format!("error: query:{e}{help}\n  | {text}")
+    })?;
+    let store = open(args)?;
+    let hits = store.query(&q).map_err(err)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&hits).map_err(err)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("{q}");
+    for (k, h) in hits.iter().enumerate() {
+        let via = h.scene.as_ref().map(|s| format!("  (in scene {s})")).unwrap_or_default();
+        println!("{:>3}. {:.3}  {:<7} {}{via}", k + 1, h.score, h.object.kind.as_str(), h.object.name);
+    }
+    if hits.is_empty() {
+        println!("no matches");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn find(store: &SqliteStore, kind: Option<Kind>, name: &str) -> Result<db::ObjectInfo, String> {
+    store.find(kind, name).map_err(err)?.ok_or_else(|| {
+        err(db::DbError::NotFound { kind, name: name.into(), suggestion: db::suggest_name(store, kind, name) })
+    })
+}
+
+pub fn show(args: &DbArgs, name: &str, kind: &Option<String>, json: bool) -> Result<ExitCode, String> {
+    let store = open(args)?;
+    let info = find(&store, kind_arg(kind)?, name)?;
+    let o = store.load(info.id).map_err(err)?;
+    let history = store.history(info.kind, &info.name).map_err(err)?;
+    if json {
+        #[derive(serde::Serialize)]
+        struct Shown<'a> {
+            object: &'a db::Object,
+            history: &'a [db::ObjectInfo],
+        }
+        let mut shown = o.clone();
+        shown.vrml = String::new();
+        println!("{}", serde_json::to_string_pretty(&Shown { object: &shown, history: &history }).map_err(err)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("{} {} (version {} of {})", o.info.kind, o.info.name, o.info.version, history.len());
+    println!("metadata:");
+    for m in o.meta.iter().filter(|m| m.origin != db::Origin::Propagated) {
+        println!("  {:<14} {:<28} ({:?})", m.key, m.text, m.origin);
+    }
+    let carried = o.meta.iter().filter(|m| m.origin == db::Origin::Propagated).count();
+    if carried > 0 {
+        println!("  … and {carried} values carried up from what it contains");
+    }
+    if !o.children.is_empty() {
+        println!("contains:");
+        for c in &o.children {
+            println!("  {} {} v{}", c.kind, c.name, c.version);
+        }
+    }
+    if !o.parents.is_empty() {
+        println!("in:");
+        for p in &o.parents {
+            println!("  {} {} v{}", p.kind, p.name, p.version);
+        }
+    }
+    if !o.channels.is_empty() {
+        println!("channels ({}):", o.channels.len());
+        for c in &o.channels {
+            println!("  {} -> {}.{} ({} keys)", c.interpolator, c.target, c.field, c.keys);
+        }
+    }
+    println!("scene graph: {} nodes", o.nodes.len());
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn export_cmd(args: &DbArgs, name: &str, kind: &Option<String>, out: &Path) -> Result<ExitCode, String> {
+    let store = open(args)?;
+    let info = find(&store, kind_arg(kind)?, name)?;
+    let scene = export::assemble(&store, info.id).map_err(err)?;
+    let text = vrml::write(&scene);
+    if out == Path::new("-") {
+        std::io::stdout().write_all(text.as_bytes()).map_err(err)?;
+    } else {
+        std::fs::write(out, text).map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
+        eprintln!("wrote {} {} to {}", info.kind, info.name, out.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn rm(args: &DbArgs, name: &str, kind: &Option<String>) -> Result<ExitCode, String> {
+    let mut store = open(args)?;
+    let kind = kind_arg(kind)?;
+    let info = find(&store, kind, name)?;
+    let n = store.remove(Some(kind.unwrap_or(info.kind)), &info.name).map_err(err)?;
+    eprintln!("removed {} {} ({n} version{})", info.kind, info.name, if n == 1 { "" } else { "s" });
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn weights(args: &DbArgs, set: &[String]) -> Result<ExitCode, String> {
+    let mut store = open(args)?;
+    for s in set {
+        let (a, w) = s.split_once('=').ok_or_else(|| format!("error: weights take attribute=weight, not {s:?}"))?;
+        let w: f64 = w.trim().parse().map_err(|_| format!("error: the weight of {a} must be a number, not {w:?}"))?;
+        store.set_weight(a.trim(), w).map_err(err)?;
+    }
+    let ws = store.weights().map_err(err)?;
+    for (a, desc) in ATTRIBUTES {
+        let w = ws.iter().find(|(k, _)| k == a).map(|(_, w)| *w).unwrap_or(1.0);
+        println!("{a:<14} {w:<5} {desc}");
+    }
+    Ok(ExitCode::SUCCESS)
+}

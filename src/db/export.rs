@@ -1,0 +1,36 @@
+//! Scene graphs out of the database: a scene or a model as stored; a motion on its model.
+
+use super::{ChannelRow, DbError, Kind, Object, ObjectId, Result, Store};
+use crate::scene::Scene;
+use crate::scene::attach::{Binding, attach_motion};
+use crate::vrml;
+
+pub fn parse_stored(o: &Object) -> Result<Scene> {
+    vrml::read_str(&o.vrml).map(|p| p.scene).map_err(|e| {
+        DbError::Invalid(format!("{} {} v{}: stored VRML does not read: {e}", o.info.kind, o.info.name, o.info.version))
+    })
+}
+
+pub fn bindings(channels: &[ChannelRow]) -> Vec<Binding> {
+    channels
+        .iter()
+        .map(|c| Binding { interpolator: c.interpolator.clone(), target: c.target.clone(), field: c.field.clone() })
+        .collect()
+}
+
+/// The scene graph an object stands for, ready to write or play.
+pub fn assemble(store: &dyn Store, id: ObjectId) -> Result<Scene> {
+    let o = store.load(id)?;
+    match o.info.kind {
+        Kind::Scene => parse_stored(&o),
+        // A model alone: its motions would all play at once; export a motion to see it on its model.
+        Kind::Model => parse_stored(&o),
+        Kind::Motion => {
+            let motion_scene = parse_stored(&o)?;
+            let Some(model) = o.parents.iter().find(|p| p.kind == Kind::Model) else { return Ok(motion_scene) };
+            let mut scene = parse_stored(&store.load(model.id)?)?;
+            attach_motion(&mut scene, &motion_scene, &bindings(&o.channels), None);
+            Ok(scene)
+        }
+    }
+}

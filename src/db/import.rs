@@ -1,0 +1,284 @@
+//! Import: a scene graph (from a VRML97 or BVH file) becomes a scene object, a model object for each
+//! humanoid or top-level model, and a motion object for each motion, with derived metadata and
+//! containment, stored in one transaction.
+
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
+
+use super::meta::{self, MetaEntry, Origin};
+use super::{ChannelRow, ChildRef, Kind, NewObject, NodeRow, ObjectId, Result, Store};
+use crate::load::{self, LoadOptions};
+use crate::scene::attach::unique_name;
+use crate::scene::extract::subscene;
+use crate::scene::hanim::{self, HAnim};
+use crate::scene::motion::{self, Motion};
+use crate::scene::summary;
+use crate::scene::{NodeId, Scene};
+use crate::vrml::{self, ReadError};
+
+#[derive(Debug, Clone, Default)]
+pub struct ImportOptions {
+    /// The scene's name (default: the file's stem).
+    pub name: Option<String>,
+    /// Metadata given by the user, for the scene and everything in it.
+    pub meta: Vec<MetaEntry>,
+    pub load: LoadOptions,
+}
+
+/// What one import stored.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Imported {
+    pub source: Option<String>,
+    pub objects: Vec<(Kind, String, ObjectId)>,
+    pub warnings: Vec<String>,
+}
+
+impl Imported {
+    pub fn count(&self, k: Kind) -> usize {
+        self.objects.iter().filter(|o| o.0 == k).count()
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ImportError {
+    #[error("{0}")]
+    Read(#[from] ReadError),
+    #[error("{0}")]
+    Db(#[from] super::DbError),
+}
+
+/// The structure of a scene graph as rows: depth-first, each node with its parent's index.
+pub fn node_rows(scene: &Scene) -> Vec<NodeRow> {
+    let mut rows = Vec::new();
+    let mut seen = HashSet::new();
+    fn walk(scene: &Scene, id: NodeId, parent: Option<u32>, rows: &mut Vec<NodeRow>, seen: &mut HashSet<NodeId>) {
+        if !seen.insert(id) {
+            return;
+        }
+        let n = scene.node(id);
+        let index = rows.len() as u32;
+        rows.push(NodeRow {
+            index,
+            parent,
+            node_type: n.type_name.clone(),
+            def: n.def.clone(),
+            name: n.field("name").and_then(|v| v.as_str()).map(str::to_string),
+        });
+        for c in scene.children_of(id) {
+            walk(scene, c, Some(index), rows, seen);
+        }
+    }
+    for r in scene.roots() {
+        walk(scene, r, None, &mut rows, &mut seen);
+    }
+    rows
+}
+
+fn model_name(scene: &Scene, id: NodeId, scene_name: &str, k: usize) -> String {
+    let n = scene.node(id);
+    let hanim_name = n.field("name").and_then(|v| v.as_str()).filter(|s| !s.is_empty());
+    let def = n.def.as_deref().filter(|d| !d.is_empty());
+    match (n.hanim(), hanim_name, def) {
+        // A Humanoid DEFed as "Humanoid" is better known by its H-Anim name.
+        (Some(HAnim::Humanoid), Some(name), Some(d)) if d.eq_ignore_ascii_case("humanoid") => name.to_string(),
+        (_, _, Some(d)) => d.to_string(),
+        (_, Some(name), None) => name.to_string(),
+        _ => format!("{scene_name}_model{k}"),
+    }
+}
+
+/// The models of a scene: top-level nodes holding shapes, and humanoids wherever they are.
+pub fn model_roots(scene: &Scene) -> Vec<NodeId> {
+    let top: Vec<String> = summary::models(scene).into_iter().map(|m| m.name).collect();
+    let mut out: Vec<NodeId> = scene
+        .roots()
+        .into_iter()
+        .filter(|id| {
+            let label =
+                scene.node(*id).label().map(str::to_string).unwrap_or_else(|| scene.node(*id).type_name.clone());
+            top.contains(&label)
+        })
+        .collect();
+    for h in hanim::humanoids(scene) {
+        let inside = out.iter().any(|m| subtree_contains(scene, *m, h));
+        if !inside {
+            out.push(h);
+        }
+    }
+    out
+}
+
+fn subtree_contains(scene: &Scene, root: NodeId, needle: NodeId) -> bool {
+    let mut seen = HashSet::new();
+    let mut stack = vec![root];
+    while let Some(id) = stack.pop() {
+        if id == needle {
+            return true;
+        }
+        if seen.insert(id) {
+            stack.extend(scene.children_of(id));
+        }
+    }
+    false
+}
+
+/// What a motion drives, by name, for storing beside its VRML.
+pub fn channels(scene: &Scene, m: &Motion) -> Vec<ChannelRow> {
+    let mut out = Vec::new();
+    for c in &m.channels {
+        for t in &c.targets {
+            let node = scene.node(t.node);
+            let target = if node.hanim() == Some(HAnim::Joint) {
+                node.field("name").and_then(|v| v.as_str()).map(str::to_string)
+            } else {
+                None
+            }
+            .or_else(|| node.def.clone())
+            .unwrap_or_default();
+            out.push(ChannelRow {
+                interpolator: scene.node(c.interpolator).def.clone().unwrap_or_default(),
+                kind: c.kind.name().to_string(),
+                target,
+                field: t.field.clone(),
+                keys: c.keys as u32,
+            });
+        }
+    }
+    out
+}
+
+/// The motion's own nodes (TimeSensor and interpolators) as a scene of their own.
+pub fn motion_scene(scene: &Scene, m: &Motion) -> Scene {
+    let mut roots = vec![m.sensor];
+    roots.extend(m.channels.iter().map(|c| c.interpolator));
+    subscene(scene, &roots)
+}
+
+/// Names and metadata given to particular objects of a scene (by their kind and the name the scene
+/// gives them: a model's DEF, a motion's name), as a catalog does.
+#[derive(Debug, Clone, Default)]
+pub struct Naming {
+    pub objects: HashMap<(Kind, String), (Option<String>, Vec<MetaEntry>)>,
+}
+
+impl Naming {
+    fn name(&self, kind: Kind, found: &str) -> String {
+        self.objects.get(&(kind, found.to_string())).and_then(|o| o.0.clone()).unwrap_or_else(|| found.to_string())
+    }
+    fn meta(&self, kind: Kind, found: &str) -> Vec<MetaEntry> {
+        self.objects.get(&(kind, found.to_string())).map(|o| o.1.clone()).unwrap_or_default()
+    }
+}
+
+/// The objects a scene becomes, children before containers (motions, then models, then the scene).
+pub fn batch_for_scene(
+    scene_name: &str,
+    scene: &Scene,
+    source: Option<&str>,
+    own: &[MetaEntry],
+    naming: &Naming,
+) -> Vec<NewObject> {
+    let mut batch = Vec::new();
+    let mut names: HashSet<String> = HashSet::new();
+    let source_meta = source.map(|s| MetaEntry::text("source", s, Origin::Derived));
+    let with_common = |mut m: Vec<MetaEntry>| {
+        m.extend(own.iter().cloned());
+        m.extend(source_meta.clone());
+        m
+    };
+    let motions = motion::motions(scene);
+    let models = model_roots(scene);
+    let mut motion_index = Vec::new();
+    for m in &motions {
+        let name = unique_name(&naming.name(Kind::Motion, &m.name), &mut names);
+        let mut meta = meta::motion_meta(scene, m);
+        meta.extend(naming.meta(Kind::Motion, &m.name));
+        let ms = motion_scene(scene, m);
+        batch.push(NewObject {
+            kind: Kind::Motion,
+            name,
+            vrml: vrml::write(&ms),
+            nodes: node_rows(&ms),
+            channels: channels(scene, m),
+            meta: with_common(meta),
+            children: Vec::new(),
+        });
+        motion_index.push(batch.len() - 1);
+    }
+    let mut model_index = Vec::new();
+    let mut model_names: HashSet<String> = HashSet::new();
+    for (k, &root) in models.iter().enumerate() {
+        let found = model_name(scene, root, scene_name, k + 1);
+        let name = unique_name(&naming.name(Kind::Model, &found), &mut model_names);
+        let mut meta = meta::model_meta(scene, root);
+        meta.extend(naming.meta(Kind::Model, &found));
+        let ms = subscene(scene, &[root]);
+        // A motion is on the model whose nodes it moves.
+        let children = motions
+            .iter()
+            .zip(&motion_index)
+            .filter(|(m, _)| m.target_nodes().iter().any(|t| subtree_contains(scene, root, *t)))
+            .map(|(_, &i)| (ChildRef::Batch(i), scene.node(root).def.clone()))
+            .collect();
+        batch.push(NewObject {
+            kind: Kind::Model,
+            name,
+            vrml: vrml::write(&ms),
+            nodes: node_rows(&ms),
+            channels: Vec::new(),
+            meta: with_common(meta),
+            children,
+        });
+        model_index.push((batch.len() - 1, root));
+    }
+    let mut children: Vec<(ChildRef, Option<String>)> =
+        model_index.iter().map(|(i, root)| (ChildRef::Batch(*i), scene.node(*root).def.clone())).collect();
+    children.extend(
+        motion_index.iter().zip(&motions).map(|(i, m)| (ChildRef::Batch(*i), scene.node(m.sensor).def.clone())),
+    );
+    batch.push(NewObject {
+        kind: Kind::Scene,
+        name: scene_name.to_string(),
+        vrml: vrml::write(scene),
+        nodes: node_rows(scene),
+        channels: Vec::new(),
+        meta: with_common(meta::scene_meta(scene, models.len(), &motions)),
+        children,
+    });
+    batch
+}
+
+/// Stores a scene graph as objects, in one transaction.
+pub fn import_scene(
+    store: &mut dyn Store,
+    name: &str,
+    scene: &Scene,
+    source: Option<&str>,
+    own: &[MetaEntry],
+) -> Result<Imported> {
+    let batch = batch_for_scene(name, scene, source, own, &Naming::default());
+    let described: Vec<(Kind, String)> = batch.iter().map(|o| (o.kind, o.name.clone())).collect();
+    let ids = store.put_batch(batch)?;
+    Ok(Imported {
+        source: source.map(str::to_string),
+        objects: described.into_iter().zip(ids).map(|((k, n), id)| (k, n, id)).collect(),
+        warnings: Vec::new(),
+    })
+}
+
+/// Reads a VRML97 or BVH file and stores what it holds.
+pub fn import_file(
+    store: &mut dyn Store,
+    path: &Path,
+    opts: &ImportOptions,
+) -> std::result::Result<Imported, ImportError> {
+    let loaded = load::read_scene(path, &opts.load)?;
+    let name = opts.name.clone().unwrap_or_else(|| load::stem(path));
+    let mut own = opts.meta.clone();
+    if let load::Format::Bvh { frame_time, .. } = loaded.format {
+        own.push(MetaEntry::num("frame_time", frame_time, Origin::Derived));
+    }
+    let mut imported = import_scene(store, &name, &loaded.parsed.scene, Some(&path.display().to_string()), &own)?;
+    imported.warnings = loaded.parsed.warnings.iter().map(|w| w.to_string()).collect();
+    Ok(imported)
+}

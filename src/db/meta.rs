@@ -1,0 +1,253 @@
+//! Metadata: the paper's attributes (category, name, type, size, position, orientation, color), keywords
+//! and free key=value pairs, and what is derived from a scene graph on import.
+
+use crate::scene::bounds;
+use crate::scene::eval::{EvalOptions, evaluate};
+use crate::scene::hanim::{self, HAnim};
+use crate::scene::motion::Motion;
+use crate::scene::{Builtin, NodeId, Scene};
+
+/// Where a metadata value came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Origin {
+    /// Given by a user or a catalog.
+    Own,
+    /// Computed from the scene graph.
+    Derived,
+    /// A contained object's, carried up to its container.
+    Propagated,
+}
+
+impl Origin {
+    pub fn code(self) -> i64 {
+        match self {
+            Origin::Own => 0,
+            Origin::Derived => 1,
+            Origin::Propagated => 2,
+        }
+    }
+    pub fn from_code(c: i64) -> Origin {
+        match c {
+            0 => Origin::Own,
+            1 => Origin::Derived,
+            _ => Origin::Propagated,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MetaEntry {
+    pub key: String,
+    pub text: String,
+    /// The value as a number, where it is one (sizes, counts, durations).
+    pub num: Option<f64>,
+    pub origin: Origin,
+}
+
+impl MetaEntry {
+    pub fn text(key: &str, text: impl Into<String>, origin: Origin) -> MetaEntry {
+        MetaEntry { key: key.into(), text: text.into(), num: None, origin }
+    }
+    pub fn num(key: &str, num: f64, origin: Origin) -> MetaEntry {
+        MetaEntry { key: key.into(), text: fmt_num(num), num: Some(num), origin }
+    }
+    /// A `key=value` from the command line or a catalog: a number where it reads as one.
+    pub fn parse_pair(pair: &str) -> Option<MetaEntry> {
+        let (k, v) = pair.split_once('=')?;
+        let k = k.trim().to_lowercase();
+        if k.is_empty() || !k.chars().all(|c| c.is_alphanumeric() || c == '_') {
+            return None;
+        }
+        let v = v.trim();
+        Some(match v.parse::<f64>() {
+            Ok(n) if n.is_finite() => MetaEntry { key: k, text: v.into(), num: Some(n), origin: Origin::Own },
+            _ => MetaEntry::text(&k, v, Origin::Own),
+        })
+    }
+}
+
+fn fmt_num(x: f64) -> String {
+    let r = (x * 1e6).round() / 1e6;
+    format!("{r}")
+}
+
+/// The standard attributes, with what each means; stored data may add free keys.
+pub const ATTRIBUTES: &[(&str, &str)] = &[
+    ("name", "the object's name"),
+    ("category", "what it is: human, animal, furniture, prop, locomotion, gesture, …"),
+    ("type", "model: humanoid, skeleton or rigid; motion: skeletal or rigid; scene: scene"),
+    ("size", "largest extent of the bounding box, in metres"),
+    ("width", "bounding box extent along x, in metres"),
+    ("height", "bounding box extent along y, in metres"),
+    ("depth", "bounding box extent along z, in metres"),
+    ("position", "bounding box centre, x y z"),
+    ("orientation", "rotation of the root, x y z angle"),
+    ("color", "colour of the first material, by name"),
+    ("rgb", "colour of the first material, r g b"),
+    ("keywords", "words describing the object"),
+    ("joints", "number of joints (models), or of joints driven (motions)"),
+    ("humanoid", "yes for an H-Anim humanoid"),
+    ("duration", "length of a motion (or the longest motion of a scene), in seconds"),
+    ("frames", "number of key frames of a motion"),
+    ("fps", "key frames per second"),
+    ("loop", "yes when the motion loops"),
+    ("interpolators", "number of interpolators of a motion"),
+    ("nodes", "number of scene-graph nodes"),
+    ("models", "number of models in a scene"),
+    ("motions", "number of motions in a scene"),
+    ("source", "the file the object was imported from"),
+    ("frame_time", "seconds between frames of a motion-capture source"),
+];
+
+/// Starting weights of the metadata-weights tool: names and categories count most.
+pub const DEFAULT_WEIGHTS: &[(&str, f64)] = &[
+    ("name", 3.0),
+    ("category", 2.0),
+    ("keywords", 1.5),
+    ("type", 1.5),
+    ("color", 1.0),
+    ("size", 1.0),
+    ("duration", 1.0),
+];
+
+const COLORS: &[(&str, [f64; 3])] = &[
+    ("black", [0.05, 0.05, 0.05]),
+    ("white", [0.95, 0.95, 0.95]),
+    ("gray", [0.5, 0.5, 0.5]),
+    ("red", [0.8, 0.1, 0.1]),
+    ("green", [0.15, 0.65, 0.2]),
+    ("blue", [0.15, 0.25, 0.8]),
+    ("yellow", [0.9, 0.85, 0.15]),
+    ("orange", [0.95, 0.55, 0.1]),
+    ("purple", [0.5, 0.2, 0.6]),
+    ("pink", [0.95, 0.6, 0.7]),
+    ("brown", [0.45, 0.28, 0.12]),
+    ("beige", [0.85, 0.75, 0.6]),
+    ("cyan", [0.1, 0.75, 0.8]),
+    ("navy", [0.05, 0.1, 0.35]),
+];
+
+/// The nearest colour name to an RGB value.
+pub fn color_name(rgb: [f32; 3]) -> &'static str {
+    let d = |c: &[f64; 3]| (0..3).map(|i| (c[i] - rgb[i] as f64).powi(2)).sum::<f64>();
+    COLORS.iter().min_by(|a, b| d(&a.1).total_cmp(&d(&b.1))).map(|c| c.0).unwrap_or("gray")
+}
+
+fn first_color(scene: &Scene, root: NodeId) -> Option<[f32; 3]> {
+    let mut stack = vec![root];
+    let mut seen = std::collections::HashSet::new();
+    while let Some(id) = stack.pop() {
+        if !seen.insert(id) {
+            continue;
+        }
+        if scene.node(id).builtin() == Some(Builtin::Material) {
+            return scene.field_value(id, "diffuseColor").and_then(|v| v.as_vec3());
+        }
+        let mut kids = scene.children_of(id);
+        kids.reverse();
+        stack.extend(kids);
+    }
+    None
+}
+
+fn v3(v: [f64; 3]) -> String {
+    format!("{} {} {}", fmt_num(v[0]), fmt_num(v[1]), fmt_num(v[2]))
+}
+
+/// What can be read off a model's subtree (at rest, t = 0 with no motion playing).
+pub fn model_meta(scene: &Scene, root: NodeId) -> Vec<MetaEntry> {
+    use Origin::Derived as D;
+    let mut out = Vec::new();
+    let joints = hanim::joints_under(scene, root).len();
+    let node = scene.node(root);
+    let humanoid = node.hanim() == Some(HAnim::Humanoid);
+    let kind = if humanoid {
+        "humanoid"
+    } else if joints > 0 {
+        "skeleton"
+    } else {
+        "rigid"
+    };
+    out.push(MetaEntry::text("type", kind, D));
+    out.push(MetaEntry::num("joints", joints as f64, D));
+    out.push(MetaEntry::text("humanoid", if humanoid { "yes" } else { "no" }, D));
+    // Bounds at rest: with a sensor nobody runs, nothing moves.
+    let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)) });
+    let placements = ev.placements();
+    if let Some(k) = placements.iter().position(|p| p.node == root)
+        && let Some(b) = bounds::bounds(&ev, &placements, Some(k))
+    {
+        let s = b.size();
+        out.push(MetaEntry::num("size", s.max(), D));
+        out.push(MetaEntry::num("width", s.x, D));
+        out.push(MetaEntry::num("height", s.y, D));
+        out.push(MetaEntry::num("depth", s.z, D));
+        let c = b.center();
+        out.push(MetaEntry::text("position", v3([c.x, c.y, c.z]), D));
+    }
+    let rot = scene.field_value(root, "rotation").and_then(|v| v.as_rotation()).unwrap_or([0.0, 0.0, 1.0, 0.0]);
+    out.push(MetaEntry::text(
+        "orientation",
+        format!("{} {}", v3([rot[0] as f64, rot[1] as f64, rot[2] as f64]), fmt_num(rot[3] as f64)),
+        D,
+    ));
+    if let Some(c) = first_color(scene, root) {
+        out.push(MetaEntry::text("color", color_name(c), D));
+        out.push(MetaEntry::text("rgb", v3([c[0] as f64, c[1] as f64, c[2] as f64]), D));
+    }
+    out.push(MetaEntry::num("nodes", subtree_len(scene, root) as f64, D));
+    out
+}
+
+fn subtree_len(scene: &Scene, root: NodeId) -> usize {
+    let mut seen = std::collections::HashSet::new();
+    let mut stack = vec![root];
+    while let Some(id) = stack.pop() {
+        if seen.insert(id) {
+            stack.extend(scene.children_of(id));
+        }
+    }
+    seen.len()
+}
+
+pub fn motion_meta(scene: &Scene, m: &Motion) -> Vec<MetaEntry> {
+    use Origin::Derived as D;
+    let frames = m.key_fractions(scene).len();
+    let targets = m.target_nodes();
+    let skeletal = targets.iter().any(|t| scene.node(*t).hanim() == Some(HAnim::Joint));
+    let mut out = vec![
+        MetaEntry::text("type", if skeletal { "skeletal" } else { "rigid" }, D),
+        MetaEntry::num("duration", m.duration, D),
+        MetaEntry::num("frames", frames as f64, D),
+        MetaEntry::num("interpolators", m.channels.len() as f64, D),
+        MetaEntry::num("joints", targets.len() as f64, D),
+        MetaEntry::text("loop", if m.looping { "yes" } else { "no" }, D),
+    ];
+    if m.duration > 0.0 && frames > 1 {
+        out.push(MetaEntry::num("fps", (frames - 1) as f64 / m.duration, D));
+    }
+    out
+}
+
+pub fn scene_meta(scene: &Scene, models: usize, motions: &[Motion]) -> Vec<MetaEntry> {
+    use Origin::Derived as D;
+    let mut out = vec![
+        MetaEntry::text("type", "scene", D),
+        MetaEntry::num("nodes", scene.reachable().len() as f64, D),
+        MetaEntry::num("models", models as f64, D),
+        MetaEntry::num("motions", motions.len() as f64, D),
+    ];
+    if let Some(d) = motions.iter().map(|m| m.duration).reduce(f64::max) {
+        out.push(MetaEntry::num("duration", d, D));
+    }
+    let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)) });
+    if let Some(b) = bounds::bounds(&ev, &ev.placements(), None) {
+        let s = b.size();
+        out.push(MetaEntry::num("size", s.max(), D));
+        out.push(MetaEntry::num("width", s.x, D));
+        out.push(MetaEntry::num("height", s.y, D));
+        out.push(MetaEntry::num("depth", s.z, D));
+    }
+    out
+}

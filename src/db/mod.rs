@@ -1,0 +1,193 @@
+//! The animation database: scenes, models and motions as scene graphs with metadata, versions and
+//! containment, answered by ranked metadata queries.
+//!
+//! Callers use the [`Store`] trait; [`sqlite::SqliteStore`] implements it on an SQLite file. Another
+//! database (a server one) can implement the same trait without touching callers.
+
+pub mod export;
+pub mod import;
+pub mod meta;
+pub mod query;
+pub mod schema;
+pub mod sqlite;
+
+use std::fmt;
+
+pub use meta::{MetaEntry, Origin};
+pub use query::Query;
+pub use sqlite::SqliteStore;
+
+/// The three kinds of object of the paper's object model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    Scene,
+    Model,
+    Motion,
+}
+
+impl Kind {
+    pub const ALL: [Kind; 3] = [Kind::Scene, Kind::Model, Kind::Motion];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kind::Scene => "scene",
+            Kind::Model => "model",
+            Kind::Motion => "motion",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Kind> {
+        Kind::ALL.into_iter().find(|k| k.as_str().eq_ignore_ascii_case(s))
+    }
+}
+
+impl fmt::Display for Kind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+pub struct ObjectId(pub i64);
+
+/// A node of an object's scene graph, as a row: the structure without the field values.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct NodeRow {
+    pub index: u32,
+    pub parent: Option<u32>,
+    pub node_type: String,
+    pub def: Option<String>,
+    /// An H-Anim `name` field.
+    pub name: Option<String>,
+}
+
+/// One interpolator of a stored motion and what it drives, by name (the motion's VRML cannot hold
+/// ROUTEs to joints of a model stored elsewhere).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ChannelRow {
+    pub interpolator: String,
+    pub kind: String,
+    /// The driven node: its H-Anim joint name, else its DEF name.
+    pub target: String,
+    pub field: String,
+    pub keys: u32,
+}
+
+/// A child of an object in a batch: one stored before, or one of the same batch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ChildRef {
+    Stored(ObjectId),
+    Batch(usize),
+}
+
+/// An object to store.
+#[derive(Debug, Clone)]
+pub struct NewObject {
+    pub kind: Kind,
+    pub name: String,
+    /// The object's scene graph as a VRML97 file.
+    pub vrml: String,
+    pub nodes: Vec<NodeRow>,
+    pub channels: Vec<ChannelRow>,
+    /// Own and derived metadata (propagated metadata is added by the store).
+    pub meta: Vec<MetaEntry>,
+    /// Contained objects, with the DEF name of the node where each sits.
+    pub children: Vec<(ChildRef, Option<String>)>,
+}
+
+/// A stored object without its scene graph.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ObjectInfo {
+    pub id: ObjectId,
+    pub kind: Kind,
+    pub name: String,
+    pub version: u32,
+    /// Whether this is the newest version of its name.
+    pub latest: bool,
+    /// Seconds since 1970.
+    pub created: f64,
+}
+
+/// A stored object with everything about it.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Object {
+    pub info: ObjectInfo,
+    pub vrml: String,
+    pub nodes: Vec<NodeRow>,
+    pub channels: Vec<ChannelRow>,
+    pub meta: Vec<MetaEntry>,
+    pub children: Vec<ObjectInfo>,
+    pub parents: Vec<ObjectInfo>,
+}
+
+/// A query result.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Hit {
+    pub object: ObjectInfo,
+    /// From 0 to 1: the weighted share of the conditions met, and how well.
+    pub score: f64,
+    /// The scene whose metadata matched first, when the object was found inside it.
+    pub scene: Option<String>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum DbError {
+    #[error("{path}: not an animdb database: the file is not SQLite (its first bytes are {head:?})")]
+    NotSqlite { path: String, head: String },
+    #[error(
+        "{path}: the database is at schema version {found}, newer than this animdb (which knows up to {supported}); upgrade animdb to open it"
+    )]
+    TooNew { path: String, found: i64, supported: i64 },
+    #[error("{path}: cannot open the database: {source}")]
+    Open { path: String, source: rusqlite::Error },
+    #[error("database error: {0}")]
+    Sqlite(#[from] rusqlite::Error),
+    #[error("schema migration failed: {0}")]
+    Migration(#[from] rusqlite_migration::Error),
+    #[error("no {} named {name}{}", kind.map(|k| k.as_str()).unwrap_or("object"), suggestion.as_ref().map(|s| format!("; did you mean {s}?")).unwrap_or_default())]
+    NotFound { kind: Option<Kind>, name: String, suggestion: Option<String> },
+    #[error(transparent)]
+    Query(#[from] query::QueryError),
+    #[error("{0}")]
+    Invalid(String),
+}
+
+pub type Result<T> = std::result::Result<T, DbError>;
+
+/// The animation database, whatever holds it.
+pub trait Store {
+    /// Stores a batch of objects in one transaction: all of them or none. An object whose kind and name
+    /// are stored already becomes that name's next version; the earlier ones stay as history.
+    fn put_batch(&mut self, batch: Vec<NewObject>) -> Result<Vec<ObjectId>>;
+
+    /// The newest version of the object called `name` (of `kind`, or of any kind).
+    fn find(&self, kind: Option<Kind>, name: &str) -> Result<Option<ObjectInfo>>;
+
+    fn load(&self, id: ObjectId) -> Result<Object>;
+
+    /// Objects, newest versions only, by kind then name.
+    fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>>;
+
+    /// Every version of a name, oldest first.
+    fn history(&self, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>>;
+
+    /// Removes every version of the named object(s); returns how many rows went.
+    fn remove(&mut self, kind: Option<Kind>, name: &str) -> Result<usize>;
+
+    /// Ranked results: scene-level matches first, then the others, each by score.
+    fn query(&self, q: &Query) -> Result<Vec<Hit>>;
+
+    fn weights(&self) -> Result<Vec<(String, f64)>>;
+
+    fn set_weight(&mut self, attribute: &str, weight: f64) -> Result<()>;
+
+    /// Every metadata attribute a query may name: the standard ones and those stored.
+    fn attributes(&self) -> Result<Vec<String>>;
+}
+
+/// The closest stored name to `name`, for "did you mean".
+pub fn suggest_name(store: &dyn Store, kind: Option<Kind>, name: &str) -> Option<String> {
+    let names = store.list(kind).ok()?;
+    crate::vrml::error::suggest(name, names.iter().map(|o| o.name.as_str()))
+}

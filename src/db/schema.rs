@@ -1,0 +1,170 @@
+//! The database schema, versioned in `PRAGMA user_version` by rusqlite_migration, and how a file is opened.
+
+use std::path::Path;
+
+use rusqlite::{Connection, OpenFlags};
+use rusqlite_migration::{M, Migrations};
+
+use super::{DbError, Result};
+
+const V1: &str = r#"
+CREATE TABLE object (
+    id INTEGER PRIMARY KEY,
+    kind TEXT NOT NULL CHECK (kind IN ('scene', 'model', 'motion')),
+    name TEXT NOT NULL,
+    version INTEGER NOT NULL CHECK (version >= 1),
+    latest INTEGER NOT NULL DEFAULT 1 CHECK (latest IN (0, 1)),
+    vrml TEXT NOT NULL,
+    created REAL NOT NULL,
+    UNIQUE (kind, name, version)
+);
+CREATE INDEX object_by_name ON object (name, kind, latest);
+CREATE INDEX object_latest ON object (kind, latest);
+
+-- A model in a scene, a motion in a scene, a motion on a model; an object may sit in many containers.
+CREATE TABLE contains (
+    parent INTEGER NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    child INTEGER NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    node TEXT,
+    PRIMARY KEY (parent, child)
+) WITHOUT ROWID;
+CREATE INDEX contains_child ON contains (child);
+
+-- The structure of each object's scene graph (its field values are in object.vrml).
+CREATE TABLE node (
+    object INTEGER NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    idx INTEGER NOT NULL,
+    parent INTEGER,
+    type TEXT NOT NULL,
+    def TEXT,
+    name TEXT,
+    PRIMARY KEY (object, idx)
+) WITHOUT ROWID;
+
+-- What each interpolator of a motion drives, by name.
+CREATE TABLE channel (
+    object INTEGER NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    interpolator TEXT NOT NULL,
+    kind TEXT NOT NULL,
+    target TEXT NOT NULL,
+    field TEXT NOT NULL,
+    keys INTEGER NOT NULL
+);
+CREATE INDEX channel_object ON channel (object);
+
+-- origin: 0 own, 1 derived, 2 propagated up from the contained object `via`.
+CREATE TABLE meta (
+    object INTEGER NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    key TEXT NOT NULL,
+    text TEXT NOT NULL,
+    num REAL,
+    origin INTEGER NOT NULL CHECK (origin IN (0, 1, 2)),
+    via INTEGER REFERENCES object (id) ON DELETE CASCADE
+);
+CREATE INDEX meta_object ON meta (object);
+CREATE INDEX meta_text ON meta (key, text COLLATE NOCASE);
+CREATE INDEX meta_num ON meta (key, num) WHERE num IS NOT NULL;
+CREATE INDEX meta_via ON meta (via) WHERE via IS NOT NULL;
+
+-- Every key ever stored, so that a query's attributes are checked without scanning the metadata.
+CREATE TABLE meta_key (key TEXT PRIMARY KEY) WITHOUT ROWID;
+CREATE TRIGGER meta_key_insert AFTER INSERT ON meta BEGIN
+    INSERT OR IGNORE INTO meta_key (key) VALUES (new.key);
+END;
+
+-- Trigrams of the text values, for fuzzy (~) matching.
+CREATE VIRTUAL TABLE meta_fts USING fts5 (text, content = 'meta', content_rowid = 'rowid', tokenize = 'trigram');
+CREATE TRIGGER meta_fts_insert AFTER INSERT ON meta WHEN new.num IS NULL BEGIN
+    INSERT INTO meta_fts (rowid, text) VALUES (new.rowid, new.text);
+END;
+CREATE TRIGGER meta_fts_delete AFTER DELETE ON meta WHEN old.num IS NULL BEGIN
+    INSERT INTO meta_fts (meta_fts, rowid, text) VALUES ('delete', old.rowid, old.text);
+END;
+
+-- The metadata-weights tool: how much each attribute counts in a score.
+CREATE TABLE weight (
+    attribute TEXT PRIMARY KEY,
+    weight REAL NOT NULL CHECK (weight >= 0)
+) WITHOUT ROWID;
+INSERT INTO weight (attribute, weight) VALUES
+    ('name', 3), ('category', 2), ('keywords', 1.5), ('type', 1.5), ('color', 1), ('size', 1), ('duration', 1);
+"#;
+
+pub fn migrations() -> Migrations<'static> {
+    Migrations::new(vec![M::up(V1)])
+}
+
+/// The schema version this build writes.
+pub fn latest_version() -> i64 {
+    1
+}
+
+const SQLITE_MAGIC: &[u8] = b"SQLite format 3\0";
+
+/// Opens (creating if asked) a database file and brings its schema up to date. A file that is not
+/// SQLite, or whose schema is newer than this build, is refused before anything is written to it.
+pub fn open(path: &Path, create: bool) -> Result<Connection> {
+    let shown = path.display().to_string();
+    let existing = path.exists();
+    if existing {
+        let mut head = [0u8; 16];
+        let n = std::io::Read::read(
+            &mut std::fs::File::open(path).map_err(|e| DbError::Invalid(format!("{shown}: {e}")))?,
+            &mut head,
+        )
+        .unwrap_or(0);
+        // An empty file is a new database; anything else must be SQLite.
+        if n > 0 && (n < 16 || head != SQLITE_MAGIC) {
+            let text: String =
+                head[..n].iter().map(|&b| if b.is_ascii_graphic() || b == b' ' { b as char } else { '.' }).collect();
+            return Err(DbError::NotSqlite { path: shown, head: text });
+        }
+    } else if !create {
+        return Err(DbError::Invalid(format!("{shown}: no such database")));
+    }
+    let flags = if create {
+        OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_CREATE
+    } else {
+        OpenFlags::SQLITE_OPEN_READ_WRITE
+    } | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+    let mut conn =
+        Connection::open_with_flags(path, flags).map_err(|source| DbError::Open { path: shown.clone(), source })?;
+    conn.busy_timeout(std::time::Duration::from_secs(5))?;
+    let found: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0)).map_err(|e| match e {
+        rusqlite::Error::SqliteFailure(f, _) if f.code == rusqlite::ErrorCode::NotADatabase => {
+            DbError::NotSqlite { path: shown.clone(), head: "(corrupt header)".into() }
+        }
+        e => DbError::Open { path: shown.clone(), source: e },
+    })?;
+    if found > latest_version() {
+        return Err(DbError::TooNew { path: shown, found, supported: latest_version() });
+    }
+    conn.pragma_update(None, "foreign_keys", true)?;
+    migrations().to_latest(&mut conn)?;
+    // WAL is set outside the migrations: it is a property of the file, not of the schema.
+    conn.pragma_update(None, "journal_mode", "WAL")?;
+    conn.pragma_update(None, "synchronous", "NORMAL")?;
+    Ok(conn)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn migrations_are_valid() {
+        migrations().validate().unwrap();
+    }
+
+    #[test]
+    fn new_database_is_at_the_latest_version_in_wal_mode() {
+        let dir = tempfile::tempdir().unwrap();
+        let conn = open(&dir.path().join("a.db"), true).unwrap();
+        let v: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0)).unwrap();
+        assert_eq!(v, latest_version());
+        let mode: String = conn.query_row("PRAGMA journal_mode", [], |r| r.get(0)).unwrap();
+        assert_eq!(mode, "wal");
+        let fk: i64 = conn.query_row("PRAGMA foreign_keys", [], |r| r.get(0)).unwrap();
+        assert_eq!(fk, 1);
+    }
+}

@@ -1,0 +1,102 @@
+//! Bounding boxes of what a scene shows, in world coordinates, at the time of an evaluation.
+
+use super::eval::{Evaluation, Placement};
+use super::math::{self, Vec3};
+use super::{Builtin, FieldValue, NodeId};
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Bounds {
+    pub fn size(&self) -> Vec3 {
+        self.max - self.min
+    }
+    pub fn center(&self) -> Vec3 {
+        (self.max + self.min) / 2.0
+    }
+    fn add(this: &mut Option<Bounds>, p: Vec3) {
+        if !p.iter().all(|x| x.is_finite()) {
+            return;
+        }
+        match this {
+            None => *this = Some(Bounds { min: p, max: p }),
+            Some(b) => {
+                b.min = b.min.inf(&p);
+                b.max = b.max.sup(&p);
+            }
+        }
+    }
+}
+
+/// The corners of a primitive's local box, and the points of a point-based geometry.
+fn local_points(ev: &Evaluation, id: NodeId, inst: &[NodeId]) -> Vec<Vec3> {
+    let node = ev.scene.node(id);
+    let f = |n: &str| ev.resolved(id, n, inst);
+    let corners = |h: Vec3| {
+        let mut v = Vec::with_capacity(8);
+        for k in 0..8 {
+            v.push(Vec3::new(
+                if k & 1 == 0 { -h.x } else { h.x },
+                if k & 2 == 0 { -h.y } else { h.y },
+                if k & 4 == 0 { -h.z } else { h.z },
+            ));
+        }
+        v
+    };
+    match node.builtin() {
+        Some(Builtin::Box) => corners(math::vec3(f("size").and_then(|v| v.as_vec3()).unwrap_or([2.0; 3])) / 2.0),
+        Some(Builtin::Sphere) => {
+            let r = f("radius").and_then(|v| v.as_f64()).unwrap_or(1.0);
+            corners(Vec3::new(r, r, r))
+        }
+        Some(Builtin::Cylinder) => {
+            let r = f("radius").and_then(|v| v.as_f64()).unwrap_or(1.0);
+            let h = f("height").and_then(|v| v.as_f64()).unwrap_or(2.0);
+            corners(Vec3::new(r, h / 2.0, r))
+        }
+        Some(Builtin::Cone) => {
+            let r = f("bottomRadius").and_then(|v| v.as_f64()).unwrap_or(1.0);
+            let h = f("height").and_then(|v| v.as_f64()).unwrap_or(2.0);
+            corners(Vec3::new(r, h / 2.0, r))
+        }
+        Some(Builtin::IndexedFaceSet | Builtin::IndexedLineSet | Builtin::PointSet) => {
+            let Some(coord) = f("coord").and_then(|v| v.child_nodes().first().copied()) else { return Vec::new() };
+            match ev.resolved(coord, "point", inst).as_deref() {
+                Some(FieldValue::MVec3f(p)) => p.iter().map(|p| math::vec3(*p)).collect(),
+                _ => Vec::new(),
+            }
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// The box around every geometry placed under the placement `root` (an index into `placements`), or
+/// around the whole world when `root` is `None`.
+pub fn bounds(ev: &Evaluation, placements: &[Placement], root: Option<usize>) -> Option<Bounds> {
+    let mut out = None;
+    let inside = |mut k: usize| -> bool {
+        let Some(r) = root else { return true };
+        loop {
+            if k == r {
+                return true;
+            }
+            match placements[k].parent {
+                Some(p) => k = p,
+                None => return false,
+            }
+        }
+    };
+    for (k, p) in placements.iter().enumerate() {
+        let pts = local_points(ev, p.node, &p.instances);
+        if pts.is_empty() || !inside(k) {
+            continue;
+        }
+        for q in pts {
+            Bounds::add(&mut out, math::apply(&p.world, q));
+        }
+    }
+    out
+}
