@@ -58,8 +58,12 @@ fn tovrmlx3d_accepts_fmt_output_with_no_more_warnings() {
     }
 }
 
+/// One X server at a time: `xvfb-run -a` picks a free display, but two started at once can pick the same.
+static XVFB: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// The pixels of view3dscene's picture of `file` at `time`, or why it made none.
 fn screenshot(file: &Path, time: f64, out: &Path) -> Result<Vec<u8>, String> {
+    let _one_at_a_time = XVFB.lock().unwrap_or_else(|e| e.into_inner());
     let run = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 640x480x24", "view3dscene"])
         .arg(file)
@@ -102,5 +106,61 @@ fn view3dscene_renders_fmt_output_as_the_original() {
         }
         // Comparing empty pictures would prove nothing.
         assert!(drawn > 0, "{}: every screenshot is blank", orig.display());
+    }
+}
+
+fn pixels_or_fail(file: &Path, t: f64, out: &Path) -> Vec<u8> {
+    screenshot(file, t, out).unwrap_or_else(|e| panic!("view3dscene cannot show {} at {t} s: {e}", file.display()))
+}
+
+fn blank(p: &[u8]) -> bool {
+    p.iter().all(|&x| x == p[0])
+}
+
+#[test]
+fn an_exported_bvh_import_plays_in_view3dscene() {
+    let Some(_) = oracle("view3dscene") else { return };
+    let Some(_) = oracle("xvfb-run") else { return };
+    let Some(c) = corpus() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("a.db");
+    let bvh = c.join("bvh/cmu_131_01.bvh");
+    let out = animdb(&["--db", db.to_str().unwrap(), "--empty", "import", bvh.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let wrl = dir.path().join("cmu.wrl");
+    let out = animdb(&[
+        "--db",
+        db.to_str().unwrap(),
+        "export",
+        "cmu_131_01",
+        "--kind",
+        "motion",
+        "-o",
+        wrl.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let a = pixels_or_fail(&wrl, 1.0, &dir.path().join("a.png"));
+    let b = pixels_or_fail(&wrl, 4.0, &dir.path().join("b.png"));
+    assert!(!blank(&a) && !blank(&b), "the figure is not in view");
+    assert!(a != b, "the motion does not show: the pictures at 1 s and 4 s are the same");
+}
+
+#[test]
+fn every_sample_scene_plays_in_view3dscene() {
+    let Some(_) = oracle("view3dscene") else { return };
+    let Some(_) = oracle("xvfb-run") else { return };
+    let Some(tool) = oracle("tovrmlx3d") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_db");
+    for (entry, scene) in animdb::sample::library() {
+        let file = sample.join(entry.file());
+        assert!(warnings_of(&tool, &file).is_empty(), "{}: tovrmlx3d warns", file.display());
+        let moves = !animdb::scene::motion::motions(&scene).is_empty();
+        let a = pixels_or_fail(&file, 0.25, &dir.path().join(format!("{}-a.png", entry.name)));
+        let b = pixels_or_fail(&file, 0.9, &dir.path().join(format!("{}-b.png", entry.name)));
+        assert!(!blank(&a), "{}: nothing in view", entry.name);
+        if moves {
+            assert!(a != b, "{}: its motion does not show (0.25 s and 0.9 s look the same)", entry.name);
+        }
     }
 }

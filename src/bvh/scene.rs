@@ -36,9 +36,7 @@ pub struct Converted {
 /// Units to metres from the rest pose's height: metres, centimetres and millimetres are recognised by
 /// the height a person has in them; other units are taken to describe a person 1.7 m tall.
 pub fn detect_scale(height: f64) -> f64 {
-    if !(height.is_finite() && height > 0.0) {
-        1.0
-    } else if (0.5..3.0).contains(&height) {
+    if !(height.is_finite() && height > 0.0) || (0.5..3.0).contains(&height) {
         1.0
     } else if (50.0..300.0).contains(&height) {
         0.01

@@ -6,6 +6,7 @@
 
 pub mod export;
 pub mod import;
+pub mod index;
 pub mod meta;
 pub mod query;
 pub mod schema;

@@ -404,22 +404,25 @@ pub fn check_attributes(q: &Query, known: &[String]) -> Result<(), QueryError> {
 
 /// How similar two texts are, from 0 to 1: containment counts high, else edit distance over the words.
 pub fn similarity(text: &str, query: &str) -> f64 {
-    let t = text.to_lowercase();
-    let q = query.to_lowercase();
+    similarity_lower(&text.to_lowercase(), &query.to_lowercase())
+}
+
+/// [`similarity`] of texts already in lower case.
+pub fn similarity_lower(t: &str, q: &str) -> f64 {
     if q.is_empty() {
         return 0.0;
     }
     if t == q {
         return 1.0;
     }
-    if t.contains(&q) {
+    if t.contains(q) {
         return 0.8 + 0.2 * q.chars().count() as f64 / t.chars().count().max(1) as f64;
     }
     let score = |w: &str| {
-        let d = edit_distance(w, &q) as f64;
+        let d = edit_distance(w, q) as f64;
         1.0 - d / w.chars().count().max(q.chars().count()) as f64
     };
-    let whole = score(&t);
+    let whole = score(t);
     let words = t.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty()).map(score).fold(0.0, f64::max);
     whole.max(words * 0.95)
 }
@@ -494,7 +497,7 @@ mod tests {
     #[test]
     fn located_errors() {
         let e = parse_query("QUERY MODEL WHERE size <").unwrap_err();
-        assert!(e.to_string().starts_with("1:24: expected a condition"), "{e}");
+        assert!(e.to_string().starts_with("1:25: expected a condition"), "{e}");
         let e = parse_query("QUERY THING").unwrap_err();
         assert_eq!(e.to_string(), "1:7: expected MODEL, MOTION or SCENE, found `THING`");
         let e = parse_query("QUERY MODEL WHERE name = 'x' LIMT 3").unwrap_err();

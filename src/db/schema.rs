@@ -53,33 +53,23 @@ CREATE TABLE channel (
 CREATE INDEX channel_object ON channel (object);
 
 -- origin: 0 own, 1 derived, 2 propagated up from the contained object `via`.
+-- kind and live repeat the object's kind and whether it is its name's newest version, so that the
+-- metadata a query ranks (the newest objects of each kind) is read in one pass without joins.
 CREATE TABLE meta (
     object INTEGER NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    kind TEXT NOT NULL,
+    live INTEGER NOT NULL CHECK (live IN (0, 1)),
     key TEXT NOT NULL,
     text TEXT NOT NULL,
     num REAL,
     origin INTEGER NOT NULL CHECK (origin IN (0, 1, 2)),
     via INTEGER REFERENCES object (id) ON DELETE CASCADE
 );
-CREATE INDEX meta_object ON meta (object);
-CREATE INDEX meta_text ON meta (key, text COLLATE NOCASE);
-CREATE INDEX meta_num ON meta (key, num) WHERE num IS NOT NULL;
+CREATE INDEX meta_object ON meta (object, key);
 CREATE INDEX meta_via ON meta (via) WHERE via IS NOT NULL;
 
 -- Every key ever stored, so that a query's attributes are checked without scanning the metadata.
 CREATE TABLE meta_key (key TEXT PRIMARY KEY) WITHOUT ROWID;
-CREATE TRIGGER meta_key_insert AFTER INSERT ON meta BEGIN
-    INSERT OR IGNORE INTO meta_key (key) VALUES (new.key);
-END;
-
--- Trigrams of the text values, for fuzzy (~) matching.
-CREATE VIRTUAL TABLE meta_fts USING fts5 (text, content = 'meta', content_rowid = 'rowid', tokenize = 'trigram');
-CREATE TRIGGER meta_fts_insert AFTER INSERT ON meta WHEN new.num IS NULL BEGIN
-    INSERT INTO meta_fts (rowid, text) VALUES (new.rowid, new.text);
-END;
-CREATE TRIGGER meta_fts_delete AFTER DELETE ON meta WHEN old.num IS NULL BEGIN
-    INSERT INTO meta_fts (meta_fts, rowid, text) VALUES ('delete', old.rowid, old.text);
-END;
 
 -- The metadata-weights tool: how much each attribute counts in a score.
 CREATE TABLE weight (
@@ -144,6 +134,10 @@ pub fn open(path: &Path, create: bool) -> Result<Connection> {
     // WAL is set outside the migrations: it is a property of the file, not of the schema.
     conn.pragma_update(None, "journal_mode", "WAL")?;
     conn.pragma_update(None, "synchronous", "NORMAL")?;
+    // Index updates of big imports and the first query's read of the metadata stay in memory.
+    conn.pragma_update(None, "cache_size", -65536)?;
+    // Fewer, larger checkpoints: imports write in bursts.
+    conn.pragma_update(None, "wal_autocheckpoint", 16384)?;
     Ok(conn)
 }
 

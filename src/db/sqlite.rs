@@ -1,12 +1,13 @@
 //! The [`Store`] on an SQLite file (rusqlite, bundled SQLite, WAL).
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BinaryHeap, HashMap};
 use std::path::{Path, PathBuf};
 
 use rusqlite::{Connection, OptionalExtension, params};
 
+use super::index::{KindIndex, MetaIndex};
 use super::meta::{ATTRIBUTES, MetaEntry, Origin};
-use super::query::{self, Cond, Filter, Op, Query, Test, Value};
+use super::query::{self, Query};
 use super::{
     ChannelRow, ChildRef, DbError, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Store,
 };
@@ -14,6 +15,7 @@ use super::{
 pub struct SqliteStore {
     conn: Connection,
     path: PathBuf,
+    index: std::cell::RefCell<Option<MetaIndex>>,
 }
 
 const INFO_COLS: &str = "o.id, o.kind, o.name, o.version, o.latest, o.created";
@@ -38,7 +40,7 @@ impl SqliteStore {
     /// Opens a database file; with `create`, a missing file is created (empty: seeding is the caller's).
     pub fn open(path: &Path, create: bool) -> Result<SqliteStore> {
         let conn = super::schema::open(path, create)?;
-        Ok(SqliteStore { conn, path: path.to_path_buf() })
+        Ok(SqliteStore { conn, path: path.to_path_buf(), index: Default::default() })
     }
 
     pub fn path(&self) -> &Path {
@@ -52,13 +54,48 @@ impl SqliteStore {
 
     /// Inserts metadata rows in bulk, in one transaction (the benchmark's and big imports' path).
     pub fn insert_meta(&mut self, rows: &[(ObjectId, MetaEntry)]) -> Result<()> {
+        // Many rows to a statement: the per-statement work is most of an insert's cost.
+        const CHUNK: usize = 64;
+        self.changed();
         let tx = self.conn.transaction()?;
         {
-            let mut st =
-                tx.prepare_cached("INSERT INTO meta (object, key, text, num, origin) VALUES (?1, ?2, ?3, ?4, ?5)")?;
-            for (id, m) in rows {
-                st.execute(params![id.0, m.key, m.text, m.num, m.origin.code()])?;
+            let mut kinds: HashMap<ObjectId, (&'static str, i64)> = HashMap::new();
+            let mut look = tx.prepare_cached("SELECT kind, latest FROM object WHERE id = ?1")?;
+            for (id, _) in rows {
+                if !kinds.contains_key(id) {
+                    let (k, live): (String, i64) = look.query_row([id.0], |r| Ok((r.get(0)?, r.get(1)?)))?;
+                    kinds.insert(*id, (Kind::parse(&k).map(Kind::as_str).unwrap_or("model"), live));
+                }
             }
+            let sql = |n: usize| {
+                let one = "(?, ?, ?, ?, ?, ?, ?)";
+                format!(
+                    "INSERT INTO meta (object, kind, live, key, text, num, origin) VALUES {}",
+                    vec![one; n].join(", ")
+                )
+            };
+            let full = sql(CHUNK);
+            for chunk in rows.chunks(CHUNK) {
+                let mut st = if chunk.len() == CHUNK {
+                    tx.prepare_cached(&full)?
+                } else {
+                    tx.prepare_cached(&sql(chunk.len()))?
+                };
+                let mut k = 1;
+                for (id, m) in chunk {
+                    let (kind, live) = kinds[id];
+                    st.raw_bind_parameter(k, id.0)?;
+                    st.raw_bind_parameter(k + 1, kind)?;
+                    st.raw_bind_parameter(k + 2, live)?;
+                    st.raw_bind_parameter(k + 3, &m.key)?;
+                    st.raw_bind_parameter(k + 4, &m.text)?;
+                    st.raw_bind_parameter(k + 5, m.num)?;
+                    st.raw_bind_parameter(k + 6, m.origin.code())?;
+                    k += 7;
+                }
+                st.raw_execute()?;
+            }
+            note_keys(&tx, rows.iter().map(|(_, m)| m.key.as_str()))?;
         }
         tx.commit()?;
         Ok(())
@@ -68,112 +105,27 @@ impl SqliteStore {
         Ok(self.weights()?.into_iter().collect())
     }
 
-    /// Stored rows that may meet `cond`, over the newest objects of `kind`: (object, text, num).
-    fn candidates(&self, cond: &Cond, kind: Kind) -> Result<Vec<(ObjectId, String, Option<f64>)>> {
-        const BASE: &str = "SELECT m.object, m.text, m.num FROM meta m JOIN object o ON o.id = m.object \
-                            WHERE o.kind = ?1 AND o.latest = 1 AND m.key = ?2";
-        let k = kind.as_str();
-        let a = cond.attr.as_str();
-        let collect = |sql: &str, p: &[&dyn rusqlite::ToSql]| -> Result<Vec<(ObjectId, String, Option<f64>)>> {
-            let mut st = self.conn.prepare_cached(sql)?;
-            let rows = st.query_map(p, |r| Ok((ObjectId(r.get(0)?), r.get(1)?, r.get(2)?)))?;
-            Ok(rows.collect::<rusqlite::Result<Vec<_>>>()?)
-        };
-        match &cond.test {
-            Test::Between(lo, hi) => collect(&format!("{BASE} AND m.num BETWEEN ?3 AND ?4"), &[&k, &a, lo, hi]),
-            Test::Compare(op, Value::Number(v)) => {
-                let eps = 1e-9 * v.abs().max(1.0);
-                match op {
-                    Op::Eq => {
-                        collect(&format!("{BASE} AND m.num BETWEEN ?3 AND ?4"), &[&k, &a, &(v - eps), &(v + eps)])
-                    }
-                    Op::Lt => collect(&format!("{BASE} AND m.num < ?3"), &[&k, &a, v]),
-                    Op::Le => collect(&format!("{BASE} AND m.num <= ?3"), &[&k, &a, v]),
-                    Op::Gt => collect(&format!("{BASE} AND m.num > ?3"), &[&k, &a, v]),
-                    Op::Ge => collect(&format!("{BASE} AND m.num >= ?3"), &[&k, &a, v]),
-                    _ => collect(BASE, &[&k, &a]),
-                }
+    /// The in-memory index, read again if the database changed since it was built.
+    fn index(&self) -> Result<std::cell::Ref<'_, MetaIndex>> {
+        let version: i64 = self.conn.query_row("PRAGMA data_version", [], |r| r.get(0))?;
+        let stale = self.index.borrow().as_ref().is_none_or(|ix| ix.data_version != version);
+        if stale {
+            let mut ix = MetaIndex { data_version: version, ..MetaIndex::default() };
+            let mut st = self.conn.prepare_cached("SELECT object, kind, key, text, num FROM meta WHERE live = 1")?;
+            let mut rows = st.query([])?;
+            while let Some(r) = rows.next()? {
+                let Some(kind) = Kind::parse(r.get_ref(1)?.as_str().unwrap_or("")) else { continue };
+                let key = r.get_ref(2)?.as_str().unwrap_or("").to_string();
+                ix.kinds.entry(kind).or_default().push(ObjectId(r.get(0)?), &key, r.get(3)?, r.get(4)?);
             }
-            Test::Compare(op, Value::Text(t)) => match op {
-                Op::Eq => collect(&format!("{BASE} AND m.text = ?3 COLLATE NOCASE"), &[&k, &a, t]),
-                Op::Like => collect(&format!("{BASE} AND m.text LIKE ?3"), &[&k, &a, t]),
-                // Long enough to share a trigram with what it misspells: the index finds the candidates.
-                Op::Fuzzy if t.chars().count() >= 5 => {
-                    let chars: Vec<char> = t.to_lowercase().chars().collect();
-                    let grams: HashSet<String> = chars.windows(3).map(|w| w.iter().collect()).collect();
-                    let expr = grams
-                        .iter()
-                        .map(|g| format!("\"{}\"", g.replace('"', "\"\"")))
-                        .collect::<Vec<_>>()
-                        .join(" OR ");
-                    collect(
-                        "SELECT m.object, m.text, m.num FROM meta_fts f JOIN meta m ON m.rowid = f.rowid \
-                         JOIN object o ON o.id = m.object \
-                         WHERE meta_fts MATCH ?3 AND m.key = ?2 AND o.kind = ?1 AND o.latest = 1",
-                        &[&k, &a, &expr],
-                    )
-                }
-                _ => collect(BASE, &[&k, &a]),
-            },
+            *self.index.borrow_mut() = Some(ix);
         }
+        Ok(std::cell::Ref::map(self.index.borrow(), |ix| ix.as_ref().expect("built above")))
     }
 
-    /// Scores of every object that meets `f`: from SQL over the newest objects of `kind`, or from the
-    /// rows of the objects in `within`.
-    fn eval(
-        &self,
-        f: &Filter,
-        kind: Kind,
-        within: Option<&HashMap<ObjectId, Vec<MetaEntry>>>,
-        w: &HashMap<String, f64>,
-    ) -> Result<HashMap<ObjectId, f64>> {
-        match f {
-            Filter::Cond(c) => {
-                let mut out: HashMap<ObjectId, f64> = HashMap::new();
-                let mut add = |id: ObjectId, d: f64| {
-                    if d > 0.0 {
-                        let e = out.entry(id).or_insert(0.0);
-                        *e = e.max(d);
-                    }
-                };
-                match within {
-                    Some(rows) => {
-                        for (id, ms) in rows {
-                            for m in ms.iter().filter(|m| m.key == c.attr) {
-                                add(*id, query::degree(&c.test, &m.text, m.num));
-                            }
-                        }
-                    }
-                    None => {
-                        for (id, text, num) in self.candidates(c, kind)? {
-                            add(id, query::degree(&c.test, &text, num));
-                        }
-                    }
-                }
-                Ok(out)
-            }
-            Filter::And(parts) | Filter::Or(parts) => {
-                let maps: Vec<HashMap<ObjectId, f64>> =
-                    parts.iter().map(|p| self.eval(p, kind, within, w)).collect::<Result<_>>()?;
-                let weights: Vec<f64> = parts.iter().map(|p| filter_weight(p, w)).collect();
-                let total: f64 = weights.iter().sum::<f64>().max(1e-12);
-                let and = matches!(f, Filter::And(_));
-                let ids: HashSet<ObjectId> = if and {
-                    let smallest = maps.iter().min_by_key(|m| m.len()).cloned().unwrap_or_default();
-                    smallest.into_keys().filter(|id| maps.iter().all(|m| m.contains_key(id))).collect()
-                } else {
-                    maps.iter().flat_map(|m| m.keys().copied()).collect()
-                };
-                Ok(ids
-                    .into_iter()
-                    .map(|id| {
-                        let s: f64 =
-                            maps.iter().zip(&weights).map(|(m, wt)| m.get(&id).copied().unwrap_or(0.0) * wt).sum();
-                        (id, s / total)
-                    })
-                    .collect())
-            }
-        }
+    /// Writes make the in-memory index out of date.
+    fn changed(&mut self) {
+        *self.index.get_mut() = None;
     }
 
     fn infos(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, ObjectInfo>> {
@@ -203,6 +155,33 @@ impl SqliteStore {
     }
 }
 
+/// Records the keys of new metadata rows, once each, for the query's attribute check.
+fn note_keys<'k>(tx: &rusqlite::Transaction, keys: impl IntoIterator<Item = &'k str>) -> Result<()> {
+    let mut st = tx.prepare_cached("INSERT OR IGNORE INTO meta_key (key) VALUES (?1)")?;
+    let mut seen = std::collections::HashSet::new();
+    for k in keys {
+        if seen.insert(k) {
+            st.execute([k])?;
+        }
+    }
+    Ok(())
+}
+
+/// Whether a stored object has exactly these user-given values (its name aside).
+fn same_own_meta(tx: &rusqlite::Transaction, id: ObjectId, meta: &[MetaEntry]) -> Result<bool> {
+    let mut st = tx.prepare_cached("SELECT key, text FROM meta WHERE object = ?1 AND origin = 0 AND key <> 'name'")?;
+    let mut stored: Vec<(String, String)> =
+        st.query_map([id.0], |r| Ok((r.get(0)?, r.get(1)?)))?.collect::<rusqlite::Result<_>>()?;
+    let mut given: Vec<(String, String)> = meta
+        .iter()
+        .filter(|m| m.origin == Origin::Own && m.key != "name")
+        .map(|m| (m.key.clone(), m.text.clone()))
+        .collect();
+    stored.sort();
+    given.sort();
+    Ok(stored == given)
+}
+
 /// Records what an object contains and carries the contents' metadata up to it, so a search finds it.
 fn link_children(
     tx: &rusqlite::Transaction,
@@ -212,7 +191,8 @@ fn link_children(
 ) -> Result<()> {
     let mut link = tx.prepare_cached("INSERT OR IGNORE INTO contains (parent, child, node) VALUES (?1, ?2, ?3)")?;
     let mut up = tx.prepare_cached(
-        "INSERT INTO meta (object, key, text, num, origin, via) SELECT ?1, key, text, num, 2, ?2 FROM meta WHERE object = ?2",
+        "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
+         SELECT ?1, o.kind, o.latest, m.key, m.text, m.num, 2, ?2 FROM meta m, object o WHERE m.object = ?2 AND o.id = ?1",
     )?;
     for (child, node) in children {
         let cid = match child {
@@ -227,27 +207,27 @@ fn link_children(
     Ok(())
 }
 
-fn filter_weight(f: &Filter, w: &HashMap<String, f64>) -> f64 {
-    match f {
-        Filter::Cond(c) => w.get(&c.attr).copied().unwrap_or(1.0),
-        Filter::And(v) | Filter::Or(v) => v.iter().map(|x| filter_weight(x, w)).sum(),
+/// A score in the ranking heap: higher first, then the older object (lower id), so the order is stable.
+#[derive(PartialEq)]
+struct Ranked(f64, std::cmp::Reverse<ObjectId>);
+
+impl Eq for Ranked {}
+
+impl PartialOrd for Ranked {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
     }
 }
 
-/// The `n` best of `scores`, best first (ties by id, so the order is stable).
-fn top(scores: HashMap<ObjectId, f64>, n: usize) -> Vec<(ObjectId, f64)> {
-    let mut v: Vec<(ObjectId, f64)> = scores.into_iter().collect();
-    let cmp = |a: &(ObjectId, f64), b: &(ObjectId, f64)| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0));
-    if v.len() > n && n > 0 {
-        v.select_nth_unstable_by(n - 1, cmp);
-        v.truncate(n);
+impl Ord for Ranked {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
     }
-    v.sort_by(cmp);
-    v
 }
 
 impl Store for SqliteStore {
     fn put_batch(&mut self, batch: Vec<NewObject>) -> Result<Vec<ObjectId>> {
+        self.changed();
         let tx = self.conn.transaction()?;
         let mut ids: Vec<ObjectId> = Vec::with_capacity(batch.len());
         for obj in &batch {
@@ -259,7 +239,7 @@ impl Store for SqliteStore {
                     |r| r.get(0),
                 )
                 .optional()?;
-            if let Some(existing) = same {
+            if let Some(existing) = same.filter(|id| same_own_meta(&tx, ObjectId(*id), &obj.meta).unwrap_or(false)) {
                 let id = ObjectId(existing);
                 link_children(&tx, id, &obj.children, &ids)?;
                 ids.push(id);
@@ -269,6 +249,11 @@ impl Store for SqliteStore {
                 "SELECT COALESCE(MAX(version), 0) + 1 FROM object WHERE kind = ?1 AND name = ?2",
                 params![obj.kind.as_str(), obj.name],
                 |r| r.get(0),
+            )?;
+            // The name's earlier versions leave the queries (their rows stay, as history).
+            tx.execute(
+                "UPDATE meta SET live = 0 WHERE object IN (SELECT id FROM object WHERE kind = ?1 AND name = ?2 AND latest = 1)",
+                params![obj.kind.as_str(), obj.name],
             )?;
             tx.execute(
                 "UPDATE object SET latest = 0 WHERE kind = ?1 AND name = ?2 AND latest = 1",
@@ -292,12 +277,15 @@ impl Store for SqliteStore {
                 for c in &obj.channels {
                     st.execute(params![id.0, c.interpolator, c.kind, c.target, c.field, c.keys])?;
                 }
-                let mut st =
-                    tx.prepare_cached("INSERT INTO meta (object, key, text, num, origin) VALUES (?1, ?2, ?3, ?4, ?5)")?;
-                st.execute(params![id.0, "name", obj.name, Option::<f64>::None, Origin::Own.code()])?;
+                let mut st = tx.prepare_cached(
+                    "INSERT INTO meta (object, kind, live, key, text, num, origin) VALUES (?1, ?2, 1, ?3, ?4, ?5, ?6)",
+                )?;
+                let kind = obj.kind.as_str();
+                st.execute(params![id.0, kind, "name", obj.name, Option::<f64>::None, Origin::Own.code()])?;
                 for m in obj.meta.iter().filter(|m| m.key != "name") {
-                    st.execute(params![id.0, m.key, m.text, m.num, m.origin.code()])?;
+                    st.execute(params![id.0, kind, m.key, m.text, m.num, m.origin.code()])?;
                 }
+                note_keys(&tx, std::iter::once("name").chain(obj.meta.iter().map(|m| m.key.as_str())))?;
             }
             link_children(&tx, id, &obj.children, &ids)?;
             ids.push(id);
@@ -397,6 +385,7 @@ impl Store for SqliteStore {
     }
 
     fn remove(&mut self, kind: Option<Kind>, name: &str) -> Result<usize> {
+        self.changed();
         let tx = self.conn.transaction()?;
         let n = tx.execute(
             "DELETE FROM object WHERE name = ?1 AND (?2 IS NULL OR kind = ?2)",
@@ -417,53 +406,67 @@ impl Store for SqliteStore {
             return Ok(hits);
         };
         let w = self.weight_map()?;
-        let mut hits: Vec<Hit> = Vec::new();
-        let mut seen: HashSet<ObjectId> = HashSet::new();
-        if q.kind != Kind::Scene {
-            // The paper's order: search the scenes (which carry their contents' metadata) and name the
-            // matching objects inside them; then the objects found on their own.
-            let scenes = top(self.eval(filter, Kind::Scene, None, &w)?, usize::MAX);
-            let mut inner: Vec<(f64, f64, ObjectId, String)> = Vec::new();
-            let mut st = self.conn.prepare_cached(
-                "SELECT c.child FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = ?1 AND o.kind = ?2",
-            )?;
-            let names = self.infos(&scenes.iter().map(|s| s.0).collect::<Vec<_>>())?;
-            for (scene, scene_score) in &scenes {
-                let kids: Vec<i64> =
-                    st.query_map(params![scene.0, q.kind.as_str()], |r| r.get(0))?.collect::<rusqlite::Result<_>>()?;
-                let rows: HashMap<ObjectId, Vec<MetaEntry>> =
-                    kids.into_iter().map(|k| Ok((ObjectId(k), self.meta_of(ObjectId(k))?))).collect::<Result<_>>()?;
-                for (id, s) in self.eval(filter, q.kind, Some(&rows), &w)? {
-                    let scene_name = names.get(scene).map(|i| i.name.clone()).unwrap_or_default();
-                    inner.push((s, *scene_score, id, scene_name));
+        let ix = self.index()?;
+        let empty = KindIndex::default();
+        let objects = ix.kinds.get(&q.kind).unwrap_or(&empty);
+        let (scores, _) = objects.eval(filter, &w);
+        // Best first without sorting everything: only the top of the heap is ever looked at.
+        let mut ranked: BinaryHeap<Ranked> = scores
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| **s > 0.0)
+            .map(|(k, s)| Ranked(*s as f64, std::cmp::Reverse(objects.ids[k])))
+            .collect();
+        let mut picked: Vec<(ObjectId, f64, Option<ObjectId>)> = Vec::new();
+        if q.kind == Kind::Scene {
+            while picked.len() < limit {
+                let Some(Ranked(s, std::cmp::Reverse(id))) = ranked.pop() else { break };
+                picked.push((id, s, None));
+            }
+        } else {
+            // The paper's order: the scenes are searched first (they carry their contents' metadata);
+            // objects inside matching scenes come first, then those found on their own.
+            let scenes = ix.kinds.get(&Kind::Scene).unwrap_or(&empty);
+            let (scene_scores, _) = scenes.eval(filter, &w);
+            let scene_score = |p: ObjectId| scenes.position(p).map(|k| scene_scores[k as usize]).filter(|s| *s > 0.0);
+            let mut parents = self.conn.prepare_cached("SELECT parent FROM contains WHERE child = ?1")?;
+            let mut inside = Vec::new();
+            let mut alone = Vec::new();
+            while inside.len() < limit {
+                let Some(Ranked(s, std::cmp::Reverse(id))) = ranked.pop() else { break };
+                let mut best: Option<(ObjectId, f32)> = None;
+                for p in parents.query_map([id.0], |r| r.get::<_, i64>(0))? {
+                    let p = ObjectId(p?);
+                    if let Some(ps) = scene_score(p)
+                        && best.is_none_or(|(_, bs)| ps > bs)
+                    {
+                        best = Some((p, ps));
+                    }
+                }
+                match best {
+                    Some((scene, _)) => inside.push((id, s, Some(scene))),
+                    None if alone.len() < limit => alone.push((id, s, None)),
+                    None => {}
                 }
             }
-            inner.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)).then(a.2.cmp(&b.2)));
-            let infos = self.infos(&inner.iter().map(|x| x.2).collect::<Vec<_>>())?;
-            for (s, _, id, scene) in inner {
-                if hits.len() >= limit {
-                    break;
-                }
-                if seen.insert(id)
-                    && let Some(info) = infos.get(&id)
-                {
-                    hits.push(Hit { object: info.clone(), score: s, scene: Some(scene) });
-                }
-            }
+            picked = inside;
+            picked.extend(alone);
+            picked.truncate(limit);
         }
-        if hits.len() < limit {
-            let rest = top(
-                self.eval(filter, q.kind, None, &w)?.into_iter().filter(|(id, _)| !seen.contains(id)).collect(),
-                limit - hits.len(),
-            );
-            let infos = self.infos(&rest.iter().map(|x| x.0).collect::<Vec<_>>())?;
-            for (id, s) in rest {
-                if let Some(info) = infos.get(&id) {
-                    hits.push(Hit { object: info.clone(), score: s, scene: None });
-                }
-            }
-        }
-        Ok(hits)
+        drop(ix);
+        let mut ids: Vec<ObjectId> = picked.iter().map(|p| p.0).collect();
+        ids.extend(picked.iter().filter_map(|p| p.2));
+        let infos = self.infos(&ids)?;
+        Ok(picked
+            .into_iter()
+            .filter_map(|(id, score, scene)| {
+                Some(Hit {
+                    object: infos.get(&id)?.clone(),
+                    score,
+                    scene: scene.and_then(|s| infos.get(&s)).map(|i| i.name.clone()),
+                })
+            })
+            .collect())
     }
 
     fn weights(&self) -> Result<Vec<(String, f64)>> {

@@ -182,8 +182,15 @@ pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
 /// Edit distance counting a swap of two neighbouring characters as one edit (optimal string alignment),
 /// since that is the commonest typo.
 pub fn edit_distance(a: &str, b: &str) -> usize {
+    if a.is_ascii() && b.is_ascii() && b.len() < 64 {
+        return osa_ascii(a.as_bytes(), b.as_bytes());
+    }
     let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
+    osa(&a, &b)
+}
+
+fn osa<T: PartialEq>(a: &[T], b: &[T]) -> usize {
     let w = b.len() + 1;
     let mut d = vec![0usize; (a.len() + 1) * w];
     for i in 0..=a.len() {
@@ -203,4 +210,27 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
         }
     }
     d[a.len() * w + b.len()]
+}
+
+/// The same on short ASCII strings, in three rows on the stack (the ranked query's hot path).
+fn osa_ascii(a: &[u8], b: &[u8]) -> usize {
+    let n = b.len();
+    let (mut r2, mut r1, mut r0) = ([0usize; 64], [0usize; 64], [0usize; 64]);
+    for (j, c) in r1.iter_mut().enumerate().take(n + 1) {
+        *c = j;
+    }
+    for i in 1..=a.len() {
+        r0[0] = i;
+        for j in 1..=n {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (r1[j] + 1).min(r0[j - 1] + 1).min(r1[j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(r2[j - 2] + 1);
+            }
+            r0[j] = v;
+        }
+        r2 = r1;
+        r1 = r0;
+    }
+    r1[n]
 }

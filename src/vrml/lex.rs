@@ -44,10 +44,11 @@ pub fn hard<'a, T>(i: &'a [u8], kind: SyntaxErrorKind) -> PResult<'a, T> {
 }
 
 pub fn expected<'a, T>(i: &'a [u8], what: &str) -> PResult<'a, T> {
-    if skip_ws(i).is_empty() {
-        hard(i, SyntaxErrorKind::UnexpectedEof { expected: what.into() })
+    let at = skip_ws(i);
+    if at.is_empty() {
+        hard(at, SyntaxErrorKind::UnexpectedEof { expected: what.into() })
     } else {
-        hard(i, SyntaxErrorKind::Unexpected { expected: what.into(), found: describe(i) })
+        hard(at, SyntaxErrorKind::Unexpected { expected: what.into(), found: describe(at) })
     }
 }
 
