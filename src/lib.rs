@@ -8,6 +8,7 @@
 
 pub mod bvh;
 pub mod db;
+pub mod ik;
 pub mod load;
 pub mod sample;
 pub mod scene;
