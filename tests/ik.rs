@@ -118,3 +118,137 @@ fn an_unreachable_target_ends_at_the_closest_pose_without_nan() {
     let sol = solve(&mut c, target, &[], &SolveOptions::default());
     assert!(sol.reached, "{sol:?}");
 }
+
+mod retargeting {
+    use animdb::ik::retarget::{Keep, RetargetOptions, retarget};
+    use animdb::scene::eval::{EvalOptions, evaluate};
+    use animdb::scene::motion::{Motion, motions};
+    use animdb::scene::{NodeId, Scene};
+    use nalgebra::{UnitQuaternion, Vector3};
+
+    fn joint_pos(s: &Scene, m: &Motion, joint: NodeId, t: f64) -> Vector3<f64> {
+        let ev = evaluate(s, t, &EvalOptions { solo: Some(m.sensor) });
+        let p = ev.placements().into_iter().find(|p| p.node == joint).unwrap();
+        let c = ev.resolved(joint, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap();
+        animdb::scene::math::apply(&p.world, animdb::scene::math::vec3(c))
+    }
+
+    fn rotation(s: &Scene, m: &Motion, joint: NodeId, t: f64) -> UnitQuaternion<f64> {
+        let ev = evaluate(s, t, &EvalOptions { solo: Some(m.sensor) });
+        animdb::scene::math::quat(ev.value(joint, "rotation").and_then(|v| v.as_rotation()).unwrap())
+    }
+
+    fn barmaid() -> (Scene, Motion) {
+        let s = animdb::sample::scenes::barmaid_wiping_table().1;
+        let m = motions(&s).into_iter().next().unwrap();
+        (s, m)
+    }
+
+    fn largest_step(s: &Scene, m: &Motion, joints: &[NodeId], n: usize) -> f64 {
+        let mut worst: f64 = 0.0;
+        for j in joints {
+            for k in 0..n {
+                let a = rotation(s, m, *j, m.duration * k as f64 / n as f64);
+                let b = rotation(s, m, *j, m.duration * (k + 1) as f64 / n as f64);
+                worst = worst.max(a.angle_to(&b));
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn the_wiping_hand_reaches_a_new_target_smoothly() {
+        let (s, m) = barmaid();
+        let wrist = animdb::scene::attach::find_target(&s, None, "r_wrist").unwrap();
+        let target = Vector3::new(-0.25, 1.1, 0.45);
+        let opts = RetargetOptions { target, end_effector: Some("r_wrist".into()), ..Default::default() };
+        let r = retarget(&s, &m, &opts).unwrap();
+        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        assert_eq!(r.chain, ["r_shoulder", "r_elbow", "r_wrist"]);
+        let m2 = motions(&r.scene).into_iter().next().unwrap();
+        // At the last frame the hand is on the target, within a millimetre.
+        let end = joint_pos(&r.scene, &m2, wrist, m2.duration);
+        assert!((end - target).norm() < 1e-3, "{end} vs {target}");
+        // The first frame is the original.
+        for j in ["r_shoulder", "r_elbow"] {
+            let id = animdb::scene::attach::find_target(&s, None, j).unwrap();
+            assert!(rotation(&s, &m, id, 0.0).angle_to(&rotation(&r.scene, &m2, id, 0.0)) < 1e-5, "{j}");
+        }
+        assert!((joint_pos(&s, &m, wrist, 0.0) - joint_pos(&r.scene, &m2, wrist, 0.0)).norm() < 1e-5);
+        // No jump larger than the original's largest.
+        let ids: Vec<NodeId> = ["r_shoulder", "r_elbow"]
+            .iter()
+            .map(|j| animdb::scene::attach::find_target(&s, None, j).unwrap())
+            .collect();
+        let (before, after) = (largest_step(&s, &m, &ids, 60), largest_step(&r.scene, &m2, &ids, 60));
+        assert!(after <= before + 0.05, "largest frame-to-frame turn {after} rad, originally {before}");
+        // The result is still VRML97 that reads back.
+        animdb::vrml::read_str(&animdb::vrml::write(&r.scene)).unwrap();
+    }
+
+    fn elbow_heights(s: &Scene, elbow: NodeId, fractions: &[f64]) -> Vec<f64> {
+        let m = motions(s).into_iter().next().unwrap();
+        fractions.iter().map(|f| joint_pos(s, &m, elbow, f * m.duration).y).collect()
+    }
+
+    #[test]
+    fn the_elbow_stays_below_its_limit_in_every_frame() {
+        // Fig. 1: first a reach with the elbow held high (kept above a height), then the same reach from
+        // that motion with the elbow kept low: below its limit in every frame, the hand still on target.
+        let (s, m) = barmaid();
+        let elbow = animdb::scene::attach::find_target(&s, None, "r_elbow").unwrap();
+        let wrist = animdb::scene::attach::find_target(&s, None, "r_wrist").unwrap();
+        let target = Vector3::new(-0.35, 1.2, 0.4);
+        let high = 1.22;
+        let keep = |below, height| vec![Keep { joint: "r_elbow".into(), below, height }];
+        let opts = |k| RetargetOptions { target, end_effector: Some("r_wrist".into()), keep: k, ..Default::default() };
+        let raised = retarget(&s, &m, &opts(keep(false, high))).unwrap();
+        let fr: Vec<f64> = raised.frames.iter().map(|f| f.fraction).collect();
+        let hs = elbow_heights(&raised.scene, elbow, &fr);
+        let held = hs.iter().filter(|y| **y > high - 0.005).count();
+        assert!(held * 10 >= hs.len() * 8, "the elbow is held high in most frames: {hs:?}");
+        let m_raised = motions(&raised.scene).into_iter().next().unwrap();
+        let low = high - 0.03;
+        let lowered = retarget(&raised.scene, &m_raised, &opts(keep(true, low))).unwrap();
+        assert!(lowered.warnings.is_empty(), "{:?}", lowered.warnings);
+        let ys = elbow_heights(&lowered.scene, elbow, &fr);
+        for (y, f) in ys.iter().zip(&fr) {
+            assert!(*y < low + 1e-3, "elbow at {y} at fraction {f} (limit {low})");
+        }
+        let m2 = motions(&lowered.scene).into_iter().next().unwrap();
+        assert!((joint_pos(&lowered.scene, &m2, wrist, m2.duration) - target).norm() < 1e-3);
+    }
+
+    #[test]
+    fn the_kicking_paw_is_found_and_retargeted_to_the_ball() {
+        let s = animdb::sample::scenes::dog_kicking().1;
+        let m = motions(&s).into_iter().next().unwrap();
+        let paw = animdb::ik::retarget::infer_end_effector(&s, &m).unwrap();
+        assert_eq!(s.node(paw).field("name").unwrap().as_str(), Some("fl_wrist"));
+        let target = Vector3::new(0.1, 0.3, 0.55);
+        let r = retarget(&s, &m, &RetargetOptions { target, contact: 0.4, ..Default::default() }).unwrap();
+        let m2 = motions(&r.scene).into_iter().next().unwrap();
+        let at =
+            joint_pos(&r.scene, &m2, paw, m2.duration * r.frames.iter().find(|f| f.fraction >= 0.4).unwrap().fraction);
+        assert!((at - target).norm() < 1e-3, "{at}");
+        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    }
+
+    #[test]
+    fn keep_parses_and_names_outside_the_chain_are_refused() {
+        assert_eq!(Keep::parse("r_elbow:below:1.2"), Some(Keep { joint: "r_elbow".into(), below: true, height: 1.2 }));
+        assert_eq!(Keep::parse("r_elbow:under:1.2"), None);
+        let (s, m) = barmaid();
+        let opts = RetargetOptions {
+            target: Vector3::new(0.0, 1.0, 0.5),
+            end_effector: Some("r_wrist".into()),
+            keep: vec![Keep { joint: "l_elbow".into(), below: true, height: 1.0 }],
+            ..Default::default()
+        };
+        let e = retarget(&s, &m, &opts).unwrap_err();
+        assert_eq!(e.to_string(), "--keep names l_elbow, which is not in the chain (r_shoulder, r_elbow, r_wrist)");
+        let e = retarget(&s, &m, &RetargetOptions { end_effector: Some("r_wirst".into()), ..Default::default() })
+            .unwrap_err();
+        assert_eq!(e.to_string(), "no joint named r_wirst; did you mean r_wrist?");
+    }
+}

@@ -21,6 +21,8 @@ pub enum Secondary {
 pub struct SolveOptions {
     /// Stop when the effector is this close to the target (metres).
     pub tolerance: f64,
+    /// A pose this close when the iterations run out still counts as reaching (metres).
+    pub accept: f64,
     pub max_iterations: usize,
     /// Damping of the least-squares step near singularities.
     pub damping: f64,
@@ -30,7 +32,7 @@ pub struct SolveOptions {
 
 impl Default for SolveOptions {
     fn default() -> Self {
-        SolveOptions { tolerance: 1e-4, max_iterations: 200, damping: 0.05, max_step: 0.1 }
+        SolveOptions { tolerance: 1e-4, accept: 1e-3, max_iterations: 200, damping: 0.05, max_step: 0.1 }
     }
 }
 
@@ -109,29 +111,43 @@ fn limits_gradient(chain: &Chain, out: &mut DVector<f64>, weight: f64) {
     }
 }
 
-/// The gradient of the secondary costs with respect to the chain's angles.
+/// The gradient of the soft secondary costs (posture, limits) with respect to the chain's angles.
 pub fn secondary_gradient(chain: &Chain, tasks: &[Secondary]) -> DVector<f64> {
     let mut g = DVector::zeros(chain.dof());
     for t in tasks {
         match t {
             Secondary::Posture { reference, weight } => rotation_gradient(chain, reference, &mut g, *weight),
             Secondary::Limits { weight } => limits_gradient(chain, &mut g, *weight),
-            Secondary::Height { link, below, y, weight } => {
-                let p = chain.pivot(*link);
-                let excess = if *below { p.y - y } else { y - p.y };
-                if excess > -0.01 {
-                    // Push a centimetre past the limit, so the constraint holds with a margin.
-                    let jp = chain.jacobian_of(link.saturating_sub(1), p);
-                    let dy: Vec<f64> = jp.row(1).iter().copied().collect();
-                    let sign = if *below { 1.0 } else { -1.0 };
-                    for (gk, d) in g.iter_mut().zip(dy) {
-                        *gk += weight * sign * (excess + 0.01) * d;
-                    }
-                }
-            }
+            Secondary::Height { .. } => {}
         }
     }
     g
+}
+
+/// Height margin: a kept joint is pushed this far past its limit, so the limit holds between keys too.
+const MARGIN: f64 = 0.005;
+
+/// The height tasks now active: a row of the pivot's vertical Jacobian each, and the vertical move wanted.
+fn height_rows(chain: &Chain, tasks: &[Secondary]) -> Option<(DMatrix<f64>, DVector<f64>)> {
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut want = Vec::new();
+    for t in tasks {
+        if let Secondary::Height { link, below, y, weight } = t {
+            let p = chain.pivot(*link);
+            let excess = if *below { p.y - y } else { y - p.y };
+            if excess > -MARGIN {
+                let jp = chain.jacobian_of(link.saturating_sub(1), p);
+                rows.push(jp.row(1).iter().map(|v| v * weight.max(1e-6)).collect());
+                let dy = (excess + MARGIN).min(0.05);
+                want.push(weight.max(1e-6) * if *below { -dy } else { dy });
+            }
+        }
+    }
+    if rows.is_empty() {
+        return None;
+    }
+    let n = rows[0].len();
+    Some((DMatrix::from_row_iterator(rows.len(), n, rows.into_iter().flatten()), DVector::from_vec(want)))
 }
 
 /// Moves the chain's effector to `target` by eq. (1), following the secondary tasks in the null space.
@@ -141,55 +157,70 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
     let mut kicks = 0;
     let mut last_error = f64::INFINITY;
     let mut best = (f64::INFINITY, chain.rotations());
+    let n_dof = chain.dof();
     for it in 0..opts.max_iterations {
         let e = target - chain.forward().1;
         let err = e.norm();
-        if err < best.0 {
+        let heights = height_rows(chain, tasks);
+        if err < best.0 && heights.as_ref().is_none_or(|(_, want)| want.amax() < 1e-5) {
             best = (err, chain.rotations());
         }
         let j = chain.jacobian();
-        // The secondary tasks, in the null space of the main one; done when they have nothing left to do.
-        let secondary = if tasks.is_empty() || gain < 1e-6 {
-            None
-        } else {
-            let g = secondary_gradient(chain, tasks);
-            let n = null_projector(&j);
-            let mut s = &n * (-&g * gain);
-            // A cost left but no slope in the null space: a stationary point of the posture (an elbow
-            // at the very top of the circle it can swing on). A small turn within the null space leaves it.
-            if g.norm() > 1e-6 && s.norm() < 1e-6 && kicks < 8 {
+        let step = if err > opts.max_step { e * (opts.max_step / err) } else { e };
+        let main = dls(&j, opts.damping) * DVector::from_column_slice(step.as_slice());
+        let n = null_projector(&j);
+        // Δz of eq. (1): first the height tasks, solved exactly within the null space of the main one
+        // (the Δz minimising their error), then the soft costs in what null space is left.
+        let mut dz = DVector::zeros(n_dof);
+        let mut rest = n.clone();
+        if let Some((j2, want)) = &heights {
+            let a = j2 * &n;
+            let a_pinv = dls(&a, 0.01);
+            let mut d2 = &a_pinv * (want - j2 * &main);
+            if d2.norm() < 1e-9 && kicks < 8 {
+                // No slope at all: a stationary point (an elbow at the very bottom of the circle it can
+                // swing on). A small turn within the null space leaves it.
                 kicks += 1;
                 let (k, _) = n.diagonal().argmax();
-                s = n.column(k) * (0.05 / n.column(k).norm().max(1e-12));
+                d2 = n.column(k) * (0.05 / n.column(k).norm().max(1e-12));
             }
-            Some(s)
-        };
-        let idle = secondary.as_ref().is_none_or(|s| s.norm() < 1e-6);
+            dz += d2;
+            rest = &n - pinv(&a, 1e-9) * &a;
+        }
+        let soft = &rest * (-secondary_gradient(chain, tasks) * gain);
+        // A height task held within a hundredth of a millimetre of its margin has nothing left to do.
+        let heights_done = heights.as_ref().is_none_or(|(_, want)| want.amax() < 1e-5);
+        let idle = heights_done && soft.norm() < 1e-6;
         if err <= opts.tolerance && idle {
             return Solution { iterations: it, error: err, reached: true };
         }
-        // A secondary task that keeps the error from falling is weakened; at the target it regains its
+        // A soft task that keeps the error from falling is weakened; at the target it regains its
         // strength, since there the null space is all it moves.
-        if err > opts.tolerance && err > last_error {
+        let stalled = it > 60 && err > last_error * 0.995;
+        if err > opts.tolerance && (err > last_error || stalled) {
             gain *= 0.5;
         } else if err <= opts.tolerance {
             gain = (gain * 1.5).min(1.0);
         }
         last_error = err;
-        let step = if err > opts.max_step { e * (opts.max_step / err) } else { e };
-        let mut dtheta = dls(&j, opts.damping) * DVector::from_column_slice(step.as_slice());
-        if let Some(s) = secondary {
-            dtheta += s;
+        let mut dtheta = main + dz + soft;
+        let len = dtheta.norm();
+        if len > 0.5 {
+            dtheta *= 0.5 / len;
         }
         if dtheta.iter().any(|x| !x.is_finite()) {
             break;
         }
         chain.apply(dtheta.as_slice());
     }
-    // Out of iterations: keep the pose if it reaches, else the closest one seen.
-    if (target - chain.forward().1).norm() > opts.tolerance {
+    // Out of iterations with the target missed: the main task comes first, so finish it alone.
+    if !tasks.is_empty() && (target - chain.forward().1).norm() > opts.accept {
+        return solve(chain, target, &[], opts);
+    }
+    // Keep the pose if it reaches, else the closest one seen.
+    if (target - chain.forward().1).norm() > opts.accept && best.0.is_finite() {
         chain.set_rotations(&best.1);
     }
     let err = (target - chain.forward().1).norm();
-    Solution { iterations: opts.max_iterations, error: err, reached: err <= opts.tolerance }
+    Solution { iterations: opts.max_iterations, error: err, reached: err <= opts.accept }
 }
