@@ -10,6 +10,7 @@ pub mod bvh;
 pub mod db;
 pub mod ik;
 pub mod load;
+pub mod mapping;
 pub mod sample;
 pub mod scene;
 pub mod vrml;

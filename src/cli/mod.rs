@@ -2,6 +2,7 @@
 
 mod db;
 mod files;
+mod motion;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -104,6 +105,42 @@ enum Command {
     },
     /// Show the metadata weights of the ranked query, or set some (attribute=weight).
     Weights { set: Vec<String> },
+    /// Retarget a motion: its end effector reaches a new target at the contact frame (inverse kinematics).
+    Retarget {
+        file: PathBuf,
+        #[arg(long)]
+        motion: String,
+        /// Where the end effector goes: X,Y,Z in metres.
+        #[arg(long, allow_hyphen_values = true)]
+        target: String,
+        /// The end-effector joint (default: the limb end that travels most).
+        #[arg(long)]
+        end_effector: Option<String>,
+        /// Keep a joint below or above a height: JOINT:below:H (repeatable).
+        #[arg(long)]
+        keep: Vec<String>,
+        /// Fraction of the motion at which the target is reached (default 1, the end).
+        #[arg(long)]
+        contact: Option<f64>,
+        /// How many joints above the end effector turn.
+        #[arg(long, default_value_t = 2)]
+        chain: usize,
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Pair the joints of two skeletons by name (H-Anim, CMU, Mixamo aliases) and list what stayed unmatched.
+    Map {
+        source: PathBuf,
+        target: PathBuf,
+        /// An explicit pair SOURCE=TARGET, overriding the automatic ones (repeatable).
+        #[arg(long = "pair")]
+        pairs: Vec<String>,
+        /// Pair left with right.
+        #[arg(long)]
+        mirror: bool,
+        #[arg(long)]
+        json: bool,
+    },
     /// Write the sample library (VRML files and catalog) that the binary embeds.
     SampleDb {
         #[arg(long, value_name = "DIR")]
@@ -130,6 +167,21 @@ pub fn run() -> ExitCode {
         Some(Command::Export { name, kind, output }) => db::export_cmd(&cli.db, &name, &kind, &output),
         Some(Command::Rm { name, kind }) => db::rm(&cli.db, &name, &kind),
         Some(Command::Weights { set }) => db::weights(&cli.db, &set),
+        Some(Command::Retarget { file, motion, target, end_effector, keep, contact, chain, output }) => {
+            motion::retarget_cmd(motion::RetargetArgs {
+                file: &file,
+                motion: &motion,
+                target: &target,
+                end_effector,
+                keep: &keep,
+                contact,
+                chain,
+                output: &output,
+            })
+        }
+        Some(Command::Map { source, target, pairs, mirror, json }) => {
+            motion::map_cmd(&source, &target, &pairs, mirror, json)
+        }
         Some(Command::SampleDb { write }) => match animdb::sample::write_dir(&write) {
             Ok(names) => {
                 eprintln!("wrote {} files to {}", names.len(), write.display());

@@ -1,0 +1,119 @@
+//! `retarget` and `map`: commands on motions.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use animdb::ik::retarget::{Keep, RetargetOptions, retarget};
+use animdb::mapping::{auto_map, joint_names};
+use animdb::scene::motion;
+use animdb::vrml;
+use nalgebra::Vector3;
+
+fn read(path: &Path) -> Result<animdb::scene::Scene, String> {
+    animdb::load::read_scene(path, &Default::default()).map(|l| l.parsed.scene).map_err(|e| e.to_string())
+}
+
+fn parse_xyz(s: &str) -> Result<Vector3<f64>, String> {
+    let v: Vec<f64> =
+        s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad_xyz(s))?;
+    match v.as_slice() {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vector3::new(*x, *y, *z)),
+        _ => Err(bad_xyz(s)),
+    }
+}
+
+fn bad_xyz(s: &str) -> String {
+    format!("error: --target takes X,Y,Z in metres (e.g. 0.1,0.3,0), not {s:?}")
+}
+
+pub struct RetargetArgs<'a> {
+    pub file: &'a Path,
+    pub motion: &'a str,
+    pub target: &'a str,
+    pub end_effector: Option<String>,
+    pub keep: &'a [String],
+    pub contact: Option<f64>,
+    pub chain: usize,
+    pub output: &'a Path,
+}
+
+pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
+    let target = parse_xyz(a.target)?;
+    let keep: Vec<Keep> = a
+        .keep
+        .iter()
+        .map(|k| Keep::parse(k).ok_or_else(|| format!("error: --keep takes JOINT:below:H or JOINT:above:H, not {k:?}")))
+        .collect::<Result<_, _>>()?;
+    if let Some(c) = a.contact
+        && !(c > 0.0 && c <= 1.0)
+    {
+        return Err(format!("error: --contact is a fraction of the motion, above 0 and at most 1, not {c}"));
+    }
+    let scene = read(a.file)?;
+    let motions = motion::motions(&scene);
+    let m = motion::find_motion(&motions, &scene, a.motion).ok_or_else(|| {
+        let names: Vec<&str> = motions.iter().map(|m| m.name.as_str()).collect();
+        let hint = vrml::error::suggest(a.motion, names.iter().copied())
+            .map(|s| format!("; did you mean {s}?"))
+            .unwrap_or_default();
+        format!("error: {} has no motion {}{hint} (its motions: {})", a.file.display(), a.motion, names.join(", "))
+    })?;
+    let opts = RetargetOptions {
+        target,
+        end_effector: a.end_effector,
+        keep,
+        contact: a.contact.unwrap_or(1.0),
+        chain_joints: a.chain,
+        ..Default::default()
+    };
+    let r = retarget(&scene, m, &opts).map_err(|e| format!("error: {e}"))?;
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
+    let last = r.frames.last().map(|f| f.error).unwrap_or(0.0);
+    eprintln!(
+        "retargeted {} ({} frames): end effector {}, chain {}; at the end {:.2} mm from the target",
+        m.name,
+        r.frames.len(),
+        r.end_effector,
+        r.chain.join(" → "),
+        last * 1000.0
+    );
+    std::fs::write(a.output, vrml::write(&r.scene))
+        .map_err(|e| format!("error: cannot write {}: {e}", a.output.display()))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn map_cmd(source: &Path, target: &Path, pairs: &[String], mirror: bool, json: bool) -> Result<ExitCode, String> {
+    let explicit: Vec<(String, String)> = pairs
+        .iter()
+        .map(|p| {
+            p.split_once('=')
+                .map(|(a, b)| (a.trim().to_string(), b.trim().to_string()))
+                .ok_or_else(|| format!("error: --pair takes SOURCE=TARGET, not {p:?}"))
+        })
+        .collect::<Result<_, _>>()?;
+    let (s, t) = (read(source)?, read(target)?);
+    let mapping = auto_map(&joint_names(&s), &joint_names(&t), &explicit, mirror);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&mapping).map_err(|e| e.to_string())?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "{} ({:?}) -> {} ({:?})",
+        source.display(),
+        mapping.source_convention,
+        target.display(),
+        mapping.target_convention
+    );
+    for p in &mapping.pairs {
+        println!("  {} -> {}  ({:?})", p.source, p.target, p.how);
+    }
+    if !mapping.unmatched_source.is_empty() {
+        println!("unmatched in the source: {}", mapping.unmatched_source.join(", "));
+    }
+    if !mapping.unmatched_target.is_empty() {
+        println!("unmatched in the target: {}", mapping.unmatched_target.join(", "));
+    }
+    Ok(ExitCode::SUCCESS)
+}
