@@ -203,8 +203,34 @@ impl Chain {
     }
 
     pub fn jacobian(&self) -> DMatrix<f64> {
-        let e = self.forward().1;
-        self.jacobian_of(self.links.len().saturating_sub(1), e)
+        self.effector_and_jacobian().1
+    }
+
+    /// The effector's world position and its Jacobian, from one pass down the chain (the solver's hot
+    /// path).
+    pub fn effector_and_jacobian(&self) -> (Vector3<f64>, DMatrix<f64>) {
+        let mut pivots: Vec<(Vector3<f64>, nalgebra::Matrix3<f64>)> = Vec::with_capacity(self.links.len());
+        let mut m = self.base;
+        for l in &self.links {
+            let before = m * l.pre;
+            pivots.push((before.fixed_view::<3, 1>(0, 3).into_owned(), before.fixed_view::<3, 3>(0, 0).into_owned()));
+            m = before * l.rotation.to_homogeneous() * l.post;
+        }
+        let e = m.transform_point(&Point3::from(self.effector)).coords;
+        let mut j = DMatrix::zeros(3, self.dof());
+        let mut col = 0;
+        for (l, (pivot, r)) in self.links.iter().zip(&pivots) {
+            let arm = e - pivot;
+            for (k, free) in l.axes.iter().enumerate() {
+                if *free {
+                    let a: Vector3<f64> = r.column(k).into_owned();
+                    let a = a.try_normalize(1e-12).unwrap_or(a);
+                    j.fixed_view_mut::<3, 1>(0, col).copy_from(&a.cross(&arm));
+                    col += 1;
+                }
+            }
+        }
+        (e, j)
     }
 
     /// World position of link `k`'s pivot.

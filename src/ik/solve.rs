@@ -69,6 +69,20 @@ pub fn dls(j: &DMatrix<f64>, damping: f64) -> DMatrix<f64> {
     out
 }
 
+/// The damped least-squares step Jᵀ(JJᵀ + λ²I)⁻¹ e for a 3-row Jacobian, through a 3 × 3 solve; λ grows
+/// only as the smallest singular value of J nears zero (the same rule as [`dls`]).
+pub fn dls_step(j: &DMatrix<f64>, e: &Vector3<f64>, damping: f64) -> DVector<f64> {
+    let jjt: nalgebra::Matrix3<f64> = (j * j.transpose()).fixed_view::<3, 3>(0, 0).into_owned();
+    let smin2 = jjt.symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min).max(0.0);
+    let eps = damping.max(1e-9);
+    let lambda2 = if smin2 < eps * eps { damping * damping * (1.0 - smin2 / (eps * eps)) } else { 0.0 };
+    let a = jjt + nalgebra::Matrix3::identity() * lambda2.max(1e-12);
+    match a.cholesky() {
+        Some(ch) => j.transpose() * DVector::from_column_slice(ch.solve(e).as_slice()),
+        None => dls(j, damping) * DVector::from_column_slice(e.as_slice()),
+    }
+}
+
 /// The null-space projector I − J⁺J.
 pub fn null_projector(j: &DMatrix<f64>) -> DMatrix<f64> {
     let n = j.ncols();
@@ -159,15 +173,35 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
     let mut best = (f64::INFINITY, chain.rotations());
     let n_dof = chain.dof();
     for it in 0..opts.max_iterations {
-        let e = target - chain.forward().1;
+        let (effector, j) = chain.effector_and_jacobian();
+        let e = target - effector;
         let err = e.norm();
+        if tasks.is_empty() {
+            // The main task alone: the fast path, with no projector to build.
+            if err < best.0 {
+                best = (err, chain.rotations());
+            }
+            if err <= opts.tolerance {
+                return Solution { iterations: it, error: err, reached: true };
+            }
+            let step = if err > opts.max_step { e * (opts.max_step / err) } else { e };
+            let mut dtheta = dls_step(&j, &step, opts.damping);
+            let len = dtheta.norm();
+            if len > 0.5 {
+                dtheta *= 0.5 / len;
+            }
+            if dtheta.iter().any(|x| !x.is_finite()) {
+                break;
+            }
+            chain.apply(dtheta.as_slice());
+            continue;
+        }
         let heights = height_rows(chain, tasks);
         if err < best.0 && heights.as_ref().is_none_or(|(_, want)| want.amax() < 1e-5) {
             best = (err, chain.rotations());
         }
-        let j = chain.jacobian();
         let step = if err > opts.max_step { e * (opts.max_step / err) } else { e };
-        let main = dls(&j, opts.damping) * DVector::from_column_slice(step.as_slice());
+        let main = dls_step(&j, &step, opts.damping);
         let n = null_projector(&j);
         // Δz of eq. (1): first the height tasks, solved exactly within the null space of the main one
         // (the Δz minimising their error), then the soft costs in what null space is left.
