@@ -252,3 +252,27 @@ mod retargeting {
         assert_eq!(e.to_string(), "no joint named r_wirst; did you mean r_wrist?");
     }
 }
+
+#[test]
+fn the_orientation_rows_are_the_effector_frames_turning() {
+    let s = andy();
+    let ev = evaluate(&s, 0.0, &EvalOptions::default());
+    let pl = ev.placements();
+    // With a tip beyond the wrist, the wrist's turning counts too.
+    let mut c =
+        Chain::between(&ev, &pl, joint(&s, "r_shoulder"), joint(&s, "r_wrist"), Vector3::new(0.0, -0.1, 0.0)).unwrap();
+    assert_eq!(c.dof(), 9);
+    c.apply(&[0.2, -0.3, 0.1, -0.6, 0.1, 0.0, 0.2, 0.1, -0.1]);
+    let j = c.jacobian_with_orientation();
+    let r0 = c.effector_rotation();
+    let h = 1e-6;
+    for col in 0..c.dof() {
+        let mut d = vec![0.0; c.dof()];
+        d[col] = h;
+        let mut c2 = c.clone();
+        c2.apply(&d);
+        let w = (c2.effector_rotation() * r0.inverse()).scaled_axis() / h;
+        let an = Vector3::new(j[(3, col)], j[(4, col)], j[(5, col)]);
+        assert!((w - an).norm() < 1e-5, "column {col}: {w} vs {an}");
+    }
+}

@@ -233,6 +233,32 @@ impl Chain {
         (e, j)
     }
 
+    /// The effector frame's world orientation.
+    pub fn effector_rotation(&self) -> UnitQuaternion<f64> {
+        let (frames, _) = self.forward();
+        let m = frames.last().copied().unwrap_or(self.base);
+        let r: nalgebra::Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+        UnitQuaternion::from_matrix(&r)
+    }
+
+    /// The full Jacobian (6 × dof): the position rows, then the orientation rows (each free axis turns
+    /// the effector frame about itself), for tasks that also aim the end effector.
+    pub fn jacobian_with_orientation(&self) -> DMatrix<f64> {
+        let (_, jp) = self.effector_and_jacobian();
+        let mut j = DMatrix::zeros(6, self.dof());
+        j.view_mut((0, 0), (3, self.dof())).copy_from(&jp);
+        let mut col = 0;
+        for (l, (_, axes)) in self.links.iter().zip(self.pivots()) {
+            for (a, free) in axes.iter().zip(l.axes) {
+                if free {
+                    j.fixed_view_mut::<3, 1>(3, col).copy_from(a);
+                    col += 1;
+                }
+            }
+        }
+        j
+    }
+
     /// World position of link `k`'s pivot.
     pub fn pivot(&self, k: usize) -> Vector3<f64> {
         self.pivots()[k].0
