@@ -164,6 +164,20 @@ fn height_rows(chain: &Chain, tasks: &[Secondary]) -> Option<(DMatrix<f64>, DVec
     Some((DMatrix::from_row_iterator(rows.len(), n, rows.into_iter().flatten()), DVector::from_vec(want)))
 }
 
+/// Applies one step of the solver, no longer than half a radian; false (and nothing done) if it is not
+/// finite, which ends the solve with the best pose so far.
+fn turn(chain: &mut Chain, mut dtheta: DVector<f64>) -> bool {
+    let len = dtheta.norm();
+    if !len.is_finite() {
+        return false;
+    }
+    if len > 0.5 {
+        dtheta *= 0.5 / len;
+    }
+    chain.apply(dtheta.as_slice());
+    true
+}
+
 /// Moves the chain's effector to `target` by eq. (1), following the secondary tasks in the null space.
 /// A target out of reach ends at the closest pose found; nothing becomes NaN.
 pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts: &SolveOptions) -> Solution {
@@ -185,15 +199,9 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
                 return Solution { iterations: it, error: err, reached: true };
             }
             let step = if err > opts.max_step { e * (opts.max_step / err) } else { e };
-            let mut dtheta = dls_step(&j, &step, opts.damping);
-            let len = dtheta.norm();
-            if len > 0.5 {
-                dtheta *= 0.5 / len;
-            }
-            if dtheta.iter().any(|x| !x.is_finite()) {
+            if !turn(chain, dls_step(&j, &step, opts.damping)) {
                 break;
             }
-            chain.apply(dtheta.as_slice());
             continue;
         }
         let heights = height_rows(chain, tasks);
@@ -237,15 +245,9 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
             gain = (gain * 1.5).min(1.0);
         }
         last_error = err;
-        let mut dtheta = main + dz + soft;
-        let len = dtheta.norm();
-        if len > 0.5 {
-            dtheta *= 0.5 / len;
-        }
-        if dtheta.iter().any(|x| !x.is_finite()) {
+        if !turn(chain, main + dz + soft) {
             break;
         }
-        chain.apply(dtheta.as_slice());
     }
     // Out of iterations with the target missed: the main task comes first, so finish it alone.
     if !tasks.is_empty() && (target - chain.forward().1).norm() > opts.accept {
