@@ -11,6 +11,7 @@ pub mod db;
 pub mod ik;
 pub mod load;
 pub mod mapping;
+pub mod ops;
 pub mod sample;
 pub mod scene;
 pub mod vrml;

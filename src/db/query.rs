@@ -158,7 +158,7 @@ impl QueryError {
     }
 }
 
-mod parse {
+pub(crate) mod parse {
     use nom::IResult;
     use nom::Parser;
     use nom::branch::alt;
