@@ -1,0 +1,152 @@
+//! The motion adjustments of the language on a motion's own keys: CROP (keep the first part), DUPLICATE
+//! (play it several times in a row), CHANGE SPEED, PROJECT (keep a window). Each rewrites the
+//! interpolators' keys and the TimeSensor's cycleInterval, sampling every channel where any had a key so
+//! that nothing between keys is lost at a cut.
+
+use crate::scene::eval::interpolate;
+use crate::scene::motion::Motion;
+use crate::scene::{Builtin, FieldValue, Node, NodeId, Scene};
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TimingError {
+    #[error("CROP BY takes a percentage above 0 and at most 100, not {0}")]
+    Crop(f64),
+    #[error("DUPLICATE BY takes a whole number of plays from 1 up, not {0}")]
+    Duplicate(f64),
+    #[error("CHANGE SPEED BY takes a factor above 0, not {0}")]
+    Speed(f64),
+    #[error("the window {0} s to {1} s is not inside the motion's 0 to {2} s")]
+    Window(f64, f64, f64),
+}
+
+fn set(node: &mut Node, name: &str, v: FieldValue) {
+    match node.fields.iter_mut().find(|f| f.name == name) {
+        Some(f) => f.value = v,
+        None => node.fields.push(crate::scene::Field { name: name.into(), value: v }),
+    }
+}
+
+fn set_duration(scene: &mut Scene, m: &Motion, d: f64) {
+    set(scene.node_mut(m.sensor), "cycleInterval", FieldValue::Time(d));
+}
+
+/// The value of an interpolator at fraction `f` of its own keys.
+fn sample(scene: &Scene, id: NodeId, kind: Builtin, f: f64) -> Option<FieldValue> {
+    interpolate(kind, &*scene.field_value(id, "key")?, &*scene.field_value(id, "keyValue")?, f)
+}
+
+/// A keyValue list from sampled values (all of one interpolator's type).
+fn key_values(kind: Builtin, vals: Vec<FieldValue>) -> FieldValue {
+    match kind {
+        Builtin::OrientationInterpolator => {
+            FieldValue::MRotation(vals.into_iter().filter_map(|v| v.as_rotation()).collect())
+        }
+        Builtin::ScalarInterpolator => {
+            FieldValue::MFloat(vals.into_iter().filter_map(|v| v.as_f64().map(|x| x as f32)).collect())
+        }
+        Builtin::ColorInterpolator => FieldValue::MColor(vals.into_iter().filter_map(|v| v.as_vec3()).collect()),
+        Builtin::CoordinateInterpolator | Builtin::NormalInterpolator => FieldValue::MVec3f(
+            vals.into_iter()
+                .flat_map(|v| match v {
+                    FieldValue::MVec3f(p) => p,
+                    _ => Vec::new(),
+                })
+                .collect(),
+        ),
+        _ => FieldValue::MVec3f(vals.into_iter().filter_map(|v| v.as_vec3()).collect()),
+    }
+}
+
+/// Rewrites every channel of `m` so that new fraction `g` shows what old fraction `old(g)` showed, at the
+/// new fractions `keys`.
+fn remap(scene: &mut Scene, m: &Motion, keys: &[f64], old: impl Fn(f64) -> f64) {
+    for c in &m.channels {
+        let vals: Vec<FieldValue> =
+            keys.iter().filter_map(|g| sample(scene, c.interpolator, c.kind, old(*g))).collect();
+        if vals.len() != keys.len() {
+            continue;
+        }
+        let kv = key_values(c.kind, vals);
+        let node = scene.node_mut(c.interpolator);
+        set(node, "key", FieldValue::MFloat(keys.iter().map(|k| *k as f32).collect()));
+        set(node, "keyValue", kv);
+    }
+}
+
+fn all_keys(scene: &Scene, m: &Motion) -> Vec<f64> {
+    let mut k: Vec<f64> =
+        m.key_fractions(scene).iter().map(|x| *x as f64).filter(|x| (0.0..=1.0).contains(x)).collect();
+    k.extend([0.0, 1.0]);
+    k.sort_by(f64::total_cmp);
+    k.dedup_by(|a, b| (*a - *b).abs() < 1e-7);
+    k
+}
+
+/// `CROP motion BY p`: keeps the first `p` % of the motion; its duration becomes `p` % of what it was.
+pub fn crop(scene: &mut Scene, m: &Motion, percent: f64) -> Result<(), TimingError> {
+    if !(percent > 0.0 && percent <= 100.0) {
+        return Err(TimingError::Crop(percent));
+    }
+    let p = percent / 100.0;
+    let mut keys: Vec<f64> = all_keys(scene, m).into_iter().filter(|k| *k < p - 1e-9).map(|k| k / p).collect();
+    keys.push(1.0);
+    remap(scene, m, &keys, |g| g * p);
+    set_duration(scene, m, m.duration * p);
+    Ok(())
+}
+
+/// `DUPLICATE motion BY n`: the motion `n` times in a row; its duration becomes `n` times what it was.
+pub fn duplicate(scene: &mut Scene, m: &Motion, times: f64) -> Result<(), TimingError> {
+    if !(times >= 1.0 && times.fract() == 0.0 && times <= 1000.0) {
+        return Err(TimingError::Duplicate(times));
+    }
+    let n = times as usize;
+    let base = all_keys(scene, m);
+    let mut keys = Vec::with_capacity(base.len() * n);
+    for r in 0..n {
+        for (i, k) in base.iter().enumerate() {
+            // Each play's first key, but the first play's, coincides with the previous play's last.
+            if r > 0 && i == 0 {
+                continue;
+            }
+            keys.push((r as f64 + k) / n as f64);
+        }
+    }
+    let nf = n as f64;
+    remap(scene, m, &keys, move |g| {
+        let x = g * nf;
+        let r = x.floor();
+        if x >= nf {
+            1.0
+        } else if x - r < 1e-9 && r > 0.0 {
+            1.0
+        } else {
+            x - r
+        }
+    });
+    set_duration(scene, m, m.duration * nf);
+    Ok(())
+}
+
+/// `CHANGE SPEED motion BY f`: plays `f` times as fast; its duration becomes its duration over `f`.
+pub fn change_speed(scene: &mut Scene, m: &Motion, factor: f64) -> Result<(), TimingError> {
+    if !(factor > 0.0 && factor.is_finite()) {
+        return Err(TimingError::Speed(factor));
+    }
+    set_duration(scene, m, m.duration / factor);
+    Ok(())
+}
+
+/// `PROJECT motion WHEN (t0, t1)`: keeps only the window from `t0` to `t1` seconds.
+pub fn project(scene: &mut Scene, m: &Motion, t0: f64, t1: f64) -> Result<(), TimingError> {
+    if !(t0 >= 0.0 && t1 > t0 && t1 <= m.duration + 1e-9) {
+        return Err(TimingError::Window(t0, t1, m.duration));
+    }
+    let (a, b) = (t0 / m.duration, t1 / m.duration);
+    let mut keys = vec![0.0];
+    keys.extend(all_keys(scene, m).into_iter().filter(|k| *k > a + 1e-9 && *k < b - 1e-9).map(|k| (k - a) / (b - a)));
+    keys.push(1.0);
+    remap(scene, m, &keys, |g| a + g * (b - a));
+    set_duration(scene, m, t1 - t0);
+    Ok(())
+}
