@@ -116,13 +116,8 @@ pub fn duplicate(scene: &mut Scene, m: &Motion, times: f64) -> Result<(), Timing
     remap(scene, m, &keys, move |g| {
         let x = g * nf;
         let r = x.floor();
-        if x >= nf {
-            1.0
-        } else if x - r < 1e-9 && r > 0.0 {
-            1.0
-        } else {
-            x - r
-        }
+        // A play's boundary shows the end of the previous play.
+        if x >= nf || (x - r < 1e-9 && r > 0.0) { 1.0 } else { x - r }
     });
     set_duration(scene, m, m.duration * nf);
     Ok(())
