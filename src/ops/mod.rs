@@ -5,6 +5,7 @@
 pub mod ast;
 pub mod parse;
 pub mod print;
+pub mod session;
 pub mod timing;
 
 pub use ast::{JoinWith, Keep, Path, Statement, Time, Window};

@@ -1,0 +1,413 @@
+//! A session: the named results of the statements run so far, over the database they read from. Each
+//! statement is applied whole or not at all: it works on copies and commits them at the end, so a failing
+//! statement leaves the session as it was, and a dry run is a run on a clone.
+
+use super::ast::{Path, Statement, Time, Window};
+use super::timing;
+use crate::db::{Kind, Store, export};
+use crate::scene::attach::{Binding, attach_motion};
+use crate::scene::edit;
+use crate::scene::extract::subscene;
+use crate::scene::motion::{self, Motion};
+use crate::scene::{FieldValue, NodeId, Scene, Statement as SceneStatement};
+
+/// A motion as a value: its TimeSensor and interpolators, and what each interpolator drives, by name.
+#[derive(Debug, Clone)]
+pub struct MotionValue {
+    pub scene: Scene,
+    pub bindings: Vec<Binding>,
+}
+
+impl MotionValue {
+    pub fn motion(&self) -> Option<Motion> {
+        motion::motions(&self.scene).into_iter().next()
+    }
+}
+
+#[derive(Debug, Clone)]
+pub enum Value {
+    /// A scene or a model: a scene graph.
+    Graph(Scene),
+    Motion(MotionValue),
+}
+
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum ExecError {
+    #[error("no {what} named {name}{}", suggestion.as_ref().map(|s| format!("; did you mean {s}?")).unwrap_or_default())]
+    Unknown { what: &'static str, name: String, suggestion: Option<String> },
+    #[error("{name} names {count} nodes in {scene}; name one of them by its path")]
+    Ambiguous { name: String, scene: String, count: usize },
+    #[error("{name} is a {found}, where a {expected} is wanted")]
+    WrongKind { name: String, found: &'static str, expected: &'static str },
+    #[error("{0}")]
+    Timing(#[from] timing::TimingError),
+    #[error("{0}")]
+    Other(String),
+}
+
+/// The session's results and the database behind them.
+#[derive(Clone)]
+pub struct Session<'s> {
+    pub store: &'s dyn Store,
+    /// Named results, in the order they were made; a name made again replaces the older value.
+    pub results: Vec<(String, Value)>,
+    /// Frames per second of WHEN windows.
+    pub fps: f64,
+}
+
+impl<'s> Session<'s> {
+    pub fn new(store: &'s dyn Store) -> Self {
+        Session { store, results: Vec::new(), fps: 30.0 }
+    }
+
+    pub fn get(&self, name: &str) -> Option<&Value> {
+        self.results.iter().rev().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+
+    fn put(&mut self, name: String, value: Value) {
+        self.results.retain(|(n, _)| n != &name);
+        self.results.push((name, value));
+    }
+
+    fn unknown(&self, what: &'static str, name: &str) -> ExecError {
+        let mut names: Vec<String> = self.results.iter().map(|(n, _)| n.clone()).collect();
+        names.extend(self.store.list(None).unwrap_or_default().into_iter().map(|o| o.name));
+        ExecError::Unknown {
+            what,
+            name: name.into(),
+            suggestion: crate::vrml::error::suggest(name, names.iter().map(String::as_str)),
+        }
+    }
+
+    /// The scene graph a name stands for: a result of this session, else a stored scene or model.
+    fn graph(&self, name: &str) -> Result<Scene, ExecError> {
+        match self.get(name) {
+            Some(Value::Graph(s)) => return Ok(s.clone()),
+            Some(Value::Motion(_)) => {
+                return Err(ExecError::WrongKind { name: name.into(), found: "motion", expected: "scene or model" });
+            }
+            None => {}
+        }
+        for kind in [Kind::Scene, Kind::Model] {
+            if let Ok(Some(o)) = self.store.find(Some(kind), name) {
+                return export::assemble(self.store, o.id).map_err(|e| ExecError::Other(e.to_string()));
+            }
+        }
+        Err(self.unknown("scene or model", name))
+    }
+
+    /// A path's scene and, for a longer path, the node it names inside (searching at any depth).
+    fn locate(&self, path: &Path) -> Result<(Scene, Option<NodeId>), ExecError> {
+        let scene = self.graph(&path.0[0])?;
+        let mut node = None;
+        for seg in &path.0[1..] {
+            let found = edit::find_all(&scene, node, seg);
+            match found.len() {
+                0 => return Err(self.node_unknown(&scene, seg, &path.0[0])),
+                1 => node = Some(found[0]),
+                n => return Err(ExecError::Ambiguous { name: seg.clone(), scene: path.to_string(), count: n }),
+            }
+        }
+        Ok((scene, node))
+    }
+
+    fn node_unknown(&self, scene: &Scene, name: &str, in_scene: &str) -> ExecError {
+        let names: Vec<String> = scene.def_index().keys().map(|k| k.to_string()).collect();
+        ExecError::Unknown {
+            what: "node",
+            name: format!("{name} in {in_scene}"),
+            suggestion: crate::vrml::error::suggest(name, names.iter().map(String::as_str)),
+        }
+    }
+
+    /// The node named `name` in `scene` (ROOT: none, the top level).
+    fn node_in(&self, scene: &Scene, name: &Path, scene_name: &str) -> Result<Option<NodeId>, ExecError> {
+        if name.0.len() == 1 && name.0[0].eq_ignore_ascii_case("ROOT") {
+            return Ok(None);
+        }
+        let mut node = None;
+        for seg in &name.0 {
+            let found = edit::find_all(scene, node, seg);
+            match found.len() {
+                0 => return Err(self.node_unknown(scene, seg, scene_name)),
+                1 => node = Some(found[0]),
+                n => return Err(ExecError::Ambiguous { name: seg.clone(), scene: scene_name.into(), count: n }),
+            }
+        }
+        Ok(node)
+    }
+
+    fn seconds(&self, t: Time) -> f64 {
+        match t {
+            Time::Frames(f) => f / self.fps,
+            Time::Seconds(s) => s,
+        }
+    }
+
+    pub fn window_seconds(&self, w: &Window) -> (f64, f64) {
+        (self.seconds(w.start), self.seconds(w.end))
+    }
+
+    fn motion_value(&self, path: &Path) -> Result<MotionValue, ExecError> {
+        match self.get(&path.0[0]) {
+            Some(Value::Motion(m)) if path.0.len() == 1 => Ok(m.clone()),
+            _ => Err(self.unknown("motion", &path.to_string())),
+        }
+    }
+
+    /// Runs one statement: the session changes only if it succeeds. Returns what it made or changed.
+    pub fn execute(&mut self, st: &Statement) -> Result<String, ExecError> {
+        let mut next = self.clone();
+        let made = next.apply(st)?;
+        *self = next;
+        Ok(made)
+    }
+
+    fn save(&mut self, target: &Path, save_as: &Option<Path>, value: Value) -> String {
+        let name = save_as.as_ref().unwrap_or(target).to_string();
+        self.put(name.clone(), value);
+        name
+    }
+
+    fn apply(&mut self, st: &Statement) -> Result<String, ExecError> {
+        match st {
+            Statement::Delete { object, scene, save_as } => {
+                let mut s = self.graph(&scene.to_string())?;
+                let id = self
+                    .node_in(&s, object, &scene.to_string())?
+                    .ok_or_else(|| ExecError::Other("DELETE needs a node, not ROOT".into()))?;
+                edit::remove(&mut s, id);
+                Ok(self.save(scene, save_as, Value::Graph(s)))
+            }
+            Statement::Extract { object, scene, save_as } => {
+                let (s, _) = self.locate(scene)?;
+                let id = self
+                    .node_in(&s, object, &scene.to_string())?
+                    .ok_or_else(|| ExecError::Other("EXTRACT needs a node, not ROOT".into()))?;
+                let mut part = subscene(&s, &[id]);
+                let name = save_as.as_ref().unwrap_or(object).last().to_string();
+                if let Some(root) = part.roots().first().copied() {
+                    part.node_mut(root).def = Some(name);
+                }
+                Ok(self.save(object, save_as, Value::Graph(part)))
+            }
+            Statement::Insert { object, scene, parent, when, save_as } => {
+                let mut target = self.graph(&scene.to_string())?;
+                let (mut part, node) = self.locate(object)?;
+                if let Some(n) = node {
+                    part = subscene(&part, &[n]);
+                }
+                // A scene goes in as one group named after it; a model keeps its root.
+                let is_scene = self.get(&object.0[0]).is_none()
+                    && self.store.find(Some(Kind::Scene), &object.0[0]).ok().flatten().is_some();
+                let parent_id = match parent {
+                    Some(p) => self.node_in(&target, p, &scene.to_string())?,
+                    None => None,
+                };
+                let roots = if is_scene {
+                    wrap_scene(&mut target, &part, object.last(), parent_id)
+                } else {
+                    edit::insert(&mut target, &part, parent_id)
+                };
+                if let (Some(w), Some(r)) = (when, roots.first()) {
+                    let (t0, t1) = self.window_seconds(w);
+                    present_during(&mut target, *r, t0, t1);
+                }
+                Ok(self.save(scene, save_as, Value::Graph(target)))
+            }
+            Statement::Edit { object, position, size, orientation, scene, save_as } => {
+                let mut s = self.graph(&scene.to_string())?;
+                let id = self
+                    .node_in(&s, object, &scene.to_string())?
+                    .ok_or_else(|| ExecError::Other("EDIT needs a node, not ROOT".into()))?;
+                if !edit::make_transformable(&mut s, id) {
+                    return Err(ExecError::Other(format!(
+                        "{object} is a {}, which has no position, size or orientation",
+                        s.node(id).type_name
+                    )));
+                }
+                let f = |v: &[f64]| v.iter().map(|x| *x as f32).collect::<Vec<f32>>();
+                if let Some(p) = position {
+                    let p = f(p);
+                    edit::set_field(&mut s, id, "translation", FieldValue::Vec3f([p[0], p[1], p[2]]));
+                }
+                if let Some(z) = size {
+                    let z = f(z);
+                    edit::set_field(&mut s, id, "scale", FieldValue::Vec3f([z[0], z[1], z[2]]));
+                }
+                if let Some(r) = orientation {
+                    let r = f(r);
+                    edit::set_field(&mut s, id, "rotation", FieldValue::Rotation([r[0], r[1], r[2], r[3]]));
+                }
+                Ok(self.save(scene, save_as, Value::Graph(s)))
+            }
+            Statement::Get { motion, from, save_as } => {
+                let (s, node) = self.locate(from)?;
+                let ms = motion::motions(&s);
+                let m = ms
+                    .iter()
+                    .filter(|m| m.name == motion.last() || s.node(m.sensor).def.as_deref() == Some(motion.last()))
+                    .find(|m| node.is_none_or(|n| m.target_nodes().iter().any(|t| edit::subtree(&s, n).contains(t))))
+                    .ok_or_else(|| {
+                        let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
+                        ExecError::Unknown {
+                            what: "motion",
+                            name: format!("{motion} in {from}"),
+                            suggestion: crate::vrml::error::suggest(motion.last(), names.iter().copied()),
+                        }
+                    })?;
+                let value = MotionValue {
+                    scene: crate::db::import::motion_scene(&s, m),
+                    bindings: export::bindings(&crate::db::import::channels(&s, m)),
+                };
+                Ok(self.save(motion, save_as, Value::Motion(value)))
+            }
+            Statement::Crop { motion, percent, save_as } => {
+                self.adjust(motion, save_as, |s, m| timing::crop(s, m, *percent))
+            }
+            Statement::Duplicate { motion, times, save_as } => {
+                self.adjust(motion, save_as, |s, m| timing::duplicate(s, m, *times))
+            }
+            Statement::ChangeSpeed { motion, factor, save_as } => {
+                self.adjust(motion, save_as, |s, m| timing::change_speed(s, m, *factor))
+            }
+            Statement::Project { motion, when, save_as } => {
+                let (t0, t1) = self.window_seconds(when);
+                self.adjust(motion, save_as, |s, m| timing::project(s, m, t0, t1))
+            }
+            Statement::Use { motion, to, map, when, save_as } => {
+                let mv = self.motion_value(motion)?;
+                let mut target = self.graph(&to.0[0])?;
+                let model =
+                    if to.0.len() > 1 { self.node_in(&target, &Path(to.0[1..].to_vec()), &to.0[0])? } else { None };
+                let mut bindings = mv.bindings.clone();
+                // MAP a.X.Interp TO b.X.Interp pairs name the interpolators of the two models; the joint
+                // driven keeps its name unless the pair says otherwise.
+                for (a, b) in map {
+                    let (ai, bj) = (a.0.get(1).cloned().unwrap_or_default(), b.0.get(1).cloned().unwrap_or_default());
+                    for bd in bindings.iter_mut().filter(|bd| bd.interpolator == ai) {
+                        if bj != ai {
+                            bd.target = bj.trim_end_matches("XOI").to_string();
+                        }
+                    }
+                }
+                // A motion of one rigid object (a ball's) moves the node it is used on, whatever its name.
+                if let Some(m) = model {
+                    let single =
+                        bindings.first().map(|b| b.target.clone()).filter(|t| bindings.iter().all(|b| &b.target == t));
+                    if let Some(t) = single
+                        && crate::scene::attach::find_target(&target, Some(m), &t).is_none()
+                        && let Some(def) = target.node(m).def.clone()
+                    {
+                        for b in &mut bindings {
+                            b.target = def.clone();
+                        }
+                    }
+                }
+                let attached = attach_motion(&mut target, &mv.scene, &bindings, model);
+                if let (Some(w), Some(sensor)) = (when, attached.nodes.first()) {
+                    let (t0, t1) = self.window_seconds(w);
+                    edit::set_field(&mut target, *sensor, "startTime", FieldValue::Time(t0));
+                    edit::set_field(&mut target, *sensor, "stopTime", FieldValue::Time(t1));
+                }
+                Ok(self.save(&Path(vec![to.0[0].clone()]), save_as, Value::Graph(target)))
+            }
+            Statement::Query(q) => {
+                let hits = self.store.query(q).map_err(|e| ExecError::Other(e.to_string()))?;
+                Ok(hits
+                    .iter()
+                    .map(|h| format!("{:.3} {} {}", h.score, h.object.kind, h.object.name))
+                    .collect::<Vec<_>>()
+                    .join("\n"))
+            }
+            Statement::NewScene { name } => {
+                self.put(name.to_string(), Value::Graph(crate::scene::build::Builder::with_hanim().finish()));
+                Ok(name.to_string())
+            }
+            Statement::Open { scene } => {
+                let s = self.graph(&scene.to_string())?;
+                self.put(scene.to_string(), Value::Graph(s));
+                Ok(scene.to_string())
+            }
+            Statement::Save { scene, file: Some(f) } => {
+                let s = self.graph(&scene.to_string())?;
+                std::fs::write(f, crate::vrml::write(&s))
+                    .map_err(|e| ExecError::Other(format!("cannot write {f}: {e}")))?;
+                Ok(f.clone())
+            }
+            other => Err(ExecError::Other(format!("{} statements are not run by this version yet", other.keyword()))),
+        }
+    }
+
+    fn adjust(
+        &mut self,
+        motion: &Path,
+        save_as: &Option<Path>,
+        f: impl FnOnce(&mut Scene, &Motion) -> Result<(), timing::TimingError>,
+    ) -> Result<String, ExecError> {
+        let mut mv = self.motion_value(motion)?;
+        let m = mv.motion().ok_or_else(|| ExecError::Other(format!("{motion} has no TimeSensor")))?;
+        f(&mut mv.scene, &m)?;
+        Ok(self.save(motion, save_as, Value::Motion(mv)))
+    }
+}
+
+/// A whole scene inserted as a Group DEF `name` holding its contents (bindable nodes left out).
+fn wrap_scene(target: &mut Scene, part: &Scene, name: &str, parent: Option<NodeId>) -> Vec<NodeId> {
+    use crate::scene::Builtin;
+    let mut inner = part.clone();
+    inner.statements.retain(|s| match s {
+        SceneStatement::Node(id) => !matches!(
+            part.node(*id).builtin(),
+            Some(
+                Builtin::Viewpoint | Builtin::NavigationInfo | Builtin::Background | Builtin::WorldInfo | Builtin::Fog
+            )
+        ),
+        _ => true,
+    });
+    let roots = inner.roots();
+    let mut group = crate::scene::Node::new("Group", crate::scene::NodeKind::Builtin(Builtin::Group));
+    group.def = Some(name.to_string());
+    group.fields.push(crate::scene::Field { name: "children".into(), value: FieldValue::MNode(roots) });
+    let g = inner.add_node(group);
+    inner.statements.retain(|s| !matches!(s, SceneStatement::Node(_)));
+    inner.statements.insert(0, SceneStatement::Node(g));
+    edit::insert(target, &inner, parent)
+}
+
+/// Shows node `id` only from `t0` to `t1` seconds: its scale steps from 0 to its own and back, driven by
+/// a clock of its own (VRML97 has no Script-free way to switch a node, but a scale of 0 hides it).
+fn present_during(scene: &mut Scene, id: NodeId, t0: f64, t1: f64) {
+    use crate::scene::{Builtin, Field, Node, NodeKind, Route};
+    if t1 <= t0 || !edit::make_transformable(scene, id) {
+        return;
+    }
+    let shown = scene.field_value(id, "scale").and_then(|v| v.as_vec3()).unwrap_or([1.0; 3]);
+    let total = t1 + 1e-3;
+    let (f0, f1) = ((t0 / total) as f32, (t1 / total) as f32);
+    let eps = 1e-4f32;
+    let mut keys = vec![0.0f32];
+    let mut vals = vec![[0.0f32; 3]];
+    if f0 > eps {
+        keys.push(f0 - eps);
+        vals.push([0.0; 3]);
+    }
+    keys.extend([f0.max(0.0), f1, f1 + eps, 1.0]);
+    vals.extend([shown, shown, [0.0; 3], [0.0; 3]]);
+    let mut taken = crate::scene::attach::def_names(scene);
+    let base = scene.node(id).def.clone().unwrap_or_else(|| "node".into());
+    let mut clock = Node::new("TimeSensor", NodeKind::Builtin(Builtin::TimeSensor));
+    clock.def = Some(crate::scene::attach::unique_name(&format!("{base}_Presence"), &mut taken));
+    clock.fields.push(Field { name: "cycleInterval".into(), value: FieldValue::Time(total) });
+    let clock = scene.add_node(clock);
+    let mut pi = Node::new("PositionInterpolator", NodeKind::Builtin(Builtin::PositionInterpolator));
+    pi.def = Some(crate::scene::attach::unique_name(&format!("{base}_PresenceXPI"), &mut taken));
+    pi.fields.push(Field { name: "key".into(), value: FieldValue::MFloat(keys) });
+    pi.fields.push(Field { name: "keyValue".into(), value: FieldValue::MVec3f(vals) });
+    let pi = scene.add_node(pi);
+    scene.statements.push(SceneStatement::Node(clock));
+    scene.statements.push(SceneStatement::Node(pi));
+    let route = |from, ff: &str, to, tf: &str| Route { from, from_field: ff.into(), to, to_field: tf.into() };
+    scene.statements.push(SceneStatement::Route(route(clock, "fraction_changed", pi, "set_fraction")));
+    scene.statements.push(SceneStatement::Route(route(pi, "value_changed", id, "set_scale")));
+}

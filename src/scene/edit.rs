@@ -1,0 +1,140 @@
+//! Structural edits of a scene graph: removing a node (and the ROUTEs that touch it), inserting copied
+//! nodes under a parent, finding a node by name, turning a grouping node into a Transform.
+
+use std::collections::HashSet;
+
+use super::attach::{def_names, unique_name};
+use super::extract::Copier;
+use super::hanim::HAnim;
+use super::{Builtin, Field, FieldValue, NodeId, NodeKind, Scene, Statement};
+
+/// Nodes named `name` (DEF, or H-Anim `name`) anywhere under `root` (or in the whole scene).
+pub fn find_all(scene: &Scene, root: Option<NodeId>, name: &str) -> Vec<NodeId> {
+    let nodes: Vec<NodeId> = match root {
+        Some(r) => subtree(scene, r),
+        None => scene.reachable(),
+    };
+    let by_def: Vec<NodeId> = nodes.iter().copied().filter(|id| scene.node(*id).def.as_deref() == Some(name)).collect();
+    if !by_def.is_empty() {
+        return by_def;
+    }
+    nodes
+        .into_iter()
+        .filter(|id| {
+            let n = scene.node(*id);
+            n.hanim().is_some_and(|h| h != HAnim::Segment) && n.field("name").and_then(|v| v.as_str()) == Some(name)
+        })
+        .collect()
+}
+
+pub fn subtree(scene: &Scene, root: NodeId) -> Vec<NodeId> {
+    let mut out = Vec::new();
+    let mut seen = HashSet::new();
+    let mut stack = vec![root];
+    while let Some(id) = stack.pop() {
+        if seen.insert(id) {
+            out.push(id);
+            let mut kids = scene.children_of(id);
+            kids.reverse();
+            stack.extend(kids);
+        }
+    }
+    out
+}
+
+fn unlink(v: &mut FieldValue, id: NodeId) -> bool {
+    match v {
+        FieldValue::MNode(ids) => {
+            let before = ids.len();
+            ids.retain(|x| *x != id);
+            ids.len() != before
+        }
+        FieldValue::Node(Some(x)) if *x == id => {
+            *v = FieldValue::Node(None);
+            true
+        }
+        _ => false,
+    }
+}
+
+/// Takes `id` out of the scene: from its parents' fields and the top level, with every ROUTE to or from
+/// a node of its subtree that stays nowhere else.
+pub fn remove(scene: &mut Scene, id: NodeId) {
+    for k in 0..scene.nodes.len() {
+        for f in &mut scene.nodes[k].fields {
+            unlink(&mut f.value, id);
+        }
+    }
+    scene.statements.retain(|s| !matches!(s, Statement::Node(n) if *n == id));
+    let alive: HashSet<NodeId> = scene.reachable().into_iter().collect();
+    let keep = |s: &Statement| match s {
+        Statement::Route(r) => alive.contains(&r.from) && alive.contains(&r.to),
+        _ => true,
+    };
+    scene.statements.retain(keep);
+    for k in 0..scene.nodes.len() {
+        let inner = std::mem::take(&mut scene.nodes[k].inner);
+        scene.nodes[k].inner = inner.into_iter().filter(keep).collect();
+    }
+}
+
+/// Copies the top-level nodes of `from` (and their ROUTEs) into `into`: at the top level, or into the
+/// `children` of `parent`. DEF names that would clash are renamed. Returns the copies of the roots.
+pub fn insert(into: &mut Scene, from: &Scene, parent: Option<NodeId>) -> Vec<NodeId> {
+    let mut taken = def_names(into);
+    let first_new = into.nodes.len();
+    let mut c = Copier::new(from);
+    let roots: Vec<NodeId> = from.roots().into_iter().map(|r| c.node(r, into)).collect();
+    for k in first_new..into.nodes.len() {
+        if let Some(d) = into.nodes[k].def.clone() {
+            into.nodes[k].def = Some(unique_name(&d, &mut taken));
+        }
+    }
+    for r in from.routes() {
+        let r = c.route(r, into);
+        into.statements.push(Statement::Route(r));
+    }
+    match parent {
+        None => {
+            let at =
+                into.statements.iter().position(|s| matches!(s, Statement::Route(_))).unwrap_or(into.statements.len());
+            for (k, r) in roots.iter().enumerate() {
+                into.statements.insert(at + k, Statement::Node(*r));
+            }
+        }
+        Some(p) => {
+            let field = if into.node(p).hanim() == Some(HAnim::Humanoid) { "humanoidBody" } else { "children" };
+            let node = into.node_mut(p);
+            match node.fields.iter_mut().find(|f| f.name == field) {
+                Some(Field { value: FieldValue::MNode(v), .. }) => v.extend(roots.iter().copied()),
+                _ => node.fields.push(Field { name: field.into(), value: FieldValue::MNode(roots.clone()) }),
+            }
+        }
+    }
+    roots
+}
+
+/// Makes `id` a node with translation, rotation and scale: a Transform, Humanoid or Joint stays as it is;
+/// a Group (or Anchor, Collision, Billboard) becomes a Transform with the same children.
+pub fn make_transformable(scene: &mut Scene, id: NodeId) -> bool {
+    let node = scene.node(id);
+    if node.builtin() == Some(Builtin::Transform) || matches!(node.hanim(), Some(HAnim::Humanoid | HAnim::Joint)) {
+        return true;
+    }
+    if !matches!(node.builtin(), Some(Builtin::Group | Builtin::Anchor | Builtin::Collision | Builtin::Billboard)) {
+        return false;
+    }
+    let node = scene.node_mut(id);
+    node.type_name = "Transform".into();
+    node.kind = NodeKind::Builtin(Builtin::Transform);
+    node.fields.retain(|f| matches!(f.name.as_str(), "children" | "bboxCenter" | "bboxSize"));
+    true
+}
+
+pub fn set_field(scene: &mut Scene, id: NodeId, name: &str, value: FieldValue) {
+    let node = scene.node_mut(id);
+    match node.fields.iter_mut().find(|f| f.name == name) {
+        Some(f) => f.value = value,
+        None => node.fields.push(Field { name: name.into(), value }),
+    }
+}

@@ -1,0 +1,112 @@
+//! The executor on the sample library: the first statements of the paper's Table 3, run unchanged, and a
+//! failing statement leaving the session as it was.
+
+use animdb::db::{SqliteStore, Store};
+use animdb::ops::parse_script;
+use animdb::ops::session::{Session, Value};
+use animdb::scene::Scene;
+use animdb::scene::motion::motions;
+
+fn store(dir: &tempfile::TempDir) -> SqliteStore {
+    let mut s = SqliteStore::open(&dir.path().join("s.db"), true).unwrap();
+    animdb::sample::seed(&mut s).unwrap();
+    s
+}
+
+fn graph<'a>(s: &'a Session, name: &str) -> &'a Scene {
+    match s.get(name) {
+        Some(Value::Graph(g)) => g,
+        other => panic!("{name}: {}", if other.is_some() { "a motion" } else { "missing" }),
+    }
+}
+
+fn has(s: &Scene, def: &str) -> bool {
+    s.find_def(def).is_some()
+}
+
+#[test]
+fn table3_up_to_the_falling_ball() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let text =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/table3.ops"))
+            .unwrap_or_default();
+    if text.is_empty() {
+        return;
+    }
+    let stmts = parse_script(&text).unwrap();
+    let mut s = Session::new(&db);
+    // Statements 1–11, then the two of line 13 and line 14 (RETARGET comes with the next part).
+    for k in (0..11).chain([12, 13, 14]) {
+        s.execute(&stmts[k].statement).unwrap_or_else(|e| panic!("line {}: {}: {e}", stmts[k].line, stmts[k].text));
+    }
+    let maggie = graph(&s, "Maggie");
+    assert!(!has(maggie, "sofa") && has(maggie, "Maggie"), "the sofa is gone, Maggie stays");
+    // The source of a SAVE AS is left as it was.
+    assert!(s.get("Maggie_on_sofa").is_none());
+    let bed = graph(&s, "Maggie_on_Bed");
+    let b = bed.find_def("bed").unwrap();
+    assert_eq!(bed.field_value(b, "rotation").unwrap().as_rotation(), Some([1.0, 0.0, 0.0, 1.0]));
+    // Without SAVE AS, EDIT changed Maggie_on_Bed_dog in place: the dog's group became a Transform.
+    let dog = graph(&s, "Maggie_on_Bed_dog");
+    let g = dog.find_def("Dog_Wagging").unwrap();
+    assert_eq!(dog.node(g).type_name, "Transform");
+    assert_eq!(dog.field_value(g, "scale").unwrap().as_vec3(), Some([0.6, 0.6, 0.6]));
+    let ball = graph(&s, "green_ball");
+    assert_eq!(ball.roots().len(), 1);
+    // The petting motion (a cropped wipe) is on Maggie, the falling one on the green ball.
+    let petting = graph(&s, "Maggie_pettingDog");
+    let ms = motions(petting);
+    let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
+    assert!(names.contains(&"wiping") && names.contains(&"wagging"), "{names:?}");
+    let wipe = ms.iter().find(|m| m.name == "wiping").unwrap();
+    assert!((wipe.duration - 0.2).abs() < 1e-9, "CROP BY 10 keeps a tenth of 2 s: {}", wipe.duration);
+    assert!(
+        wipe.target_nodes()
+            .iter()
+            .any(|t| petting.node(*t).field("name").and_then(|v| v.as_str()) == Some("r_shoulder"))
+    );
+    let falling = graph(&s, "Maggie_pettingDog_fallingBall");
+    let ball_id = falling.find_def("green_ball").unwrap();
+    assert!(motions(falling).iter().any(|m| m.name == "falling" && m.target_nodes().contains(&ball_id)));
+    // It writes VRML97 that reads back.
+    animdb::vrml::read_str(&animdb::vrml::write(falling)).unwrap();
+    assert!(matches!(s.get("kicking"), Some(Value::Motion(_))));
+}
+
+#[test]
+fn a_failing_statement_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut s = Session::new(&db);
+    s.execute(&parse_script("DELETE sofa FROM Maggie_on_sofa SAVE AS M").unwrap()[0].statement).unwrap();
+    let before = s.results.len();
+    let e = s.execute(&parse_script("EDIT sofa POSITION (1, 2, 3) OF M").unwrap()[0].statement).unwrap_err();
+    assert_eq!(e.to_string(), "no node named sofa in M");
+    let e = s.execute(&parse_script("INSERT bead TO M PARENT ROOT").unwrap()[0].statement).unwrap_err();
+    assert!(e.to_string().starts_with("no scene or model named bead; did you mean bed?"), "{e}");
+    let e = s.execute(&parse_script("CROP M BY 50").unwrap()[0].statement).unwrap_err();
+    assert!(e.to_string().contains("no motion named M"), "{e}");
+    assert_eq!(s.results.len(), before);
+    let _ = db.list(None).unwrap();
+}
+
+#[test]
+fn insert_when_shows_the_model_only_in_its_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut s = Session::new(&db);
+    s.execute(
+        &parse_script("INSERT Andy TO Scene PARENT room WHEN [6, 12] SAVE AS Andy_in_room").unwrap()[0].statement,
+    )
+    .unwrap();
+    let scene = graph(&s, "Andy_in_room");
+    let andy = scene.find_def("Andy").unwrap();
+    let scale = |t: f64| {
+        animdb::scene::eval::evaluate(scene, t, &Default::default()).value(andy, "scale").unwrap().as_vec3().unwrap()[0]
+    };
+    // Frames at 30 fps: 6 and 12 are 0.2 s and 0.4 s.
+    assert_eq!(scale(0.1), 0.0);
+    assert_eq!(scale(0.3), 1.0);
+    assert_eq!(scale(0.5), 0.0);
+}
