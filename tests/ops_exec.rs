@@ -110,3 +110,17 @@ fn insert_when_shows_the_model_only_in_its_window() {
     assert_eq!(scale(0.3), 1.0);
     assert_eq!(scale(0.5), 0.0);
 }
+
+#[test]
+fn disregard_takes_a_motion_off_its_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut s = Session::new(&db);
+    s.execute(&parse_script("DISREGARD wagging FROM Dog_Wagging.dog SAVE AS still_dog").unwrap()[0].statement).unwrap();
+    let still = graph(&s, "still_dog");
+    assert!(motions(still).is_empty());
+    assert!(has(still, "dog"), "the dog stays");
+    animdb::vrml::read_str(&animdb::vrml::write(still)).unwrap();
+    let e = s.execute(&parse_script("DISREGARD waging FROM Dog_Wagging.dog").unwrap()[0].statement).unwrap_err();
+    assert_eq!(e.to_string(), "no motion named waging on Dog_Wagging.dog; did you mean wagging?");
+}

@@ -312,6 +312,35 @@ impl<'s> Session<'s> {
                 }
                 Ok(self.save(&Path(vec![to.0[0].clone()]), save_as, Value::Graph(target)))
             }
+            Statement::Disregard { motion, from, save_as } => {
+                let mut scene = self.graph(&from.0[0])?;
+                let model = if from.0.len() > 1 {
+                    self.node_in(&scene, &Path(from.0[1..].to_vec()), &from.0[0])?
+                } else {
+                    None
+                };
+                let ms = motion::motions(&scene);
+                let inside = |m: &Motion| {
+                    model.is_none_or(|n| m.target_nodes().iter().any(|t| edit::subtree(&scene, n).contains(t)))
+                };
+                let gone: Vec<&Motion> = ms.iter().filter(|m| m.name == motion.last() && inside(m)).collect();
+                if gone.is_empty() {
+                    let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
+                    return Err(ExecError::Unknown {
+                        what: "motion",
+                        name: format!("{motion} on {from}"),
+                        suggestion: crate::vrml::error::suggest(motion.last(), names.iter().copied()),
+                    });
+                }
+                let ids: Vec<NodeId> = gone
+                    .iter()
+                    .flat_map(|m| std::iter::once(m.sensor).chain(m.channels.iter().map(|c| c.interpolator)))
+                    .collect();
+                for id in ids {
+                    edit::remove(&mut scene, id);
+                }
+                Ok(self.save(&Path(vec![from.0[0].clone()]), save_as, Value::Graph(scene)))
+            }
             Statement::Query(q) => {
                 let hits = self.store.query(q).map_err(|e| ExecError::Other(e.to_string()))?;
                 Ok(hits
