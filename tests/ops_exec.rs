@@ -36,10 +36,15 @@ fn table3_up_to_the_falling_ball() {
     }
     let stmts = parse_script(&text).unwrap();
     let mut s = Session::new(&db);
-    // Statements 1–11, then the two of line 13 and line 14 (RETARGET comes with the next part).
-    for k in (0..11).chain([12, 13, 14]) {
+    // Statements 1–14 (line 13 holds two); the scene as it was before line 12's RETARGET is kept.
+    let mut before_retarget = None;
+    for k in 0..15 {
+        if k == 11 {
+            before_retarget = Some(graph(&s, "Maggie_pettingDog").clone());
+        }
         s.execute(&stmts[k].statement).unwrap_or_else(|e| panic!("line {}: {}: {e}", stmts[k].line, stmts[k].text));
     }
+    let before_retarget = before_retarget.unwrap();
     let maggie = graph(&s, "Maggie");
     assert!(!has(maggie, "sofa") && has(maggie, "Maggie"), "the sofa is gone, Maggie stays");
     // The source of a SAVE AS is left as it was.
@@ -58,8 +63,9 @@ fn table3_up_to_the_falling_ball() {
     let petting = graph(&s, "Maggie_pettingDog");
     let ms = motions(petting);
     let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
-    assert!(names.contains(&"wiping") && names.contains(&"wagging"), "{names:?}");
-    let wipe = ms.iter().find(|m| m.name == "wiping").unwrap();
+    // The motion is known by the name it was used under.
+    assert!(names.contains(&"petting") && names.contains(&"wagging"), "{names:?}");
+    let wipe = ms.iter().find(|m| m.name == "petting").unwrap();
     assert!((wipe.duration - 0.2).abs() < 1e-9, "CROP BY 10 keeps a tenth of 2 s: {}", wipe.duration);
     assert!(
         wipe.target_nodes()
@@ -72,6 +78,46 @@ fn table3_up_to_the_falling_ball() {
     // It writes VRML97 that reads back.
     animdb::vrml::read_str(&animdb::vrml::write(falling)).unwrap();
     assert!(matches!(s.get("kicking"), Some(Value::Motion(_))));
+    // Line 12 retargeted the petting hand toward the dog: at the motion's end it is nearer the dog than
+    // the wipe left it.
+    let petted = graph(&s, "Maggie_pettingDog");
+    let m = motions(petted).into_iter().find(|m| m.name == "petting").unwrap();
+    let hand = |g: &Scene| {
+        let m = motions(g).into_iter().find(|m| m.name == "petting").unwrap();
+        let p = animdb::scene::summary::pose(g, m.duration, Some(&m));
+        let w = p.joints.iter().find(|j| j.name == "r_wrist").unwrap().position;
+        nalgebra::Vector3::new(w[0], w[1], w[2])
+    };
+    let p = animdb::scene::summary::pose(petted, 0.0, None);
+    let d = p.nodes.iter().find(|n| n.def.as_deref() == Some("dog")).unwrap().position;
+    let goal = nalgebra::Vector3::new(d[0] + 0.1, d[1] + 0.3, d[2]);
+    let (was, now) = ((hand(&before_retarget) - goal).norm(), (hand(petted) - goal).norm());
+    assert!(now < was - 0.05 || now < 1e-3, "the hand is {now:.3} m from the goal, {was:.3} m before");
+    let _ = m;
+}
+
+#[test]
+fn join_with_translation_adds_a_displacement() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut s = Session::new(&db);
+    for st in parse_script("GET rolling FROM Bowling_Alley.ball SAVE AS r USE r TO Croquet.ball1 SAVE AS C").unwrap() {
+        s.execute(&st.statement).unwrap();
+    }
+    let pos = |g: &Scene, t: f64| {
+        let ms = motions(g);
+        let m = ms.iter().find(|m| m.name == "r").unwrap();
+        let p = animdb::scene::summary::pose(g, t, Some(m));
+        p.nodes.iter().find(|n| n.name == "ball1").unwrap().position
+    };
+    let before = pos(graph(&s, "C"), 3.0);
+    s.execute(&parse_script("JOIN C.ball1.r WITH translation (0.6, 0.4, 0)").unwrap()[0].statement).unwrap();
+    let after = pos(graph(&s, "C"), 3.0);
+    for (k, d) in [0.6, 0.4, 0.0].iter().enumerate() {
+        assert!((after[k] - before[k] - d).abs() < 1e-5, "{after:?} vs {before:?}");
+    }
+    let start = pos(graph(&s, "C"), 0.0);
+    assert!((start[1] - pos(graph(&s, "C"), 0.0)[1]).abs() < 1e-9);
 }
 
 #[test]

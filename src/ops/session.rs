@@ -2,7 +2,7 @@
 //! statement is applied whole or not at all: it works on copies and commits them at the end, so a failing
 //! statement leaves the session as it was, and a dry run is a run on a clone.
 
-use super::ast::{Path, Statement, Time, Window};
+use super::ast::{JoinWith, Path, Statement, Time, Window};
 use super::timing;
 use crate::db::{Kind, Store, export};
 use crate::scene::attach::{Binding, attach_motion};
@@ -305,10 +305,17 @@ impl<'s> Session<'s> {
                     }
                 }
                 let attached = attach_motion(&mut target, &mv.scene, &bindings, model);
-                if let (Some(w), Some(sensor)) = (when, attached.nodes.first()) {
-                    let (t0, t1) = self.window_seconds(w);
-                    edit::set_field(&mut target, *sensor, "startTime", FieldValue::Time(t0));
-                    edit::set_field(&mut target, *sensor, "stopTime", FieldValue::Time(t1));
+                if let Some(&sensor) = attached.nodes.first() {
+                    // The motion is known in the scene by the name it was used under.
+                    let mut taken = crate::scene::attach::def_names(&target);
+                    taken.remove(target.node(sensor).def.as_deref().unwrap_or(""));
+                    target.node_mut(sensor).def =
+                        Some(crate::scene::attach::unique_name(&format!("{}_Time", motion.last()), &mut taken));
+                    if let Some(w) = when {
+                        let (t0, t1) = self.window_seconds(w);
+                        edit::set_field(&mut target, sensor, "startTime", FieldValue::Time(t0));
+                        edit::set_field(&mut target, sensor, "stopTime", FieldValue::Time(t1));
+                    }
                 }
                 Ok(self.save(&Path(vec![to.0[0].clone()]), save_as, Value::Graph(target)))
             }
@@ -340,6 +347,75 @@ impl<'s> Session<'s> {
                     edit::remove(&mut scene, id);
                 }
                 Ok(self.save(&Path(vec![from.0[0].clone()]), save_as, Value::Graph(scene)))
+            }
+            Statement::Retarget { motion, target, point, effector, keep, contact, save_as } => {
+                let scene_name = motion.0[0].clone();
+                let scene = self.graph(&scene_name)?;
+                let ms = motion::motions(&scene);
+                let m = ms
+                    .iter()
+                    .find(|m| m.name == motion.last() || scene.node(m.sensor).def.as_deref() == Some(motion.last()))
+                    .ok_or_else(|| {
+                        let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
+                        ExecError::Unknown {
+                            what: "motion",
+                            name: format!("{} in {scene_name}", motion.last()),
+                            suggestion: crate::vrml::error::suggest(motion.last(), names.iter().copied()),
+                        }
+                    })?;
+                // The point is given from the target object, when the scene has one of that name.
+                let found = edit::find_all(&scene, None, target.last());
+                let base = match (found.as_slice(), point) {
+                    ([id], _) => world_origin(&scene, *id),
+                    ([], Some(_)) => nalgebra::Vector3::zeros(),
+                    ([], None) => return Err(self.node_unknown(&scene, target.last(), &scene_name)),
+                    (many, _) => {
+                        return Err(ExecError::Ambiguous {
+                            name: target.to_string(),
+                            scene: scene_name,
+                            count: many.len(),
+                        });
+                    }
+                };
+                let offset =
+                    point.map(|p| nalgebra::Vector3::new(p[0], p[1], p[2])).unwrap_or_else(nalgebra::Vector3::zeros);
+                let opts = crate::ik::retarget::RetargetOptions {
+                    target: base + offset,
+                    end_effector: effector.clone(),
+                    keep: keep
+                        .iter()
+                        .map(|k| crate::ik::retarget::Keep { joint: k.joint.clone(), below: k.below, height: k.height })
+                        .collect(),
+                    contact: contact.map(|c| (self.seconds(c) / m.duration).clamp(1e-6, 1.0)).unwrap_or(1.0),
+                    ..Default::default()
+                };
+                let r = crate::ik::retarget::retarget(&scene, m, &opts).map_err(|e| ExecError::Other(e.to_string()))?;
+                let mut out = r.scene;
+                // SAVE AS S.m: the retargeted motion becomes motion m of scene S.
+                let (result, mname) = match save_as {
+                    Some(p) if p.0.len() > 1 => (p.0[0].clone(), p.last().to_string()),
+                    Some(p) => (p.0[0].clone(), m.name.clone()),
+                    None => (scene_name.clone(), m.name.clone()),
+                };
+                if mname != m.name {
+                    let mut taken = crate::scene::attach::def_names(&out);
+                    out.node_mut(m.sensor).def =
+                        Some(crate::scene::attach::unique_name(&format!("{mname}_Time"), &mut taken));
+                }
+                self.put(result.clone(), Value::Graph(out));
+                Ok(result)
+            }
+            Statement::Join { motion, with: JoinWith::Translation(d), when, save_as } => {
+                let scene_name = motion.0[0].clone();
+                let mut scene = self.graph(&scene_name)?;
+                let ms = motion::motions(&scene);
+                let m = ms
+                    .iter()
+                    .find(|m| m.name == motion.last())
+                    .ok_or_else(|| self.unknown("motion", &motion.to_string()))?;
+                let window = when.map(|w| self.window_seconds(&w));
+                timing::add_translation(&mut scene, m, [d[0], d[1], d[2]], window);
+                Ok(self.save(&Path(vec![scene_name]), save_as, Value::Graph(scene)))
             }
             Statement::Query(q) => {
                 let hits = self.store.query(q).map_err(|e| ExecError::Other(e.to_string()))?;
@@ -379,6 +455,17 @@ impl<'s> Session<'s> {
         f(&mut mv.scene, &m)?;
         Ok(self.save(motion, save_as, Value::Motion(mv)))
     }
+}
+
+/// Where a node's own coordinate system has its origin in the world, with no motion playing.
+fn world_origin(scene: &Scene, id: NodeId) -> nalgebra::Vector3<f64> {
+    let ev =
+        crate::scene::eval::evaluate(scene, 0.0, &crate::scene::eval::EvalOptions { solo: Some(NodeId(u32::MAX)) });
+    ev.placements()
+        .into_iter()
+        .find(|p| p.node == id)
+        .map(|p| crate::scene::math::apply(&p.world, nalgebra::Vector3::zeros()))
+        .unwrap_or_else(nalgebra::Vector3::zeros)
 }
 
 /// A whole scene inserted as a Group DEF `name` holding its contents (bindable nodes left out).

@@ -145,3 +145,85 @@ pub fn project(scene: &mut Scene, m: &Motion, t0: f64, t1: f64) -> Result<(), Ti
     set_duration(scene, m, t1 - t0);
     Ok(())
 }
+
+/// `JOIN motion WITH translation (x, y, z)`: adds a displacement growing from nothing at the motion's
+/// start (or the window's) to `d` at its end (or the window's) to the root it moves: the position keys of
+/// the node whose position it drives, or of the node its rotations turn when it moves none.
+pub fn add_translation(scene: &mut Scene, m: &Motion, d: [f64; 3], window: Option<(f64, f64)>) {
+    let (a, b) = match window {
+        Some((t0, t1)) if t1 > t0 => ((t0 / m.duration).clamp(0.0, 1.0), (t1 / m.duration).clamp(0.0, 1.0)),
+        _ => (0.0, 1.0),
+    };
+    let ramp = |f: f64| if b > a { ((f - a) / (b - a)).clamp(0.0, 1.0) } else { 1.0 };
+    let position = m
+        .channels
+        .iter()
+        .find(|c| c.kind == Builtin::PositionInterpolator && c.targets.iter().any(|t| t.field == "translation"));
+    match position {
+        Some(c) => {
+            let mut keys: Vec<f64> = scene
+                .field_value(c.interpolator, "key")
+                .and_then(|v| v.as_floats())
+                .unwrap_or_default()
+                .into_iter()
+                .map(|k| k as f64)
+                .collect();
+            keys.extend([a, b]);
+            keys.sort_by(f64::total_cmp);
+            keys.dedup_by(|x, y| (*x - *y).abs() < 1e-7);
+            let vals: Vec<[f32; 3]> = keys
+                .iter()
+                .filter_map(|f| {
+                    let v = sample(scene, c.interpolator, c.kind, *f)?.as_vec3()?;
+                    let w = ramp(*f);
+                    Some([v[0] + (d[0] * w) as f32, v[1] + (d[1] * w) as f32, v[2] + (d[2] * w) as f32])
+                })
+                .collect();
+            let node = scene.node_mut(c.interpolator);
+            set(node, "key", FieldValue::MFloat(keys.iter().map(|k| *k as f32).collect()));
+            set(node, "keyValue", FieldValue::MVec3f(vals));
+        }
+        None => {
+            // No position keys yet: a new interpolator from the node's own translation.
+            let Some(target) = m.channels.first().and_then(|c| c.targets.first()).map(|t| t.node) else { return };
+            let base = scene.field_value(target, "translation").and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
+            let keys = [0.0, a, b, 1.0];
+            let vals: Vec<[f32; 3]> = keys
+                .iter()
+                .map(|f| {
+                    let w = ramp(*f);
+                    [base[0] + (d[0] * w) as f32, base[1] + (d[1] * w) as f32, base[2] + (d[2] * w) as f32]
+                })
+                .collect();
+            let mut taken = crate::scene::attach::def_names(scene);
+            let mut n =
+                Node::new("PositionInterpolator", crate::scene::NodeKind::Builtin(Builtin::PositionInterpolator));
+            n.def = Some(crate::scene::attach::unique_name(&format!("{}_JoinXPI", m.name), &mut taken));
+            n.fields.push(crate::scene::Field {
+                name: "key".into(),
+                value: FieldValue::MFloat(keys.iter().map(|k| *k as f32).collect()),
+            });
+            n.fields.push(crate::scene::Field { name: "keyValue".into(), value: FieldValue::MVec3f(vals) });
+            let id = scene.add_node(n);
+            scene.statements.push(crate::scene::Statement::Node(id));
+            let route = |from, ff: &str, to, tf: &str| crate::scene::Route {
+                from,
+                from_field: ff.into(),
+                to,
+                to_field: tf.into(),
+            };
+            scene.statements.push(crate::scene::Statement::Route(route(
+                m.sensor,
+                "fraction_changed",
+                id,
+                "set_fraction",
+            )));
+            scene.statements.push(crate::scene::Statement::Route(route(
+                id,
+                "value_changed",
+                target,
+                "set_translation",
+            )));
+        }
+    }
+}
