@@ -38,11 +38,11 @@ fn table3_up_to_the_falling_ball() {
     let mut s = Session::new(&db);
     // Statements 1–14 (line 13 holds two); the scene as it was before line 12's RETARGET is kept.
     let mut before_retarget = None;
-    for k in 0..15 {
+    for (k, st) in stmts.iter().take(15).enumerate() {
         if k == 11 {
             before_retarget = Some(graph(&s, "Maggie_pettingDog").clone());
         }
-        s.execute(&stmts[k].statement).unwrap_or_else(|e| panic!("line {}: {}: {e}", stmts[k].line, stmts[k].text));
+        s.execute(&st.statement).unwrap_or_else(|e| panic!("line {}: {}: {e}", st.line, st.text));
     }
     let before_retarget = before_retarget.unwrap();
     let maggie = graph(&s, "Maggie");
