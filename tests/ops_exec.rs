@@ -170,3 +170,31 @@ fn disregard_takes_a_motion_off_its_model() {
     let e = s.execute(&parse_script("DISREGARD waging FROM Dog_Wagging.dog").unwrap()[0].statement).unwrap_err();
     assert_eq!(e.to_string(), "no motion named waging on Dog_Wagging.dog; did you mean wagging?");
 }
+
+#[test]
+fn undo_redo_and_replay() {
+    use animdb::ops::journal::Journal;
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut s = Session::new(&db);
+    let mut j = Journal::default();
+    for st in parse_script(
+        "DELETE sofa FROM Maggie_on_sofa SAVE AS M INSERT bed TO M PARENT ROOT EDIT bed POSITION (1, 0, 0) OF M",
+    )
+    .unwrap()
+    {
+        j.run(&mut s, st.statement).unwrap();
+    }
+    let moved = |s: &Session| {
+        let g = graph(s, "M");
+        g.field_value(g.find_def("bed").unwrap(), "translation").map(|v| v.as_vec3().unwrap())
+    };
+    assert_eq!(moved(&s), Some([1.0, 0.0, 0.0]));
+    let mut s = j.undo(&db).unwrap().unwrap();
+    assert_eq!(moved(&s), Some([0.0, 0.0, 0.0]), "the EDIT is undone, the INSERT stays");
+    j.redo(&mut s).unwrap().unwrap();
+    assert_eq!(moved(&s), Some([1.0, 0.0, 0.0]));
+    // Replaying the journal from scratch gives the same scene.
+    let again = Journal::replay(&db, &j.done).unwrap();
+    assert!(graph(&again, "M") == graph(&s, "M"));
+}

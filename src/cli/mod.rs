@@ -3,6 +3,7 @@
 mod db;
 mod files;
 mod motion;
+mod ops;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -105,6 +106,21 @@ enum Command {
     },
     /// Show the metadata weights of the ranked query, or set some (attribute=weight).
     Weights { set: Vec<String> },
+    /// Run statements of the operation language (files, or `-` for standard input).
+    Run {
+        #[arg(required = true)]
+        scripts: Vec<PathBuf>,
+        /// Write this scene of the session (default: the last scene a statement made) as VRML97.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        #[arg(long)]
+        scene: Option<String>,
+        #[arg(long)]
+        json: bool,
+        /// Only parse, and print each statement's canonical text.
+        #[arg(long)]
+        check: bool,
+    },
     /// Retarget a motion: its end effector reaches a new target at the contact frame (inverse kinematics).
     Retarget {
         file: PathBuf,
@@ -167,6 +183,14 @@ pub fn run() -> ExitCode {
         Some(Command::Export { name, kind, output }) => db::export_cmd(&cli.db, &name, &kind, &output),
         Some(Command::Rm { name, kind }) => db::rm(&cli.db, &name, &kind),
         Some(Command::Weights { set }) => db::weights(&cli.db, &set),
+        Some(Command::Run { scripts, output, scene, json, check }) => ops::run(ops::RunArgs {
+            scripts: &scripts,
+            db: &cli.db,
+            output: output.as_deref(),
+            scene: scene.as_deref(),
+            json,
+            check,
+        }),
         Some(Command::Retarget { file, motion, target, end_effector, keep, contact, chain, output }) => {
             motion::retarget_cmd(motion::RetargetArgs {
                 file: &file,

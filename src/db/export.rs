@@ -18,6 +18,18 @@ pub fn bindings(channels: &[ChannelRow]) -> Vec<Binding> {
         .collect()
 }
 
+/// A model with all its motions on it (each on its own TimeSensor), for the operations that take motions
+/// from models (`GET walking FROM Nancy`).
+pub fn model_with_motions(store: &dyn Store, id: ObjectId) -> Result<Scene> {
+    let o = store.load(id)?;
+    let mut scene = parse_stored(&o)?;
+    for m in o.children.iter().filter(|c| c.kind == Kind::Motion) {
+        let motion = store.load(m.id)?;
+        attach_motion(&mut scene, &parse_stored(&motion)?, &bindings(&motion.channels), None);
+    }
+    Ok(scene)
+}
+
 /// The scene graph an object stands for, ready to write or play.
 pub fn assemble(store: &dyn Store, id: ObjectId) -> Result<Scene> {
     let o = store.load(id)?;

@@ -53,11 +53,13 @@ pub struct Session<'s> {
     pub results: Vec<(String, Value)>,
     /// Frames per second of WHEN windows.
     pub fps: f64,
+    /// The scene a name without one refers to: the last scene a statement made or changed.
+    pub current: Option<String>,
 }
 
 impl<'s> Session<'s> {
     pub fn new(store: &'s dyn Store) -> Self {
-        Session { store, results: Vec::new(), fps: 30.0 }
+        Session { store, results: Vec::new(), fps: 30.0, current: None }
     }
 
     pub fn get(&self, name: &str) -> Option<&Value> {
@@ -65,6 +67,9 @@ impl<'s> Session<'s> {
     }
 
     fn put(&mut self, name: String, value: Value) {
+        if matches!(value, Value::Graph(_)) {
+            self.current = Some(name.clone());
+        }
         self.results.retain(|(n, _)| n != &name);
         self.results.push((name, value));
     }
@@ -88,10 +93,11 @@ impl<'s> Session<'s> {
             }
             None => {}
         }
-        for kind in [Kind::Scene, Kind::Model] {
-            if let Ok(Some(o)) = self.store.find(Some(kind), name) {
-                return export::assemble(self.store, o.id).map_err(|e| ExecError::Other(e.to_string()));
-            }
+        if let Ok(Some(o)) = self.store.find(Some(Kind::Scene), name) {
+            return export::assemble(self.store, o.id).map_err(|e| ExecError::Other(e.to_string()));
+        }
+        if let Ok(Some(o)) = self.store.find(Some(Kind::Model), name) {
+            return export::model_with_motions(self.store, o.id).map_err(|e| ExecError::Other(e.to_string()));
         }
         Err(self.unknown("scene or model", name))
     }
@@ -450,10 +456,39 @@ impl<'s> Session<'s> {
         save_as: &Option<Path>,
         f: impl FnOnce(&mut Scene, &Motion) -> Result<(), timing::TimingError>,
     ) -> Result<String, ExecError> {
-        let mut mv = self.motion_value(motion)?;
-        let m = mv.motion().ok_or_else(|| ExecError::Other(format!("{motion} has no TimeSensor")))?;
-        f(&mut mv.scene, &m)?;
-        Ok(self.save(motion, save_as, Value::Motion(mv)))
+        // A motion value of the session…
+        if let Some(Value::Motion(_)) = self.get(&motion.0[0])
+            && motion.0.len() == 1
+        {
+            let mut mv = self.motion_value(motion)?;
+            let m = mv.motion().ok_or_else(|| ExecError::Other(format!("{motion} has no TimeSensor")))?;
+            f(&mut mv.scene, &m)?;
+            return Ok(self.save(motion, save_as, Value::Motion(mv)));
+        }
+        // …or a motion in a scene: `Scene.model.motion`, or `model.motion` in the current scene.
+        let scene_name = match self.get(&motion.0[0]) {
+            Some(Value::Graph(_)) => motion.0[0].clone(),
+            _ if motion.0.len() > 1 && self.store.find(Some(Kind::Scene), &motion.0[0]).ok().flatten().is_some() => {
+                motion.0[0].clone()
+            }
+            _ => self.current.clone().ok_or_else(|| self.unknown("motion", &motion.to_string()))?,
+        };
+        let mut scene = self.graph(&scene_name)?;
+        let ms = motion::motions(&scene);
+        let m = ms
+            .iter()
+            .find(|m| m.name == motion.last() || scene.node(m.sensor).def.as_deref() == Some(motion.last()))
+            .ok_or_else(|| {
+                let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
+                ExecError::Unknown {
+                    what: "motion",
+                    name: format!("{motion} in {scene_name}"),
+                    suggestion: crate::vrml::error::suggest(motion.last(), names.iter().copied()),
+                }
+            })?
+            .clone();
+        f(&mut scene, &m)?;
+        Ok(self.save(&Path(vec![scene_name]), save_as, Value::Graph(scene)))
     }
 }
 

@@ -1,0 +1,75 @@
+//! `animdb run` on the paper's scripts: section 2 runs whole and writes VRML that reads back; `--check`
+//! prints canonical text; an error names the file, line and statement and keeps what ran before.
+
+mod common;
+
+use common::*;
+
+fn script(name: &str) -> Option<std::path::PathBuf> {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts").join(name);
+    p.exists().then_some(p)
+}
+
+#[test]
+fn section2_runs_and_writes_its_scene() {
+    let Some(p) = script("section2.ops") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.db");
+    let out = dir.path().join("andy.wrl");
+    let run = animdb(&[
+        "--db",
+        db.to_str().unwrap(),
+        "run",
+        p.to_str().unwrap(),
+        "--scene",
+        "Andy_in_room",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let text = stdout(&run);
+    assert!(text.contains("CROP Andy.walking1 BY 50\n  -> Andy_in_room"), "{text}");
+    let scene = animdb::vrml::read_file(&out, &Default::default()).unwrap().scene;
+    let ms = animdb::scene::motion::motions(&scene);
+    let walk = ms.iter().find(|m| m.name == "walking1").unwrap();
+    assert!((walk.duration - 0.6).abs() < 1e-9, "CROP BY 50 of Nancy's 1.2 s walk: {}", walk.duration);
+}
+
+#[test]
+fn check_prints_the_canonical_text() {
+    let Some(p) = script("fragments.ops") else { return };
+    let run = animdb(&["run", "--check", p.to_str().unwrap()]);
+    assert!(run.status.success());
+    assert_eq!(stdout(&run).lines().count(), 5);
+    assert!(stdout(&run).contains("JOIN kicking WITH dog_wagging.wagging WHEN (50, 60)"));
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.ops");
+    std::fs::write(&bad, "GET walking FROM Nancy\nCROP walking BY\n").unwrap();
+    let run = animdb(&["run", "--check", bad.to_str().unwrap()]);
+    assert!(!run.status.success());
+    assert!(
+        stderr(&run).contains(
+            "bad.ops:3:1: error: expected the percentage of the duration to keep, found the end of the script"
+        ),
+        "{}",
+        stderr(&run)
+    );
+}
+
+#[test]
+fn a_failing_statement_is_located_and_what_ran_before_is_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.db");
+    let src = dir.path().join("s.ops");
+    std::fs::write(&src, "DELETE sofa FROM Maggie_on_sofa SAVE AS M\nEDIT sofa POSITION (1, 0, 0) OF M\n").unwrap();
+    let out = dir.path().join("m.wrl");
+    let run = animdb(&["--db", db.to_str().unwrap(), "run", src.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(
+        stderr(&run).contains("s.ops:2:1: error: EDIT sofa POSITION (1, 0, 0) OF M\n  no node named sofa in M"),
+        "{}",
+        stderr(&run)
+    );
+    // The scene the first statement made is still written.
+    assert!(animdb::vrml::read_file(&out, &Default::default()).unwrap().scene.find_def("Maggie").is_some());
+}
