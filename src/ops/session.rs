@@ -357,18 +357,7 @@ impl<'s> Session<'s> {
             Statement::Retarget { motion, target, point, effector, keep, contact, save_as } => {
                 let scene_name = motion.0[0].clone();
                 let scene = self.graph(&scene_name)?;
-                let ms = motion::motions(&scene);
-                let m = ms
-                    .iter()
-                    .find(|m| m.name == motion.last() || scene.node(m.sensor).def.as_deref() == Some(motion.last()))
-                    .ok_or_else(|| {
-                        let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
-                        ExecError::Unknown {
-                            what: "motion",
-                            name: format!("{} in {scene_name}", motion.last()),
-                            suggestion: crate::vrml::error::suggest(motion.last(), names.iter().copied()),
-                        }
-                    })?;
+                let m = &scene_motion(&scene, &scene_name, motion.last())?;
                 // The point is given from the target object, when the scene has one of that name.
                 let found = edit::find_all(&scene, None, target.last());
                 let base = match (found.as_slice(), point) {
@@ -414,13 +403,9 @@ impl<'s> Session<'s> {
             Statement::Join { motion, with: JoinWith::Translation(d), when, save_as } => {
                 let scene_name = motion.0[0].clone();
                 let mut scene = self.graph(&scene_name)?;
-                let ms = motion::motions(&scene);
-                let m = ms
-                    .iter()
-                    .find(|m| m.name == motion.last())
-                    .ok_or_else(|| self.unknown("motion", &motion.to_string()))?;
+                let m = scene_motion(&scene, &scene_name, motion.last())?;
                 let window = when.map(|w| self.window_seconds(&w));
-                timing::add_translation(&mut scene, m, [d[0], d[1], d[2]], window);
+                timing::add_translation(&mut scene, &m, [d[0], d[1], d[2]], window);
                 Ok(self.save(&Path(vec![scene_name]), save_as, Value::Graph(scene)))
             }
             Statement::Query(q) => {
@@ -474,22 +459,23 @@ impl<'s> Session<'s> {
             _ => self.current.clone().ok_or_else(|| self.unknown("motion", &motion.to_string()))?,
         };
         let mut scene = self.graph(&scene_name)?;
-        let ms = motion::motions(&scene);
-        let m = ms
-            .iter()
-            .find(|m| m.name == motion.last() || scene.node(m.sensor).def.as_deref() == Some(motion.last()))
-            .ok_or_else(|| {
-                let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
-                ExecError::Unknown {
-                    what: "motion",
-                    name: format!("{motion} in {scene_name}"),
-                    suggestion: crate::vrml::error::suggest(motion.last(), names.iter().copied()),
-                }
-            })?
-            .clone();
+        let m = scene_motion(&scene, &scene_name, motion.last())?;
         f(&mut scene, &m)?;
         Ok(self.save(&Path(vec![scene_name]), save_as, Value::Graph(scene)))
     }
+}
+
+/// The motion called `name` (or whose TimeSensor is DEFed so) in `scene`, with a suggestion if none is.
+fn scene_motion(scene: &Scene, scene_name: &str, name: &str) -> Result<Motion, ExecError> {
+    let ms = motion::motions(scene);
+    ms.iter().find(|m| m.name == name || scene.node(m.sensor).def.as_deref() == Some(name)).cloned().ok_or_else(|| {
+        let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
+        ExecError::Unknown {
+            what: "motion",
+            name: format!("{name} in {scene_name}"),
+            suggestion: crate::vrml::error::suggest(name, names.iter().copied()),
+        }
+    })
 }
 
 /// Where a node's own coordinate system has its origin in the world, with no motion playing.
