@@ -29,21 +29,23 @@ pub struct EvalOptions {
 pub struct Evaluation<'s> {
     pub scene: &'s Scene,
     pub time: f64,
-    overrides: HashMap<(NodeId, String), FieldValue>,
+    /// Per node, the fields events set (a node has few, so a short list beats a keyed map and needs no
+    /// key built for a lookup).
+    overrides: HashMap<NodeId, Vec<(String, FieldValue)>>,
 }
 
 impl<'s> Evaluation<'s> {
     /// A field's value at this time: what an event set, else the scene's value or default.
     pub fn value(&self, id: NodeId, name: &str) -> Option<Cow<'_, FieldValue>> {
-        if let Some(v) = self.overrides.get(&(id, name.to_string())) {
-            return Some(Cow::Borrowed(v));
+        if let Some(v) = self.overrides.get(&id).and_then(|fs| fs.iter().find(|(n, _)| n == name)) {
+            return Some(Cow::Borrowed(&v.1));
         }
         self.scene.field_value(id, name)
     }
 
     /// The fields events changed, e.g. for showing what a motion drives.
-    pub fn changed(&self) -> impl Iterator<Item = (&(NodeId, String), &FieldValue)> {
-        self.overrides.iter()
+    pub fn changed(&self) -> impl Iterator<Item = (NodeId, &str, &FieldValue)> {
+        self.overrides.iter().flat_map(|(id, fs)| fs.iter().map(move |(n, v)| (*id, n.as_str(), v)))
     }
 }
 
@@ -206,7 +208,11 @@ pub fn evaluate<'s>(scene: &'s Scene, t: f64, opts: &EvalOptions) -> Evaluation<
                 continue;
             }
             let value = coerce(scene, r.to, &field, value.clone());
-            ev.overrides.insert((r.to, field.clone()), value.clone());
+            let fields = ev.overrides.entry(r.to).or_default();
+            match fields.iter_mut().find(|(n, _)| n == &field) {
+                Some(slot) => slot.1 = value.clone(),
+                None => fields.push((field.clone(), value.clone())),
+            }
             queue.push_back((r.to, field, value));
         }
     }
