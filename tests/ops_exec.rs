@@ -27,7 +27,7 @@ fn has(s: &Scene, def: &str) -> bool {
 #[test]
 fn table3_up_to_the_falling_ball() {
     let dir = tempfile::tempdir().unwrap();
-    let db = store(&dir);
+    let db = std::cell::RefCell::new(store(&dir));
     let text =
         std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/table3.ops"))
             .unwrap_or_default();
@@ -99,7 +99,7 @@ fn table3_up_to_the_falling_ball() {
 #[test]
 fn join_with_translation_adds_a_displacement() {
     let dir = tempfile::tempdir().unwrap();
-    let db = store(&dir);
+    let db = std::cell::RefCell::new(store(&dir));
     let mut s = Session::new(&db);
     for st in parse_script("GET rolling FROM Bowling_Alley.ball SAVE AS r USE r TO Croquet.ball1 SAVE AS C").unwrap() {
         s.execute(&st.statement).unwrap();
@@ -123,7 +123,7 @@ fn join_with_translation_adds_a_displacement() {
 #[test]
 fn a_failing_statement_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    let db = store(&dir);
+    let db = std::cell::RefCell::new(store(&dir));
     let mut s = Session::new(&db);
     s.execute(&parse_script("DELETE sofa FROM Maggie_on_sofa SAVE AS M").unwrap()[0].statement).unwrap();
     let before = s.results.len();
@@ -134,13 +134,13 @@ fn a_failing_statement_changes_nothing() {
     let e = s.execute(&parse_script("CROP M BY 50").unwrap()[0].statement).unwrap_err();
     assert!(e.to_string().contains("no motion named M"), "{e}");
     assert_eq!(s.results.len(), before);
-    let _ = db.list(None).unwrap();
+    let _ = db.borrow().list(None).unwrap();
 }
 
 #[test]
 fn insert_when_shows_the_model_only_in_its_window() {
     let dir = tempfile::tempdir().unwrap();
-    let db = store(&dir);
+    let db = std::cell::RefCell::new(store(&dir));
     let mut s = Session::new(&db);
     s.execute(
         &parse_script("INSERT Andy TO Scene PARENT room WHEN [6, 12] SAVE AS Andy_in_room").unwrap()[0].statement,
@@ -160,7 +160,7 @@ fn insert_when_shows_the_model_only_in_its_window() {
 #[test]
 fn disregard_takes_a_motion_off_its_model() {
     let dir = tempfile::tempdir().unwrap();
-    let db = store(&dir);
+    let db = std::cell::RefCell::new(store(&dir));
     let mut s = Session::new(&db);
     s.execute(&parse_script("DISREGARD wagging FROM Dog_Wagging.dog SAVE AS still_dog").unwrap()[0].statement).unwrap();
     let still = graph(&s, "still_dog");
@@ -175,7 +175,7 @@ fn disregard_takes_a_motion_off_its_model() {
 fn undo_redo_and_replay() {
     use animdb::ops::journal::Journal;
     let dir = tempfile::tempdir().unwrap();
-    let db = store(&dir);
+    let db = std::cell::RefCell::new(store(&dir));
     let mut s = Session::new(&db);
     let mut j = Journal::default();
     for st in parse_script(
@@ -197,4 +197,24 @@ fn undo_redo_and_replay() {
     // Replaying the journal from scratch gives the same scene.
     let again = Journal::replay(&db, &j.done).unwrap();
     assert!(graph(&again, "M") == graph(&s, "M"));
+}
+
+#[test]
+fn save_to_database_makes_a_new_version_and_a_preview_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = std::cell::RefCell::new(store(&dir));
+    let mut s = Session::new(&db);
+    s.execute(&parse_script("DELETE sofa FROM Maggie_on_sofa").unwrap()[0].statement).unwrap();
+    let save = parse_script("SAVE Maggie_on_sofa TO DATABASE").unwrap().remove(0).statement;
+    // A preview goes through the statement on a copy and stores nothing.
+    let (_, made) = s.preview(&save).unwrap();
+    assert_eq!(made, "Maggie_on_sofa");
+    assert_eq!(db.borrow().history(animdb::db::Kind::Scene, "Maggie_on_sofa").unwrap().len(), 1);
+    s.execute(&save).unwrap();
+    let versions = db.borrow().history(animdb::db::Kind::Scene, "Maggie_on_sofa").unwrap();
+    assert_eq!(versions.len(), 2, "saved again, the scene keeps its history");
+    // What is stored now has no sofa.
+    let latest = db.borrow().find(Some(animdb::db::Kind::Scene), "Maggie_on_sofa").unwrap().unwrap();
+    let back = animdb::db::export::assemble(&*db.borrow(), latest.id).unwrap();
+    assert!(back.find_def("sofa").is_none() && back.find_def("Maggie").is_some());
 }

@@ -59,7 +59,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
         }
         return Ok(ExitCode::SUCCESS);
     }
-    let store = open(a.db)?;
+    let store = std::cell::RefCell::new(open(a.db)?);
     let mut session = Session::new(&store);
     let mut journal = Journal::default();
     let mut log = Vec::new();

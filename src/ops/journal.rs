@@ -1,8 +1,7 @@
 //! The statements a session ran, for undo (replay of all but the last), redo and replay from scratch.
 
 use super::ast::Statement;
-use super::session::{ExecError, Session};
-use crate::db::Store;
+use super::session::{ExecError, Session, SharedStore};
 
 #[derive(Debug, Clone, Default)]
 pub struct Journal {
@@ -22,7 +21,7 @@ impl Journal {
     }
 
     /// The session that `statements` make from nothing.
-    pub fn replay<'s>(store: &'s dyn Store, statements: &[Statement]) -> Result<Session<'s>, ExecError> {
+    pub fn replay<'s>(store: SharedStore<'s>, statements: &[Statement]) -> Result<Session<'s>, ExecError> {
         let mut s = Session::new(store);
         for st in statements {
             s.execute(st)?;
@@ -31,7 +30,7 @@ impl Journal {
     }
 
     /// Takes back the last statement: the session becomes the replay of the others.
-    pub fn undo<'s>(&mut self, store: &'s dyn Store) -> Result<Option<Session<'s>>, ExecError> {
+    pub fn undo<'s>(&mut self, store: SharedStore<'s>) -> Result<Option<Session<'s>>, ExecError> {
         let Some(last) = self.done.pop() else { return Ok(None) };
         match Self::replay(store, &self.done) {
             Ok(s) => {

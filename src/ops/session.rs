@@ -45,10 +45,15 @@ pub enum ExecError {
     Other(String),
 }
 
+/// The database a session reads from, and writes to on `SAVE … TO DATABASE`.
+pub type SharedStore<'s> = &'s std::cell::RefCell<dyn Store + 's>;
+
 /// The session's results and the database behind them.
 #[derive(Clone)]
 pub struct Session<'s> {
-    pub store: &'s dyn Store,
+    pub store: SharedStore<'s>,
+    /// A dry run (a preview) reads the database and writes no file and no object.
+    pub dry: bool,
     /// Named results, in the order they were made; a name made again replaces the older value.
     pub results: Vec<(String, Value)>,
     /// Frames per second of WHEN windows.
@@ -58,8 +63,18 @@ pub struct Session<'s> {
 }
 
 impl<'s> Session<'s> {
-    pub fn new(store: &'s dyn Store) -> Self {
-        Session { store, results: Vec::new(), fps: 30.0, current: None }
+    pub fn new(store: SharedStore<'s>) -> Self {
+        Session { store, dry: false, results: Vec::new(), fps: 30.0, current: None }
+    }
+
+    /// What `st` would do, on a copy of the session that writes nothing: the preview of a pending
+    /// statement.
+    pub fn preview(&self, st: &Statement) -> Result<(Session<'s>, String), ExecError> {
+        let mut copy = self.clone();
+        copy.dry = true;
+        let made = copy.apply(st)?;
+        copy.dry = self.dry;
+        Ok((copy, made))
     }
 
     pub fn get(&self, name: &str) -> Option<&Value> {
@@ -76,7 +91,7 @@ impl<'s> Session<'s> {
 
     fn unknown(&self, what: &'static str, name: &str) -> ExecError {
         let mut names: Vec<String> = self.results.iter().map(|(n, _)| n.clone()).collect();
-        names.extend(self.store.list(None).unwrap_or_default().into_iter().map(|o| o.name));
+        names.extend(self.store.borrow().list(None).unwrap_or_default().into_iter().map(|o| o.name));
         ExecError::Unknown {
             what,
             name: name.into(),
@@ -93,11 +108,12 @@ impl<'s> Session<'s> {
             }
             None => {}
         }
-        if let Ok(Some(o)) = self.store.find(Some(Kind::Scene), name) {
-            return export::assemble(self.store, o.id).map_err(|e| ExecError::Other(e.to_string()));
+        if let Ok(Some(o)) = self.store.borrow().find(Some(Kind::Scene), name) {
+            return export::assemble(&*self.store.borrow(), o.id).map_err(|e| ExecError::Other(e.to_string()));
         }
-        if let Ok(Some(o)) = self.store.find(Some(Kind::Model), name) {
-            return export::model_with_motions(self.store, o.id).map_err(|e| ExecError::Other(e.to_string()));
+        if let Ok(Some(o)) = self.store.borrow().find(Some(Kind::Model), name) {
+            return export::model_with_motions(&*self.store.borrow(), o.id)
+                .map_err(|e| ExecError::Other(e.to_string()));
         }
         Err(self.unknown("scene or model", name))
     }
@@ -205,7 +221,7 @@ impl<'s> Session<'s> {
                 }
                 // A scene goes in as one group named after it; a model keeps its root.
                 let is_scene = self.get(&object.0[0]).is_none()
-                    && self.store.find(Some(Kind::Scene), &object.0[0]).ok().flatten().is_some();
+                    && self.store.borrow().find(Some(Kind::Scene), &object.0[0]).ok().flatten().is_some();
                 let parent_id = match parent {
                     Some(p) => self.node_in(&target, p, &scene.to_string())?,
                     None => None,
@@ -409,7 +425,7 @@ impl<'s> Session<'s> {
                 Ok(self.save(&Path(vec![scene_name]), save_as, Value::Graph(scene)))
             }
             Statement::Query(q) => {
-                let hits = self.store.query(q).map_err(|e| ExecError::Other(e.to_string()))?;
+                let hits = self.store.borrow().query(q).map_err(|e| ExecError::Other(e.to_string()))?;
                 Ok(hits
                     .iter()
                     .map(|h| format!("{:.3} {} {}", h.score, h.object.kind, h.object.name))
@@ -427,9 +443,22 @@ impl<'s> Session<'s> {
             }
             Statement::Save { scene, file: Some(f) } => {
                 let s = self.graph(&scene.to_string())?;
-                std::fs::write(f, crate::vrml::write(&s))
-                    .map_err(|e| ExecError::Other(format!("cannot write {f}: {e}")))?;
+                if !self.dry {
+                    std::fs::write(f, crate::vrml::write(&s))
+                        .map_err(|e| ExecError::Other(format!("cannot write {f}: {e}")))?;
+                }
                 Ok(f.clone())
+            }
+            Statement::Save { scene, file: None } => {
+                // The scene becomes the next version of the stored scene of its name, with its models and
+                // motions, in one transaction.
+                let s = self.graph(&scene.to_string())?;
+                if !self.dry {
+                    let mut store = self.store.borrow_mut();
+                    crate::db::import::import_scene(&mut *store, &scene.to_string(), &s, Some("animdb session"), &[])
+                        .map_err(|e| ExecError::Other(e.to_string()))?;
+                }
+                Ok(scene.to_string())
             }
             other => Err(ExecError::Other(format!("{} statements are not run by this version yet", other.keyword()))),
         }
@@ -453,7 +482,9 @@ impl<'s> Session<'s> {
         // …or a motion in a scene: `Scene.model.motion`, or `model.motion` in the current scene.
         let scene_name = match self.get(&motion.0[0]) {
             Some(Value::Graph(_)) => motion.0[0].clone(),
-            _ if motion.0.len() > 1 && self.store.find(Some(Kind::Scene), &motion.0[0]).ok().flatten().is_some() => {
+            _ if motion.0.len() > 1
+                && self.store.borrow().find(Some(Kind::Scene), &motion.0[0]).ok().flatten().is_some() =>
+            {
                 motion.0[0].clone()
             }
             _ => self.current.clone().ok_or_else(|| self.unknown("motion", &motion.to_string()))?,
