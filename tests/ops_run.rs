@@ -73,3 +73,32 @@ fn a_failing_statement_is_located_and_what_ran_before_is_kept() {
     // The scene the first statement made is still written.
     assert!(animdb::vrml::read_file(&out, &Default::default()).unwrap().scene.find_def("Maggie").is_some());
 }
+
+#[test]
+fn table3_runs_unchanged_and_tovrmlx3d_accepts_its_scene() {
+    let Some(p) = script("table3.ops") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.db");
+    let out = dir.path().join("final.wrl");
+    let run = animdb(&["--db", db.to_str().unwrap(), "run", p.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    assert_eq!(stdout(&run).matches("\n  -> ").count(), 22, "{}", stdout(&run));
+    let scene = animdb::vrml::read_file(&out, &Default::default()).unwrap().scene;
+    let ms = animdb::scene::motion::motions(&scene);
+    let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
+    for m in ["petting", "falling", "kicking_wagging", "rolling"] {
+        assert!(names.contains(&m), "{m} not in {names:?}");
+    }
+    // JOIN kicking WITH … wagging WHEN (50, 60): the wag plays, the kick comes in at frame 50 (30 fps).
+    let kw = ms.iter().find(|m| m.name == "kicking_wagging").unwrap();
+    assert!((kw.duration - (50.0 / 30.0 + 1.5)).abs() < 1e-9, "{}", kw.duration);
+    // CHANGE SPEED BY 2 then DUPLICATE BY 2 leave the 3 s roll at 3 s.
+    let roll = ms.iter().find(|m| m.name == "rolling").unwrap();
+    assert!((roll.duration - 3.0).abs() < 1e-9, "{}", roll.duration);
+    let Some(tool) = oracle("tovrmlx3d") else { return };
+    let o = std::process::Command::new(tool).arg(&out).args(["--encoding", "classic"]).output().unwrap();
+    assert!(o.status.success());
+    let warnings: Vec<String> =
+        String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.contains("Warning")).map(str::to_string).collect();
+    assert!(warnings.is_empty(), "{warnings:#?}");
+}

@@ -416,6 +416,42 @@ impl<'s> Session<'s> {
                 self.put(result.clone(), Value::Graph(out));
                 Ok(result)
             }
+            Statement::Join { motion, with: JoinWith::Motion(other), when, save_as } => {
+                // The motion joined with: a motion on a model in a scene, `Scene.model.motion`.
+                let scene_name = other.0[0].clone();
+                let mut scene = self.graph(&scene_name)?;
+                let model = if other.0.len() > 2 {
+                    self.node_in(&scene, &Path(other.0[1..other.0.len() - 1].to_vec()), &scene_name)?
+                } else {
+                    None
+                };
+                let second = scene_motion(&scene, &scene_name, other.last())?;
+                // The first: a motion of the session, put on the same model, or one of the same scene.
+                let first = match self.get(&motion.0[0]) {
+                    Some(Value::Motion(mv)) if motion.0.len() == 1 => {
+                        let attached = attach_motion(&mut scene, &mv.scene.clone(), &mv.bindings.clone(), model);
+                        let sensor = attached
+                            .nodes
+                            .first()
+                            .copied()
+                            .ok_or_else(|| ExecError::Other(format!("{motion} has no TimeSensor")))?;
+                        motion::motions(&scene)
+                            .into_iter()
+                            .find(|m| m.sensor == sensor)
+                            .ok_or_else(|| ExecError::Other(format!("{motion} moves nothing on {other}")))?
+                    }
+                    _ => scene_motion(&scene, &scene_name, motion.last())?,
+                };
+                let (t0, t1) = when.map(|w| self.window_seconds(&w)).unwrap_or((second.duration, second.duration));
+                let (result, name) = match save_as {
+                    Some(p) if p.0.len() > 1 => (p.0[0].clone(), p.last().to_string()),
+                    Some(p) => (p.0[0].clone(), format!("{}_{}", first.name, second.name)),
+                    None => (scene_name.clone(), format!("{}_{}", first.name, second.name)),
+                };
+                timing::join(&mut scene, &first, &second, t0, t1, &name, self.fps);
+                self.put(result.clone(), Value::Graph(scene));
+                Ok(result)
+            }
             Statement::Join { motion, with: JoinWith::Translation(d), when, save_as } => {
                 let scene_name = motion.0[0].clone();
                 let mut scene = self.graph(&scene_name)?;
@@ -460,7 +496,6 @@ impl<'s> Session<'s> {
                 }
                 Ok(scene.to_string())
             }
-            other => Err(ExecError::Other(format!("{} statements are not run by this version yet", other.keyword()))),
         }
     }
 

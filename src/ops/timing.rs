@@ -227,3 +227,139 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, d: [f64; 3], window: Optio
         }
     }
 }
+
+/// What one channel of a motion shows at time `t` seconds into it (a looping motion wraps, a finished one
+/// holds its last value).
+fn at(scene: &Scene, m: &Motion, interp: NodeId, kind: Builtin, t: f64) -> Option<FieldValue> {
+    let f = if m.duration <= 0.0 {
+        1.0
+    } else if m.looping {
+        let x = t / m.duration;
+        if x > 0.0 && (x - x.floor()) < 1e-12 { 1.0 } else { x - x.floor() }
+    } else {
+        (t / m.duration).clamp(0.0, 1.0)
+    };
+    sample(scene, interp, kind, f)
+}
+
+fn blend(a: &FieldValue, b: &FieldValue, w: f64) -> FieldValue {
+    use crate::scene::math;
+    match (a.as_rotation(), b.as_rotation(), a.as_vec3(), b.as_vec3()) {
+        (Some(ra), Some(rb), _, _) => {
+            FieldValue::Rotation(math::rotation(&math::slerp(&math::quat(ra), &math::quat(rb), w)))
+        }
+        (_, _, Some(pa), Some(pb)) => {
+            let l = |x: f32, y: f32| (x as f64 + (y as f64 - x as f64) * w) as f32;
+            FieldValue::Vec3f([l(pa[0], pb[0]), l(pa[1], pb[1]), l(pa[2], pb[2])])
+        }
+        _ => {
+            if w < 0.5 {
+                a.clone()
+            } else {
+                b.clone()
+            }
+        }
+    }
+}
+
+/// `JOIN first WITH second WHEN (t0, t1)` on one model: `second` plays from the start; `first` starts at
+/// `t0` and takes over by `t1`, each joint both move blended between them over the window; a joint only
+/// `second` moves goes on as it did (a loop goes on looping), one only `first` moves holds its own
+/// rotation until `first` starts. Both motions' nodes give way to one TimeSensor `<name>_Time` and one
+/// interpolator per driven field. Returns the new TimeSensor.
+pub fn join(scene: &mut Scene, first: &Motion, second: &Motion, t0: f64, t1: f64, name: &str, fps: f64) -> NodeId {
+    use crate::scene::{Field, NodeKind, Route, Statement};
+    let t1 = t1.max(t0);
+    let total = (t0 + first.duration).max(if second.looping { 0.0 } else { second.duration }).max(1e-3);
+    let n = ((total * fps).ceil() as usize).clamp(2, 100_000);
+    let times: Vec<f64> = (0..=n).map(|k| total * k as f64 / n as f64).collect();
+    // Every (node, field) either motion drives, with its interpolator in each.
+    let mut fields: Vec<(NodeId, String, Builtin, Option<NodeId>, Option<NodeId>)> = Vec::new();
+    for (which, m) in [(0, first), (1, second)] {
+        for c in &m.channels {
+            if !matches!(c.kind, Builtin::OrientationInterpolator | Builtin::PositionInterpolator) {
+                continue;
+            }
+            for t in &c.targets {
+                let slot = match fields.iter_mut().position(|f| f.0 == t.node && f.1 == t.field) {
+                    Some(k) => k,
+                    None => {
+                        fields.push((t.node, t.field.clone(), c.kind, None, None));
+                        fields.len() - 1
+                    }
+                };
+                if which == 0 {
+                    fields[slot].3 = Some(c.interpolator);
+                } else {
+                    fields[slot].4 = Some(c.interpolator);
+                }
+            }
+        }
+    }
+    let ramp = |t: f64| {
+        if t1 > t0 {
+            ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+        } else if t >= t0 {
+            1.0
+        } else {
+            0.0
+        }
+    };
+    let mut made: Vec<(NodeId, String, Builtin, Vec<FieldValue>)> = Vec::new();
+    for (node, field, kind, ia, ib) in &fields {
+        let own = scene.field_value(*node, field).map(|v| v.into_owned());
+        let vals: Option<Vec<FieldValue>> = times
+            .iter()
+            .map(|&t| {
+                let b = match ib {
+                    Some(i) => at(scene, second, *i, *kind, t),
+                    None => own.clone(),
+                }?;
+                match ia {
+                    Some(i) if t >= t0 => {
+                        let a = at(scene, first, *i, *kind, t - t0)?;
+                        Some(blend(&b, &a, ramp(t)))
+                    }
+                    _ => Some(b),
+                }
+            })
+            .collect();
+        if let Some(v) = vals {
+            made.push((*node, field.clone(), *kind, v));
+        }
+    }
+    // The two motions give way to the joined one.
+    for m in [first, second] {
+        for id in std::iter::once(m.sensor).chain(m.channels.iter().map(|c| c.interpolator)) {
+            crate::scene::edit::remove(scene, id);
+        }
+    }
+    let mut taken = crate::scene::attach::def_names(scene);
+    let mut clock = Node::new("TimeSensor", NodeKind::Builtin(Builtin::TimeSensor));
+    clock.def = Some(crate::scene::attach::unique_name(&format!("{name}_Time"), &mut taken));
+    clock.fields.push(Field { name: "cycleInterval".into(), value: FieldValue::Time(total) });
+    clock.fields.push(Field { name: "loop".into(), value: FieldValue::Bool(first.looping && second.looping) });
+    let clock = scene.add_node(clock);
+    scene.statements.push(Statement::Node(clock));
+    let keys = FieldValue::MFloat(times.iter().map(|t| (t / total) as f32).collect());
+    for (node, field, kind, vals) in made {
+        let base = scene
+            .node(node)
+            .field("name")
+            .and_then(|v| v.as_str())
+            .map(str::to_string)
+            .or_else(|| scene.node(node).def.clone())
+            .unwrap_or_default();
+        let suffix = if kind == Builtin::OrientationInterpolator { "XOI" } else { "XPI" };
+        let mut n = Node::new(kind.name(), NodeKind::Builtin(kind));
+        n.def = Some(crate::scene::attach::unique_name(&format!("{base}{suffix}"), &mut taken));
+        n.fields.push(Field { name: "key".into(), value: keys.clone() });
+        n.fields.push(Field { name: "keyValue".into(), value: key_values(kind, vals) });
+        let id = scene.add_node(n);
+        scene.statements.push(Statement::Node(id));
+        let route = |from, ff: &str, to, tf: &str| Route { from, from_field: ff.into(), to, to_field: tf.into() };
+        scene.statements.push(Statement::Route(route(clock, "fraction_changed", id, "set_fraction")));
+        scene.statements.push(Statement::Route(route(id, "value_changed", node, &format!("set_{field}"))));
+    }
+    clock
+}
