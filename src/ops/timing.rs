@@ -274,24 +274,37 @@ pub fn join(scene: &mut Scene, first: &Motion, second: &Motion, t0: f64, t1: f64
     let n = ((total * fps).ceil() as usize).clamp(2, 100_000);
     let times: Vec<f64> = (0..=n).map(|k| total * k as f64 / n as f64).collect();
     // Every (node, field) either motion drives, with its interpolator in each.
-    let mut fields: Vec<(NodeId, String, Builtin, Option<NodeId>, Option<NodeId>)> = Vec::new();
+    struct Driven {
+        node: NodeId,
+        field: String,
+        kind: Builtin,
+        first: Option<NodeId>,
+        second: Option<NodeId>,
+    }
+    let mut fields: Vec<Driven> = Vec::new();
     for (which, m) in [(0, first), (1, second)] {
         for c in &m.channels {
             if !matches!(c.kind, Builtin::OrientationInterpolator | Builtin::PositionInterpolator) {
                 continue;
             }
             for t in &c.targets {
-                let slot = match fields.iter_mut().position(|f| f.0 == t.node && f.1 == t.field) {
+                let slot = match fields.iter().position(|f| f.node == t.node && f.field == t.field) {
                     Some(k) => k,
                     None => {
-                        fields.push((t.node, t.field.clone(), c.kind, None, None));
+                        fields.push(Driven {
+                            node: t.node,
+                            field: t.field.clone(),
+                            kind: c.kind,
+                            first: None,
+                            second: None,
+                        });
                         fields.len() - 1
                     }
                 };
                 if which == 0 {
-                    fields[slot].3 = Some(c.interpolator);
+                    fields[slot].first = Some(c.interpolator);
                 } else {
-                    fields[slot].4 = Some(c.interpolator);
+                    fields[slot].second = Some(c.interpolator);
                 }
             }
         }
@@ -306,7 +319,7 @@ pub fn join(scene: &mut Scene, first: &Motion, second: &Motion, t0: f64, t1: f64
         }
     };
     let mut made: Vec<(NodeId, String, Builtin, Vec<FieldValue>)> = Vec::new();
-    for (node, field, kind, ia, ib) in &fields {
+    for Driven { node, field, kind, first: ia, second: ib } in &fields {
         let own = scene.field_value(*node, field).map(|v| v.into_owned());
         let vals: Option<Vec<FieldValue>> = times
             .iter()
