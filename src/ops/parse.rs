@@ -61,6 +61,9 @@ fn skip(mut s: &str) -> &str {
 struct P<'a> {
     src: &'a str,
     rest: &'a str,
+    /// The last position turned into line and column, so that each statement's costs only the text
+    /// since the previous one (not the whole script again).
+    mark: std::cell::Cell<(usize, usize, usize)>,
 }
 
 type R<T> = Result<T, ParseError>;
@@ -68,8 +71,20 @@ type R<T> = Result<T, ParseError>;
 impl<'a> P<'a> {
     fn at(&self, rest: &str) -> (usize, usize) {
         let off = self.src.len() - rest.len();
-        let before = &self.src[..off];
-        (before.matches('\n').count() + 1, before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1)
+        let (mut from, mut line, mut col) = self.mark.get();
+        if off < from {
+            (from, line, col) = (0, 1, 1);
+        }
+        for c in self.src[from..off].chars() {
+            if c == '\n' {
+                line += 1;
+                col = 1;
+            } else {
+                col += 1;
+            }
+        }
+        self.mark.set((off, line, col));
+        (line, col)
     }
 
     fn fail<T>(&self, expected: &str, help: Option<&str>) -> R<T> {
@@ -405,7 +420,7 @@ impl<'a> P<'a> {
 
 /// Parses a whole script.
 pub fn parse_script(src: &str) -> Result<Vec<Located>, ParseError> {
-    let mut p = P { src, rest: src };
+    let mut p = P { src, rest: src, mark: std::cell::Cell::new((0, 1, 1)) };
     let mut out = Vec::new();
     loop {
         p.rest = skip(p.rest);
