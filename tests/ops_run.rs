@@ -23,6 +23,7 @@ fn section2_runs_and_writes_its_scene() {
         p.to_str().unwrap(),
         "--scene",
         "Andy_in_room",
+        "--keep-clocks",
         "-o",
         out.to_str().unwrap(),
     ]);
@@ -83,18 +84,12 @@ fn table3_runs_unchanged_and_tovrmlx3d_accepts_its_scene() {
     let run = animdb(&["--db", db.to_str().unwrap(), "run", p.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert!(run.status.success(), "{}", stderr(&run));
     assert_eq!(stdout(&run).matches("\n  -> ").count(), 22, "{}", stdout(&run));
+    // The file plays on one master clock, as long as the story: the kick, which ends last, comes in at
+    // frame 50 (30 fps) and lasts 1.5 s.
     let scene = animdb::vrml::read_file(&out, &Default::default()).unwrap().scene;
     let ms = animdb::scene::motion::motions(&scene);
-    let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
-    for m in ["petting", "falling", "kicking_wagging", "rolling"] {
-        assert!(names.contains(&m), "{m} not in {names:?}");
-    }
-    // JOIN kicking WITH … wagging WHEN (50, 60): the wag plays, the kick comes in at frame 50 (30 fps).
-    let kw = ms.iter().find(|m| m.name == "kicking_wagging").unwrap();
-    assert!((kw.duration - (50.0 / 30.0 + 1.5)).abs() < 1e-9, "{}", kw.duration);
-    // CHANGE SPEED BY 2 then DUPLICATE BY 2 leave the 3 s roll at 3 s.
-    let roll = ms.iter().find(|m| m.name == "rolling").unwrap();
-    assert!((roll.duration - 3.0).abs() < 1e-9, "{}", roll.duration);
+    assert_eq!(ms.len(), 1, "{:?}", ms.iter().map(|m| &m.name).collect::<Vec<_>>());
+    assert!(ms[0].looping && (ms[0].duration - (50.0 / 30.0 + 1.5)).abs() < 1e-9, "{}", ms[0].duration);
     let Some(tool) = oracle("tovrmlx3d") else { return };
     let o = std::process::Command::new(tool).arg(&out).args(["--encoding", "classic"]).output().unwrap();
     assert!(o.status.success());

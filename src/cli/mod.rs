@@ -110,11 +110,18 @@ enum Command {
     Run {
         #[arg(required = true)]
         scripts: Vec<PathBuf>,
-        /// Write this scene of the session (default: the last scene a statement made) as VRML97.
+        /// Write this scene of the session (default: the last scene a statement made) as VRML97, its
+        /// motions on one master clock.
         #[arg(short, long)]
         output: Option<PathBuf>,
+        /// The scene to write with -o.
         #[arg(long)]
         scene: Option<String>,
+        /// Write each motion on its own TimeSensor, as the database keeps them (for reuse, where the
+        /// master clock is for playing).
+        #[arg(long, requires = "output")]
+        keep_clocks: bool,
+        /// Print what each statement did as JSON.
         #[arg(long)]
         json: bool,
         /// Only parse, and print each statement's canonical text.
@@ -183,11 +190,12 @@ pub fn run() -> ExitCode {
         Some(Command::Export { name, kind, output }) => db::export_cmd(&cli.db, &name, &kind, &output),
         Some(Command::Rm { name, kind }) => db::rm(&cli.db, &name, &kind),
         Some(Command::Weights { set }) => db::weights(&cli.db, &set),
-        Some(Command::Run { scripts, output, scene, json, check }) => ops::run(ops::RunArgs {
+        Some(Command::Run { scripts, output, scene, keep_clocks, json, check }) => ops::run(ops::RunArgs {
             scripts: &scripts,
             db: &cli.db,
             output: output.as_deref(),
             scene: scene.as_deref(),
+            keep_clocks,
             json,
             check,
         }),

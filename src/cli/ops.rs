@@ -25,6 +25,7 @@ pub struct RunArgs<'a> {
     pub db: &'a DbArgs,
     pub output: Option<&'a Path>,
     pub scene: Option<&'a str>,
+    pub keep_clocks: bool,
     pub json: bool,
     pub check: bool,
 }
@@ -103,8 +104,8 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
         let Some(Value::Graph(g)) = session.get(&name) else {
             return Err(format!("error: the session has no scene named {name}"));
         };
-        std::fs::write(out, animdb::vrml::write(g))
-            .map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
+        let text = if a.keep_clocks { animdb::vrml::write(g) } else { animdb::ops::generate::vrml(g) };
+        std::fs::write(out, text).map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
         eprintln!("wrote scene {name} to {}", out.display());
     }
     Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })

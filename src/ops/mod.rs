@@ -3,6 +3,7 @@
 //! AST values with a canonical printer and a nom parser. Every user action is one of these values.
 
 pub mod ast;
+pub mod generate;
 pub mod journal;
 pub mod parse;
 pub mod print;

@@ -480,7 +480,7 @@ impl<'s> Session<'s> {
             Statement::Save { scene, file: Some(f) } => {
                 let s = self.graph(&scene.to_string())?;
                 if !self.dry {
-                    std::fs::write(f, crate::vrml::write(&s))
+                    std::fs::write(f, super::generate::vrml(&s))
                         .map_err(|e| ExecError::Other(format!("cannot write {f}: {e}")))?;
                 }
                 Ok(f.clone())

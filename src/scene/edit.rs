@@ -42,30 +42,30 @@ pub fn subtree(scene: &Scene, root: NodeId) -> Vec<NodeId> {
     out
 }
 
-fn unlink(v: &mut FieldValue, id: NodeId) -> bool {
+fn unlink(v: &mut FieldValue, gone: &HashSet<NodeId>) {
     match v {
-        FieldValue::MNode(ids) => {
-            let before = ids.len();
-            ids.retain(|x| *x != id);
-            ids.len() != before
-        }
-        FieldValue::Node(Some(x)) if *x == id => {
-            *v = FieldValue::Node(None);
-            true
-        }
-        _ => false,
+        FieldValue::MNode(ids) => ids.retain(|x| !gone.contains(x)),
+        FieldValue::Node(Some(x)) if gone.contains(x) => *v = FieldValue::Node(None),
+        _ => {}
     }
 }
 
 /// Takes `id` out of the scene: from its parents' fields and the top level, with every ROUTE to or from
 /// a node of its subtree that stays nowhere else.
 pub fn remove(scene: &mut Scene, id: NodeId) {
+    remove_all(scene, &[id]);
+}
+
+/// Takes several nodes out at once (one pass over the scene, where a loop of [`remove`] would make one
+/// per node).
+pub fn remove_all(scene: &mut Scene, ids: &[NodeId]) {
+    let gone: HashSet<NodeId> = ids.iter().copied().collect();
     for k in 0..scene.nodes.len() {
         for f in &mut scene.nodes[k].fields {
-            unlink(&mut f.value, id);
+            unlink(&mut f.value, &gone);
         }
     }
-    scene.statements.retain(|s| !matches!(s, Statement::Node(n) if *n == id));
+    scene.statements.retain(|s| !matches!(s, Statement::Node(n) if gone.contains(n)));
     let alive: HashSet<NodeId> = scene.reachable().into_iter().collect();
     let keep = |s: &Statement| match s {
         Statement::Route(r) => alive.contains(&r.from) && alive.contains(&r.to),

@@ -6,6 +6,7 @@
 use std::borrow::Cow;
 use std::collections::{HashMap, HashSet, VecDeque};
 
+use super::clock::Run;
 use super::hanim::HAnim;
 use super::math::{self, Mat4};
 use super::{Builtin, FieldValue, NodeId, NodeKind, ProtoBody, Scene, Statement};
@@ -52,44 +53,7 @@ impl<'s> Evaluation<'s> {
 /// The state of a TimeSensor at time `t`: the fraction it last sent and whether it is still running.
 /// `None` when it has sent nothing since the world started.
 pub fn sensor_state(scene: &Scene, id: NodeId, t: f64, opts: &EvalOptions) -> Option<(f64, bool)> {
-    let get = |name: &str| scene.field_value(id, name);
-    if !get("enabled").and_then(|v| v.as_bool()).unwrap_or(true) {
-        return None;
-    }
-    let cycle = get("cycleInterval").and_then(|v| v.as_f64()).unwrap_or(1.0);
-    if cycle.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-        return None;
-    }
-    let looping = get("loop").and_then(|v| v.as_bool()).unwrap_or(false);
-    let (start, stop) = match opts.solo {
-        Some(s) if s == id => (0.0, 0.0),
-        Some(_) => return None,
-        None => (
-            get("startTime").and_then(|v| v.as_f64()).unwrap_or(0.0),
-            get("stopTime").and_then(|v| v.as_f64()).unwrap_or(0.0),
-        ),
-    };
-    if t < start {
-        return None;
-    }
-    let mut end = f64::INFINITY;
-    if stop > start {
-        end = stop;
-    }
-    if !looping {
-        end = end.min(start + cycle);
-    }
-    // A sensor whose whole run lies before the world started never sends anything.
-    if end <= 0.0 && start < 0.0 {
-        return None;
-    }
-    let te = t.min(end);
-    let f = (te - start) / cycle;
-    let mut frac = f - f.floor();
-    if frac == 0.0 && te > start {
-        frac = 1.0;
-    }
-    Some((frac, t < end))
+    Run::of(scene, id, opts)?.state(t)
 }
 
 /// Index of the segment for fraction `f` and the weight within it, over `n` keys.
@@ -173,15 +137,24 @@ pub fn evaluate<'s>(scene: &'s Scene, t: f64, opts: &EvalOptions) -> Evaluation<
         by_source.entry((r.from, event_base(&r.from_field))).or_default().push(k);
     }
     let mut queue: VecDeque<(NodeId, String, FieldValue)> = VecDeque::new();
+    // Where two clocks drive one field, the one that sent last wins, as in a browser: a stopped clock's
+    // last event is at its stop, a running one's now; of two running, the one started later.
+    let mut running: Vec<(f64, f64, NodeId, f64, bool)> = Vec::new();
     for id in scene.reachable() {
         if scene.node(id).builtin() != Some(Builtin::TimeSensor) {
             continue;
         }
-        if let Some((frac, active)) = sensor_state(scene, id, t, opts) {
-            queue.push_back((id, "fraction".into(), FieldValue::Float(frac as f32)));
-            queue.push_back((id, "isActive".into(), FieldValue::Bool(active)));
-            queue.push_back((id, "time".into(), FieldValue::Time(t)));
+        if let Some(run) = Run::of(scene, id, opts)
+            && let Some((frac, active)) = run.state(t)
+        {
+            running.push((run.last_event(t), run.start, id, frac, active));
         }
+    }
+    running.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    for (_, _, id, frac, active) in running {
+        queue.push_back((id, "fraction".into(), FieldValue::Float(frac as f32)));
+        queue.push_back((id, "isActive".into(), FieldValue::Bool(active)));
+        queue.push_back((id, "time".into(), FieldValue::Time(t)));
     }
     // Each ROUTE carries at most one event per timestamp (VRML97 4.10.5), which also ends any loop.
     let mut fired: HashSet<usize> = HashSet::new();

@@ -58,3 +58,28 @@ pub fn oracle(name: &str) -> Option<PathBuf> {
     }
     found
 }
+
+/// The text of one of the paper's scripts in `../shared/scripts` (skipped like the corpus when absent).
+pub fn shared_script(name: &str) -> Option<String> {
+    let p = corpus()?.join("../scripts").join(name);
+    Some(std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display())))
+}
+
+/// The session after running `text` on a fresh copy of the sample library in `dir`.
+pub fn run_on_sample<'s>(
+    db: &'s std::cell::RefCell<animdb::db::SqliteStore>,
+    text: &str,
+) -> animdb::ops::session::Session<'s> {
+    let stmts = animdb::ops::parse_script(text).unwrap();
+    let mut s = animdb::ops::session::Session::new(db);
+    for st in &stmts {
+        s.execute(&st.statement).unwrap_or_else(|e| panic!("{}: {e}", st.statement));
+    }
+    s
+}
+
+pub fn sample_store(dir: &tempfile::TempDir) -> animdb::db::SqliteStore {
+    let mut s = animdb::db::SqliteStore::open(&dir.path().join("s.db"), true).unwrap();
+    animdb::sample::seed(&mut s).unwrap();
+    s
+}

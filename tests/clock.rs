@@ -1,0 +1,122 @@
+//! The generator's master clock: a scene with its motions on one clock plays as the scene did, and
+//! clocks that something else starts are left alone.
+
+mod common;
+
+use animdb::ops::session::Value;
+use animdb::scene::clock::one_clock;
+use animdb::scene::eval::{EvalOptions, evaluate};
+use animdb::scene::motion::motions;
+use animdb::scene::{NodeId, Scene};
+use common::*;
+
+/// Where every placed node's origin is at time t, in placement order (a node USEd twice is placed
+/// twice), leaving out the clocks and interpolators the generator replaces.
+fn origins(scene: &Scene, t: f64) -> Vec<(NodeId, nalgebra::Vector3<f64>)> {
+    let ev = evaluate(scene, t, &EvalOptions::default());
+    ev.placements()
+        .into_iter()
+        .filter(|p| {
+            let b = scene.node(p.node).builtin();
+            !b.is_some_and(|b| b == animdb::scene::Builtin::TimeSensor || b.is_interpolator())
+        })
+        .map(|p| (p.node, animdb::scene::math::apply(&p.world, nalgebra::Vector3::zeros())))
+        .collect()
+}
+
+fn assert_plays_the_same(scene: &Scene, clocked: &Scene, length: f64) {
+    let mut worst = 0.0f64;
+    for k in 0..120 {
+        // Times off the frame grid, and the very start.
+        let t = if k == 0 { 0.0 } else { length * (k as f64 - 0.37) / 120.0 };
+        let (a, b) = (origins(scene, t), origins(clocked, t));
+        assert_eq!(a.len(), b.len(), "the same nodes are placed");
+        for ((n, p), (m, q)) in a.iter().zip(&b) {
+            // A scene read back numbers its nodes anew: compare what they are.
+            assert_eq!(scene.node(*n).def, clocked.node(*m).def);
+            assert_eq!(scene.node(*n).type_name, clocked.node(*m).type_name);
+            worst = worst.max((p - q).norm());
+        }
+    }
+    assert!(worst < 1e-4, "the clocked scene drifts {worst} m from the scene");
+}
+
+#[test]
+fn table3_on_one_clock_plays_as_its_scene() {
+    let Some(text) = shared_script("table3.ops") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = std::cell::RefCell::new(sample_store(&dir));
+    let session = run_on_sample(&db, &text);
+    let Some(Value::Graph(scene)) = session.get("Maggie_kickingDog_rollingBall") else { panic!("no final scene") };
+    // The session keeps the motions apart, each with its own clock.
+    let apart = motions(scene);
+    let duration = |name: &str| apart.iter().find(|m| m.name == name).map(|m| m.duration);
+    assert_eq!(duration("petting"), Some(0.2), "CROP BY 10 of the 2 s wipe");
+    assert_eq!(duration("falling"), Some(2.0));
+    // JOIN kicking WITH … wagging WHEN (50, 60): the wag plays, the kick comes in at frame 50 (30 fps).
+    assert!((duration("kicking_wagging").unwrap() - (50.0 / 30.0 + 1.5)).abs() < 1e-9);
+    // CHANGE SPEED BY 2 then DUPLICATE BY 2 leave the 3 s roll at 3 s.
+    assert_eq!(duration("rolling"), Some(3.0));
+    let clocked = one_clock(scene);
+    let ms = motions(&clocked);
+    assert_eq!(ms.len(), 1, "one clock: {:?}", ms.iter().map(|m| &m.name).collect::<Vec<_>>());
+    assert!(ms[0].looping);
+    assert_plays_the_same(scene, &clocked, ms[0].duration);
+    // And it reads back from its VRML text the same.
+    let text = animdb::ops::generate::vrml(scene);
+    let back = animdb::vrml::read_str(&text).unwrap().scene;
+    assert_plays_the_same(scene, &back, ms[0].duration);
+}
+
+#[test]
+fn two_clocks_on_one_field_hand_over_and_a_loop_is_unrolled() {
+    let text = r#"#VRML V2.0 utf8
+DEF Ball Transform { translation 0 5 0 children Shape { geometry Sphere { radius 0.1 } } }
+DEF Fall TimeSensor { cycleInterval 1 }
+DEF FallXPI PositionInterpolator { key [0 1] keyValue [0 1 0, 0 0 0] }
+DEF Roll TimeSensor { cycleInterval 2 startTime 2 }
+DEF RollXPI PositionInterpolator { key [0 0.5 1] keyValue [0 0 0, 1 0 0, 2 0 0] }
+DEF Spin TimeSensor { cycleInterval 0.7 loop TRUE }
+DEF SpinXOI OrientationInterpolator { key [0 0.5 1] keyValue [0 1 0 0, 0 1 0 3.14159, 0 1 0 6.28318] }
+ROUTE Fall.fraction_changed TO FallXPI.set_fraction
+ROUTE FallXPI.value_changed TO Ball.set_translation
+ROUTE Roll.fraction_changed TO RollXPI.set_fraction
+ROUTE RollXPI.value_changed TO Ball.set_translation
+ROUTE Spin.fraction_changed TO SpinXOI.set_fraction
+ROUTE SpinXOI.value_changed TO Ball.set_rotation
+"#;
+    let scene = animdb::vrml::read_str(text).unwrap().scene;
+    let clocked = one_clock(&scene);
+    let ms = motions(&clocked);
+    assert_eq!(ms.len(), 1);
+    assert_eq!(ms[0].duration, 4.0, "the story lasts until the roll stops");
+    let ball = scene.find_def("Ball").unwrap();
+    let at =
+        |s: &Scene, t: f64| evaluate(s, t, &EvalOptions::default()).value(ball, "translation").unwrap().into_owned();
+    // Between the fall and the roll the ball rests where the fall left it.
+    assert_eq!(at(&clocked, 1.5), animdb::scene::FieldValue::Vec3f([0.0, 0.0, 0.0]));
+    assert_eq!(at(&clocked, 3.0), at(&scene, 3.0));
+    let rot = |s: &Scene, t: f64| evaluate(s, t, &EvalOptions::default()).value(ball, "rotation").unwrap().into_owned();
+    for t in [0.2, 0.69, 0.71, 1.9, 3.3] {
+        let (a, b) = (rot(&scene, t).as_rotation().unwrap(), rot(&clocked, t).as_rotation().unwrap());
+        let (p, q) = (animdb::scene::math::quat(a), animdb::scene::math::quat(b));
+        assert!(p.angle_to(&q) < 1e-4, "spin at {t}: {a:?} vs {b:?}");
+    }
+    assert_plays_the_same(&scene, &clocked, 4.0);
+}
+
+#[test]
+fn a_clock_a_touch_starts_is_left_alone() {
+    let text = r#"#VRML V2.0 utf8
+DEF Box Transform { children [ DEF Touch TouchSensor {} Shape { geometry Box {} } ] }
+DEF Go TimeSensor { cycleInterval 1 }
+DEF GoXPI PositionInterpolator { key [0 1] keyValue [0 0 0, 1 0 0] }
+ROUTE Touch.touchTime TO Go.set_startTime
+ROUTE Go.fraction_changed TO GoXPI.set_fraction
+ROUTE GoXPI.value_changed TO Box.set_translation
+"#;
+    let scene = animdb::vrml::read_str(text).unwrap().scene;
+    let clocked = one_clock(&scene);
+    assert!(clocked.find_def("Go").is_some() && clocked.find_def("Clock").is_none());
+    assert_eq!(animdb::vrml::write(&clocked), animdb::vrml::write(&scene));
+}
