@@ -66,6 +66,43 @@ fn table3_on_one_clock_plays_as_its_scene() {
     let text = animdb::ops::generate::vrml(scene);
     let back = animdb::vrml::read_str(&text).unwrap().scene;
     assert_plays_the_same(scene, &back, ms[0].duration);
+    story_of_table3(&back);
+}
+
+/// The picture the paper's Table 3 makes: a woman sitting on the bed petting the dog, the dog kicking,
+/// the ball rolling away. Checked on the file as a browser plays it.
+fn story_of_table3(scene: &Scene) {
+    let at = |t: f64, name: &str| -> nalgebra::Vector3<f64> {
+        let pose = animdb::scene::summary::pose(scene, t, None);
+        let p = pose
+            .joints
+            .iter()
+            .chain(&pose.nodes)
+            .find(|p| p.name == name || p.def.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no {name}"));
+        nalgebra::Vector3::from(p.position)
+    };
+    // She sits on the bed (its mattress is 0.45 m high, its side along z = 0.42).
+    let hips = at(2.5, "sacroiliac");
+    assert!(hips.y > 0.45 && hips.y < 0.62 && hips.z < 0.42, "her hips at {hips:?}");
+    // Her right hand is on the dog's back, 0.3 m over its origin (RETARGET … TO dog (0.1, 0.3, 0)).
+    for t in [2.0, 3.0] {
+        let hand = at(t, "r_wrist");
+        let back = at(t, "dog") + nalgebra::Vector3::new(0.1, 0.3, 0.0);
+        assert!((hand - back).norm() < 0.12, "at {t} s her hand is {:.2} m from the dog's back", (hand - back).norm());
+    }
+    // The dog stands on its four feet, then lifts its front left paw to the ball as the roll begins.
+    let paw = |t: f64| at(t, "fl_wrist");
+    assert!(paw(1.0).y < 0.2, "the paw is down at 1 s: {:?}", paw(1.0));
+    let ball = at(2.0, "green_ball");
+    assert!(
+        (paw(2.0) - (ball + nalgebra::Vector3::new(0.1, 0.3, 0.0))).norm() < 0.06,
+        "the kick at 2 s: {:?}",
+        paw(2.0)
+    );
+    // The ball lies at the dog's feet until then, and rolls away after.
+    assert!((at(1.9, "green_ball") - at(1.9, "dog")).norm() < 0.6);
+    assert!((at(3.0, "green_ball") - at(3.0, "dog")).norm() > 5.0);
 }
 
 #[test]

@@ -127,19 +127,23 @@ mod retargeting {
     use nalgebra::{UnitQuaternion, Vector3};
 
     fn joint_pos(s: &Scene, m: &Motion, joint: NodeId, t: f64) -> Vector3<f64> {
-        let ev = evaluate(s, t, &EvalOptions { solo: Some(m.sensor) });
+        let ev = evaluate(s, t, &EvalOptions { solo: Some(m.sensor), ..Default::default() });
         let p = ev.placements().into_iter().find(|p| p.node == joint).unwrap();
         let c = ev.resolved(joint, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap();
         animdb::scene::math::apply(&p.world, animdb::scene::math::vec3(c))
     }
 
     fn rotation(s: &Scene, m: &Motion, joint: NodeId, t: f64) -> UnitQuaternion<f64> {
-        let ev = evaluate(s, t, &EvalOptions { solo: Some(m.sensor) });
+        let ev = evaluate(s, t, &EvalOptions { solo: Some(m.sensor), ..Default::default() });
         animdb::scene::math::quat(ev.value(joint, "rotation").and_then(|v| v.as_rotation()).unwrap())
     }
 
+    /// The barmaid's wiping as one reach: played once (a loop is retargeted whole, every cycle), the
+    /// contact at its end.
     fn barmaid() -> (Scene, Motion) {
-        let s = animdb::sample::scenes::barmaid_wiping_table().1;
+        let mut s = animdb::sample::scenes::barmaid_wiping_table().1;
+        let m = motions(&s).into_iter().next().unwrap();
+        animdb::scene::edit::set_field(&mut s, m.sensor, "loop", animdb::scene::FieldValue::Bool(false));
         let m = motions(&s).into_iter().next().unwrap();
         (s, m)
     }
@@ -161,7 +165,8 @@ mod retargeting {
         let (s, m) = barmaid();
         let wrist = animdb::scene::attach::find_target(&s, None, "r_wrist").unwrap();
         let target = Vector3::new(-0.25, 1.1, 0.45);
-        let opts = RetargetOptions { target, end_effector: Some("r_wrist".into()), ..Default::default() };
+        let opts =
+            RetargetOptions { target, end_effector: Some("r_wrist".into()), contact: Some(1.0), ..Default::default() };
         let r = retarget(&s, &m, &opts).unwrap();
         assert!(r.warnings.is_empty(), "{:?}", r.warnings);
         assert_eq!(r.chain, ["r_shoulder", "r_elbow", "r_wrist"]);
@@ -201,7 +206,13 @@ mod retargeting {
         let target = Vector3::new(-0.35, 1.2, 0.4);
         let high = 1.22;
         let keep = |below, height| vec![Keep { joint: "r_elbow".into(), below, height }];
-        let opts = |k| RetargetOptions { target, end_effector: Some("r_wrist".into()), keep: k, ..Default::default() };
+        let opts = |k| RetargetOptions {
+            target,
+            end_effector: Some("r_wrist".into()),
+            keep: k,
+            contact: Some(1.0),
+            ..Default::default()
+        };
         let raised = retarget(&s, &m, &opts(keep(false, high))).unwrap();
         let fr: Vec<f64> = raised.frames.iter().map(|f| f.fraction).collect();
         let hs = elbow_heights(&raised.scene, elbow, &fr);
@@ -226,7 +237,7 @@ mod retargeting {
         let paw = animdb::ik::retarget::infer_end_effector(&s, &m).unwrap();
         assert_eq!(s.node(paw).field("name").unwrap().as_str(), Some("fl_wrist"));
         let target = Vector3::new(0.1, 0.3, 0.55);
-        let r = retarget(&s, &m, &RetargetOptions { target, contact: 0.4, ..Default::default() }).unwrap();
+        let r = retarget(&s, &m, &RetargetOptions { target, contact: Some(0.4), ..Default::default() }).unwrap();
         let m2 = motions(&r.scene).into_iter().next().unwrap();
         let at =
             joint_pos(&r.scene, &m2, paw, m2.duration * r.frames.iter().find(|f| f.fraction >= 0.4).unwrap().fraction);

@@ -45,7 +45,7 @@ fn lowest_feet(scene: &Scene, sensor: animdb::scene::NodeId, duration: f64) -> f
     let standing = ankles.iter().map(|a| rest(*a)).fold(f64::INFINITY, f64::min);
     let mut lowest = f64::INFINITY;
     for k in 0..=60 {
-        let ev = evaluate(scene, duration * k as f64 / 60.0, &EvalOptions { solo: Some(sensor) });
+        let ev = evaluate(scene, duration * k as f64 / 60.0, &EvalOptions { solo: Some(sensor), ..Default::default() });
         for p in ev.placements() {
             if let Some(a) = ankles.iter().find(|a| **a == p.node) {
                 lowest = lowest.min(

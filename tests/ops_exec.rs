@@ -51,7 +51,13 @@ fn table3_up_to_the_falling_ball() {
     assert!(s.get("Maggie_on_sofa").is_none());
     let bed = graph(&s, "Maggie_on_Bed");
     let b = bed.find_def("bed").unwrap();
-    assert_eq!(bed.field_value(b, "rotation").unwrap().as_rotation(), Some([1.0, 0.0, 0.0, 1.0]));
+    // ORIENTATION (1, 0, 0, 1) turns it by one degree about x (LANGUAGE.md), from no rotation.
+    let r = bed.field_value(b, "rotation").unwrap().as_rotation().unwrap();
+    assert!((r[0] - 1.0).abs() < 1e-6 && r[1].abs() < 1e-6 && (r[3] - 1f32.to_radians()).abs() < 1e-6, "{r:?}");
+    // POSITION adds to where a node is: the green ball moved 0.2 m toward +z from where it lay.
+    let placed = graph(&s, "Maggie_on_Bed_with_dog_ball");
+    let at = placed.field_value(placed.find_def("green_ball").unwrap(), "translation").unwrap().as_vec3().unwrap();
+    assert!((at[2] - (-0.25 + 0.2)).abs() < 1e-6, "{at:?}");
     // Without SAVE AS, EDIT changed Maggie_on_Bed_dog in place: the dog's group became a Transform.
     let dog = graph(&s, "Maggie_on_Bed_dog");
     let g = dog.find_def("Dog_Wagging").unwrap();

@@ -164,3 +164,35 @@ fn every_sample_scene_plays_in_view3dscene() {
         }
     }
 }
+
+/// Table 3's final scene as view3dscene plays it: the green ball lies by the dog, then rolls away into
+/// the distance, while the figures move.
+#[test]
+fn view3dscene_plays_table3_ball_rolling_away() {
+    let Some(_) = oracle("view3dscene") else { return };
+    let Some(_) = oracle("xvfb-run") else { return };
+    let Some(text) = shared_script("table3.ops") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = std::cell::RefCell::new(sample_store(&dir));
+    let session = run_on_sample(&db, &text);
+    let Some(animdb::ops::session::Value::Graph(scene)) = session.get("Maggie_kickingDog_rollingBall") else {
+        panic!("no final scene")
+    };
+    let file = dir.path().join("table3.wrl");
+    std::fs::write(&file, animdb::ops::generate::vrml(scene)).unwrap();
+    let shot = |t: f64| screenshot(&file, t, &dir.path().join(format!("at{t}.png"))).unwrap();
+    // Pixels of the green ball: (x, y) of each, 320 × 240 RGB.
+    let green = |px: &[u8]| -> Vec<(usize, usize)> {
+        px.chunks(3)
+            .enumerate()
+            .filter(|(_, c)| c[1] as i32 > c[0] as i32 + 50 && c[1] as i32 > c[2] as i32 + 40)
+            .map(|(i, _)| (i % 320, i / 320))
+            .collect()
+    };
+    let (early, late) = (shot(1.5), shot(3.0));
+    let (g1, g3) = (green(&early), green(&late));
+    eprintln!("green pixels: {} at 1.5 s, {} at 3 s", g1.len(), g3.len());
+    assert!(g1.len() >= 12, "the ball by the dog shows: {} pixels", g1.len());
+    assert!(g3.len() < g1.len() / 4, "the ball has rolled away: {} pixels at 3 s, {} at 1.5 s", g3.len(), g1.len());
+    assert_ne!(shot(1.0), shot(2.0), "the figures move");
+}

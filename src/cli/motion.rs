@@ -62,7 +62,7 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
         target,
         end_effector: a.end_effector,
         keep,
-        contact: a.contact.unwrap_or(1.0),
+        contact: a.contact,
         chain_joints: a.chain,
         ..Default::default()
     };

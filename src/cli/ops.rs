@@ -75,6 +75,9 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
                 }
                 if !a.json {
                     println!("{text}\n  -> {made}");
+                    for n in &session.notes {
+                        println!("     {n}");
+                    }
                 }
                 log.push(Ran { file, line: s.line, col: s.col, statement: text, result: Some(made), error: None });
             }

@@ -187,7 +187,17 @@ pub fn batch_for_scene(
         m
     };
     let motions = motion::motions(scene);
-    let models = model_roots(scene);
+    // A catalogue that names a model placed by a Transform of the scene's own takes the model from
+    // inside it, so that the same model placed elsewhere in another scene stays one object.
+    let label = |id: NodeId| scene.node(id).label().map(str::to_string).unwrap_or_default();
+    let known = |id: NodeId| naming.objects.contains_key(&(Kind::Model, label(id)));
+    let models: Vec<NodeId> = model_roots(scene)
+        .into_iter()
+        .map(|root| match scene.children_of(root).as_slice() {
+            [only] if !known(root) && known(*only) => *only,
+            _ => root,
+        })
+        .collect();
     let mut motion_index = Vec::new();
     for m in &motions {
         let name = unique_name(&naming.name(Kind::Motion, &m.name), &mut names);

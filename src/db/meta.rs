@@ -173,7 +173,7 @@ pub fn model_meta(scene: &Scene, root: NodeId) -> Vec<MetaEntry> {
     out.push(MetaEntry::num("joints", joints as f64, D));
     out.push(MetaEntry::text("humanoid", if humanoid { "yes" } else { "no" }, D));
     // Bounds at rest: with a sensor nobody runs, nothing moves.
-    let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)) });
+    let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)), ..Default::default() });
     let placements = ev.placements();
     if let Some(k) = placements.iter().position(|p| p.node == root)
         && let Some(b) = bounds::bounds(&ev, &placements, Some(k))
@@ -241,7 +241,7 @@ pub fn scene_meta(scene: &Scene, models: usize, motions: &[Motion]) -> Vec<MetaE
     if let Some(d) = motions.iter().map(|m| m.duration).reduce(f64::max) {
         out.push(MetaEntry::num("duration", d, D));
     }
-    let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)) });
+    let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)), ..Default::default() });
     if let Some(b) = bounds::bounds(&ev, &ev.placements(), None) {
         let s = b.size();
         out.push(MetaEntry::num("size", s.max(), D));

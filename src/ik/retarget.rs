@@ -1,5 +1,5 @@
 //! Retargeting a motion (the paper's Fig. 3): each frame's end effector is moved toward a new target by a
-//! weight rising smoothly from 0 at the start to 1 at the contact frame, and solved by eq. (1) from that
+//! weight rising smoothly from 0 as the limb sets off to 1 at the contact frame, and solved by eq. (1) from that
 //! frame's own posture, warm-started from the previous frame's correction. The solved rotations are
 //! written back as interpolator keys, with keys added where the original had too few.
 
@@ -46,8 +46,12 @@ pub struct RetargetOptions {
     pub end_effector: Option<String>,
     /// How many joints above the end effector turn (2: elbow and shoulder for a wrist).
     pub chain_joints: usize,
-    /// The fraction of the motion at which the target is reached (1: its end).
-    pub contact: f64,
+    /// The fraction of the motion at which the target is reached; by default the frame where the end
+    /// effector is furthest from where it starts (the height of a kick, the end of a reach).
+    pub contact: Option<f64>,
+    /// The time of the scene whose other motions give the posture the motion is retargeted in (by default
+    /// the others stay idle: the motion is looked at by itself).
+    pub context: Option<f64>,
     pub keep: Vec<Keep>,
     /// Frames per second at which keys are written (besides the original keys).
     pub fps: f64,
@@ -61,7 +65,8 @@ impl Default for RetargetOptions {
             target: Vector3::zeros(),
             end_effector: None,
             chain_joints: 2,
-            contact: 1.0,
+            contact: None,
+            context: None,
             keep: Vec::new(),
             fps: 30.0,
             posture_weight: 0.2,
@@ -128,10 +133,10 @@ fn fractions(scene: &Scene, m: &Motion, fps: f64) -> Vec<f64> {
     f
 }
 
-fn effector_path(scene: &Scene, m: &Motion, joint: NodeId, fr: &[f64]) -> Vec<Vector3<f64>> {
+fn effector_path(scene: &Scene, m: &Motion, joint: NodeId, fr: &[f64], context: Option<f64>) -> Vec<Vector3<f64>> {
     fr.iter()
         .map(|f| {
-            let ev = evaluate(scene, f * m.duration, &EvalOptions { solo: Some(m.sensor) });
+            let ev = evaluate(scene, f * m.duration, &EvalOptions { solo: Some(m.sensor), context });
             let pl = ev.placements();
             pl.iter()
                 .find(|p| p.node == joint)
@@ -144,7 +149,8 @@ fn effector_path(scene: &Scene, m: &Motion, joint: NodeId, fr: &[f64]) -> Vec<Ve
         .collect()
 }
 
-/// The limb end (a joint with no joint below it) that travels furthest during the motion.
+/// The limb end (a joint with no joint below it) that reaches furthest from where it starts during the
+/// motion: a kicking paw, not a wagging tail, whose path is longer but stays close.
 pub fn infer_end_effector(scene: &Scene, m: &Motion) -> Option<NodeId> {
     let joints = all_joints(scene);
     let has_child: HashSet<NodeId> = joints.iter().filter_map(|j| parent_joint(scene, *j)).collect();
@@ -152,12 +158,21 @@ pub fn infer_end_effector(scene: &Scene, m: &Motion) -> Option<NodeId> {
     let fr = fractions(scene, m, 15.0);
     ends.into_iter()
         .map(|j| {
-            let path = effector_path(scene, m, j, &fr);
-            (j, path.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>())
+            let path = effector_path(scene, m, j, &fr, None);
+            let reach = path.first().map(|a| path.iter().map(|p| (p - a).norm()).fold(0.0, f64::max));
+            (j, reach.unwrap_or(0.0))
         })
         .filter(|(_, d)| *d > 1e-6)
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(j, _)| j)
+}
+
+/// The frame where the path is furthest from its start (the last such frame, for a path that ends
+/// where it goes furthest).
+pub fn contact_frame(path: &[Vector3<f64>]) -> usize {
+    let Some(first) = path.first() else { return 0 };
+    let far = path.iter().map(|p| (p - first).norm()).fold(0.0, f64::max);
+    path.iter().rposition(|p| (p - first).norm() >= far - 1e-9).unwrap_or(path.len().saturating_sub(1))
 }
 
 fn smoothstep(x: f64) -> f64 {
@@ -165,16 +180,31 @@ fn smoothstep(x: f64) -> f64 {
     x * x * (3.0 - 2.0 * x)
 }
 
+/// The end effector named, or the one inferred.
+fn end_effector(scene: &Scene, m: &Motion, name: Option<&str>) -> Result<NodeId, RetargetError> {
+    match name {
+        Some(name) => find_target(scene, None, name).ok_or_else(|| {
+            let names: Vec<String> = all_joints(scene).iter().map(|j| joint_name(scene, *j)).collect();
+            RetargetError::NoJoint {
+                name: name.to_string(),
+                suggestion: crate::vrml::error::suggest(name, names.iter().map(String::as_str)),
+            }
+        }),
+        None => infer_end_effector(scene, m).ok_or_else(|| RetargetError::NoEffector { motion: m.name.clone() }),
+    }
+}
+
+/// The fraction of the motion at which the end effector is furthest from where it starts: the contact
+/// [`retarget`] infers when none is given.
+pub fn inferred_contact(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<f64, RetargetError> {
+    let end = end_effector(scene, m, opts.end_effector.as_deref())?;
+    let fr = fractions(scene, m, opts.fps);
+    Ok(fr[contact_frame(&effector_path(scene, m, end, &fr, opts.context))])
+}
+
 /// Retargets motion `m` of `scene` so that its end effector reaches `opts.target` at the contact frame.
 pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Retargeted, RetargetError> {
-    let names: Vec<String> = all_joints(scene).iter().map(|j| joint_name(scene, *j)).collect();
-    let end = match &opts.end_effector {
-        Some(name) => find_target(scene, None, name).ok_or_else(|| RetargetError::NoJoint {
-            name: name.clone(),
-            suggestion: crate::vrml::error::suggest(name, names.iter().map(String::as_str)),
-        })?,
-        None => infer_end_effector(scene, m).ok_or_else(|| RetargetError::NoEffector { motion: m.name.clone() })?,
-    };
+    let end = end_effector(scene, m, opts.end_effector.as_deref())?;
     let mut root = end;
     let mut chain_nodes = vec![end];
     for _ in 0..opts.chain_joints.max(1) {
@@ -188,10 +218,16 @@ pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Ret
     }
     let chain_names: Vec<String> = chain_nodes.iter().map(|n| joint_name(scene, *n)).collect();
     let fr = fractions(scene, m, opts.fps);
-    let original = effector_path(scene, m, end, &fr);
-    let contact = opts.contact.clamp(1e-6, 1.0);
-    let ck = fr.iter().position(|f| *f >= contact - 1e-9).unwrap_or(fr.len() - 1);
+    let original = effector_path(scene, m, end, &fr, opts.context);
+    let ck = match opts.contact {
+        Some(c) => fr.iter().position(|f| *f >= c.clamp(1e-6, 1.0) - 1e-9).unwrap_or(fr.len() - 1),
+        None => contact_frame(&original),
+    };
     let offset = opts.target - original[ck];
+    // The correction grows while the limb sets off for the contact: from the last frame before it where
+    // the end effector was still near where it started (a kick after a while of standing).
+    let reach = (original[ck] - original[0]).norm();
+    let rise = (0..ck).rev().find(|&k| (original[k] - original[0]).norm() <= 0.1 * reach).unwrap_or(0);
 
     let mut keep_tasks = Vec::new();
     for k in &opts.keep {
@@ -208,7 +244,7 @@ pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Ret
     let mut correction: Option<Vec<UnitQuaternion<f64>>> = None;
     let solve_opts = SolveOptions::default();
     for (k, f) in fr.iter().enumerate() {
-        let ev = evaluate(scene, f * m.duration, &EvalOptions { solo: Some(m.sensor) });
+        let ev = evaluate(scene, f * m.duration, &EvalOptions { solo: Some(m.sensor), context: opts.context });
         let pl = ev.placements();
         let mut chain = Chain::between(&ev, &pl, root, end, Vector3::zeros())?;
         let orig = chain.rotations();
@@ -217,7 +253,8 @@ pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Ret
             let start: Vec<UnitQuaternion<f64>> = c.iter().zip(&orig).map(|(c, o)| c * o).collect();
             chain.set_rotations(&start);
         }
-        let w = if k >= ck { 1.0 } else { smoothstep(*f / fr[ck].max(1e-9)) };
+        // A loop is moved whole: a weight rising within each cycle would jump back at its end.
+        let w = if k >= ck || m.looping { 1.0 } else { smoothstep((*f - fr[rise]) / (fr[ck] - fr[rise]).max(1e-9)) };
         let goal = original[k] + offset * w;
         let mut tasks = vec![Secondary::Posture { reference: orig.clone(), weight: opts.posture_weight }];
         tasks.extend(keep_tasks.iter().cloned());

@@ -119,7 +119,7 @@ pub fn transfer(source: &Scene, m: &Motion, target: &Scene, mapping: &Mapping, f
     let mut frames: Vec<(Vec<UnitQuaternion<f64>>, Vector3<f64>, f64)> = Vec::with_capacity(fr.len());
     let mut floor_s = f64::INFINITY;
     for f in &fr {
-        let ev = evaluate(source, f * m.duration, &EvalOptions { solo: Some(m.sensor) });
+        let ev = evaluate(source, f * m.duration, &EvalOptions { solo: Some(m.sensor), ..Default::default() });
         let mut world: Vec<UnitQuaternion<f64>> = Vec::with_capacity(s.joints.len());
         for j in &s.joints {
             let local =

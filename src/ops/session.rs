@@ -60,11 +60,14 @@ pub struct Session<'s> {
     pub fps: f64,
     /// The scene a name without one refers to: the last scene a statement made or changed.
     pub current: Option<String>,
+    /// What the last statement has to say besides its result: which joint a RETARGET moved, targets out
+    /// of reach.
+    pub notes: Vec<String>,
 }
 
 impl<'s> Session<'s> {
     pub fn new(store: SharedStore<'s>) -> Self {
-        Session { store, dry: false, results: Vec::new(), fps: 30.0, current: None }
+        Session { store, dry: false, results: Vec::new(), fps: 30.0, current: None, notes: Vec::new() }
     }
 
     /// What `st` would do, on a copy of the session that writes nothing: the preview of a pending
@@ -72,6 +75,7 @@ impl<'s> Session<'s> {
     pub fn preview(&self, st: &Statement) -> Result<(Session<'s>, String), ExecError> {
         let mut copy = self.clone();
         copy.dry = true;
+        copy.notes.clear();
         let made = copy.apply(st)?;
         copy.dry = self.dry;
         Ok((copy, made))
@@ -180,6 +184,7 @@ impl<'s> Session<'s> {
     /// Runs one statement: the session changes only if it succeeds. Returns what it made or changed.
     pub fn execute(&mut self, st: &Statement) -> Result<String, ExecError> {
         let mut next = self.clone();
+        next.notes.clear();
         let made = next.apply(st)?;
         *self = next;
         Ok(made)
@@ -248,18 +253,30 @@ impl<'s> Session<'s> {
                         s.node(id).type_name
                     )));
                 }
-                let f = |v: &[f64]| v.iter().map(|x| *x as f32).collect::<Vec<f32>>();
+                // The values move, scale and turn the object from where it is (see LANGUAGE.md).
+                let now = |s: &Scene, name: &str| s.field_value(id, name).map(|v| v.into_owned());
                 if let Some(p) = position {
-                    let p = f(p);
-                    edit::set_field(&mut s, id, "translation", FieldValue::Vec3f([p[0], p[1], p[2]]));
+                    let t = now(&s, "translation").and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
+                    let v = [0, 1, 2].map(|i| (t[i] as f64 + p[i]) as f32);
+                    edit::set_field(&mut s, id, "translation", FieldValue::Vec3f(v));
                 }
                 if let Some(z) = size {
-                    let z = f(z);
-                    edit::set_field(&mut s, id, "scale", FieldValue::Vec3f([z[0], z[1], z[2]]));
+                    let c = now(&s, "scale").and_then(|v| v.as_vec3()).unwrap_or([1.0; 3]);
+                    let v = [0, 1, 2].map(|i| (c[i] as f64 * z[i]) as f32);
+                    edit::set_field(&mut s, id, "scale", FieldValue::Vec3f(v));
                 }
                 if let Some(r) = orientation {
-                    let r = f(r);
-                    edit::set_field(&mut s, id, "rotation", FieldValue::Rotation([r[0], r[1], r[2], r[3]]));
+                    let axis = nalgebra::Vector3::new(r[0], r[1], r[2]);
+                    let Some(axis) = nalgebra::Unit::try_new(axis, 1e-12) else {
+                        return Err(ExecError::Other(format!(
+                            "ORIENTATION ({}, {}, {}, {}) has no axis: give a direction that is not (0, 0, 0)",
+                            r[0], r[1], r[2], r[3]
+                        )));
+                    };
+                    let turn = nalgebra::UnitQuaternion::from_axis_angle(&axis, r[3].to_radians());
+                    let c = now(&s, "rotation").and_then(|v| v.as_rotation()).unwrap_or([0.0, 0.0, 1.0, 0.0]);
+                    let q = turn * crate::scene::math::quat(c);
+                    edit::set_field(&mut s, id, "rotation", FieldValue::Rotation(crate::scene::math::rotation(&q)));
                 }
                 Ok(self.save(scene, save_as, Value::Graph(s)))
             }
@@ -326,8 +343,11 @@ impl<'s> Session<'s> {
                         }
                     }
                 }
+                let t0 = when.map(|w| self.window_seconds(&w).0).unwrap_or(0.0);
+                let before = target.clone();
                 let attached = attach_motion(&mut target, &mv.scene, &bindings, model);
                 if let Some(&sensor) = attached.nodes.first() {
+                    from_where_it_is(&before, &mut target, sensor, t0);
                     // The motion is known in the scene by the name it was used under.
                     let mut taken = crate::scene::attach::def_names(&target);
                     taken.remove(target.node(sensor).def.as_deref().unwrap_or(""));
@@ -374,10 +394,31 @@ impl<'s> Session<'s> {
                 let scene_name = motion.0[0].clone();
                 let scene = self.graph(&scene_name)?;
                 let m = &scene_motion(&scene, &scene_name, motion.last())?;
-                // The point is given from the target object, when the scene has one of that name.
+                // The motion is retargeted in the posture the model's other motions leave it in.
+                let context = settled(&scene, m);
+                let mut opts = crate::ik::retarget::RetargetOptions {
+                    end_effector: effector.clone(),
+                    keep: keep
+                        .iter()
+                        .map(|k| crate::ik::retarget::Keep { joint: k.joint.clone(), below: k.below, height: k.height })
+                        .collect(),
+                    contact: contact.map(|c| (self.seconds(c) / m.duration).clamp(1e-6, 1.0)),
+                    context,
+                    ..Default::default()
+                };
+                let contact = match opts.contact {
+                    Some(c) => c,
+                    None => crate::ik::retarget::inferred_contact(&scene, m, &opts)
+                        .map_err(|e| ExecError::Other(e.to_string()))?,
+                };
+                opts.contact = Some(contact);
+                // The point is given from the target object where it is at the contact, when the scene has
+                // an object of that name.
+                let start = scene.field_value(m.sensor, "startTime").and_then(|v| v.as_f64()).unwrap_or(0.0);
+                let at = (start + contact * m.duration).max(context.unwrap_or(0.0));
                 let found = edit::find_all(&scene, None, target.last());
                 let base = match (found.as_slice(), point) {
-                    ([id], _) => world_origin(&scene, *id),
+                    ([id], _) => world_origin(&scene, *id, at),
                     ([], Some(_)) => nalgebra::Vector3::zeros(),
                     ([], None) => return Err(self.node_unknown(&scene, target.last(), &scene_name)),
                     (many, _) => {
@@ -390,17 +431,20 @@ impl<'s> Session<'s> {
                 };
                 let offset =
                     point.map(|p| nalgebra::Vector3::new(p[0], p[1], p[2])).unwrap_or_else(nalgebra::Vector3::zeros);
-                let opts = crate::ik::retarget::RetargetOptions {
-                    target: base + offset,
-                    end_effector: effector.clone(),
-                    keep: keep
-                        .iter()
-                        .map(|k| crate::ik::retarget::Keep { joint: k.joint.clone(), below: k.below, height: k.height })
-                        .collect(),
-                    contact: contact.map(|c| (self.seconds(c) / m.duration).clamp(1e-6, 1.0)).unwrap_or(1.0),
-                    ..Default::default()
-                };
+                opts.target = base + offset;
                 let r = crate::ik::retarget::retarget(&scene, m, &opts).map_err(|e| ExecError::Other(e.to_string()))?;
+                let t = opts.target;
+                self.notes.push(format!(
+                    "{} (turning {}) reaches ({:.3}, {:.3}, {:.3}) at {:.3} s of {}",
+                    r.end_effector,
+                    r.chain.join(", "),
+                    t.x,
+                    t.y,
+                    t.z,
+                    contact * m.duration,
+                    m.name
+                ));
+                self.notes.extend(r.warnings.iter().cloned());
                 let mut out = r.scene;
                 // SAVE AS S.m: the retargeted motion becomes motion m of scene S.
                 let (result, mname) = match save_as {
@@ -544,15 +588,54 @@ fn scene_motion(scene: &Scene, scene_name: &str, name: &str) -> Result<Motion, E
     })
 }
 
-/// Where a node's own coordinate system has its origin in the world, with no motion playing.
-fn world_origin(scene: &Scene, id: NodeId) -> nalgebra::Vector3<f64> {
-    let ev =
-        crate::scene::eval::evaluate(scene, 0.0, &crate::scene::eval::EvalOptions { solo: Some(NodeId(u32::MAX)) });
+/// A motion used on an object moves it from where it stands when the motion starts: each position
+/// channel's path over the ground is shifted to begin at the object's place then (in `before`, the
+/// scene without the motion), and its heights are kept, as heights over the same floor.
+fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64) {
+    let Some(m) = motion::motions(scene).into_iter().find(|m| m.sensor == sensor) else { return };
+    let ev = crate::scene::eval::evaluate(before, t0, &Default::default());
+    for c in m.channels.iter().filter(|c| c.kind == crate::scene::Builtin::PositionInterpolator) {
+        let Some(t) = c.targets.iter().find(|t| t.field == "translation") else { continue };
+        let Some(at) = ev.value(t.node, "translation").and_then(|v| v.as_vec3()) else { continue };
+        let node = scene.node_mut(c.interpolator);
+        if let Some(FieldValue::MVec3f(vals)) =
+            node.fields.iter_mut().find(|f| f.name == "keyValue").map(|f| &mut f.value)
+            && let Some(first) = vals.first().copied()
+        {
+            let (dx, dz) = (at[0] - first[0], at[2] - first[2]);
+            for v in vals.iter_mut() {
+                v[0] += dx;
+                v[2] += dz;
+            }
+        }
+    }
+}
+
+/// Where a node's own coordinate system has its origin in the world at time `t`, all motions playing.
+fn world_origin(scene: &Scene, id: NodeId, t: f64) -> nalgebra::Vector3<f64> {
+    let ev = crate::scene::eval::evaluate(scene, t, &Default::default());
     ev.placements()
         .into_iter()
         .find(|p| p.node == id)
         .map(|p| crate::scene::math::apply(&p.world, nalgebra::Vector3::zeros()))
         .unwrap_or_else(nalgebra::Vector3::zeros)
+}
+
+/// When the other motions of the model `m` moves have all ended (`None` when it has no other that
+/// ends): the time whose posture `m` is retargeted in.
+fn settled(scene: &Scene, m: &Motion) -> Option<f64> {
+    let model: Vec<NodeId> = scene
+        .roots()
+        .into_iter()
+        .map(|r| edit::subtree(scene, r))
+        .find(|nodes| m.target_nodes().iter().any(|t| nodes.contains(t)))?;
+    motion::motions(scene)
+        .iter()
+        .filter(|o| o.sensor != m.sensor && o.target_nodes().iter().any(|t| model.contains(t)))
+        .filter_map(|o| crate::scene::clock::Run::of(scene, o.sensor, &Default::default()))
+        .map(|r| r.end)
+        .filter(|e| e.is_finite())
+        .reduce(f64::max)
 }
 
 /// A whole scene inserted as a Group DEF `name` holding its contents (bindable nodes left out).

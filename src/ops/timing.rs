@@ -95,7 +95,8 @@ pub fn crop(scene: &mut Scene, m: &Motion, percent: f64) -> Result<(), TimingErr
     Ok(())
 }
 
-/// `DUPLICATE motion BY n`: the motion `n` times in a row; its duration becomes `n` times what it was.
+/// `DUPLICATE motion BY n`: the motion `n` times in a row; its duration becomes `n` times what it was. A
+/// motion that travels goes on from where each play ended.
 pub fn duplicate(scene: &mut Scene, m: &Motion, times: f64) -> Result<(), TimingError> {
     if !(times >= 1.0 && times.fract() == 0.0 && times <= 1000.0) {
         return Err(TimingError::Duplicate(times));
@@ -113,12 +114,43 @@ pub fn duplicate(scene: &mut Scene, m: &Motion, times: f64) -> Result<(), Timing
         }
     }
     let nf = n as f64;
-    remap(scene, m, &keys, move |g| {
+    // Which play new fraction g shows: a play's boundary shows the end of the previous play.
+    let play = move |g: f64| {
         let x = g * nf;
         let r = x.floor();
-        // A play's boundary shows the end of the previous play.
-        if x >= nf || (x - r < 1e-9 && r > 0.0) { 1.0 } else { x - r }
-    });
+        if x >= nf {
+            (nf - 1.0, 1.0)
+        } else if x - r < 1e-9 && r > 0.0 {
+            (r - 1.0, 1.0)
+        } else {
+            (r, x - r)
+        }
+    };
+    // A motion that travels (a walk, a roll) goes on from where its previous play ended: each play adds
+    // the ground distance one play covers. Heights are not added up: a bounce repeats as a bounce.
+    let travel: Vec<(NodeId, [f64; 3])> = m
+        .channels
+        .iter()
+        .filter(|c| c.kind == Builtin::PositionInterpolator && c.targets.iter().any(|t| t.field == "translation"))
+        .filter_map(|c| {
+            let a = sample(scene, c.interpolator, c.kind, 0.0)?.as_vec3()?;
+            let b = sample(scene, c.interpolator, c.kind, 1.0)?.as_vec3()?;
+            Some((c.interpolator, [(b[0] - a[0]) as f64, 0.0, (b[2] - a[2]) as f64]))
+        })
+        .collect();
+    remap(scene, m, &keys, move |g| play(g).1);
+    for (id, d) in travel {
+        if let Some(FieldValue::MVec3f(vals)) =
+            scene.node_mut(id).fields.iter_mut().find(|f| f.name == "keyValue").map(|f| &mut f.value)
+        {
+            for (v, g) in vals.iter_mut().zip(&keys) {
+                let r = play(*g).0;
+                for i in 0..3 {
+                    v[i] += (r * d[i]) as f32;
+                }
+            }
+        }
+    }
     set_duration(scene, m, m.duration * nf);
     Ok(())
 }

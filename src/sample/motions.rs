@@ -186,7 +186,8 @@ pub fn wagging() -> MotionSpec {
 
 /// The dog kicks with its front left leg: it swings forward and up, the paw stretched out, and back.
 pub fn kicking() -> MotionSpec {
-    let k = vec![0.0, 0.15, 0.3, 0.4, 0.5, 0.7, 1.0];
+    // A quick strike a third of a second in, then a slow return.
+    let k = vec![0.0, 0.1, 0.17, 0.22, 0.3, 0.55, 1.0];
     let lift = [0.0, 0.35, 0.95, 1.25, 1.1, 0.4, 0.0];
     let elbow = [0.0, 0.5, 0.25, -0.1, 0.0, 0.3, 0.0];
     MotionSpec {

@@ -31,20 +31,36 @@ pub fn sofa(b: &mut Builder, name: &str, at: [f64; 3]) -> NodeId {
     )
 }
 
-/// A double bed, 2.1 m long along z, mattress top 0.55 m high, headboard at −z.
+/// A double bed 2.1 m long along x and 1.5 m wide, mattress top 0.45 m high: its foot end is at
+/// x = −0.2 and its long side along z = 0.42, so that someone who sat at the origin's sofa sits on its
+/// corner; the headboard is at +x.
 pub fn bed(b: &mut Builder, name: &str, at: [f64; 3]) -> NodeId {
+    let (cx, cz) = (0.85, -0.33);
     prop(
         b,
         name,
         at,
         vec![
-            (cuboid([0.0, 0.2, 0.0], [1.5, 0.2, 2.1]), WOOD),
-            (cuboid([0.0, 0.42, 0.02], [1.4, 0.26, 2.0]), [0.92, 0.92, 0.88]),
-            (cuboid([0.0, 0.6, -0.8], [1.1, 0.1, 0.35]), [0.95, 0.95, 0.95]),
-            (cuboid([0.0, 0.45, 0.3], [1.45, 0.06, 1.3]), [0.6, 0.2, 0.25]),
-            (cuboid([0.0, 0.65, -1.07], [1.5, 1.1, 0.06]), DARK_WOOD),
-            (cuboid([0.7, 0.05, 1.0], [0.08, 0.1, 0.08]), DARK_WOOD),
-            (cuboid([-0.7, 0.05, 1.0], [0.08, 0.1, 0.08]), DARK_WOOD),
+            (cuboid([cx, 0.15, cz], [2.1, 0.14, 1.5]), WOOD),
+            (cuboid([cx - 0.02, 0.33, cz], [2.0, 0.24, 1.4]), [0.92, 0.92, 0.88]),
+            (cuboid([cx + 0.78, 0.48, cz], [0.35, 0.08, 1.1]), [0.95, 0.95, 0.95]),
+            (cuboid([cx - 0.3, 0.46, cz + 0.02], [1.3, 0.04, 1.45]), [0.6, 0.2, 0.25]),
+            (cuboid([cx + 1.07, 0.55, cz], [0.06, 1.1, 1.5]), DARK_WOOD),
+            (cuboid([cx - 1.0, 0.04, cz + 0.7], [0.08, 0.08, 0.08]), DARK_WOOD),
+            (cuboid([cx - 1.0, 0.04, cz - 0.7], [0.08, 0.08, 0.08]), DARK_WOOD),
+        ],
+    )
+}
+
+/// A dog's cushion 0.45 × 0.65 m, 0.1 m high.
+pub fn cushion(b: &mut Builder, name: &str, at: [f64; 3]) -> NodeId {
+    prop(
+        b,
+        name,
+        at,
+        vec![
+            (cuboid([0.0, 0.04, 0.0], [0.45, 0.08, 0.65]), [0.55, 0.3, 0.3]),
+            (cuboid([0.0, 0.09, 0.0], [0.4, 0.02, 0.6]), [0.75, 0.55, 0.5]),
         ],
     )
 }

@@ -136,9 +136,12 @@ pub fn andy_standing() -> (SceneEntry, Scene) {
 
 pub fn maggie_on_sofa() -> (SceneEntry, Scene) {
     let mut b = Builder::with_hanim();
-    stage(&mut b, [2.6, 1.5, 3.2], [0.0, 0.6, 0.0], "Maggie on the sofa");
+    stage(&mut b, [-1.5, 1.2, 2.3], [-0.25, 0.5, 0.05], "Maggie on the sofa");
     let sofa = props::sofa(&mut b, "sofa", [0.0; 3]);
     b.top(sofa);
+    // Her dog's cushion, beside the sofa's end.
+    let cushion = props::cushion(&mut b, "dog_bed", [-0.45, 0.0, 0.25]);
+    b.top(cushion);
     let f = human(&mut b, "Maggie", &MAGGIE, [0.0, 0.0, 0.2]);
     moving(&mut b, &f, motions::sitting(MAGGIE.height, 0.45));
     let entry = SceneEntry {
@@ -147,6 +150,7 @@ pub fn maggie_on_sofa() -> (SceneEntry, Scene) {
         objects: vec![
             obj("model", "Maggie", None, &[HUMAN[0], ("keywords", "woman female adult")]),
             obj("model", "sofa", None, &[("category", "furniture"), ("keywords", "sofa couch seat")]),
+            obj("model", "dog_bed", None, &[("category", "furniture"), ("keywords", "dog bed cushion pet")]),
             obj("motion", "sitting", None, &[("category", "posture"), ("keywords", "sit sitting down rest")]),
         ],
     };
@@ -172,11 +176,35 @@ pub fn barmaid_wiping_table() -> (SceneEntry, Scene) {
     (entry, b.finish())
 }
 
-fn dog_scene(scene: &str, m: MotionSpec, what: &str, mmeta: &[(&str, &str)]) -> (SceneEntry, Scene) {
+/// A dog scene; the dog stands at `at`, turned by `yaw` about the vertical.
+fn dog_scene(
+    scene: &str,
+    m: MotionSpec,
+    what: &str,
+    mmeta: &[(&str, &str)],
+    at: [f64; 3],
+    yaw: f64,
+) -> (SceneEntry, Scene) {
     let mut b = Builder::with_hanim();
-    stage(&mut b, [1.6, 1.0, 1.6], [0.0, 0.35, 0.0], what);
+    let (dx, dz) = (1.6 * yaw.cos() + 1.6 * yaw.sin(), 1.6 * yaw.cos() - 1.6 * yaw.sin());
+    stage(&mut b, [at[0] + dx, 1.0, at[2] + dz], [at[0], 0.35, at[2]], what);
     let f = figure::dog(&mut b, "dog", DOG_COAT);
-    b.top(f.root);
+    // The dog is placed by a Transform of the scene's own, so that it stays the same model as in the
+    // other dog scenes.
+    if at != [0.0; 3] || yaw != 0.0 {
+        let place = b.node(
+            "Transform",
+            Some("dog_place"),
+            vec![
+                ("translation", v::vec3(at[0], at[1], at[2])),
+                ("rotation", v::rot(0.0, 1.0, 0.0, yaw)),
+                ("children", v::nodes(vec![f.root])),
+            ],
+        );
+        b.top(place);
+    } else {
+        b.top(f.root);
+    }
     let name = m.name;
     moving(&mut b, &f, m);
     let entry = SceneEntry {
@@ -196,6 +224,9 @@ pub fn dog_wagging() -> (SceneEntry, Scene) {
         motions::wagging(),
         "dog wagging its tail",
         &[("category", "gesture"), ("keywords", "tail wag wagging happy")],
+        // By the end of a sofa, facing away from it (where Table 3 of the paper wants it).
+        [-0.75, 0.0, 0.5],
+        std::f64::consts::PI,
     )
 }
 
@@ -205,6 +236,8 @@ pub fn dog_kicking() -> (SceneEntry, Scene) {
         motions::kicking(),
         "dog kicking",
         &[("category", "gesture"), ("keywords", "kick kicking leg paw")],
+        [0.0; 3],
+        0.0,
     )
 }
 
@@ -214,6 +247,8 @@ pub fn dog_running() -> (SceneEntry, Scene) {
         motions::running(),
         "dog running",
         &[("category", "locomotion"), ("keywords", "run running gallop")],
+        [0.0; 3],
+        0.0,
     )
 }
 
@@ -223,7 +258,7 @@ pub fn croquet() -> (SceneEntry, Scene) {
     let lawn = props::lawn(&mut b, "lawn");
     b.top(lawn);
     let r = 0.046;
-    let b1 = props::ball(&mut b, "ball1", r, [0.1, 0.6, 0.15], [0.3, r, 0.5]);
+    let b1 = props::ball(&mut b, "ball1", r, [0.1, 0.6, 0.15], [-0.5, r, -0.25]);
     b.top(b1);
     let b2 = props::ball(&mut b, "ball2", r, [0.75, 0.1, 0.1], [-0.4, r, -0.6]);
     b.top(b2);
@@ -306,7 +341,7 @@ pub fn scene_with_room() -> (SceneEntry, Scene) {
 
 pub fn bedroom() -> (SceneEntry, Scene) {
     let mut b = Builder::with_hanim();
-    stage(&mut b, [2.4, 1.8, 3.0], [0.0, 0.4, 0.0], "A bed");
+    stage(&mut b, [3.2, 1.8, 2.7], [0.85, 0.4, -0.33], "A bed");
     let bed = props::bed(&mut b, "bed", [0.0; 3]);
     b.top(bed);
     let entry = SceneEntry {

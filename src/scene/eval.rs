@@ -21,8 +21,13 @@ pub fn event_base(name: &str) -> &str {
 /// Which clocks run.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct EvalOptions {
-    /// Play only this TimeSensor, started at time 0 (a motion looked at by itself); all others stay idle.
+    /// Play only this TimeSensor, started at time 0 (a motion looked at by itself); all others stay idle,
+    /// unless `context` is set.
     pub solo: Option<NodeId>,
+    /// With `solo`: the other clocks show the scene as it is at this time (a motion looked at in the
+    /// posture the rest of the scene gives its model then), and the solo motion wins where both drive a
+    /// field.
+    pub context: Option<f64>,
 }
 
 /// The fields that events changed at one time, over the values of the scene.
@@ -144,10 +149,16 @@ pub fn evaluate<'s>(scene: &'s Scene, t: f64, opts: &EvalOptions) -> Evaluation<
         if scene.node(id).builtin() != Some(Builtin::TimeSensor) {
             continue;
         }
-        if let Some(run) = Run::of(scene, id, opts)
-            && let Some((frac, active)) = run.state(t)
+        let (run, at, solo) = match (opts.solo, opts.context) {
+            (Some(s), Some(tc)) if s != id => (Run::of(scene, id, &EvalOptions::default()), tc, false),
+            (Some(s), _) => (Run::of(scene, id, opts), t, s == id),
+            (None, _) => (Run::of(scene, id, opts), t, false),
+        };
+        if let Some(run) = run
+            && let Some((frac, active)) = run.state(at)
         {
-            running.push((run.last_event(t), run.start, id, frac, active));
+            let rank = if solo { (f64::INFINITY, f64::INFINITY) } else { (run.last_event(at), run.start) };
+            running.push((rank.0, rank.1, id, frac, active));
         }
     }
     running.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
@@ -367,7 +378,7 @@ mod tests {
         let u = s.find_def("U").unwrap();
         assert_eq!(sensor_state(s, t, 5.0, &EvalOptions::default()), Some((1.0, false)));
         assert_eq!(sensor_state(s, u, 5.0, &EvalOptions::default()), None);
-        assert_eq!(sensor_state(s, u, 0.5, &EvalOptions { solo: Some(u) }), Some((0.5, true)));
+        assert_eq!(sensor_state(s, u, 0.5, &EvalOptions { solo: Some(u), ..Default::default() }), Some((0.5, true)));
         let i = s.find_def("I").unwrap();
         let v = interpolate(
             Builtin::ScalarInterpolator,

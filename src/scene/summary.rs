@@ -190,7 +190,7 @@ pub struct NodePosition {
 /// World positions at time `t` of every joint (its center) and every DEF-named node (its origin).
 /// With a motion, only that motion plays, started at 0.
 pub fn pose(scene: &Scene, t: f64, motion: Option<&Motion>) -> PoseReport {
-    let opts = EvalOptions { solo: motion.map(|m| m.sensor) };
+    let opts = EvalOptions { solo: motion.map(|m| m.sensor), ..Default::default() };
     let ev = evaluate(scene, t, &opts);
     let mut joints = Vec::new();
     let mut nodes = Vec::new();
