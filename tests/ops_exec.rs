@@ -224,3 +224,46 @@ fn save_to_database_makes_a_new_version_and_a_preview_writes_nothing() {
     let back = animdb::db::export::assemble(&*db.borrow(), latest.id).unwrap();
     assert!(back.find_def("sofa").is_none() && back.find_def("Maggie").is_some());
 }
+
+/// A failing statement of each kind: located at the part that failed, with the closest names where a
+/// name is unknown, and the session as it was.
+#[test]
+fn a_failing_statement_of_each_kind_is_located() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = std::cell::RefCell::new(store(&dir));
+    let setup = "GET walking FROM Nancy\nNEW SCENE Empty\n";
+    let cases: &[(&str, &str, (usize, usize))] = &[
+        ("INSERT Nancyy TO Empty", "did you mean Nancy?", (3, 8)),
+        ("INSERT Nancy TO Empty PARENT rooom", "no node named rooom", (3, 30)),
+        ("DELETE sofa FROM Maggie_on_sofaa", "did you mean Maggie_on_sofa?", (3, 18)),
+        ("EXTRACT ball9 FROM Croquet", "did you mean ball1?", (3, 9)),
+        ("EDIT sofa POSITION (1, 0, 0) OF Bedroom", "no node named sofa", (3, 6)),
+        ("EDIT bed ORIENTATION (0, 0, 0, 90) OF Bedroom", "has no axis", (3, 1)),
+        ("GET walkng FROM Nancy", "did you mean walking?", (3, 5)),
+        ("USE walkin TO Andy", "did you mean walking?", (3, 5)),
+        ("USE wiping TO Andy", "GET wiping FROM Barmaid first", (3, 1)),
+        ("DISREGARD runing FROM Dog_running.dog", "did you mean running?", (3, 11)),
+        ("CROP walking BY 0", "CROP BY takes a percentage", (3, 1)),
+        ("CROP walkin BY 50", "no motion named walkin", (3, 6)),
+        ("DUPLICATE walking BY 1.5", "whole number", (3, 1)),
+        ("CHANGE SPEED walking BY -2", "factor above 0", (3, 1)),
+        ("PROJECT walking WHEN (10, 900)", "is not inside the motion", (3, 1)),
+        ("JOIN walking WITH Dog_Wagging.dog.wagin", "did you mean wagging?", (3, 35)),
+        ("RETARGET Dog_kicking.dog.kicking TO bal (0, 0.3, 0) EFFECTOR fl_wirst", "did you mean fl_wrist?", (3, 1)),
+        ("OPEN Bedrom", "did you mean Bedroom?", (3, 6)),
+    ];
+    for (stmt, says, (line, col)) in cases {
+        let text = format!("{setup}{stmt}\n");
+        let stmts = parse_script(&text).unwrap_or_else(|e| panic!("{stmt}: {e}"));
+        let mut s = Session::new(&db);
+        let mut journal = animdb::ops::journal::Journal::default();
+        let e = animdb::ops::script::run(&mut s, &mut journal, &stmts, |_, _| {}).expect_err(stmt);
+        assert!(e.error.to_string().contains(says), "{stmt}: {}", e.error);
+        assert_eq!((e.line, e.col), (3, 1), "{stmt}");
+        assert_eq!((e.part.0, e.part.1), (*line, *col), "{stmt}: {}", e.error);
+        // What ran before is kept, and nothing of the failing statement.
+        assert_eq!(journal.done.len(), 2, "{stmt}");
+        assert!(s.get("walking").is_some() && s.get("Empty").is_some());
+        assert_eq!(s.results.len(), 2, "{stmt}");
+    }
+}

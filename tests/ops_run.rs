@@ -67,7 +67,9 @@ fn a_failing_statement_is_located_and_what_ran_before_is_kept() {
     let run = animdb(&["--db", db.to_str().unwrap(), "run", src.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert_eq!(run.status.code(), Some(1));
     assert!(
-        stderr(&run).contains("s.ops:2:1: error: EDIT sofa POSITION (1, 0, 0) OF M\n  no node named sofa in M"),
+        stderr(&run).contains(
+            "s.ops:2:6: error: no node named sofa in M\n  | EDIT sofa POSITION (1, 0, 0) OF M\n  |      ^^^^\n"
+        ),
         "{}",
         stderr(&run)
     );

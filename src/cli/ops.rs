@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use animdb::ops::journal::Journal;
-use animdb::ops::parse_script;
 use animdb::ops::session::{Session, Value};
+use animdb::ops::{parse_script, script};
 
 use super::db::{DbArgs, open};
 
@@ -31,17 +31,19 @@ pub struct RunArgs<'a> {
 }
 
 #[derive(serde::Serialize)]
-struct Ran {
+struct Logged {
     file: String,
     line: usize,
     col: usize,
     statement: String,
     result: Option<String>,
+    notes: Vec<String>,
     error: Option<String>,
 }
 
 pub fn run(a: RunArgs) -> Result<ExitCode, String> {
     let mut parsed = Vec::new();
+    let mut sources = Vec::new();
     for p in a.scripts {
         let (name, text) = read_source(p)?;
         let stmts = parse_script(&text).map_err(|e| {
@@ -52,7 +54,8 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
                 e.line, e.col, e.expected, e.found
             )
         })?;
-        parsed.extend(stmts.into_iter().map(|s| (name.clone(), s)));
+        parsed.extend(stmts.iter().map(|s| (name.clone(), s.clone())));
+        sources.push((name, text, stmts));
     }
     if a.check {
         for (_, s) in &parsed {
@@ -66,36 +69,51 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
     let mut log = Vec::new();
     let mut failed = false;
     let mut last_scene: Option<String> = None;
-    for (file, s) in parsed {
-        let text = s.statement.to_string();
-        match journal.run(&mut session, s.statement.clone()) {
-            Ok(made) => {
-                if matches!(session.get(&made), Some(Value::Graph(_))) {
-                    last_scene = Some(made.clone());
-                }
-                if !a.json {
-                    println!("{text}\n  -> {made}");
-                    for n in &session.notes {
-                        println!("     {n}");
-                    }
-                }
-                log.push(Ran { file, line: s.line, col: s.col, statement: text, result: Some(made), error: None });
+    // Scripts run one after the other, as one: the first error stops them all.
+    for (file, text, stmts) in &sources {
+        let outcome = script::run(&mut session, &mut journal, stmts, |ran, session| {
+            if matches!(session.get(&ran.result), Some(Value::Graph(_))) {
+                last_scene = Some(ran.result.clone());
             }
-            Err(e) => {
-                if !a.json {
-                    eprintln!("{file}:{}:{}: error: {text}\n  {e}", s.line, s.col);
+            if !a.json {
+                println!("{}\n  -> {}", ran.statement, ran.result);
+                for n in &ran.notes {
+                    println!("     {n}");
                 }
-                log.push(Ran {
-                    file,
-                    line: s.line,
-                    col: s.col,
-                    statement: text,
-                    result: None,
-                    error: Some(e.to_string()),
-                });
-                failed = true;
-                break;
             }
+            log.push(Logged {
+                file: file.clone(),
+                line: ran.line,
+                col: ran.col,
+                statement: ran.statement.clone(),
+                result: Some(ran.result.clone()),
+                notes: ran.notes.clone(),
+                error: None,
+            });
+        });
+        if let Err(e) = outcome {
+            let (l, c, n) = e.part;
+            if !a.json {
+                let source = text.lines().nth(l.saturating_sub(1)).unwrap_or("");
+                let pad = " ".repeat(c.saturating_sub(1));
+                eprintln!(
+                    "{file}:{l}:{c}: error: {}\n  | {source}\n  | {pad}{}\n  = in: {}",
+                    e.error,
+                    "^".repeat(n.max(1)),
+                    e.statement
+                );
+            }
+            log.push(Logged {
+                file: file.clone(),
+                line: l,
+                col: c,
+                statement: e.statement.clone(),
+                result: None,
+                notes: Vec::new(),
+                error: Some(e.error.to_string()),
+            });
+            failed = true;
+            break;
         }
     }
     if a.json {

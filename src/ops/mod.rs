@@ -7,6 +7,7 @@ pub mod generate;
 pub mod journal;
 pub mod parse;
 pub mod print;
+pub mod script;
 pub mod session;
 pub mod timing;
 

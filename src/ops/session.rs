@@ -177,7 +177,18 @@ impl<'s> Session<'s> {
     fn motion_value(&self, path: &Path) -> Result<MotionValue, ExecError> {
         match self.get(&path.0[0]) {
             Some(Value::Motion(m)) if path.0.len() == 1 => Ok(m.clone()),
-            _ => Err(self.unknown("motion", &path.to_string())),
+            _ => {
+                let stored = self.store.borrow().find(Some(Kind::Motion), &path.to_string()).ok().flatten();
+                if let Some(o) = stored {
+                    let on = self.store.borrow().load(o.id).map(|o| o.parents).unwrap_or_default();
+                    let from = on.iter().find(|p| p.kind == Kind::Model).map(|p| p.name.clone());
+                    return Err(ExecError::Other(format!(
+                        "{path} is a motion of the database, not yet of this session: GET {path} FROM {} first",
+                        from.unwrap_or_else(|| "its model".into())
+                    )));
+                }
+                Err(self.unknown("motion", &path.to_string()))
+            }
         }
     }
 
