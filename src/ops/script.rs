@@ -66,7 +66,7 @@ pub fn run(
     journal: &mut Journal,
     statements: &[Located],
     mut each: impl FnMut(&Ran, &Session),
-) -> Result<Vec<Ran>, StatementError> {
+) -> Result<Vec<Ran>, Box<StatementError>> {
     let mut done = Vec::new();
     for s in statements {
         let text = s.statement.to_string();
@@ -82,7 +82,7 @@ pub fn run(
                     .and_then(|w| Some((locate(&s.text, s.line, s.col, w)?, w.chars().count())))
                     .map(|((l, c), n)| (l, c, n))
                     .unwrap_or((s.line, s.col, s.text.split_whitespace().next().map_or(1, |w| w.chars().count())));
-                return Err(StatementError { line: s.line, col: s.col, statement: text, part, error });
+                return Err(Box::new(StatementError { line: s.line, col: s.col, statement: text, part, error }));
             }
         }
     }
