@@ -43,7 +43,7 @@ fn ops(c: &mut Criterion) {
             s.execute(&st.statement).unwrap();
         }
         match s.get("Maggie_kickingDog_rollingBall") {
-            Some(animdb::ops::session::Value::Graph(g)) => animdb::vrml::write(g),
+            Some(animdb::ops::session::Value::Graph(g)) => animdb::ops::generate::vrml(g),
             _ => panic!("no final scene"),
         }
     };

@@ -10,7 +10,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use super::chain::Chain;
 use super::solve::{Secondary, SolveOptions, solve};
 use crate::scene::attach::{find_target, unique_name};
-use crate::scene::eval::{EvalOptions, evaluate};
+use crate::scene::eval::{EvalOptions, Prepared};
 use crate::scene::hanim::{self, HAnim};
 use crate::scene::math;
 use crate::scene::motion::Motion;
@@ -133,32 +133,56 @@ fn fractions(scene: &Scene, m: &Motion, fps: f64) -> Vec<f64> {
     f
 }
 
-fn effector_path(scene: &Scene, m: &Motion, joint: NodeId, fr: &[f64], context: Option<f64>) -> Vec<Vector3<f64>> {
-    fr.iter()
-        .map(|f| {
-            let ev = evaluate(scene, f * m.duration, &EvalOptions { solo: Some(m.sensor), context });
-            let pl = ev.placements();
-            pl.iter()
-                .find(|p| p.node == joint)
-                .map(|p| {
-                    let c = ev.resolved(joint, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
-                    math::apply(&p.world, math::vec3(c))
-                })
-                .unwrap_or_else(Vector3::zeros)
-        })
-        .collect()
+/// The top-level node whose subtree holds what the motion moves: the model, with everything a chain
+/// of its joints needs to be placed.
+fn model_root(scene: &Scene, m: &Motion) -> Vec<NodeId> {
+    let targets = m.target_nodes();
+    let roots = scene.roots();
+    let found = roots.iter().copied().find(|r| {
+        let nodes: HashSet<NodeId> = crate::scene::edit::subtree(scene, *r).into_iter().collect();
+        targets.iter().any(|t| nodes.contains(t))
+    });
+    found.map(|r| vec![r]).unwrap_or(roots)
 }
 
-/// The limb end (a joint with no joint below it) that reaches furthest from where it starts during the
-/// motion: a kicking paw, not a wagging tail, whose path is longer but stays close.
+/// Where each of `joints` is at each fraction `fr` of the motion: one evaluation per frame, of the
+/// model only.
+fn paths(scene: &Scene, m: &Motion, joints: &[NodeId], fr: &[f64], context: Option<f64>) -> Vec<Vec<Vector3<f64>>> {
+    let roots = model_root(scene, m);
+    let mut out = vec![Vec::with_capacity(fr.len()); joints.len()];
+    let prepared = Prepared::new(scene);
+    for f in fr {
+        let ev = prepared.evaluate(f * m.duration, &EvalOptions { solo: Some(m.sensor), context });
+        let pl = ev.placements_from(&roots);
+        for (path, joint) in out.iter_mut().zip(joints) {
+            let at = pl.iter().find(|p| p.node == *joint).map(|p| {
+                let c = ev.resolved(*joint, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
+                math::apply(&p.world, math::vec3(c))
+            });
+            path.push(at.unwrap_or_else(Vector3::zeros));
+        }
+    }
+    out
+}
+
+fn effector_path(scene: &Scene, m: &Motion, joint: NodeId, fr: &[f64], context: Option<f64>) -> Vec<Vector3<f64>> {
+    paths(scene, m, &[joint], fr, context).pop().unwrap_or_default()
+}
+
+/// The limb end (a joint with no joint below it) of the model the motion moves that reaches furthest
+/// from where it starts during the motion: a kicking paw, not a wagging tail, whose path is longer but
+/// stays close.
 pub fn infer_end_effector(scene: &Scene, m: &Motion) -> Option<NodeId> {
-    let joints = all_joints(scene);
+    let model: HashSet<NodeId> =
+        model_root(scene, m).into_iter().flat_map(|r| crate::scene::edit::subtree(scene, r)).collect();
+    let joints: Vec<NodeId> = all_joints(scene).into_iter().filter(|j| model.contains(j)).collect();
     let has_child: HashSet<NodeId> = joints.iter().filter_map(|j| parent_joint(scene, *j)).collect();
     let ends: Vec<NodeId> = joints.iter().copied().filter(|j| !has_child.contains(j)).collect();
     let fr = fractions(scene, m, 15.0);
+    let all = paths(scene, m, &ends, &fr, None);
     ends.into_iter()
-        .map(|j| {
-            let path = effector_path(scene, m, j, &fr, None);
+        .zip(all)
+        .map(|(j, path)| {
             let reach = path.first().map(|a| path.iter().map(|p| (p - a).norm()).fold(0.0, f64::max));
             (j, reach.unwrap_or(0.0))
         })
@@ -218,6 +242,8 @@ pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Ret
     }
     let chain_names: Vec<String> = chain_nodes.iter().map(|n| joint_name(scene, *n)).collect();
     let fr = fractions(scene, m, opts.fps);
+    let roots = model_root(scene, m);
+    let prepared = Prepared::new(scene);
     let original = effector_path(scene, m, end, &fr, opts.context);
     let ck = match opts.contact {
         Some(c) => fr.iter().position(|f| *f >= c.clamp(1e-6, 1.0) - 1e-9).unwrap_or(fr.len() - 1),
@@ -244,8 +270,8 @@ pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Ret
     let mut correction: Option<Vec<UnitQuaternion<f64>>> = None;
     let solve_opts = SolveOptions::default();
     for (k, f) in fr.iter().enumerate() {
-        let ev = evaluate(scene, f * m.duration, &EvalOptions { solo: Some(m.sensor), context: opts.context });
-        let pl = ev.placements();
+        let ev = prepared.evaluate(f * m.duration, &EvalOptions { solo: Some(m.sensor), context: opts.context });
+        let pl = ev.placements_from(&roots);
         let mut chain = Chain::between(&ev, &pl, root, end, Vector3::zeros())?;
         let orig = chain.rotations();
         // Warm start: the correction the previous frame needed, applied to this frame's posture.

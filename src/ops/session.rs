@@ -138,7 +138,9 @@ impl<'s> Session<'s> {
     }
 
     fn node_unknown(&self, scene: &Scene, name: &str, in_scene: &str) -> ExecError {
-        let names: Vec<String> = scene.def_index().keys().map(|k| k.to_string()).collect();
+        // Sorted, so that of two names as close the same one is offered every time.
+        let mut names: Vec<String> = scene.def_index().keys().map(|k| k.to_string()).collect();
+        names.sort();
         ExecError::Unknown {
             what: "node",
             name: format!("{name} in {in_scene}"),

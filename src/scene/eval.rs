@@ -135,20 +135,53 @@ pub fn interpolate(kind: Builtin, key: &FieldValue, key_value: &FieldValue, f: f
 
 /// Runs the clocks to time `t` and propagates their events along the ROUTEs.
 pub fn evaluate<'s>(scene: &'s Scene, t: f64, opts: &EvalOptions) -> Evaluation<'s> {
-    let mut ev = Evaluation { scene, time: t, overrides: HashMap::new() };
-    let routes = scene.routes();
-    let mut by_source: HashMap<(NodeId, &str), Vec<usize>> = HashMap::new();
-    for (k, r) in routes.iter().enumerate() {
-        by_source.entry((r.from, event_base(&r.from_field))).or_default().push(k);
+    Prepared::new(scene).evaluate(t, opts)
+}
+
+/// What evaluation needs of a scene whatever the time: its clocks and its ROUTEs by source. Made once
+/// for a run of evaluations of one scene (the frames of a retarget, of a preview's playback).
+pub struct Prepared<'s> {
+    scene: &'s Scene,
+    sensors: Vec<NodeId>,
+    routes: Vec<&'s super::Route>,
+    by_source: HashMap<(NodeId, &'s str), Vec<usize>>,
+}
+
+impl<'s> Prepared<'s> {
+    pub fn new(scene: &'s Scene) -> Prepared<'s> {
+        let routes = scene.routes();
+        let mut by_source: HashMap<(NodeId, &str), Vec<usize>> = HashMap::new();
+        for (k, r) in routes.iter().enumerate() {
+            by_source.entry((r.from, event_base(&r.from_field))).or_default().push(k);
+        }
+        let sensors =
+            scene.reachable().into_iter().filter(|id| scene.node(*id).builtin() == Some(Builtin::TimeSensor)).collect();
+        Prepared { scene, sensors, routes, by_source }
     }
+
+    pub fn evaluate(&self, t: f64, opts: &EvalOptions) -> Evaluation<'s> {
+        let scene = self.scene;
+        let (routes, by_source) = (&self.routes, &self.by_source);
+        let mut ev = Evaluation { scene, time: t, overrides: HashMap::new() };
+        run_events(&mut ev, &self.sensors, routes, by_source, t, opts);
+        ev
+    }
+}
+
+fn run_events<'s>(
+    ev: &mut Evaluation<'s>,
+    sensors: &[NodeId],
+    routes: &[&'s super::Route],
+    by_source: &HashMap<(NodeId, &'s str), Vec<usize>>,
+    t: f64,
+    opts: &EvalOptions,
+) {
+    let scene = ev.scene;
     let mut queue: VecDeque<(NodeId, String, FieldValue)> = VecDeque::new();
     // Where two clocks drive one field, the one that sent last wins, as in a browser: a stopped clock's
     // last event is at its stop, a running one's now; of two running, the one started later.
     let mut running: Vec<(f64, f64, NodeId, f64, bool)> = Vec::new();
-    for id in scene.reachable() {
-        if scene.node(id).builtin() != Some(Builtin::TimeSensor) {
-            continue;
-        }
+    for &id in sensors {
         let (run, at, solo) = match (opts.solo, opts.context) {
             (Some(s), Some(tc)) if s != id => (Run::of(scene, id, &EvalOptions::default()), tc, false),
             (Some(s), _) => (Run::of(scene, id, opts), t, s == id),
@@ -200,7 +233,6 @@ pub fn evaluate<'s>(scene: &'s Scene, t: f64, opts: &EvalOptions) -> Evaluation<
             queue.push_back((r.to, field, value));
         }
     }
-    ev
 }
 
 /// Events carry the sender's type; a receiver declared with a compatible type gets it in its own.
@@ -262,9 +294,14 @@ impl Evaluation<'_> {
 
     /// Every node in the world with its world transform, depth first in file order.
     pub fn placements(&self) -> Vec<Placement> {
+        self.placements_from(&self.scene.roots())
+    }
+
+    /// The placements under some top-level nodes only: a model looked at without the rest of its scene.
+    pub fn placements_from(&self, roots: &[NodeId]) -> Vec<Placement> {
         let mut out = Vec::new();
         let mut path = Vec::new();
-        for id in self.scene.roots() {
+        for &id in roots {
             self.place(id, Mat4::identity(), None, &[], &mut out, &mut path);
         }
         out
