@@ -12,7 +12,7 @@ use crate::scene::eval::{EvalOptions, evaluate};
 use crate::scene::hanim::{self, JointRef};
 use crate::scene::math;
 use crate::scene::motion::Motion;
-use crate::scene::{Builtin, Field, FieldValue, Node, NodeId, NodeKind, Route, Scene, Statement};
+use crate::scene::{Builtin, Field, FieldValue, Node, NodeId, NodeKind, Scene, Statement};
 
 struct Skeleton {
     joints: Vec<JointRef>,
@@ -220,18 +220,7 @@ pub fn transfer(source: &Scene, m: &Motion, target: &Scene, mapping: &Mapping, f
     let g = out.add_node(g);
     out.statements.push(Statement::Node(g));
     for (i, node, field) in routes {
-        out.statements.push(Statement::Route(Route {
-            from: clock,
-            from_field: "fraction_changed".into(),
-            to: i,
-            to_field: "set_fraction".into(),
-        }));
-        out.statements.push(Statement::Route(Route {
-            from: i,
-            from_field: "value_changed".into(),
-            to: node,
-            to_field: field.into(),
-        }));
+        out.route_channel(clock, i, node, field);
     }
     Transferred { scene: out, sensor: clock, scale }
 }

@@ -241,18 +241,7 @@ pub fn one_clock(scene: &Scene) -> Scene {
         node.fields.push(Field { name: "keyValue".into(), value: key_value });
         let id = out.add_node(node);
         out.statements.push(Statement::Node(id));
-        out.statements.push(Statement::Route(Route {
-            from: master,
-            from_field: "fraction_changed".into(),
-            to: id,
-            to_field: "set_fraction".into(),
-        }));
-        out.statements.push(Statement::Route(Route {
-            from: id,
-            from_field: "value_changed".into(),
-            to: d.node,
-            to_field: d.to_field.clone(),
-        }));
+        out.route_channel(master, id, d.node, &d.to_field);
     }
     out
 }

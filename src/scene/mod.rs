@@ -269,6 +269,17 @@ impl Scene {
         self.def_index().get(name).copied()
     }
 
+    /// The two ROUTEs of the paper's Fig. 17(b) that put an interpolator on a clock and on what it
+    /// drives: `clock.fraction_changed → interpolator.set_fraction`, `interpolator.value_changed →
+    /// target.to_field`.
+    pub fn route_channel(&mut self, clock: NodeId, interpolator: NodeId, target: NodeId, to_field: &str) {
+        let route = |from, from_field: &str, to, to_field: &str| {
+            Statement::Route(Route { from, from_field: from_field.into(), to, to_field: to_field.into() })
+        };
+        self.statements.push(route(clock, "fraction_changed", interpolator, "set_fraction"));
+        self.statements.push(route(interpolator, "value_changed", target, to_field));
+    }
+
     /// Every ROUTE of the top-level name space: top-level ones and those written inside node bodies.
     pub fn routes(&self) -> Vec<&Route> {
         let top = self.statements.iter();
