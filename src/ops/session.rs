@@ -55,7 +55,8 @@ pub struct Session<'s> {
     /// A dry run (a preview) reads the database and writes no file and no object.
     pub dry: bool,
     /// Named results, in the order they were made; a name made again replaces the older value.
-    pub results: Vec<(String, Value)>,
+    /// Shared, so that the copy a statement works on (and a preview) costs a pointer per result.
+    pub results: Vec<(String, std::rc::Rc<Value>)>,
     /// Frames per second of WHEN windows.
     pub fps: f64,
     /// The scene a name without one refers to: the last scene a statement made or changed.
@@ -82,7 +83,7 @@ impl<'s> Session<'s> {
     }
 
     pub fn get(&self, name: &str) -> Option<&Value> {
-        self.results.iter().rev().find(|(n, _)| n == name).map(|(_, v)| v)
+        self.results.iter().rev().find(|(n, _)| n == name).map(|(_, v)| &**v)
     }
 
     fn put(&mut self, name: String, value: Value) {
@@ -90,7 +91,7 @@ impl<'s> Session<'s> {
             self.current = Some(name.clone());
         }
         self.results.retain(|(n, _)| n != &name);
-        self.results.push((name, value));
+        self.results.push((name, std::rc::Rc::new(value)));
     }
 
     fn unknown(&self, what: &'static str, name: &str) -> ExecError {
