@@ -108,15 +108,19 @@ fn joint_name(scene: &Scene, id: NodeId) -> String {
     n.field("name").and_then(|v| v.as_str()).map(str::to_string).or_else(|| n.def.clone()).unwrap_or_default()
 }
 
-/// The joint above `id` in the scene graph (through Segments and grouping nodes).
-fn parent_joint(scene: &Scene, id: NodeId) -> Option<NodeId> {
+/// The joint above each joint in the scene graph (through Segments and grouping nodes), from one walk
+/// of each humanoid and top-level node.
+fn joint_parents(scene: &Scene) -> std::collections::HashMap<NodeId, NodeId> {
+    let mut out = std::collections::HashMap::new();
     for h in hanim::humanoids(scene).into_iter().chain(scene.roots()) {
         let joints = hanim::joints_under(scene, h);
-        if let Some(j) = joints.iter().find(|j| j.node == id) {
-            return j.parent.map(|p| joints[p].node);
+        for j in &joints {
+            if let Some(p) = j.parent {
+                out.entry(j.node).or_insert(joints[p].node);
+            }
         }
     }
-    None
+    out
 }
 
 fn all_joints(scene: &Scene) -> Vec<NodeId> {
@@ -165,10 +169,6 @@ fn paths(scene: &Scene, m: &Motion, joints: &[NodeId], fr: &[f64], context: Opti
     out
 }
 
-fn effector_path(scene: &Scene, m: &Motion, joint: NodeId, fr: &[f64], context: Option<f64>) -> Vec<Vector3<f64>> {
-    paths(scene, m, &[joint], fr, context).pop().unwrap_or_default()
-}
-
 /// The limb end (a joint with no joint below it) of the model the motion moves that reaches furthest
 /// from where it starts during the motion: a kicking paw, not a wagging tail, whose path is longer but
 /// stays close.
@@ -176,7 +176,8 @@ pub fn infer_end_effector(scene: &Scene, m: &Motion) -> Option<NodeId> {
     let model: HashSet<NodeId> =
         model_root(scene, m).into_iter().flat_map(|r| crate::scene::edit::subtree(scene, r)).collect();
     let joints: Vec<NodeId> = all_joints(scene).into_iter().filter(|j| model.contains(j)).collect();
-    let has_child: HashSet<NodeId> = joints.iter().filter_map(|j| parent_joint(scene, *j)).collect();
+    let parents = joint_parents(scene);
+    let has_child: HashSet<NodeId> = joints.iter().filter_map(|j| parents.get(j).copied()).collect();
     let ends: Vec<NodeId> = joints.iter().copied().filter(|j| !has_child.contains(j)).collect();
     let fr = fractions(scene, m, 15.0);
     let all = paths(scene, m, &ends, &fr, None);
@@ -205,7 +206,7 @@ fn smoothstep(x: f64) -> f64 {
 }
 
 /// The end effector named, or the one inferred.
-fn end_effector(scene: &Scene, m: &Motion, name: Option<&str>) -> Result<NodeId, RetargetError> {
+pub fn end_effector(scene: &Scene, m: &Motion, name: Option<&str>) -> Result<NodeId, RetargetError> {
     match name {
         Some(name) => find_target(scene, None, name).ok_or_else(|| {
             let names: Vec<String> = all_joints(scene).iter().map(|j| joint_name(scene, *j)).collect();
@@ -218,36 +219,78 @@ fn end_effector(scene: &Scene, m: &Motion, name: Option<&str>) -> Result<NodeId,
     }
 }
 
-/// The fraction of the motion at which the end effector is furthest from where it starts: the contact
-/// [`retarget`] infers when none is given.
+/// What a retarget needs before it knows its target: the limb, and each frame's chain in the motion's
+/// own posture, from one evaluation of the model per frame. Made once, it serves both the contact (which
+/// decides where a target is measured) and the retarget.
+pub struct Plan {
+    end: NodeId,
+    chain_nodes: Vec<NodeId>,
+    chain_names: Vec<String>,
+    fr: Vec<f64>,
+    chains: Vec<Chain>,
+    /// The end effector's path in the original motion.
+    original: Vec<Vector3<f64>>,
+}
+
+impl Plan {
+    /// The limb `opts.end_effector` names (or the one inferred) with `opts.chain_joints` joints above it.
+    pub fn new(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Plan, RetargetError> {
+        let end = end_effector(scene, m, opts.end_effector.as_deref())?;
+        let mut root = end;
+        let mut chain_nodes = vec![end];
+        let parents = joint_parents(scene);
+        for _ in 0..opts.chain_joints.max(1) {
+            match parents.get(&root) {
+                Some(&p) => {
+                    root = p;
+                    chain_nodes.insert(0, p);
+                }
+                None => break,
+            }
+        }
+        let chain_names = chain_nodes.iter().map(|n| joint_name(scene, *n)).collect();
+        let fr = fractions(scene, m, opts.fps);
+        let roots = model_root(scene, m);
+        let prepared = Prepared::new(scene);
+        let mut chains = Vec::with_capacity(fr.len());
+        let mut original = Vec::with_capacity(fr.len());
+        for f in &fr {
+            let ev = prepared.evaluate(f * m.duration, &EvalOptions { solo: Some(m.sensor), context: opts.context });
+            let chain = Chain::between(&ev, &ev.placements_from(&roots), root, end, Vector3::zeros())?;
+            original.push(chain.forward().1);
+            chains.push(chain);
+        }
+        Ok(Plan { end, chain_nodes, chain_names, fr, chains, original })
+    }
+
+    /// The fraction of the motion at which the end effector is furthest from where it starts: the
+    /// contact [`retarget`] infers when none is given.
+    pub fn inferred_contact(&self) -> f64 {
+        self.fr[contact_frame(&self.original)]
+    }
+}
+
+/// The contact [`retarget`] infers for these options.
 pub fn inferred_contact(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<f64, RetargetError> {
-    let end = end_effector(scene, m, opts.end_effector.as_deref())?;
-    let fr = fractions(scene, m, opts.fps);
-    Ok(fr[contact_frame(&effector_path(scene, m, end, &fr, opts.context))])
+    Ok(Plan::new(scene, m, opts)?.inferred_contact())
 }
 
 /// Retargets motion `m` of `scene` so that its end effector reaches `opts.target` at the contact frame.
 pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Retargeted, RetargetError> {
-    let end = end_effector(scene, m, opts.end_effector.as_deref())?;
-    let mut root = end;
-    let mut chain_nodes = vec![end];
-    for _ in 0..opts.chain_joints.max(1) {
-        match parent_joint(scene, root) {
-            Some(p) => {
-                root = p;
-                chain_nodes.insert(0, p);
-            }
-            None => break,
-        }
-    }
-    let chain_names: Vec<String> = chain_nodes.iter().map(|n| joint_name(scene, *n)).collect();
-    let fr = fractions(scene, m, opts.fps);
-    let roots = model_root(scene, m);
-    let prepared = Prepared::new(scene);
-    let original = effector_path(scene, m, end, &fr, opts.context);
+    retarget_planned(scene, m, &Plan::new(scene, m, opts)?, opts)
+}
+
+/// [`retarget`] on a plan made for the same scene, motion and options (the target aside).
+pub fn retarget_planned(
+    scene: &Scene,
+    m: &Motion,
+    plan: &Plan,
+    opts: &RetargetOptions,
+) -> Result<Retargeted, RetargetError> {
+    let Plan { end, chain_nodes, chain_names, fr, chains, original } = plan;
     let ck = match opts.contact {
         Some(c) => fr.iter().position(|f| *f >= c.clamp(1e-6, 1.0) - 1e-9).unwrap_or(fr.len() - 1),
-        None => contact_frame(&original),
+        None => contact_frame(original),
     };
     let offset = opts.target - original[ck];
     // The correction grows while the limb sets off for the contact: from the last frame before it where
@@ -270,9 +313,7 @@ pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Ret
     let mut correction: Option<Vec<UnitQuaternion<f64>>> = None;
     let solve_opts = SolveOptions::default();
     for (k, f) in fr.iter().enumerate() {
-        let ev = prepared.evaluate(f * m.duration, &EvalOptions { solo: Some(m.sensor), context: opts.context });
-        let pl = ev.placements_from(&roots);
-        let mut chain = Chain::between(&ev, &pl, root, end, Vector3::zeros())?;
+        let mut chain = chains[k].clone();
         let orig = chain.rotations();
         // Warm start: the correction the previous frame needed, applied to this frame's posture.
         if let Some(c) = &correction {
@@ -323,7 +364,7 @@ pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Ret
         let values: Vec<[f32; 4]> = solved.iter().map(|r| math::rotation(&r[li])).collect();
         write_rotation_keys(&mut out, m, *node, &keys, values);
     }
-    Ok(Retargeted { scene: out, end_effector: joint_name(scene, end), chain: chain_names, frames, warnings })
+    Ok(Retargeted { scene: out, end_effector: joint_name(scene, *end), chain: chain_names.clone(), frames, warnings })
 }
 
 /// Sets the keys of the OrientationInterpolator of `m` that drives `node`'s rotation, making one if

@@ -2,7 +2,7 @@
 //! squares, which stays finite near singularities; the null-space projector uses the true pseudo-inverse
 //! from the SVD, so the secondary tasks (gradients of costs) never disturb the main task to first order.
 
-use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, UnitQuaternion, Vector3};
 
 use super::chain::Chain;
 
@@ -69,14 +69,46 @@ pub fn dls(j: &DMatrix<f64>, damping: f64) -> DMatrix<f64> {
     out
 }
 
+/// The smallest eigenvalue of a symmetric 3 × 3 matrix, in closed form (Smith, 1961): the solver asks
+/// for it on every iteration, where an iterative decomposition would cost more than the step itself.
+fn smallest_eigenvalue(a: &Matrix3<f64>) -> f64 {
+    let p1 = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
+    if p1 == 0.0 {
+        return a[(0, 0)].min(a[(1, 1)]).min(a[(2, 2)]);
+    }
+    let q = a.trace() / 3.0;
+    let p2 = (a[(0, 0)] - q).powi(2) + (a[(1, 1)] - q).powi(2) + (a[(2, 2)] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    let b = (a - Matrix3::identity() * q) / p;
+    let phi = (b.determinant() / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos()
+}
+
+/// JJᵀ of a 3-row Jacobian and its smallest eigenvalue (σ²_min of J): what both the damped step and the
+/// null-space projector are built from.
+pub struct Gram {
+    jjt: Matrix3<f64>,
+    smin2: f64,
+}
+
+impl Gram {
+    pub fn of(j: &DMatrix<f64>) -> Gram {
+        let jjt: Matrix3<f64> = (j * j.transpose()).fixed_view::<3, 3>(0, 0).into_owned();
+        let smin2 = smallest_eigenvalue(&jjt).max(0.0);
+        Gram { jjt, smin2 }
+    }
+}
+
 /// The damped least-squares step Jᵀ(JJᵀ + λ²I)⁻¹ e for a 3-row Jacobian, through a 3 × 3 solve; λ grows
 /// only as the smallest singular value of J nears zero (the same rule as [`dls`]).
 pub fn dls_step(j: &DMatrix<f64>, e: &Vector3<f64>, damping: f64) -> DVector<f64> {
-    let jjt: nalgebra::Matrix3<f64> = (j * j.transpose()).fixed_view::<3, 3>(0, 0).into_owned();
-    let smin2 = jjt.symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min).max(0.0);
+    dls_step_with(j, &Gram::of(j), e, damping)
+}
+
+fn dls_step_with(j: &DMatrix<f64>, g: &Gram, e: &Vector3<f64>, damping: f64) -> DVector<f64> {
     let eps = damping.max(1e-9);
-    let lambda2 = if smin2 < eps * eps { damping * damping * (1.0 - smin2 / (eps * eps)) } else { 0.0 };
-    let a = jjt + nalgebra::Matrix3::identity() * lambda2.max(1e-12);
+    let lambda2 = if g.smin2 < eps * eps { damping * damping * (1.0 - g.smin2 / (eps * eps)) } else { 0.0 };
+    let a = g.jjt + Matrix3::identity() * lambda2.max(1e-12);
     match a.cholesky() {
         Some(ch) => j.transpose() * DVector::from_column_slice(ch.solve(e).as_slice()),
         None => dls(j, damping) * DVector::from_column_slice(e.as_slice()),
@@ -85,7 +117,24 @@ pub fn dls_step(j: &DMatrix<f64>, e: &Vector3<f64>, damping: f64) -> DVector<f64
 
 /// The null-space projector I − J⁺J.
 pub fn null_projector(j: &DMatrix<f64>) -> DMatrix<f64> {
+    null_projector_with(j, &Gram::of(j))
+}
+
+/// With J of full row rank J⁺ = Jᵀ(JJᵀ)⁻¹, a 3 × 3 solve; only a Jacobian close to losing a rank needs
+/// the SVD, whose cut-off decides which directions count as lost.
+fn null_projector_with(j: &DMatrix<f64>, g: &Gram) -> DMatrix<f64> {
     let n = j.ncols();
+    if g.smin2 > 1e-10
+        && let Some(ch) = g.jjt.cholesky()
+    {
+        let mut x = j.clone();
+        for mut c in x.column_iter_mut() {
+            let v = ch.solve(&Vector3::new(c[0], c[1], c[2]));
+            c.copy_from(&v);
+        }
+        // x = (JJᵀ)⁻¹J, so Jᵀx = J⁺J.
+        return DMatrix::identity(n, n) - j.transpose() * x;
+    }
     DMatrix::identity(n, n) - pinv(j, 1e-9) * j
 }
 
@@ -125,6 +174,43 @@ fn limits_gradient(chain: &Chain, out: &mut DVector<f64>, weight: f64) {
     }
 }
 
+/// The sum of the soft costs' weights: the curvature of their sum, each being about a unit quadratic in
+/// the angles near its minimum.
+fn soft_weight(tasks: &[Secondary]) -> f64 {
+    tasks
+        .iter()
+        .map(|t| match t {
+            Secondary::Posture { weight, .. } | Secondary::Limits { weight } => *weight,
+            Secondary::Height { .. } => 0.0,
+        })
+        .sum()
+}
+
+/// Counts the iterations since the error last fell by a micrometre: a target out of reach stops the
+/// error falling long before the iterations run out.
+struct Stall {
+    best: f64,
+    since: usize,
+}
+
+impl Stall {
+    const STEPS: usize = 20;
+
+    fn new() -> Stall {
+        Stall { best: f64::INFINITY, since: 0 }
+    }
+
+    fn stalled(&mut self, err: f64) -> bool {
+        if err < self.best - 1e-6 {
+            self.best = err;
+            self.since = 0;
+        } else {
+            self.since += 1;
+        }
+        self.since >= Self::STEPS
+    }
+}
+
 /// The gradient of the soft secondary costs (posture, limits) with respect to the chain's angles.
 pub fn secondary_gradient(chain: &Chain, tasks: &[Secondary]) -> DVector<f64> {
     let mut g = DVector::zeros(chain.dof());
@@ -137,6 +223,10 @@ pub fn secondary_gradient(chain: &Chain, tasks: &[Secondary]) -> DVector<f64> {
     }
     g
 }
+
+/// A soft cost whose step is smaller than this (radians) has settled: what is left of it is a few
+/// hundredths of a degree.
+const SETTLED: f64 = 1e-4;
 
 /// Height margin: a kept joint is pushed this far past its limit, so the limit holds between keys too.
 const MARGIN: f64 = 0.005;
@@ -186,7 +276,16 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
     let mut last_error = f64::INFINITY;
     let mut best = (f64::INFINITY, chain.rotations());
     let n_dof = chain.dof();
+    // The soft costs take Newton steps in the null space (their gradient over their curvature), so the
+    // posture settles in a few iterations whatever its weight; the weights only share the step out.
+    // Height tasks are held to first order only, and steps that long would carry a kept joint past its
+    // margin at the second: with them the soft costs keep their plain gradient steps.
+    let has_heights = tasks.iter().any(|t| matches!(t, Secondary::Height { .. }));
+    let curvature = if has_heights { 1.0 } else { soft_weight(tasks).max(1e-9) };
+    let mut stall = Stall::new();
+    let mut used = 0;
     for it in 0..opts.max_iterations {
+        used = it + 1;
         let (effector, j) = chain.effector_and_jacobian();
         let e = target - effector;
         let err = e.norm();
@@ -197,6 +296,9 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
             }
             if err <= opts.tolerance {
                 return Solution { iterations: it, error: err, reached: true };
+            }
+            if stall.stalled(err) {
+                break;
             }
             let step = if err > opts.max_step { e * (opts.max_step / err) } else { e };
             if !turn(chain, dls_step(&j, &step, opts.damping)) {
@@ -209,8 +311,9 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
             best = (err, chain.rotations());
         }
         let step = if err > opts.max_step { e * (opts.max_step / err) } else { e };
-        let main = dls_step(&j, &step, opts.damping);
-        let n = null_projector(&j);
+        let gram = Gram::of(&j);
+        let main = dls_step_with(&j, &gram, &step, opts.damping);
+        let n = null_projector_with(&j, &gram);
         // Δz of eq. (1): first the height tasks, solved exactly within the null space of the main one
         // (the Δz minimising their error), then the soft costs in what null space is left.
         let mut dz = DVector::zeros(n_dof);
@@ -229,10 +332,10 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
             dz += d2;
             rest = &n - pinv(&a, 1e-9) * &a;
         }
-        let soft = &rest * (-secondary_gradient(chain, tasks) * gain);
+        let soft = &rest * (-secondary_gradient(chain, tasks) * (gain / curvature));
         // A height task held within a hundredth of a millimetre of its margin has nothing left to do.
         let heights_done = heights.as_ref().is_none_or(|(_, want)| want.amax() < 1e-5);
-        let idle = heights_done && soft.norm() < 1e-6;
+        let idle = heights_done && soft.norm() < SETTLED;
         if err <= opts.tolerance && idle {
             return Solution { iterations: it, error: err, reached: true };
         }
@@ -245,18 +348,74 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
             gain = (gain * 1.5).min(1.0);
         }
         last_error = err;
+        // Out of reach, with nothing left for the soft costs to do: more iterations change nothing.
+        if stall.stalled(err) && err > opts.tolerance && soft.norm() < SETTLED && heights_done {
+            break;
+        }
         if !turn(chain, main + dz + soft) {
             break;
         }
     }
     // Out of iterations with the target missed: the main task comes first, so finish it alone.
     if !tasks.is_empty() && (target - chain.forward().1).norm() > opts.accept {
-        return solve(chain, target, &[], opts);
+        let alone = solve(chain, target, &[], opts);
+        return Solution { iterations: used + alone.iterations, ..alone };
     }
     // Keep the pose if it reaches, else the closest one seen.
     if (target - chain.forward().1).norm() > opts.accept && best.0.is_finite() {
         chain.set_rotations(&best.1);
     }
     let err = (target - chain.forward().1).norm();
-    Solution { iterations: opts.max_iterations, error: err, reached: err <= opts.accept }
+    Solution { iterations: used, error: err, reached: err <= opts.accept }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn jacobians() -> Vec<DMatrix<f64>> {
+        // Full rank, nearly singular (a stretched arm) and rank-deficient Jacobians.
+        let mut out = Vec::new();
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for n in [3, 4, 6, 7] {
+            for _ in 0..20 {
+                out.push(DMatrix::from_fn(3, n, |_, _| rnd()));
+            }
+        }
+        let mut flat = DMatrix::from_fn(3, 6, |_, _| rnd());
+        let r0 = flat.row(0).into_owned();
+        flat.set_row(2, &(r0 * 2.0));
+        out.push(flat.clone());
+        flat[(2, 0)] += 1e-4;
+        out.push(flat);
+        out
+    }
+
+    #[test]
+    fn the_closed_form_smallest_eigenvalue_is_the_decomposition_s() {
+        for j in jacobians() {
+            let jjt: Matrix3<f64> = (&j * j.transpose()).fixed_view::<3, 3>(0, 0).into_owned();
+            let want = jjt.symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min);
+            let got = smallest_eigenvalue(&jjt);
+            assert!((got - want).abs() < 1e-9 * jjt.norm().max(1.0), "{got} vs {want}");
+        }
+        assert_eq!(smallest_eigenvalue(&Matrix3::from_diagonal(&Vector3::new(3.0, 0.5, 2.0))), 0.5);
+    }
+
+    #[test]
+    fn the_projector_from_the_3_by_3_solve_is_the_svd_s() {
+        for j in jacobians() {
+            let n = j.ncols();
+            let want = DMatrix::identity(n, n) - pinv(&j, 1e-9) * &j;
+            let got = null_projector(&j);
+            assert!((&got - &want).norm() < 1e-6, "{}", (&got - &want).norm());
+            // It projects: P² = P, and J P = 0.
+            assert!((&got * &got - &got).norm() < 1e-6);
+            assert!((&j * &got).norm() < 1e-6);
+        }
+    }
 }

@@ -420,11 +420,9 @@ impl<'s> Session<'s> {
                     context,
                     ..Default::default()
                 };
-                let contact = match opts.contact {
-                    Some(c) => c,
-                    None => crate::ik::retarget::inferred_contact(&scene, m, &opts)
-                        .map_err(|e| ExecError::Other(e.to_string()))?,
-                };
+                let plan =
+                    crate::ik::retarget::Plan::new(&scene, m, &opts).map_err(|e| ExecError::Other(e.to_string()))?;
+                let contact = opts.contact.unwrap_or_else(|| plan.inferred_contact());
                 opts.contact = Some(contact);
                 // The point is given from the target object where it is at the contact, when the scene has
                 // an object of that name.
@@ -446,7 +444,8 @@ impl<'s> Session<'s> {
                 let offset =
                     point.map(|p| nalgebra::Vector3::new(p[0], p[1], p[2])).unwrap_or_else(nalgebra::Vector3::zeros);
                 opts.target = base + offset;
-                let r = crate::ik::retarget::retarget(&scene, m, &opts).map_err(|e| ExecError::Other(e.to_string()))?;
+                let r = crate::ik::retarget::retarget_planned(&scene, m, &plan, &opts)
+                    .map_err(|e| ExecError::Other(e.to_string()))?;
                 let t = opts.target;
                 self.notes.push(format!(
                     "{} (turning {}) reaches ({:.3}, {:.3}, {:.3}) at {:.3} s of {}",

@@ -246,17 +246,22 @@ impl Scene {
 
     /// The nodes a node contains, through every SFNode / MFNode field (and a Script's SFNode fields).
     pub fn children_of(&self, id: NodeId) -> Vec<NodeId> {
-        let node = self.node(id);
         let mut out = Vec::new();
-        for f in &node.fields {
-            f.value.for_each_node(|c| out.push(c));
+        self.for_each_child(id, |c| out.push(c));
+        out
+    }
+
+    /// [`Scene::children_of`] without the list.
+    pub fn for_each_child(&self, id: NodeId, mut f: impl FnMut(NodeId)) {
+        let node = self.node(id);
+        for field in &node.fields {
+            field.value.for_each_node(&mut f);
         }
         for d in &node.decls {
             if let Some(v) = &d.value {
-                v.for_each_node(|c| out.push(c));
+                v.for_each_node(&mut f);
             }
         }
-        out
     }
 
     /// The top-level DEF names and the nodes they name (a name DEFined twice names its last node).
@@ -295,16 +300,19 @@ impl Scene {
     /// Every node reachable from the top-level statements, each once, in depth-first file order.
     pub fn reachable(&self) -> Vec<NodeId> {
         let mut out = Vec::new();
-        let mut seen = std::collections::HashSet::new();
+        let mut seen = vec![false; self.nodes.len()];
         let mut stack: Vec<NodeId> = self.roots().into_iter().rev().collect();
+        let mut kids = Vec::new();
         while let Some(id) = stack.pop() {
-            if !seen.insert(id) {
-                continue;
+            match seen.get_mut(id.0 as usize) {
+                Some(s) if !*s => *s = true,
+                _ => continue,
             }
             out.push(id);
-            let mut kids = self.children_of(id);
-            kids.reverse();
-            stack.extend(kids);
+            // Children go on the stack last first, so that they come off it in file order.
+            kids.clear();
+            self.for_each_child(id, |c| kids.push(c));
+            stack.extend(kids.iter().rev());
         }
         out
     }
