@@ -1,11 +1,11 @@
 //! Scene graphs out of the database: a scene or a model as stored; a motion on its model.
 
-use super::{ChannelRow, DbError, Kind, Object, ObjectId, Result, Store};
+use super::{ChannelRow, DbError, Kind, ObjectId, Result, Source, Store};
 use crate::scene::Scene;
 use crate::scene::attach::{Binding, attach_motion};
 use crate::vrml;
 
-pub fn parse_stored(o: &Object) -> Result<Scene> {
+pub fn parse_stored(o: &Source) -> Result<Scene> {
     vrml::read_str(&o.vrml).map(|p| p.scene).map_err(|e| {
         DbError::Invalid(format!("{} {} v{}: stored VRML does not read: {e}", o.info.kind, o.info.name, o.info.version))
     })
@@ -21,10 +21,10 @@ pub fn bindings(channels: &[ChannelRow]) -> Vec<Binding> {
 /// A model with all its motions on it (each on its own TimeSensor), for the operations that take motions
 /// from models (`GET walking FROM Nancy`).
 pub fn model_with_motions(store: &dyn Store, id: ObjectId) -> Result<Scene> {
-    let o = store.load(id)?;
+    let o = store.source(id)?;
     let mut scene = parse_stored(&o)?;
     for m in o.children.iter().filter(|c| c.kind == Kind::Motion) {
-        let motion = store.load(m.id)?;
+        let motion = store.source(m.id)?;
         attach_motion(&mut scene, &parse_stored(&motion)?, &bindings(&motion.channels), None);
     }
     Ok(scene)
@@ -32,7 +32,7 @@ pub fn model_with_motions(store: &dyn Store, id: ObjectId) -> Result<Scene> {
 
 /// The scene graph an object stands for, ready to write or play.
 pub fn assemble(store: &dyn Store, id: ObjectId) -> Result<Scene> {
-    let o = store.load(id)?;
+    let o = store.source(id)?;
     match o.info.kind {
         Kind::Scene => parse_stored(&o),
         // A model alone: its motions would all play at once; export a motion to see it on its model.
@@ -40,7 +40,7 @@ pub fn assemble(store: &dyn Store, id: ObjectId) -> Result<Scene> {
         Kind::Motion => {
             let motion_scene = parse_stored(&o)?;
             let Some(model) = o.parents.iter().find(|p| p.kind == Kind::Model) else { return Ok(motion_scene) };
-            let mut scene = parse_stored(&store.load(model.id)?)?;
+            let mut scene = parse_stored(&store.source(model.id)?)?;
             attach_motion(&mut scene, &motion_scene, &bindings(&o.channels), None);
             Ok(scene)
         }

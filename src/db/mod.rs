@@ -110,6 +110,18 @@ pub struct ObjectInfo {
     pub created: f64,
 }
 
+/// What building an object's scene graph reads: its VRML, the channels that bind a motion to its
+/// model, and what contains it and what it contains (not the node index or the metadata, which the
+/// graph does not need and which are most of an object's rows).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Source {
+    pub info: ObjectInfo,
+    pub vrml: String,
+    pub channels: Vec<ChannelRow>,
+    pub children: Vec<ObjectInfo>,
+    pub parents: Vec<ObjectInfo>,
+}
+
 /// A stored object with everything about it.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Object {
@@ -166,6 +178,9 @@ pub trait Store {
     fn find(&self, kind: Option<Kind>, name: &str) -> Result<Option<ObjectInfo>>;
 
     fn load(&self, id: ObjectId) -> Result<Object>;
+
+    /// The part of [`Store::load`] a scene graph is built from.
+    fn source(&self, id: ObjectId) -> Result<Source>;
 
     /// Objects, newest versions only, by kind then name.
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>>;

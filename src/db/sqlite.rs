@@ -9,7 +9,7 @@ use super::index::{KindIndex, MetaIndex};
 use super::meta::{ATTRIBUTES, MetaEntry, Origin};
 use super::query::{self, Query};
 use super::{
-    ChannelRow, ChildRef, DbError, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Store,
+    ChannelRow, ChildRef, DbError, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source, Store,
 };
 
 pub struct SqliteStore {
@@ -40,6 +40,8 @@ impl SqliteStore {
     /// Opens a database file; with `create`, a missing file is created (empty: seeding is the caller's).
     pub fn open(path: &Path, create: bool) -> Result<SqliteStore> {
         let conn = super::schema::open(path, create)?;
+        // Every statement the store runs stays prepared: rusqlite keeps 16, fewer than a session uses.
+        conn.set_prepared_statement_cache_capacity(64);
         Ok(SqliteStore { conn, path: path.to_path_buf(), index: Default::default() })
     }
 
@@ -316,13 +318,7 @@ impl Store for SqliteStore {
     }
 
     fn load(&self, id: ObjectId) -> Result<Object> {
-        let (info, vrml) = self
-            .conn
-            .query_row(&format!("SELECT {INFO_COLS}, o.vrml FROM object o WHERE o.id = ?1"), [id.0], |r| {
-                Ok((info_row(r)?, r.get::<_, String>(6)?))
-            })
-            .optional()?
-            .ok_or_else(|| DbError::Invalid(format!("no object with id {}", id.0)))?;
+        let Source { info, vrml, channels, children, parents } = self.source(id)?;
         let mut st =
             self.conn.prepare_cached("SELECT idx, parent, type, def, name FROM node WHERE object = ?1 ORDER BY idx")?;
         let nodes = st
@@ -336,6 +332,16 @@ impl Store for SqliteStore {
                 })
             })?
             .collect::<rusqlite::Result<_>>()?;
+        Ok(Object { info, vrml, nodes, channels, meta: self.meta_of(id)?, children, parents })
+    }
+
+    fn source(&self, id: ObjectId) -> Result<Source> {
+        let (info, vrml) = self
+            .conn
+            .prepare_cached(&format!("SELECT {INFO_COLS}, o.vrml FROM object o WHERE o.id = ?1"))?
+            .query_row([id.0], |r| Ok((info_row(r)?, r.get::<_, String>(6)?)))
+            .optional()?
+            .ok_or_else(|| DbError::Invalid(format!("no object with id {}", id.0)))?;
         let mut st = self.conn.prepare_cached(
             "SELECT interpolator, kind, target, field, keys FROM channel WHERE object = ?1 ORDER BY rowid",
         )?;
@@ -350,12 +356,10 @@ impl Store for SqliteStore {
                 })
             })?
             .collect::<rusqlite::Result<_>>()?;
-        Ok(Object {
+        Ok(Source {
             info,
             vrml,
-            nodes,
             channels,
-            meta: self.meta_of(id)?,
             children: self.related(
                 &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = ?1 ORDER BY o.kind, o.name"),
                 id,

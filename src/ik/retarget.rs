@@ -10,7 +10,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use super::chain::Chain;
 use super::solve::{Secondary, SolveOptions, solve};
 use crate::scene::attach::{find_target, unique_name};
-use crate::scene::eval::{EvalOptions, Prepared};
+use crate::scene::eval::{EvalOptions, Evaluation, Placement, Prepared};
 use crate::scene::hanim::{self, HAnim};
 use crate::scene::math;
 use crate::scene::motion::Motion;
@@ -149,47 +149,55 @@ fn model_root(scene: &Scene, m: &Motion) -> Vec<NodeId> {
     found.map(|r| vec![r]).unwrap_or(roots)
 }
 
-/// Where each of `joints` is at each fraction `fr` of the motion: one evaluation per frame, of the
-/// model only.
-fn paths(scene: &Scene, m: &Motion, joints: &[NodeId], fr: &[f64], context: Option<f64>) -> Vec<Vec<Vector3<f64>>> {
+/// The model the motion moves, posed at each fraction `fr` of it: one evaluation per frame, of the model
+/// only.
+fn posed<'s>(scene: &'s Scene, m: &Motion, fr: &[f64], context: Option<f64>) -> Vec<(Evaluation<'s>, Vec<Placement>)> {
     let roots = model_root(scene, m);
-    let mut out = vec![Vec::with_capacity(fr.len()); joints.len()];
     let prepared = Prepared::new(scene);
-    for f in fr {
-        let ev = prepared.evaluate(f * m.duration, &EvalOptions { solo: Some(m.sensor), context });
-        let pl = ev.placements_from(&roots);
-        for (path, joint) in out.iter_mut().zip(joints) {
-            let at = pl.iter().find(|p| p.node == *joint).map(|p| {
-                let c = ev.resolved(*joint, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
-                math::apply(&p.world, math::vec3(c))
-            });
-            path.push(at.unwrap_or_else(Vector3::zeros));
-        }
-    }
-    out
+    fr.iter()
+        .map(|f| {
+            let ev = prepared.evaluate(f * m.duration, &EvalOptions { solo: Some(m.sensor), context });
+            let pl = ev.placements_from(&roots);
+            (ev, pl)
+        })
+        .collect()
 }
 
-/// The limb end (a joint with no joint below it) of the model the motion moves that reaches furthest
-/// from where it starts during the motion: a kicking paw, not a wagging tail, whose path is longer but
-/// stays close.
-pub fn infer_end_effector(scene: &Scene, m: &Motion) -> Option<NodeId> {
+/// Where a joint's center is in the world, as posed.
+fn joint_at(ev: &Evaluation, pl: &[Placement], joint: NodeId) -> Option<Vector3<f64>> {
+    let p = pl.iter().find(|p| p.node == joint)?;
+    let c = ev.resolved(joint, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
+    Some(math::apply(&p.world, math::vec3(c)))
+}
+
+/// The limb ends (joints with no joint below them) of the model the motion moves.
+fn limb_ends(scene: &Scene, m: &Motion) -> Vec<NodeId> {
     let model: HashSet<NodeId> =
         model_root(scene, m).into_iter().flat_map(|r| crate::scene::edit::subtree(scene, r)).collect();
     let joints: Vec<NodeId> = all_joints(scene).into_iter().filter(|j| model.contains(j)).collect();
     let parents = joint_parents(scene);
     let has_child: HashSet<NodeId> = joints.iter().filter_map(|j| parents.get(j).copied()).collect();
-    let ends: Vec<NodeId> = joints.iter().copied().filter(|j| !has_child.contains(j)).collect();
-    let fr = fractions(scene, m, 15.0);
-    let all = paths(scene, m, &ends, &fr, None);
-    ends.into_iter()
-        .zip(all)
-        .map(|(j, path)| {
-            let reach = path.first().map(|a| path.iter().map(|p| (p - a).norm()).fold(0.0, f64::max));
+    joints.into_iter().filter(|j| !has_child.contains(j)).collect()
+}
+
+/// Of `ends`, the one that reaches furthest from where it starts over the posed frames: a kicking paw,
+/// not a wagging tail, whose path is longer but stays close.
+fn furthest_reaching(ends: &[NodeId], frames: &[(Evaluation, Vec<Placement>)]) -> Option<NodeId> {
+    ends.iter()
+        .map(|&j| {
+            let mut path = frames.iter().filter_map(|(ev, pl)| joint_at(ev, pl, j));
+            let reach = path.next().map(|a| path.map(|p| (p - a).norm()).fold(0.0, f64::max));
             (j, reach.unwrap_or(0.0))
         })
         .filter(|(_, d)| *d > 1e-6)
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(j, _)| j)
+}
+
+/// The limb end of the model the motion moves that reaches furthest from where it starts during the
+/// motion (see [`furthest_reaching`]).
+pub fn infer_end_effector(scene: &Scene, m: &Motion) -> Option<NodeId> {
+    furthest_reaching(&limb_ends(scene, m), &posed(scene, m, &fractions(scene, m, 15.0), None))
 }
 
 /// The frame where the path is furthest from its start (the last such frame, for a path that ends
@@ -205,18 +213,15 @@ fn smoothstep(x: f64) -> f64 {
     x * x * (3.0 - 2.0 * x)
 }
 
-/// The end effector named, or the one inferred.
-pub fn end_effector(scene: &Scene, m: &Motion, name: Option<&str>) -> Result<NodeId, RetargetError> {
-    match name {
-        Some(name) => find_target(scene, None, name).ok_or_else(|| {
-            let names: Vec<String> = all_joints(scene).iter().map(|j| joint_name(scene, *j)).collect();
-            RetargetError::NoJoint {
-                name: name.to_string(),
-                suggestion: crate::vrml::error::suggest(name, names.iter().map(String::as_str)),
-            }
-        }),
-        None => infer_end_effector(scene, m).ok_or_else(|| RetargetError::NoEffector { motion: m.name.clone() }),
-    }
+/// The joint called `name`, or an error offering the closest joint name.
+fn named_joint(scene: &Scene, name: &str) -> Result<NodeId, RetargetError> {
+    find_target(scene, None, name).ok_or_else(|| {
+        let names: Vec<String> = all_joints(scene).iter().map(|j| joint_name(scene, *j)).collect();
+        RetargetError::NoJoint {
+            name: name.to_string(),
+            suggestion: crate::vrml::error::suggest(name, names.iter().map(String::as_str)),
+        }
+    })
 }
 
 /// What a retarget needs before it knows its target: the limb, and each frame's chain in the motion's
@@ -235,7 +240,14 @@ pub struct Plan {
 impl Plan {
     /// The limb `opts.end_effector` names (or the one inferred) with `opts.chain_joints` joints above it.
     pub fn new(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Plan, RetargetError> {
-        let end = end_effector(scene, m, opts.end_effector.as_deref())?;
+        let fr = fractions(scene, m, opts.fps);
+        let frames = posed(scene, m, &fr, opts.context);
+        // The posed frames serve the inference of the end effector as well as its chains.
+        let end = match opts.end_effector.as_deref() {
+            Some(name) => named_joint(scene, name)?,
+            None => furthest_reaching(&limb_ends(scene, m), &frames)
+                .ok_or_else(|| RetargetError::NoEffector { motion: m.name.clone() })?,
+        };
         let mut root = end;
         let mut chain_nodes = vec![end];
         let parents = joint_parents(scene);
@@ -249,14 +261,10 @@ impl Plan {
             }
         }
         let chain_names = chain_nodes.iter().map(|n| joint_name(scene, *n)).collect();
-        let fr = fractions(scene, m, opts.fps);
-        let roots = model_root(scene, m);
-        let prepared = Prepared::new(scene);
         let mut chains = Vec::with_capacity(fr.len());
         let mut original = Vec::with_capacity(fr.len());
-        for f in &fr {
-            let ev = prepared.evaluate(f * m.duration, &EvalOptions { solo: Some(m.sensor), context: opts.context });
-            let chain = Chain::between(&ev, &ev.placements_from(&roots), root, end, Vector3::zeros())?;
+        for (ev, pl) in &frames {
+            let chain = Chain::between(ev, pl, root, end, Vector3::zeros())?;
             original.push(chain.forward().1);
             chains.push(chain);
         }

@@ -183,7 +183,7 @@ impl<'s> Session<'s> {
             _ => {
                 let stored = self.store.borrow().find(Some(Kind::Motion), &path.to_string()).ok().flatten();
                 if let Some(o) = stored {
-                    let on = self.store.borrow().load(o.id).map(|o| o.parents).unwrap_or_default();
+                    let on = self.store.borrow().source(o.id).map(|o| o.parents).unwrap_or_default();
                     let from = on.iter().find(|p| p.kind == Kind::Model).map(|p| p.name.clone());
                     return Err(ExecError::Other(format!(
                         "{path} is a motion of the database, not yet of this session: GET {path} FROM {} first",

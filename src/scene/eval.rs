@@ -4,7 +4,11 @@
 //! The scene clock starts at 0 when the world loads, as in a VRML browser that has just opened the file.
 
 use std::borrow::Cow;
-use std::collections::{HashMap, HashSet, VecDeque};
+use std::collections::VecDeque;
+
+// Keyed by node ids and small tuples, looked up for every field of every node each frame: a fast
+// hash, not SipHash's resistance to chosen keys, is what these maps need.
+use foldhash::{HashMap, HashMapExt, HashSet, HashSetExt};
 
 use super::clock::Run;
 use super::hanim::HAnim;
@@ -37,13 +41,13 @@ pub struct Evaluation<'s> {
     pub time: f64,
     /// Per node, the fields events set (a node has few, so a short list beats a keyed map and needs no
     /// key built for a lookup).
-    overrides: HashMap<NodeId, Vec<(String, FieldValue)>>,
+    overrides: HashMap<NodeId, Vec<(&'s str, FieldValue)>>,
 }
 
 impl<'s> Evaluation<'s> {
     /// A field's value at this time: what an event set, else the scene's value or default.
     pub fn value(&self, id: NodeId, name: &str) -> Option<Cow<'_, FieldValue>> {
-        if let Some(v) = self.overrides.get(&id).and_then(|fs| fs.iter().find(|(n, _)| n == name)) {
+        if let Some(v) = self.overrides.get(&id).and_then(|fs| fs.iter().find(|(n, _)| *n == name)) {
             return Some(Cow::Borrowed(&v.1));
         }
         self.scene.field_value(id, name)
@@ -51,7 +55,7 @@ impl<'s> Evaluation<'s> {
 
     /// The fields events changed, e.g. for showing what a motion drives.
     pub fn changed(&self) -> impl Iterator<Item = (NodeId, &str, &FieldValue)> {
-        self.overrides.iter().flat_map(|(id, fs)| fs.iter().map(move |(n, v)| (*id, n.as_str(), v)))
+        self.overrides.iter().flat_map(|(id, fs)| fs.iter().map(move |(n, v)| (*id, *n, v)))
     }
 }
 
@@ -177,7 +181,7 @@ fn run_events<'s>(
     opts: &EvalOptions,
 ) {
     let scene = ev.scene;
-    let mut queue: VecDeque<(NodeId, String, FieldValue)> = VecDeque::new();
+    let mut queue: VecDeque<(NodeId, &'s str, FieldValue)> = VecDeque::new();
     // Where two clocks drive one field, the one that sent last wins, as in a browser: a stopped clock's
     // last event is at its stop, a running one's now; of two running, the one started later.
     let mut running: Vec<(f64, f64, NodeId, f64, bool)> = Vec::new();
@@ -196,20 +200,20 @@ fn run_events<'s>(
     }
     running.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     for (_, _, id, frac, active) in running {
-        queue.push_back((id, "fraction".into(), FieldValue::Float(frac as f32)));
-        queue.push_back((id, "isActive".into(), FieldValue::Bool(active)));
-        queue.push_back((id, "time".into(), FieldValue::Time(t)));
+        queue.push_back((id, "fraction", FieldValue::Float(frac as f32)));
+        queue.push_back((id, "isActive", FieldValue::Bool(active)));
+        queue.push_back((id, "time", FieldValue::Time(t)));
     }
     // Each ROUTE carries at most one event per timestamp (VRML97 4.10.5), which also ends any loop.
     let mut fired: HashSet<usize> = HashSet::new();
     while let Some((node, event, value)) = queue.pop_front() {
-        let Some(targets) = by_source.get(&(node, event.as_str())) else { continue };
+        let Some(targets) = by_source.get(&(node, event)) else { continue };
         for &k in targets {
             if !fired.insert(k) {
                 continue;
             }
             let r = routes[k];
-            let field = event_base(&r.to_field).to_string();
+            let field = event_base(&r.to_field);
             let to_kind = scene.node(r.to).builtin();
             if let Some(b) = to_kind.filter(|b| b.is_interpolator())
                 && field == "fraction"
@@ -220,15 +224,15 @@ fn run_events<'s>(
                     _ => None,
                 };
                 if let Some(out) = out {
-                    queue.push_back((r.to, "value".into(), out));
+                    queue.push_back((r.to, "value", out));
                 }
                 continue;
             }
-            let value = coerce(scene, r.to, &field, value.clone());
+            let value = coerce(scene, r.to, field, value.clone());
             let fields = ev.overrides.entry(r.to).or_default();
-            match fields.iter_mut().find(|(n, _)| n == &field) {
+            match fields.iter_mut().find(|(n, _)| *n == field) {
                 Some(slot) => slot.1 = value.clone(),
-                None => fields.push((field.clone(), value.clone())),
+                None => fields.push((field, value.clone())),
             }
             queue.push_back((r.to, field, value));
         }
@@ -256,8 +260,9 @@ pub struct Placement {
     pub parent: Option<usize>,
     /// From the node's own coordinate system to the world's (the node's transform included).
     pub world: Mat4,
-    /// The PROTO instances this placement is inside, innermost last.
-    pub instances: Vec<NodeId>,
+    /// The PROTO instances this placement is inside, innermost last (shared by all the placements of
+    /// one instance's body).
+    pub instances: std::rc::Rc<[NodeId]>,
 }
 
 impl Evaluation<'_> {
@@ -301,8 +306,9 @@ impl Evaluation<'_> {
     pub fn placements_from(&self, roots: &[NodeId]) -> Vec<Placement> {
         let mut out = Vec::new();
         let mut path = Vec::new();
+        let outside: std::rc::Rc<[NodeId]> = std::rc::Rc::new([]);
         for &id in roots {
-            self.place(id, Mat4::identity(), None, &[], &mut out, &mut path);
+            self.place(id, Mat4::identity(), None, &outside, &mut out, &mut path);
         }
         out
     }
@@ -312,7 +318,7 @@ impl Evaluation<'_> {
         id: NodeId,
         parent_world: Mat4,
         parent: Option<usize>,
-        inst: &[NodeId],
+        inst: &std::rc::Rc<[NodeId]>,
         out: &mut Vec<Placement>,
         path: &mut Vec<NodeId>,
     ) {
@@ -330,7 +336,7 @@ impl Evaluation<'_> {
             _ => Mat4::identity(),
         };
         let world = parent_world * local;
-        out.push(Placement { node: id, parent, world, instances: inst.to_vec() });
+        out.push(Placement { node: id, parent, world, instances: inst.clone() });
         let me = out.len() - 1;
         let kids: Vec<NodeId> = match (hanim, node.kind) {
             (Some(HAnim::Humanoid), _) => {
@@ -350,8 +356,7 @@ impl Evaluation<'_> {
                     ProtoBody::Extern(_) => None,
                 };
                 if let Some(first) = first {
-                    let mut inner = inst.to_vec();
-                    inner.push(id);
+                    let inner: std::rc::Rc<[NodeId]> = inst.iter().copied().chain([id]).collect();
                     self.place(first, world, Some(me), &inner, out, path);
                 }
                 path.pop();
