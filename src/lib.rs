@@ -5,6 +5,8 @@
 //!
 //! - [`scene`]: the scene graph (VRML97 nodes, PROTOs, ROUTEs, H-Anim), motions, and time evaluation.
 //! - [`vrml`]: reading VRML97 (plain or gzip) with located errors, and writing canonical VRML97.
+//! - [`render`]: the wireframe preview (camera, tiny-skia drawing, sixel / braille / half-block output).
+//! - [`theme`]: colour themes, built in (`themes/`) and overridden by the user.
 
 pub mod bvh;
 pub mod db;
@@ -12,8 +14,10 @@ pub mod ik;
 pub mod load;
 pub mod mapping;
 pub mod ops;
+pub mod render;
 pub mod sample;
 pub mod scene;
+pub mod theme;
 pub mod vrml;
 
 pub use scene::Scene;

@@ -1,0 +1,176 @@
+//! Pictures as text cells, for terminals without graphics: braille (2 × 4 dots a cell, one colour a
+//! cell) and half blocks (two pixels a cell, one above the other, each its own colour).
+
+use super::raster::Indexed;
+use crate::theme::Rgb;
+
+/// One character cell: its character and colours (`None`: the terminal's own).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Cell {
+    pub ch: char,
+    pub fg: Option<Rgb>,
+    pub bg: Option<Rgb>,
+}
+
+/// Rows of cells, what the TUI puts into a ratatui buffer and the CLI prints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cells {
+    pub width: u16,
+    pub height: u16,
+    pub cells: Vec<Cell>,
+}
+
+impl Cells {
+    pub fn get(&self, col: u16, row: u16) -> Cell {
+        self.cells[row as usize * self.width as usize + col as usize]
+    }
+
+    /// The characters alone, a line per row.
+    pub fn text(&self) -> String {
+        let mut s = String::with_capacity(self.cells.len() * 3 + self.height as usize);
+        for row in self.cells.chunks(self.width.max(1) as usize) {
+            s.extend(row.iter().map(|c| c.ch));
+            s.push('\n');
+        }
+        s
+    }
+
+    /// The rows with 24-bit colour escapes, a line per row, colours reset at each line's end.
+    pub fn ansi(&self) -> String {
+        let mut s = String::with_capacity(self.cells.len() * 8);
+        for row in self.cells.chunks(self.width.max(1) as usize) {
+            let mut pen: (Option<Rgb>, Option<Rgb>) = (None, None);
+            for c in row {
+                if (c.fg, c.bg) != pen {
+                    s.push_str("\x1b[0");
+                    if let Some(Rgb([r, g, b])) = c.fg {
+                        s.push_str(&format!(";38;2;{r};{g};{b}"));
+                    }
+                    if let Some(Rgb([r, g, b])) = c.bg {
+                        s.push_str(&format!(";48;2;{r};{g};{b}"));
+                    }
+                    s.push('m');
+                    pen = (c.fg, c.bg);
+                }
+                s.push(c.ch);
+            }
+            s.push_str("\x1b[0m\n");
+        }
+        s
+    }
+}
+
+/// Braille dot bits of the 2 × 4 dots of a cell, by (column, row): Unicode numbers the dots 1–3 down
+/// the left, 4–6 down the right, then 7 and 8 below.
+const DOT: [[u32; 4]; 2] = [[0x01, 0x02, 0x04, 0x40], [0x08, 0x10, 0x20, 0x80]];
+
+/// The picture in braille, `img.width / 2` × `img.height / 4` cells (rounded up): a dot for each pixel
+/// that is not background, the cell coloured by the ink most of its dots have (the later ink of two
+/// as many: selection and targets are drawn over the rest). `solid`: cells get the background colour.
+pub fn braille(img: &Indexed, solid: bool) -> Cells {
+    let (w, h) = (img.width as usize, img.height as usize);
+    let (cw, ch) = (w.div_ceil(2), h.div_ceil(4));
+    let n = img.palette.colors.len();
+    let bg = solid.then(|| img.palette.background());
+    let mut cells = Vec::with_capacity(cw * ch);
+    let mut counts = vec![0u8; n];
+    for cy in 0..ch {
+        for cx in 0..cw {
+            let mut bits = 0u32;
+            counts.iter_mut().for_each(|c| *c = 0);
+            for (dy, y) in (cy * 4..(cy * 4 + 4).min(h)).enumerate() {
+                let row = &img.pixels[y * w..(y + 1) * w];
+                for (dx, x) in (cx * 2..(cx * 2 + 2).min(w)).enumerate() {
+                    let c = row[x] as usize;
+                    if c != 0 {
+                        bits |= DOT[dx][dy];
+                        counts[c] += 1;
+                    }
+                }
+            }
+            let ink = (1..n).max_by_key(|&k| counts[k]).filter(|&k| counts[k] > 0);
+            let ch = char::from_u32(0x2800 + bits).unwrap_or(' ');
+            let ch = if bits == 0 { ' ' } else { ch };
+            cells.push(Cell { ch, fg: ink.map(|k| img.palette.colors[k]), bg });
+        }
+    }
+    Cells { width: cw as u16, height: ch as u16, cells }
+}
+
+/// The picture in half blocks, `img.width` × `img.height / 2` cells: `▀` in the upper pixel's colour
+/// over the lower pixel's. Background pixels show the terminal's background unless `solid`.
+pub fn halfblocks(img: &Indexed, solid: bool) -> Cells {
+    let (w, h) = (img.width as usize, img.height as usize);
+    let rows = h.div_ceil(2);
+    let colour = |k: u8| if k == 0 && !solid { None } else { Some(img.palette.colors[k as usize]) };
+    let mut cells = Vec::with_capacity(w * rows);
+    for r in 0..rows {
+        for x in 0..w {
+            let top = img.pixels[2 * r * w + x];
+            let bottom = if 2 * r + 1 < h { img.pixels[(2 * r + 1) * w + x] } else { 0 };
+            let cell = match (colour(top), colour(bottom)) {
+                (None, None) => Cell { ch: ' ', fg: None, bg: None },
+                (None, Some(b)) => Cell { ch: '▄', fg: Some(b), bg: None },
+                (t, b) => Cell { ch: '▀', fg: t, bg: b },
+            };
+            cells.push(cell);
+        }
+    }
+    Cells { width: w as u16, height: rows as u16, cells }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::raster::Palette;
+    use crate::theme::Theme;
+
+    fn image(w: u32, h: u32, f: impl Fn(u32, u32) -> u8) -> Indexed {
+        let pixels = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).map(|(x, y)| f(x, y)).collect();
+        Indexed { width: w, height: h, pixels, palette: Palette::new(&Theme::default().preview) }
+    }
+
+    #[test]
+    fn known_lines_give_known_braille() {
+        // A horizontal line on the top pixel row, a vertical line down the left pixel column, and a
+        // diagonal, each over two cells.
+        let top = braille(&image(4, 4, |_, y| (y == 0) as u8 * 6), false);
+        assert_eq!(top.text(), "⠉⠉\n");
+        let left = braille(&image(2, 8, |x, _| (x == 0) as u8 * 6), false);
+        assert_eq!(left.text(), "⡇\n⡇\n");
+        let diagonal = braille(&image(4, 4, |x, y| (x == y) as u8 * 6), false);
+        assert_eq!(diagonal.text(), "⠑⢄\n");
+        assert_eq!(top.get(0, 0).fg, Some(top_palette(6)));
+        assert_eq!(braille(&image(2, 4, |_, _| 0), false).text(), " \n");
+    }
+
+    fn top_palette(k: usize) -> Rgb {
+        Palette::new(&Theme::default().preview).colors[k]
+    }
+
+    #[test]
+    fn a_cell_takes_the_ink_most_of_its_dots_have() {
+        let img = image(2, 4, |x, y| if y == 3 && x == 1 { 9 } else { 6 });
+        assert_eq!(braille(&img, true).get(0, 0).fg, Some(top_palette(6)));
+        assert_eq!(braille(&img, true).get(0, 0).bg, Some(top_palette(0)));
+        let even = image(2, 4, |_, y| if y < 2 { 9 } else { 6 });
+        assert_eq!(braille(&even, false).get(0, 0).fg, Some(top_palette(9)), "the later ink wins a tie");
+    }
+
+    #[test]
+    fn half_blocks_pair_pixels() {
+        let img = image(2, 3, |x, y| match (x, y) {
+            (0, 0) => 6,
+            (1, 1) => 7,
+            (0, 2) => 8,
+            _ => 0,
+        });
+        let c = halfblocks(&img, false);
+        assert_eq!((c.width, c.height), (2, 2));
+        assert_eq!(c.get(0, 0), Cell { ch: '▀', fg: Some(top_palette(6)), bg: None });
+        assert_eq!(c.get(1, 0), Cell { ch: '▄', fg: Some(top_palette(7)), bg: None });
+        assert_eq!(c.get(0, 1).ch, '▀');
+        assert_eq!(c.get(1, 1).ch, ' ');
+        assert!(c.ansi().contains("\x1b[0;38;2;"));
+    }
+}

@@ -1,0 +1,130 @@
+//! The wireframe preview: a scene at time t through a camera, drawn with tiny-skia, and encoded for a
+//! terminal as sixel, braille or half blocks.
+//!
+//! [`Preview`] is made once for a scene and then asked for frames: the scene's clocks, ROUTEs and every
+//! geometry's edges are found once, so a frame costs one evaluation, a projection and the drawing.
+
+pub mod camera;
+pub mod cells;
+pub mod playback;
+pub mod png;
+pub mod raster;
+pub mod sixel;
+pub mod wire;
+
+use tiny_skia::Pixmap;
+
+use crate::scene::NodeId;
+use crate::scene::Scene;
+use crate::scene::bounds::Bounds;
+use crate::scene::eval::{EvalOptions, Prepared};
+use crate::scene::math::Vec3;
+use crate::theme::PreviewColors;
+use camera::Camera;
+use raster::{Indexed, Palette, Style};
+use wire::{Shapes, Wire};
+
+/// What a frame shows besides the scene.
+#[derive(Debug, Clone, Default)]
+pub struct Layers {
+    /// Drawn in the selection's ink, with all below it.
+    pub selected: Option<NodeId>,
+    /// A ground grid around what is drawn.
+    pub grid: bool,
+    /// The world axes at the origin.
+    pub axes: bool,
+    /// IK targets.
+    pub targets: Vec<Vec3>,
+    /// Another wire drawn first in the ghost's ink (the original motion beside the edited one).
+    pub ghost: Option<Wire>,
+    /// Which clocks run (a motion played alone, in the Motion Adjustment view).
+    pub clocks: EvalOptions,
+}
+
+impl Layers {
+    /// The scene with a grid and axes, as the views and the CLI show it.
+    pub fn standard() -> Layers {
+        Layers { grid: true, axes: true, ..Layers::default() }
+    }
+}
+
+/// A scene made ready for drawing many frames.
+pub struct Preview<'s> {
+    scene: &'s Scene,
+    prepared: Prepared<'s>,
+    shapes: Shapes<'s>,
+    pub palette: Palette,
+    pub style: Style,
+}
+
+impl<'s> Preview<'s> {
+    pub fn new(scene: &'s Scene, colors: &PreviewColors) -> Preview<'s> {
+        Preview {
+            scene,
+            prepared: Prepared::new(scene),
+            shapes: Shapes::new(scene),
+            palette: Palette::new(colors),
+            style: Style::default(),
+        }
+    }
+
+    pub fn scene(&self) -> &'s Scene {
+        self.scene
+    }
+
+    /// The scene's own lines at time `t`: shapes, bones and joints (no grid, axes, targets or ghost).
+    pub fn scene_wire(&self, t: f64, layers: &Layers) -> Wire {
+        let ev = self.prepared.evaluate(t, &layers.clocks);
+        self.shapes.wire(&ev, &ev.placements(), layers.selected)
+    }
+
+    /// Everything a frame at time `t` draws.
+    pub fn wire(&self, t: f64, layers: &Layers) -> Wire {
+        let scene = self.scene_wire(t, layers);
+        let mut w = Wire::default();
+        let around = scene.bounds().or_else(|| layers.ghost.as_ref().and_then(Wire::bounds));
+        if layers.grid {
+            w.grid(&around.unwrap_or(Bounds { min: Vec3::new(-1.0, 0.0, -1.0), max: Vec3::new(1.0, 0.0, 1.0) }));
+        }
+        if layers.axes {
+            w.axes(axes_length(around.as_ref()));
+        }
+        if let Some(g) = &layers.ghost {
+            w.extend(&g.clone().ghosted());
+        }
+        w.extend(&scene);
+        let size = around.map(|b| b.size().norm() * 0.03).unwrap_or(0.05).clamp(0.02, 0.5);
+        for t in &layers.targets {
+            w.target(*t, size);
+        }
+        w
+    }
+
+    /// The box around the scene's own lines at time `t` (for fitting the camera).
+    pub fn bounds(&self, t: f64, layers: &Layers) -> Option<Bounds> {
+        self.scene_wire(t, layers).bounds()
+    }
+
+    /// A frame drawn onto `pixmap`.
+    pub fn draw(&self, t: f64, camera: &Camera, layers: &Layers, pixmap: &mut Pixmap) {
+        let w = self.wire(t, layers);
+        raster::draw(&w, &camera.projector(pixmap.width(), pixmap.height()), &self.palette, self.style, pixmap);
+    }
+
+    /// A frame as a new `width` × `height` picture.
+    pub fn pixmap(&self, t: f64, camera: &Camera, layers: &Layers, width: u32, height: u32) -> Pixmap {
+        let mut p = Pixmap::new(width.max(1), height.max(1)).expect("a picture of at least one pixel");
+        self.draw(t, camera, layers, &mut p);
+        p
+    }
+
+    /// A frame as palette indices, for the terminal encoders.
+    pub fn indexed(&self, t: f64, camera: &Camera, layers: &Layers, width: u32, height: u32) -> Indexed {
+        Indexed::of(&self.pixmap(t, camera, layers, width, height), &self.palette)
+    }
+}
+
+/// Axes a fifth of the scene's size, at least 10 cm.
+fn axes_length(b: Option<&Bounds>) -> f64 {
+    b.map(|b| b.size().norm() / 5.0).unwrap_or(1.0).max(0.1)
+}

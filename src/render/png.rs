@@ -1,0 +1,43 @@
+//! Frames as PNG: one picture, or several as an animated PNG (APNG) that plays in a web browser.
+
+use tiny_skia::Pixmap;
+
+/// Straight (not premultiplied) RGBA bytes of a picture.
+fn rgba(p: &Pixmap) -> Vec<u8> {
+    p.pixels()
+        .iter()
+        .flat_map(|c| {
+            let c = c.demultiply();
+            [c.red(), c.green(), c.blue(), c.alpha()]
+        })
+        .collect()
+}
+
+/// One PNG of each frame in turn, shown `1 / fps` seconds each and looping; a single frame is a plain
+/// PNG. Every frame must be of the first one's size.
+pub fn encode(frames: &[Pixmap], fps: f64) -> Result<Vec<u8>, String> {
+    let first = frames.first().ok_or("no frames to write")?;
+    let (w, h) = (first.width(), first.height());
+    let mut out = Vec::new();
+    {
+        let mut enc = ::png::Encoder::new(&mut out, w, h);
+        enc.set_color(::png::ColorType::Rgba);
+        enc.set_depth(::png::BitDepth::Eight);
+        let err = |e: ::png::EncodingError| e.to_string();
+        if frames.len() > 1 {
+            enc.set_animated(frames.len() as u32, 0).map_err(err)?;
+            // The delay as a fraction of a second, in thousandths.
+            let ms = (1000.0 / if fps > 0.0 { fps } else { 30.0 }).round().clamp(1.0, 65535.0) as u16;
+            enc.set_frame_delay(ms, 1000).map_err(err)?;
+        }
+        let mut writer = enc.write_header().map_err(err)?;
+        for f in frames {
+            if (f.width(), f.height()) != (w, h) {
+                return Err(format!("frames of {}x{} and {w}x{h} in one animation", f.width(), f.height()));
+            }
+            writer.write_image_data(&rgba(f)).map_err(err)?;
+        }
+        writer.finish().map_err(err)?;
+    }
+    Ok(out)
+}

@@ -1,0 +1,205 @@
+//! Colour themes: the TOML files of `themes/`, embedded in the binary, and user themes that override
+//! one of them key by key.
+
+use serde::Deserialize;
+
+/// The built-in themes, by name; the first is the default.
+const BUILTIN: &[(&str, &str)] = &[
+    ("dark", include_str!("../themes/dark.toml")),
+    ("light", include_str!("../themes/light.toml")),
+    ("high-contrast", include_str!("../themes/high-contrast.toml")),
+];
+
+/// An sRGB colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Rgb(pub [u8; 3]);
+
+impl Rgb {
+    /// `#rrggbb`.
+    pub fn parse(s: &str) -> Option<Rgb> {
+        let h = s.strip_prefix('#')?;
+        if h.len() != 6 || !h.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return None;
+        }
+        let byte = |k: usize| u8::from_str_radix(&h[k..k + 2], 16).ok();
+        Some(Rgb([byte(0)?, byte(2)?, byte(4)?]))
+    }
+
+    /// The nearest colour sixel can give exactly: sixel colours are percentages, and a terminal turns
+    /// percent p into the byte (255p + 50) / 100, so only 101 levels per channel come back unchanged.
+    pub fn sixel_exact(self) -> Rgb {
+        Rgb(self.0.map(|c| byte_of_percent(percent_of_byte(c))))
+    }
+}
+
+/// A byte as sixel's nearest percentage.
+pub fn percent_of_byte(c: u8) -> u8 {
+    ((c as u32 * 100 + 127) / 255) as u8
+}
+
+/// A sixel percentage as the byte terminals (xterm, libsixel, ImageMagick) decode it to.
+pub fn byte_of_percent(p: u8) -> u8 {
+    ((p.min(100) as u32 * 255 + 50) / 100) as u8
+}
+
+impl std::fmt::Display for Rgb {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "#{:02x}{:02x}{:02x}", self.0[0], self.0[1], self.0[2])
+    }
+}
+
+impl<'de> Deserialize<'de> for Rgb {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Rgb, D::Error> {
+        let s = String::deserialize(d)?;
+        Rgb::parse(&s).ok_or_else(|| serde::de::Error::custom(format!("`{s}` is not a colour (#rrggbb)")))
+    }
+}
+
+/// The wireframe preview's colours.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PreviewColors {
+    pub background: Rgb,
+    pub grid: Rgb,
+    pub axis_x: Rgb,
+    pub axis_y: Rgb,
+    pub axis_z: Rgb,
+    pub geometry: Rgb,
+    pub bone: Rgb,
+    pub joint: Rgb,
+    pub selected: Rgb,
+    pub ghost: Rgb,
+    pub target: Rgb,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Theme {
+    pub name: String,
+    pub preview: PreviewColors,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ThemeError {
+    #[error("no theme named {name}{}", suggestion.as_ref().map(|s| format!("; did you mean {s}?")).unwrap_or_default())]
+    Unknown { name: String, suggestion: Option<String> },
+    #[error("{origin}: {message}")]
+    Invalid { origin: String, message: String },
+}
+
+impl Theme {
+    pub fn names() -> impl Iterator<Item = &'static str> {
+        BUILTIN.iter().map(|(n, _)| *n)
+    }
+
+    /// A built-in theme.
+    pub fn builtin(name: &str) -> Result<Theme, ThemeError> {
+        let text = BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).ok_or_else(|| ThemeError::Unknown {
+            name: name.to_string(),
+            suggestion: crate::vrml::error::suggest(name, Theme::names()),
+        })?;
+        // The embedded files are checked by a test; a broken one is a bug of the build, said as such.
+        toml::from_str(text).map_err(|e| ThemeError::Invalid { origin: format!("themes/{name}.toml"), message: e.to_string() })
+    }
+
+    /// A user theme: `base = "NAME"` (dark by default) overridden by every key the text gives. `origin`
+    /// (the file's path) starts each error message.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Theme, ThemeError> {
+        let invalid = |message: String| ThemeError::Invalid { origin: origin.to_string(), message };
+        // Parsed by itself first, so that a mistake is located in the user's own text.
+        let user: toml::Table = toml::from_str(text).map_err(|e| invalid(e.to_string()))?;
+        let base_name = match user.get("base") {
+            None => "dark",
+            Some(toml::Value::String(s)) => s.as_str(),
+            Some(_) => return Err(invalid("base must be the name of a theme".into())),
+        };
+        let base_text = BUILTIN.iter().find(|(n, _)| *n == base_name).map(|(_, t)| *t).ok_or_else(|| {
+            ThemeError::Unknown {
+                name: base_name.to_string(),
+                suggestion: crate::vrml::error::suggest(base_name, Theme::names()),
+            }
+        })?;
+        let mut merged: toml::Table = toml::from_str(base_text).map_err(|e| invalid(e.to_string()))?;
+        if !user.contains_key("name") {
+            merged.insert("name".into(), toml::Value::String(format!("{base_name} (modified)")));
+        }
+        for (key, value) in user {
+            match (key.as_str(), value) {
+                ("base", _) => {}
+                ("name", v) => {
+                    merged.insert(key, v);
+                }
+                (section, toml::Value::Table(t)) if merged.get(section).is_some_and(toml::Value::is_table) => {
+                    let Some(toml::Value::Table(into)) = merged.get_mut(section) else { unreachable!() };
+                    for (k, v) in t {
+                        if !into.contains_key(&k) {
+                            let known: Vec<&str> = into.keys().map(String::as_str).collect();
+                            let hint = crate::vrml::error::suggest(&k, known.iter().copied())
+                                .map(|s| format!("; did you mean {s}?"))
+                                .unwrap_or_default();
+                            return Err(invalid(format!("[{section}] has no key {k}{hint}")));
+                        }
+                        into.insert(k, v);
+                    }
+                }
+                (other, _) => {
+                    let known: Vec<&str> = merged.keys().map(String::as_str).chain(["base"]).collect();
+                    let hint = crate::vrml::error::suggest(other, known.iter().copied())
+                        .map(|s| format!("; did you mean {s}?"))
+                        .unwrap_or_default();
+                    return Err(invalid(format!("a theme has no key {other}{hint}")));
+                }
+            }
+        }
+        merged.try_into().map_err(|e: toml::de::Error| invalid(e.message().to_string()))
+    }
+}
+
+impl Default for Theme {
+    fn default() -> Theme {
+        Theme::builtin(BUILTIN[0].0).expect("the default theme reads")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_theme_reads() {
+        for name in Theme::names() {
+            let t = Theme::builtin(name).unwrap();
+            assert_eq!(t.name, name);
+        }
+    }
+
+    #[test]
+    fn a_user_theme_overrides_key_by_key() {
+        let t = Theme::from_toml("base = \"light\"\n[preview]\nbone = \"#ff8800\"\n", "mine.toml").unwrap();
+        let light = Theme::builtin("light").unwrap();
+        assert_eq!(t.preview.bone, Rgb([0xff, 0x88, 0x00]));
+        assert_eq!(t.preview.grid, light.preview.grid);
+        assert_eq!(t.name, "light (modified)");
+    }
+
+    #[test]
+    fn mistakes_are_named_with_a_suggestion() {
+        let e = Theme::from_toml("[preview]\nbonee = \"#ff8800\"\n", "mine.toml").unwrap_err().to_string();
+        assert_eq!(e, "mine.toml: [preview] has no key bonee; did you mean bone?");
+        let e = Theme::from_toml("[preview]\nbone = \"orange\"\n", "mine.toml").unwrap_err().to_string();
+        assert!(e.contains("`orange` is not a colour"), "{e}");
+        let e = Theme::from_toml("base = \"drak\"\n", "mine.toml").unwrap_err().to_string();
+        assert_eq!(e, "no theme named drak; did you mean dark?");
+        let e = Theme::from_toml("[preview\n", "mine.toml").unwrap_err().to_string();
+        assert!(e.starts_with("mine.toml: TOML parse error at line 1, column"), "{e}");
+    }
+
+    #[test]
+    fn sixel_exact_colours_survive_percentages() {
+        for c in 0..=255u8 {
+            let e = Rgb([c, c, c]).sixel_exact();
+            assert!((e.0[0] as i32 - c as i32).abs() <= 2, "{c} → {}", e.0[0]);
+            assert_eq!(byte_of_percent(percent_of_byte(e.0[0])), e.0[0]);
+        }
+    }
+}
