@@ -4,6 +4,7 @@ mod db;
 mod files;
 mod motion;
 mod ops;
+mod render;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -164,6 +165,59 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Draw a file or a database object as a wireframe: a PNG (an animated one with --frames), or sixel,
+    /// braille or half blocks on the terminal.
+    #[command(group(clap::ArgGroup::new("format").required(true).args(["output", "sixel", "braille", "halfblocks"])))]
+    Render {
+        /// A VRML97 or BVH file, or the name of a scene, model or motion in the database.
+        source: String,
+        /// Seconds on the scene clock (with --motion: on the motion's own).
+        #[arg(long, short, default_value_t = 0.0)]
+        time: f64,
+        /// WIDTHxHEIGHT: pixels for PNG and sixel (default 640x480), character cells for braille and
+        /// half blocks (default 80x24).
+        #[arg(long)]
+        size: Option<String>,
+        /// front, side, top, or orbit:YAW,PITCH in degrees; the camera is fitted to the scene.
+        #[arg(long, default_value = "orbit:30,20")]
+        camera: String,
+        /// Orthographic projection instead of perspective.
+        #[arg(long)]
+        ortho: bool,
+        /// N frames spread over the scene's duration, in one stream (an animated PNG with -o).
+        #[arg(long)]
+        frames: Option<usize>,
+        /// Frames per second when playing --frames on the terminal or in the animated PNG.
+        #[arg(long, default_value_t = 10.0)]
+        fps: f64,
+        /// Write a PNG file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Write sixel graphics to standard output (wrapped for tmux inside tmux).
+        #[arg(long)]
+        sixel: bool,
+        /// Write braille characters with 24-bit colours to standard output.
+        #[arg(long)]
+        braille: bool,
+        /// Write half-block characters with 24-bit colours to standard output.
+        #[arg(long)]
+        halfblocks: bool,
+        /// A built-in theme (dark, light, high-contrast) or a theme file (.toml).
+        #[arg(long)]
+        theme: Option<String>,
+        /// Leave the background undrawn.
+        #[arg(long)]
+        transparent: bool,
+        /// Draw this node (a DEF name or joint name) and what is below it in the selection's colour.
+        #[arg(long)]
+        select: Option<String>,
+        /// Play only this motion, started at time 0.
+        #[arg(long)]
+        motion: Option<String>,
+        /// Without the ground grid and axes.
+        #[arg(long)]
+        bare: bool,
+    },
     /// Write the sample library (VRML files and catalog) that the binary embeds.
     SampleDb {
         #[arg(long, value_name = "DIR")]
@@ -187,6 +241,45 @@ pub fn run() -> ExitCode {
         Some(Command::Ls { kind, json }) => db::ls(&cli.db, &kind, json),
         Some(Command::Query { query, json }) => db::run_query(&cli.db, &query, json),
         Some(Command::Show { name, kind, json }) => db::show(&cli.db, &name, &kind, json),
+        Some(Command::Render {
+            source,
+            time,
+            size,
+            camera,
+            ortho,
+            frames,
+            fps,
+            output,
+            sixel,
+            braille,
+            halfblocks,
+            theme,
+            transparent,
+            select,
+            motion,
+            bare,
+        }) => render::render(render::RenderArgs {
+            source: &source,
+            db: &cli.db,
+            time,
+            size: size.as_deref(),
+            camera: &camera,
+            ortho,
+            frames,
+            fps,
+            output: match (sixel, braille, halfblocks) {
+                (true, _, _) => render::Output::Sixel,
+                (_, true, _) => render::Output::Braille,
+                (_, _, true) => render::Output::Halfblocks,
+                _ => render::Output::Png,
+            },
+            file: output.as_deref(),
+            theme: theme.as_deref(),
+            transparent,
+            select: select.as_deref(),
+            motion: motion.as_deref(),
+            bare,
+        }),
         Some(Command::Export { name, kind, output }) => db::export_cmd(&cli.db, &name, &kind, &output),
         Some(Command::Rm { name, kind }) => db::rm(&cli.db, &name, &kind),
         Some(Command::Weights { set }) => db::weights(&cli.db, &set),

@@ -1,0 +1,191 @@
+//! `render`: the wireframe preview of a file or a database object, as PNG, sixel, braille or half blocks.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use animdb::db::{Kind, Store, export};
+use animdb::render::camera::{Camera, Projection, parse_view};
+use animdb::render::sixel::SixelOptions;
+use animdb::render::{Layers, Preview, cells, playback, sixel};
+use animdb::scene::bounds::Bounds;
+use animdb::scene::eval::EvalOptions;
+use animdb::scene::{Scene, edit, motion};
+use animdb::theme::Theme;
+
+use super::db::DbArgs;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Output {
+    Png,
+    Sixel,
+    Braille,
+    Halfblocks,
+}
+
+pub struct RenderArgs<'a> {
+    pub source: &'a str,
+    pub db: &'a DbArgs,
+    pub time: f64,
+    pub size: Option<&'a str>,
+    pub camera: &'a str,
+    pub ortho: bool,
+    pub frames: Option<usize>,
+    pub fps: f64,
+    pub output: Output,
+    pub file: Option<&'a Path>,
+    pub theme: Option<&'a str>,
+    pub transparent: bool,
+    pub select: Option<&'a str>,
+    pub motion: Option<&'a str>,
+    pub bare: bool,
+}
+
+/// A file (VRML97 or BVH) when one is there, else a scene, model or motion of the database.
+fn scene_of(source: &str, db: &DbArgs) -> Result<Scene, String> {
+    let path = PathBuf::from(source);
+    if path.exists() {
+        return animdb::load::read_scene(&path, &Default::default()).map(|l| l.parsed.scene).map_err(|e| e.to_string());
+    }
+    let store = super::db::open(db)?;
+    let found = [Kind::Scene, Kind::Model, Kind::Motion]
+        .into_iter()
+        .find_map(|k| store.find(Some(k), source).ok().flatten())
+        .ok_or_else(|| {
+            let hint = animdb::db::suggest_name(&store, None, source)
+                .map(|s| format!("; did you mean {s}?"))
+                .unwrap_or_default();
+            format!("error: {source} is neither a file nor an object of the database{hint}")
+        })?;
+    export::assemble(&store, found.id).map_err(|e| format!("error: {e}"))
+}
+
+fn theme(arg: Option<&str>) -> Result<Theme, String> {
+    match arg {
+        None => Ok(Theme::default()),
+        Some(t) if t.ends_with(".toml") || Path::new(t).is_file() => {
+            let text = std::fs::read_to_string(t).map_err(|e| format!("error: cannot read {t}: {e}"))?;
+            Theme::from_toml(&text, t).map_err(|e| format!("error: {e}"))
+        }
+        Some(name) => Theme::builtin(name).map_err(|e| format!("error: {e}")),
+    }
+}
+
+/// `WxH`.
+fn size(arg: Option<&str>, default: (u32, u32)) -> Result<(u32, u32), String> {
+    let Some(s) = arg else { return Ok(default) };
+    let bad = || format!("error: --size {s}: expected WIDTHxHEIGHT, e.g. 640x480");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    if w == 0 || h == 0 || w > 8192 || h > 8192 {
+        return Err(format!("error: --size {s}: each side from 1 to 8192"));
+    }
+    Ok((w, h))
+}
+
+fn union(a: Option<Bounds>, b: Option<Bounds>) -> Option<Bounds> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(Bounds { min: a.min.inf(&b.min), max: a.max.sup(&b.max) }),
+        (a, b) => a.or(b),
+    }
+}
+
+pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
+    let scene = scene_of(a.source, a.db)?;
+    let theme = theme(a.theme)?;
+    let (yaw, pitch) = parse_view(a.camera).map_err(|e| format!("error: --camera {e}"))?;
+    let mut layers = if a.bare { Layers::default() } else { Layers::standard() };
+    if let Some(name) = a.motion {
+        let all = motion::motions(&scene);
+        let m = motion::find_motion(&all, &scene, name).ok_or_else(|| {
+            let hint = animdb::vrml::error::suggest(name, all.iter().map(|m| m.name.as_str()))
+                .map(|s| format!("; did you mean {s}?"))
+                .unwrap_or_default();
+            format!("error: no motion named {name}{hint}")
+        })?;
+        layers.clocks = EvalOptions { solo: Some(m.sensor), context: None };
+    }
+    if let Some(name) = a.select {
+        match edit::find_all(&scene, None, name).as_slice() {
+            [id] => layers.selected = Some(*id),
+            [] => return Err(format!("error: --select: no node named {name}")),
+            many => return Err(format!("error: --select: {} nodes are named {name}", many.len())),
+        }
+    }
+    let times = match a.frames {
+        None | Some(0) => vec![a.time],
+        Some(n) => {
+            let (start, end) = playback::span(&scene, &layers.clocks).unwrap_or((a.time, a.time));
+            playback::spread(start, end, n)
+        }
+    };
+    let mut preview = Preview::new(&scene, &theme.preview);
+    preview.style.solid = !a.transparent;
+    // Pixels for pictures; character cells for text, each cell two by four pixels (braille) or one by two.
+    let (w, h) = match a.output {
+        Output::Png | Output::Sixel => size(a.size, (640, 480))?,
+        Output::Braille => size(a.size, (80, 24)).map(|(w, h)| (w * 2, h * 4))?,
+        Output::Halfblocks => size(a.size, (80, 24)).map(|(w, h)| (w, h * 2))?,
+    };
+    // One camera for every frame, fitted to all of them, so that the view does not jump.
+    let bounds = times.iter().map(|t| preview.bounds(*t, &layers)).fold(None, union);
+    let mut camera = Camera { yaw, pitch, ..Camera::default() };
+    if a.ortho {
+        camera.projection = Projection::Orthographic { height: 2.0 };
+    }
+    if let Some(b) = &bounds {
+        camera.fit(b);
+    }
+    let stdout = std::io::stdout();
+    let live = stdout.is_terminal();
+    let mut out = stdout.lock();
+    let write = |out: &mut std::io::StdoutLock, bytes: &[u8]| out.write_all(bytes).map_err(|e| format!("error: {e}"));
+    match a.output {
+        Output::Png => {
+            let path = a.file.ok_or("error: -o needs a file name")?;
+            let pictures: Vec<_> = times.iter().map(|t| preview.pixmap(*t, &camera, &layers, w, h)).collect();
+            let bytes = animdb::render::png::encode(&pictures, a.fps).map_err(|e| format!("error: {e}"))?;
+            std::fs::write(path, bytes).map_err(|e| format!("error: cannot write {}: {e}", path.display()))?;
+            let what = if times.len() > 1 { format!("{} frames", times.len()) } else { format!("t = {} s", times[0]) };
+            eprintln!("wrote {} ({w}x{h}, {what})", path.display());
+        }
+        Output::Sixel => {
+            let opts = SixelOptions { transparent: a.transparent, tmux: std::env::var_os("TMUX").is_some() };
+            for (k, t) in times.iter().enumerate() {
+                let img = preview.indexed(*t, &camera, &layers, w, h);
+                let seq = sixel::encode(&img, opts);
+                // Every frame but the last is drawn with the cursor put back, so the next one lands on it.
+                let last = k + 1 == times.len();
+                write(&mut out, if last { seq } else { [b"\x1b7".as_slice(), &seq, b"\x1b8"].concat() }.as_slice())?;
+                pace(&mut out, live && !last, a.fps);
+            }
+            write(&mut out, b"\n")?;
+        }
+        Output::Braille | Output::Halfblocks => {
+            for (k, t) in times.iter().enumerate() {
+                let img = preview.indexed(*t, &camera, &layers, w, h);
+                let c = if a.output == Output::Braille {
+                    cells::braille(&img, !a.transparent)
+                } else {
+                    cells::halfblocks(&img, !a.transparent)
+                };
+                write(&mut out, c.ansi().as_bytes())?;
+                let last = k + 1 == times.len();
+                if !last {
+                    pace(&mut out, live, a.fps);
+                    // Back up over this frame for the next one.
+                    write(&mut out, format!("\x1b[{}A", c.height).as_bytes())?;
+                }
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// On a terminal, frames are shown at their rate; into a file or a pipe they are written at once.
+fn pace(out: &mut std::io::StdoutLock, live: bool, fps: f64) {
+    if live {
+        let _ = out.flush();
+        std::thread::sleep(std::time::Duration::from_secs_f64(1.0 / fps.clamp(0.5, 120.0)));
+    }
+}
