@@ -99,7 +99,8 @@ impl Theme {
             suggestion: crate::vrml::error::suggest(name, Theme::names()),
         })?;
         // The embedded files are checked by a test; a broken one is a bug of the build, said as such.
-        toml::from_str(text).map_err(|e| ThemeError::Invalid { origin: format!("themes/{name}.toml"), message: e.to_string() })
+        toml::from_str(text)
+            .map_err(|e| ThemeError::Invalid { origin: format!("themes/{name}.toml"), message: e.to_string() })
     }
 
     /// A user theme: `base = "NAME"` (dark by default) overridden by every key the text gives. `origin`
@@ -113,12 +114,11 @@ impl Theme {
             Some(toml::Value::String(s)) => s.as_str(),
             Some(_) => return Err(invalid("base must be the name of a theme".into())),
         };
-        let base_text = BUILTIN.iter().find(|(n, _)| *n == base_name).map(|(_, t)| *t).ok_or_else(|| {
-            ThemeError::Unknown {
+        let base_text =
+            BUILTIN.iter().find(|(n, _)| *n == base_name).map(|(_, t)| *t).ok_or_else(|| ThemeError::Unknown {
                 name: base_name.to_string(),
                 suggestion: crate::vrml::error::suggest(base_name, Theme::names()),
-            }
-        })?;
+            })?;
         let mut merged: toml::Table = toml::from_str(base_text).map_err(|e| invalid(e.to_string()))?;
         if !user.contains_key("name") {
             merged.insert("name".into(), toml::Value::String(format!("{base_name} (modified)")));

@@ -225,9 +225,9 @@ pub fn parse_view(s: &str) -> Result<(f64, f64), String> {
         "side" => Ok((90.0 * deg, 0.0)),
         "top" => Ok((0.0, 90.0 * deg)),
         _ => {
-            let angles = s.strip_prefix("orbit:").ok_or_else(|| {
-                format!("unknown camera {s}: expected front, side, top or orbit:YAW,PITCH (degrees)")
-            })?;
+            let angles = s
+                .strip_prefix("orbit:")
+                .ok_or_else(|| format!("unknown camera {s}: expected front, side, top or orbit:YAW,PITCH (degrees)"))?;
             let (y, p) = angles.split_once(',').ok_or_else(|| format!("orbit:{angles}: expected orbit:YAW,PITCH"))?;
             let num = |t: &str| t.trim().parse::<f64>().map_err(|_| format!("orbit:{angles}: {t} is not a number"));
             Ok((num(y)? * deg, num(p)?.clamp(-90.0, 90.0) * deg))

@@ -58,7 +58,11 @@ pub fn encode(img: &Indexed, opts: SixelOptions) -> Vec<u8> {
             out.extend_from_slice(format!("#{c}").as_bytes());
             run_length(&m[..=end], &mut out);
         }
-        out.push(b'-');
+        // A graphics new line after the last band would start a band below the picture, which some
+        // decoders count into its height.
+        if band + 6 < h {
+            out.push(b'-');
+        }
     }
     out.extend_from_slice(b"\x1b\\");
     if opts.tmux { tmux_passthrough(&out) } else { out }
@@ -129,10 +133,18 @@ mod tests {
     #[test]
     fn bands_runs_and_colours() {
         // One 8 × 7 picture: a line of colour 3 on row 0, colour 5 at (7, 6) in the second band.
-        let img = image(8, 7, |x, y| if y == 0 { 3 } else if (x, y) == (7, 6) { 5 } else { 0 });
+        let img = image(8, 7, |x, y| {
+            if y == 0 {
+                3
+            } else if (x, y) == (7, 6) {
+                5
+            } else {
+                0
+            }
+        });
         let s = String::from_utf8(encode(&img, SixelOptions { transparent: true, tmux: false })).unwrap();
         let body = s.split_once("#10;2").unwrap().1.split_once('#').map(|(_, b)| b).unwrap();
-        assert_eq!(body, "3!8@-#5!7?@-\x1b\\");
+        assert_eq!(body, "3!8@-#5!7?@\x1b\\");
         assert!(s.starts_with("\x1bP0;1;0q\"1;1;8;7#0;2;"));
     }
 

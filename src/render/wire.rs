@@ -147,30 +147,56 @@ fn circle(r: f64, y: f64, n: usize, out: &mut Vec<(Vec3, Vec3)>) {
     out.extend((0..n).map(|k| (at(k), at(k + 1))));
 }
 
-/// The edges of a polygon mesh (faces closed) or of polylines, each edge once.
-fn index_pairs(index: &[i32], closed: bool, points: usize) -> Vec<(u32, u32)> {
-    let mut pairs = Vec::with_capacity(index.len());
+/// The edges of a polygon mesh (faces closed) or of polylines, each edge once. With `points`, an edge
+/// between two faces of one plane is left out: the diagonal a triangulated quad has is not an edge of
+/// the object, and a box drawn with it looks like no box.
+fn index_pairs(index: &[i32], closed: bool, count: usize, points: Option<&[[f32; 3]]>) -> Vec<(u32, u32)> {
+    // Each edge with the face it came from.
+    let mut pairs: Vec<(u32, u32, u32)> = Vec::with_capacity(index.len());
+    let mut normals: Vec<Option<Vec3>> = Vec::new();
     for poly in index.split(|i| *i < 0) {
-        let ok = |i: i32| (i as usize) < points;
+        let ok = |i: i32| (i as usize) < count;
         if poly.len() < 2 || !poly.iter().all(|i| ok(*i)) {
             continue;
         }
+        let face = normals.len() as u32;
+        normals.push(points.and_then(|p| newell(poly, p)));
         for w in poly.windows(2) {
-            pairs.push((w[0] as u32, w[1] as u32));
+            pairs.push((w[0] as u32, w[1] as u32, face));
         }
         if closed && poly.len() > 2 {
-            pairs.push((poly[poly.len() - 1] as u32, poly[0] as u32));
+            pairs.push((poly[poly.len() - 1] as u32, poly[0] as u32, face));
         }
     }
     for p in &mut pairs {
         if p.0 > p.1 {
-            *p = (p.1, p.0);
+            (p.0, p.1) = (p.1, p.0);
         }
     }
+    pairs.retain(|(a, b, _)| a != b);
     pairs.sort_unstable();
-    pairs.dedup();
-    pairs.retain(|(a, b)| a != b);
-    pairs
+    let mut out = Vec::with_capacity(pairs.len());
+    for same in pairs.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
+        let flat = closed
+            && same.len() == 2
+            && matches!((normals[same[0].2 as usize], normals[same[1].2 as usize]), (Some(n), Some(m)) if n.dot(&m) > 0.9999);
+        if !flat {
+            out.push((same[0].0, same[0].1));
+        }
+    }
+    out
+}
+
+/// A polygon's unit normal by Newell's method (any winding, any number of corners); `None` if it has
+/// no area.
+fn newell(poly: &[i32], p: &[[f32; 3]]) -> Option<Vec3> {
+    let mut n = Vec3::zeros();
+    for (k, &i) in poly.iter().enumerate() {
+        let a = math::vec3(p[i as usize]);
+        let b = math::vec3(p[poly[(k + 1) % poly.len()] as usize]);
+        n += Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    }
+    n.try_normalize(1e-12)
 }
 
 /// The scene's shapes as wires, with each geometry's edges found once and kept for every later frame.
@@ -247,7 +273,7 @@ impl<'s> Shapes<'s> {
                 }
             }
             Builtin::IndexedFaceSet | Builtin::IndexedLineSet | Builtin::PointSet => {
-                let points = self.points(ev, id, inst).map(|p| p.len()).unwrap_or(0);
+                let points = self.points(ev, id, inst);
                 if b == Builtin::PointSet {
                     return Some(Edges::Indexed { pairs: Vec::new(), dots: true });
                 }
@@ -256,7 +282,9 @@ impl<'s> Shapes<'s> {
                     _ => Vec::new(),
                 };
                 let closed = b == Builtin::IndexedFaceSet;
-                return Some(Edges::Indexed { pairs: index_pairs(&index, closed, points), dots: false });
+                let count = points.as_ref().map(|p| p.len()).unwrap_or(0);
+                let pairs = index_pairs(&index, closed, count, points.as_deref());
+                return Some(Edges::Indexed { pairs, dots: false });
             }
             _ => return None,
         }
@@ -312,7 +340,8 @@ impl<'s> Shapes<'s> {
                     let n = pts.len() as u32;
                     // Coordinates animated to fewer points than the edges were found for: the edges
                     // beyond them are left out.
-                    w.lines.extend(pairs.iter().filter(|(a, b)| *a < n && *b < n).map(|(a, b)| (a + base, b + base, ink)));
+                    w.lines
+                        .extend(pairs.iter().filter(|(a, b)| *a < n && *b < n).map(|(a, b)| (a + base, b + base, ink)));
                     if *dots {
                         w.dots.extend((0..n).map(|i| (base + i, ink)));
                     }
@@ -330,11 +359,21 @@ mod tests {
     #[test]
     fn a_quad_mesh_has_each_edge_once() {
         // Two squares sharing an edge: 7 edges, not 8.
-        let pairs = index_pairs(&[0, 1, 2, 3, -1, 1, 4, 5, 2, -1], true, 6);
+        let pairs = index_pairs(&[0, 1, 2, 3, -1, 1, 4, 5, 2, -1], true, 6, None);
         assert_eq!(pairs.len(), 7);
         // A line set is not closed; a bad index drops its polyline.
-        assert_eq!(index_pairs(&[0, 1, 2], false, 3), vec![(0, 1), (1, 2)]);
-        assert!(index_pairs(&[0, 9, 2], true, 3).is_empty());
+        assert_eq!(index_pairs(&[0, 1, 2], false, 3, None), vec![(0, 1), (1, 2)]);
+        assert!(index_pairs(&[0, 9, 2], true, 3, None).is_empty());
+    }
+
+    #[test]
+    fn a_flat_quad_in_two_triangles_has_no_diagonal() {
+        let square = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+        let pairs = index_pairs(&[0, 1, 2, -1, 0, 2, 3, -1], true, 4, Some(&square));
+        assert_eq!(pairs, vec![(0, 1), (0, 3), (1, 2), (2, 3)]);
+        // Folded along the diagonal, it is an edge.
+        let folded = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.5]];
+        assert_eq!(index_pairs(&[0, 1, 2, -1, 0, 2, 3, -1], true, 4, Some(&folded)).len(), 5);
     }
 
     #[test]

@@ -1,0 +1,299 @@
+//! The wireframe preview: sixel that decodes to exactly the pixels drawn (icy_sixel's decoder and
+//! ImageMagick's), golden pictures of sample scenes, braille through the CLI, and the silhouette against
+//! view3dscene's picture from the same viewpoint.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use animdb::render::camera::{Camera, parse_view};
+use animdb::render::raster::Indexed;
+use animdb::render::sixel::{self, SixelOptions};
+use animdb::render::{Layers, Preview};
+use animdb::scene::Scene;
+use animdb::theme::Theme;
+use common::{animdb, oracle, stderr, stdout};
+
+/// Table 3's final scene on the sample library, or `None` (skipped) without `../shared`.
+fn table3() -> Option<Scene> {
+    let text = common::shared_script("table3.ops")?;
+    let dir = tempfile::tempdir().unwrap();
+    let db = std::cell::RefCell::new(common::sample_store(&dir));
+    let s = common::run_on_sample(&db, &text);
+    match s.get("Maggie_kickingDog_rollingBall") {
+        Some(animdb::ops::session::Value::Graph(g)) => Some(g.clone()),
+        _ => panic!("Table 3 made no final scene"),
+    }
+}
+
+fn fitted(preview: &Preview, t: f64, view: &str, layers: &Layers) -> Camera {
+    let (yaw, pitch) = parse_view(view).unwrap();
+    let mut c = Camera { yaw, pitch, ..Camera::default() };
+    c.fit(&preview.bounds(t, layers).unwrap());
+    c
+}
+
+/// The picture's RGBA bytes as the decoder gives them: straight alpha, background 0 0 0 0 when
+/// transparent.
+fn expected_rgba(img: &Indexed, transparent: bool) -> Vec<u8> {
+    img.pixels
+        .iter()
+        .flat_map(|&k| {
+            if transparent && k == 0 {
+                [0, 0, 0, 0]
+            } else {
+                let c = img.palette.colors[k as usize].0;
+                [c[0], c[1], c[2], 255]
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn sixel_decodes_to_exactly_the_pixels_drawn() {
+    let Some(scene) = table3() else { return };
+    let preview = Preview::new(&scene, &Theme::default().preview);
+    let layers = Layers::standard();
+    let camera = fitted(&preview, 1.5, "orbit:30,20", &layers);
+    // An odd size: the last band is cut short and the width is no multiple of anything.
+    let pixmap = preview.pixmap(1.5, &camera, &layers, 203, 151);
+    let img = Indexed::of(&pixmap, &preview.palette);
+    // The picture is the palette's colours only: the drawing made no colour the palette lacks.
+    let drawn: Vec<u8> = pixmap.data().to_vec();
+    assert_eq!(expected_rgba(&img, false), drawn, "every pixel drawn is a palette colour");
+    assert!(img.pixels.iter().filter(|k| **k != 0).count() > 1000, "the scene is drawn");
+    for transparent in [false, true] {
+        let seq = sixel::encode(&img, SixelOptions { transparent, tmux: false });
+        let back = icy_sixel::SixelImage::decode(&seq).unwrap();
+        // icy_sixel makes room for a whole band of six rows once anything is drawn in it: rows below
+        // the picture may be there, but nothing is drawn in them.
+        assert_eq!(back.width, 203);
+        assert!([151, 156].contains(&back.height), "{} rows", back.height);
+        let (inside, below) = back.pixels.split_at(203 * 151 * 4);
+        assert!(inside == expected_rgba(&img, transparent), "icy_sixel decodes (transparent: {transparent})");
+        assert!(below.chunks(4).all(|p| p[3] == 0), "nothing is drawn below the picture");
+    }
+}
+
+#[test]
+fn imagemagick_decodes_the_sixel_to_the_same_pixels() {
+    let magick = Path::new("/usr/bin/convert");
+    if !magick.exists() {
+        assert!(std::env::var_os("ANIMDB_REQUIRE_ORACLES").is_none(), "ImageMagick's /usr/bin/convert is missing");
+        eprintln!("skipped: /usr/bin/convert (ImageMagick) is not installed");
+        return;
+    }
+    let Some(scene) = table3() else { return };
+    let preview = Preview::new(&scene, &Theme::builtin("light").unwrap().preview);
+    let layers =
+        Layers { selected: animdb::scene::edit::find_all(&scene, None, "dog").first().copied(), ..Layers::standard() };
+    let camera = fitted(&preview, 1.0, "side", &layers);
+    let img = preview.indexed(1.0, &camera, &layers, 160, 120);
+    let dir = tempfile::tempdir().unwrap();
+    let six = dir.path().join("x.six");
+    std::fs::write(&six, sixel::encode(&img, SixelOptions::default())).unwrap();
+    let png = dir.path().join("x.png");
+    // A plain PNG: ImageMagick 6.9 turns a decoded sixel into black when asked for png32.
+    let run = Command::new(magick).arg(&six).arg(&png).output().unwrap();
+    assert!(run.status.success(), "convert: {}", String::from_utf8_lossy(&run.stderr));
+    let (w, h, rgba) = read_png(&png);
+    assert_eq!((w, h), (160, 120));
+    assert!(rgba == expected_rgba(&img, false), "ImageMagick decodes the sixel to the pixels drawn");
+}
+
+fn read_png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    // Palette and grey pictures come out as RGB(A).
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    // To RGBA whatever the file holds.
+    let rgba = match info.color_type {
+        png::ColorType::Rgba => buf,
+        png::ColorType::Rgb => buf.chunks(3).flat_map(|c| [c[0], c[1], c[2], 255]).collect(),
+        other => panic!("{}: {other:?} PNG", path.display()),
+    };
+    (info.width, info.height, rgba)
+}
+
+fn golden_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
+}
+
+/// Compares a picture with `tests/golden/NAME.png` (written afresh with `ANIMDB_BLESS=1`): at most 0.5%
+/// of the pixels may differ, for floating-point differences between machines at line ends.
+fn golden(name: &str, pixmap: &tiny_skia::Pixmap) {
+    let path = golden_dir().join(format!("{name}.png"));
+    if std::env::var_os("ANIMDB_BLESS").is_some() {
+        std::fs::create_dir_all(golden_dir()).unwrap();
+        pixmap.save_png(&path).unwrap();
+        return;
+    }
+    assert!(path.exists(), "{} is missing: run the test with ANIMDB_BLESS=1 to write it", path.display());
+    let (w, h, want) = read_png(&path);
+    assert_eq!((w, h), (pixmap.width(), pixmap.height()), "{name}: size");
+    let got = pixmap.data();
+    let differ = want.chunks(4).zip(got.chunks(4)).filter(|(a, b)| a != b).count();
+    if differ * 200 > (w * h) as usize {
+        let out = std::env::temp_dir().join(format!("animdb-{name}-actual.png"));
+        pixmap.save_png(&out).unwrap();
+        panic!(
+            "{name}: {differ} of {} pixels differ from {}; this run's picture: {}",
+            w * h,
+            path.display(),
+            out.display()
+        );
+    }
+}
+
+#[test]
+fn sample_scenes_match_their_golden_pictures() {
+    let theme = Theme::default();
+    let cases: [(&str, Scene, f64, &str); 3] = [
+        ("dog_kicking_0.22s_side", animdb::sample::scenes::dog_kicking().1, 0.22, "side"),
+        ("maggie_on_sofa_front", animdb::sample::scenes::maggie_on_sofa().1, 0.0, "front"),
+        ("croquet_top", animdb::sample::scenes::croquet().1, 1.0, "top"),
+    ];
+    for (name, scene, t, view) in cases {
+        let preview = Preview::new(&scene, &theme.preview);
+        let layers = Layers::standard();
+        let camera = fitted(&preview, t, view, &layers);
+        golden(name, &preview.pixmap(t, &camera, &layers, 240, 180));
+    }
+    let Some(scene) = table3() else { return };
+    let preview = Preview::new(&scene, &theme.preview);
+    let layers = Layers::standard();
+    for t in [0.5, 2.5] {
+        let camera = fitted(&preview, 1.5, "orbit:30,20", &layers);
+        golden(&format!("table3_{t}s"), &preview.pixmap(t, &camera, &layers, 320, 240));
+    }
+}
+
+#[test]
+fn the_cli_draws_braille_that_changes_with_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("kick.wrl");
+    std::fs::write(&file, animdb::vrml::write(&animdb::sample::scenes::dog_kicking().1)).unwrap();
+    let f = file.to_str().unwrap();
+    let at = |t: &str| {
+        let o = animdb(&["render", f, "--braille", "--size", "60x20", "--camera", "side", "-t", t, "--bare"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
+    };
+    let (a, b) = (at("0"), at("0.22"));
+    assert_eq!(a.lines().count(), 20);
+    let text = |s: &str| -> String { s.chars().filter(|c| ('\u{2800}'..='\u{28ff}').contains(c)).collect() };
+    assert!(text(&a).chars().count() > 30, "the dog is drawn in braille: {a}");
+    assert_ne!(text(&a), text(&b), "the paw moves between 0 s and 0.22 s");
+    // Escapes give each cell its colour, and every line ends with the colours reset.
+    assert!(a.contains("\x1b[0;38;2;") && a.lines().all(|l| l.ends_with("\x1b[0m")));
+}
+
+#[test]
+fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("kick.wrl");
+    std::fs::write(&file, animdb::vrml::write(&animdb::sample::scenes::dog_kicking().1)).unwrap();
+    let f = file.to_str().unwrap();
+    let png = dir.path().join("one.png");
+    let o = animdb(&["render", f, "--size", "120x90", "-o", png.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(read_png(&png).0, 120);
+    let apng = dir.path().join("many.png");
+    let o = animdb(&["render", f, "--frames", "5", "-o", apng.to_str().unwrap(), "--size", "80x60"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&apng).unwrap()));
+    let reader = decoder.read_info().unwrap();
+    assert_eq!(reader.info().animation_control().map(|a| a.num_frames), Some(5));
+    // A sixel stream of frames: one DCS each.
+    let o = animdb(&["render", f, "--frames", "3", "--sixel", "--size", "64x48"]);
+    assert_eq!(o.stdout.windows(2).filter(|w| w == b"\x1bP").count(), 3);
+    for (args, says) in [
+        (vec!["render", f, "--camera", "back", "--sixel"], "expected front, side, top or orbit:YAW,PITCH"),
+        (vec!["render", f, "--size", "64", "--sixel"], "expected WIDTHxHEIGHT"),
+        (vec!["render", "no_such_thing", "--sixel", "--empty"], "neither a file nor an object"),
+        (vec!["render", f, "--theme", "drak", "--sixel"], "did you mean dark?"),
+        (vec!["render", f, "--select", "nobody", "--sixel"], "no node named nobody"),
+    ] {
+        let mut full = args.clone();
+        let db = dir.path().join("empty.db");
+        full.extend(["--db", db.to_str().unwrap()]);
+        let o = animdb(&full);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+    }
+}
+
+/// view3dscene's picture of `file` at `t` (320 × 240), as RGBA.
+fn view3dscene(file: &Path, t: f64, out: &Path) -> (u32, u32, Vec<u8>) {
+    let run = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 640x480x24", "view3dscene"])
+        .arg(file)
+        .args(["--geometry", "320x240", "--screenshot", &t.to_string()])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(out.exists(), "view3dscene made no picture: {}", String::from_utf8_lossy(&run.stderr));
+    read_png(out)
+}
+
+/// The box around the pixels that differ from the top-left one (the background): x0, y0, x1, y1.
+fn silhouette(w: u32, h: u32, rgba: &[u8]) -> (u32, u32, u32, u32) {
+    let bg = &rgba[0..3];
+    let mut b = (w, h, 0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let k = ((y * w + x) * 4) as usize;
+            if &rgba[k..k + 3] != bg {
+                b = (b.0.min(x), b.1.min(y), b.2.max(x), b.3.max(y));
+            }
+        }
+    }
+    b
+}
+
+#[test]
+fn the_silhouette_agrees_with_view3dscene_from_the_same_viewpoint() {
+    let Some(_) = oracle("view3dscene") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let theme = Theme::default();
+    let cases = [
+        ("dog", animdb::sample::scenes::dog_kicking().1, 0.22, "orbit:60,15"),
+        ("croquet", animdb::sample::scenes::croquet().1, 0.0, "orbit:-30,25"),
+    ];
+    for (name, scene, t, view) in cases {
+        let preview = Preview::new(&scene, &theme.preview);
+        let layers = Layers::default();
+        let camera = fitted(&preview, t, view, &layers);
+        // The same scene with the camera's viewpoint first (the one a browser binds) and a black sky.
+        let (pos, ori, fov) = camera.viewpoint();
+        let text = animdb::vrml::write(&scene);
+        let (header, rest) = text.split_once('\n').unwrap();
+        let file = dir.path().join(format!("{name}.wrl"));
+        std::fs::write(
+            &file,
+            format!(
+                "{header}\nViewpoint {{ position {} {} {} orientation {} {} {} {} fieldOfView {fov} }}\n\
+                 Background {{ skyColor 0 0 0 }}\nNavigationInfo {{ headlight TRUE }}\n{rest}",
+                pos[0], pos[1], pos[2], ori[0], ori[1], ori[2], ori[3]
+            ),
+        )
+        .unwrap();
+        let (w, h, theirs) = view3dscene(&file, t, &dir.path().join(format!("{name}.png")));
+        let ours = preview.pixmap(t, &camera, &layers, w, h);
+        let a = silhouette(w, h, &theirs);
+        let b = silhouette(w, h, ours.data());
+        // Within 3% of the picture's width on every side.
+        let tol = (w as f64 * 0.03).ceil() as i64;
+        let d = [a.0 as i64 - b.0 as i64, a.1 as i64 - b.1 as i64, a.2 as i64 - b.2 as i64, a.3 as i64 - b.3 as i64];
+        assert!(
+            d.iter().all(|d| d.abs() <= tol),
+            "{name}: view3dscene's silhouette {a:?}, animdb's {b:?} (tolerance {tol} px)"
+        );
+        eprintln!("{name}: view3dscene {a:?}, animdb {b:?}");
+        assert!(a.2 > a.0 + 20 && a.3 > a.1 + 20, "{name}: view3dscene drew the scene: {a:?}");
+    }
+}
