@@ -42,12 +42,13 @@ impl Cells {
             let mut pen: (Option<Rgb>, Option<Rgb>) = (None, None);
             for c in row {
                 if (c.fg, c.bg) != pen {
+                    use std::fmt::Write;
                     s.push_str("\x1b[0");
                     if let Some(Rgb([r, g, b])) = c.fg {
-                        s.push_str(&format!(";38;2;{r};{g};{b}"));
+                        let _ = write!(s, ";38;2;{r};{g};{b}");
                     }
                     if let Some(Rgb([r, g, b])) = c.bg {
-                        s.push_str(&format!(";48;2;{r};{g};{b}"));
+                        let _ = write!(s, ";48;2;{r};{g};{b}");
                     }
                     s.push('m');
                     pen = (c.fg, c.bg);
@@ -70,28 +71,38 @@ const DOT: [[u32; 4]; 2] = [[0x01, 0x02, 0x04, 0x40], [0x08, 0x10, 0x20, 0x80]];
 pub fn braille(img: &Indexed, solid: bool) -> Cells {
     let (w, h) = (img.width as usize, img.height as usize);
     let (cw, ch) = (w.div_ceil(2), h.div_ceil(4));
-    let n = img.palette.colors.len();
     let bg = solid.then(|| img.palette.background());
-    let mut cells = Vec::with_capacity(cw * ch);
-    let mut counts = vec![0u8; n];
+    let blank = Cell { ch: ' ', fg: None, bg };
+    let mut cells = vec![blank; cw * ch];
     for cy in 0..ch {
+        let rows: Vec<&[u8]> = (cy * 4..(cy * 4 + 4).min(h)).map(|y| &img.pixels[y * w..(y + 1) * w]).collect();
         for cx in 0..cw {
+            // The inks of the cell's dots, in dot order; most cells of a wireframe have none.
+            let mut inks = [0u8; 8];
+            let mut n = 0;
             let mut bits = 0u32;
-            counts.iter_mut().for_each(|c| *c = 0);
-            for (dy, y) in (cy * 4..(cy * 4 + 4).min(h)).enumerate() {
-                let row = &img.pixels[y * w..(y + 1) * w];
-                for (dx, x) in (cx * 2..(cx * 2 + 2).min(w)).enumerate() {
-                    let c = row[x] as usize;
-                    if c != 0 {
+            for (dy, row) in rows.iter().enumerate() {
+                for dx in 0..2 {
+                    let x = cx * 2 + dx;
+                    if x < w && row[x] != 0 {
                         bits |= DOT[dx][dy];
-                        counts[c] += 1;
+                        inks[n] = row[x];
+                        n += 1;
                     }
                 }
             }
-            let ink = (1..n).max_by_key(|&k| counts[k]).filter(|&k| counts[k] > 0);
-            let ch = char::from_u32(0x2800 + bits).unwrap_or(' ');
-            let ch = if bits == 0 { ' ' } else { ch };
-            cells.push(Cell { ch, fg: ink.map(|k| img.palette.colors[k]), bg });
+            if n == 0 {
+                continue;
+            }
+            let inks = &inks[..n];
+            let count = |k: u8| inks.iter().filter(|i| **i == k).count();
+            // The ink most dots have; of two as many, the later one.
+            let ink = inks.iter().copied().max_by_key(|k| (count(*k), *k)).unwrap_or(0);
+            cells[cy * cw + cx] = Cell {
+                ch: char::from_u32(0x2800 + bits).unwrap_or(' '),
+                fg: Some(img.palette.colors[ink as usize]),
+                bg,
+            };
         }
     }
     Cells { width: cw as u16, height: ch as u16, cells }
