@@ -25,10 +25,18 @@ impl Rgb {
         Some(Rgb([byte(0)?, byte(2)?, byte(4)?]))
     }
 
-    /// The nearest colour sixel can give exactly: sixel colours are percentages, and a terminal turns
-    /// percent p into the byte (255p + 50) / 100, so only 101 levels per channel come back unchanged.
+    /// The nearest colour sixel gives exactly in every terminal. Sixel colours are percentages; some
+    /// decoders round percent p to the byte (255p + 50) / 100 (libsixel, ImageMagick, icy_sixel), others
+    /// truncate to 255p / 100 (xterm). Both agree on the levels where 2.55p has a fraction under one
+    /// half: about half of the 101, never more than 4/255 from any byte.
     pub fn sixel_exact(self) -> Rgb {
-        Rgb(self.0.map(|c| byte_of_percent(percent_of_byte(c))))
+        Rgb(self.0.map(|c| {
+            (0..=100u32)
+                .filter(|p| p * 255 % 100 < 50)
+                .map(|p| (p * 255 / 100) as u8)
+                .min_by_key(|b| (*b as i32 - c as i32).abs())
+                .unwrap_or(c)
+        }))
     }
 }
 
@@ -195,11 +203,13 @@ mod tests {
     }
 
     #[test]
-    fn sixel_exact_colours_survive_percentages() {
+    fn sixel_exact_colours_survive_percentages_rounded_or_truncated() {
         for c in 0..=255u8 {
-            let e = Rgb([c, c, c]).sixel_exact();
-            assert!((e.0[0] as i32 - c as i32).abs() <= 2, "{c} → {}", e.0[0]);
-            assert_eq!(byte_of_percent(percent_of_byte(e.0[0])), e.0[0]);
+            let e = Rgb([c, c, c]).sixel_exact().0[0];
+            assert!((e as i32 - c as i32).abs() <= 4, "{c} → {e}");
+            let p = percent_of_byte(e) as u32;
+            assert_eq!(byte_of_percent(p as u8), e, "rounded");
+            assert_eq!((p * 255 / 100) as u8, e, "truncated");
         }
     }
 }

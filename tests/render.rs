@@ -105,7 +105,7 @@ fn imagemagick_decodes_the_sixel_to_the_same_pixels() {
 fn read_png(path: &Path) -> (u32, u32, Vec<u8>) {
     let mut decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
     // Palette and grey pictures come out as RGB(A).
-    decoder.set_transformations(png::Transformations::EXPAND);
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).unwrap();

@@ -82,10 +82,10 @@ pub fn braille(img: &Indexed, solid: bool) -> Cells {
             let mut n = 0;
             let mut bits = 0u32;
             for (dy, row) in rows.iter().enumerate() {
-                for dx in 0..2 {
+                for (dx, dots) in DOT.iter().enumerate() {
                     let x = cx * 2 + dx;
                     if x < w && row[x] != 0 {
-                        bits |= DOT[dx][dy];
+                        bits |= dots[dy];
                         inks[n] = row[x];
                         n += 1;
                     }

@@ -54,7 +54,13 @@ pub fn oracle(name: &str) -> Option<PathBuf> {
         if std::env::var_os("ANIMDB_REQUIRE_ORACLES").is_some() {
             panic!("ANIMDB_REQUIRE_ORACLES is set but {name} is not installed");
         }
-        eprintln!("skipped: {name} is not installed (Debian package view3dscene)");
+        let package = match name {
+            "xvfb-run" => "xvfb",
+            "import" | "convert" => "imagemagick",
+            "view3dscene" | "tovrmlx3d" => "view3dscene",
+            other => other,
+        };
+        eprintln!("skipped: {name} is not installed (Debian package {package})");
     }
     found
 }

@@ -1,0 +1,106 @@
+//! Sixel in a real terminal: xterm in VT340 mode under Xvfb, its screen read back as a picture. A
+//! preview placed low on the screen with `sixel::max_height` and `sixel::placed` shows, and leaves the
+//! text above it where it was; the same picture made too tall scrolls the screen (the check can fail).
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use animdb::render::camera::Camera;
+use animdb::render::sixel::{self, SixelOptions};
+use animdb::render::{Layers, Preview};
+use animdb::theme::Theme;
+use common::oracle;
+
+/// xterm's fixed 6x13 font: the cell size the placement is computed for.
+const CELL: (u32, u16) = (6, 13);
+const ROWS: u16 = 24;
+
+/// The dog, kicking, as a sixel `height` pixels tall, placed with its top at text row `row`.
+fn placed_dog(row: u16, height: u32) -> Vec<u8> {
+    let scene = animdb::sample::scenes::dog_kicking().1;
+    let preview = Preview::new(&scene, &Theme::default().preview);
+    let layers = Layers::standard();
+    let mut camera = Camera { yaw: 1.0, pitch: 0.3, ..Camera::default() };
+    camera.fit(&preview.bounds(0.2, &layers).unwrap());
+    let img = preview.indexed(0.2, &camera, &layers, 240, height);
+    sixel::placed(&sixel::encode(&img, SixelOptions::default()), row, 0)
+}
+
+/// The screen of an 80 × 24 xterm that printed a marker on its first line, numbered the others, then
+/// wrote `bytes`; as RGB rows of the X screen.
+fn xterm_screen(bytes: &[u8], dir: &Path, name: &str) -> (u32, u32, Vec<u8>) {
+    let seq = dir.join(format!("{name}.six"));
+    std::fs::write(&seq, bytes).unwrap();
+    let done = dir.join(format!("{name}.done"));
+    let script = dir.join(format!("{name}.sh"));
+    std::fs::write(
+        &script,
+        format!(
+            "printf '\\033[7mMARKER-MARKER-MARKER\\033[0m\\n'\n\
+             i=2; while [ $i -le {ROWS} ]; do printf 'line %d' $i; [ $i -lt {ROWS} ] && printf '\\n'; i=$((i+1)); done\n\
+             cat '{}'\ntouch '{}'\nsleep 30\n",
+            seq.display(),
+            done.display()
+        ),
+    )
+    .unwrap();
+    let shot = dir.join(format!("{name}.png"));
+    let run = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 640x400x24", "sh", "-c"])
+        .arg(format!(
+            "xterm -ti vt340 -fn 6x13 -geometry 80x{ROWS}+0+0 -e sh '{}' & \
+             n=0; while [ ! -e '{}' ] && [ $n -lt 200 ]; do sleep 0.1; n=$((n+1)); done; sleep 0.5; \
+             import -window root '{}'; kill $! 2>/dev/null; true",
+            script.display(),
+            done.display(),
+            shot.display()
+        ))
+        .output()
+        .unwrap();
+    assert!(shot.exists(), "no screenshot: {}", String::from_utf8_lossy(&run.stderr));
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    let px = if info.color_type == png::ColorType::Rgba { 4 } else { 3 };
+    let rgb = buf.chunks(px).flat_map(|c| [c[0], c[1], c[2]]).collect();
+    (info.width, info.height, rgb)
+}
+
+/// Whether the first text row shows the marker: in reverse video, dark cells with light strokes, where
+/// a line of ordinary text is light with dark strokes.
+fn marker_on_top(w: u32, rgb: &[u8]) -> bool {
+    let (x0, x1, y0, y1) = (4, 4 + 18 * CELL.0, 2, 1 + CELL.1 as u32);
+    let all = ((x1 - x0) * (y1 - y0)) as usize;
+    let dark = (y0..y1).flat_map(|y| (x0..x1).map(move |x| (y * w + x) * 3)).filter(|k| rgb[*k as usize] < 80).count();
+    dark * 10 > all * 6
+}
+
+/// Pixels of the theme's background (the preview's) in the rows `y0..y1` of the screen.
+fn preview_pixels(w: u32, rgb: &[u8], y0: u32, y1: u32) -> usize {
+    let bg = Theme::default().preview.background.sixel_exact().0;
+    (y0..y1).flat_map(|y| (0..w).map(move |x| ((y * w + x) * 3) as usize)).filter(|&k| rgb[k..k + 3] == bg).count()
+}
+
+#[test]
+fn a_preview_at_the_bottom_does_not_scroll_the_screen() {
+    let (Some(_), Some(_), Some(_)) = (oracle("xterm"), oracle("xvfb-run"), oracle("import")) else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let row = 18;
+    let fits = sixel::max_height(row, ROWS, CELL.1);
+    assert_eq!(fits, 60);
+    let (w, _, screen) = xterm_screen(&placed_dog(row, fits), dir.path(), "fits");
+    assert!(marker_on_top(w, &screen), "the first line is still on top");
+    // The picture is there, in the rows it was put in (the window's border is a pixel or two).
+    let top = row as u32 * CELL.1 as u32;
+    assert!(preview_pixels(w, &screen, top, top + fits + 4) > 240 * 50, "the preview shows at row {row}");
+    assert_eq!(preview_pixels(w, &screen, 0, top - 2), 0, "nothing above it");
+
+    // The control: twice as tall, it runs past the last row and the screen scrolls.
+    let (w, _, screen) = xterm_screen(&placed_dog(row, 120), dir.path(), "too_tall");
+    assert!(!marker_on_top(w, &screen), "a picture past the last row scrolls the screen");
+}
