@@ -208,6 +208,20 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&apng).unwrap()));
     let reader = decoder.read_info().unwrap();
     assert_eq!(reader.info().animation_control().map(|a| a.num_frames), Some(5));
+    // A ghost, a target and the camera on the selection.
+    let o = animdb(&[
+        "render",
+        f,
+        "--ghost",
+        f,
+        "--target",
+        "0,0.3,0.5",
+        "--select",
+        "fl_shoulder",
+        "--fit-selection",
+        "--braille",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
     // A sixel stream of frames: one DCS each.
     let o = animdb(&["render", f, "--frames", "3", "--sixel", "--size", "64x48"]);
     assert_eq!(o.stdout.windows(2).filter(|w| w == b"\x1bP").count(), 3);
@@ -296,4 +310,41 @@ fn the_silhouette_agrees_with_view3dscene_from_the_same_viewpoint() {
         eprintln!("{name}: view3dscene {a:?}, animdb {b:?}");
         assert!(a.2 > a.0 + 20 && a.3 > a.1 + 20, "{name}: view3dscene drew the scene: {a:?}");
     }
+}
+
+#[test]
+fn selection_ghost_and_target_are_drawn_in_their_colours() {
+    let scene = animdb::sample::scenes::dog_kicking().1;
+    let theme = Theme::default();
+    let preview = Preview::new(&scene, &theme.preview);
+    let count = |layers: &Layers, camera: &Camera, ink: animdb::render::wire::Ink| {
+        let img = preview.indexed(0.2, camera, layers, 200, 150);
+        let k = img.palette.colors.iter().position(|c| *c == img.palette.ink(ink)).unwrap() as u8;
+        img.pixels.iter().filter(|p| **p == k).count()
+    };
+    use animdb::render::wire::Ink;
+    let plain = Layers::standard();
+    let camera = fitted(&preview, 0.2, "side", &plain);
+    assert_eq!(count(&plain, &camera, Ink::Selected), 0);
+    assert_eq!(count(&plain, &camera, Ink::Ghost), 0);
+
+    // The front left leg selected: its bones and shapes change colour, and the selection's box is the
+    // leg's, well inside the dog's.
+    let leg = animdb::scene::edit::find_all(&scene, None, "fl_shoulder");
+    let selected = Layers { selected: leg.first().copied(), ..Layers::standard() };
+    assert!(count(&selected, &camera, Ink::Selected) > 50);
+    let (sel, all) = (preview.selection_bounds(0.2, &selected).unwrap(), preview.bounds(0.2, &selected).unwrap());
+    assert!(sel.size().norm() < all.size().norm() * 0.6, "{sel:?} in {all:?}");
+    let mut close = camera;
+    close.fit(&sel);
+    assert!(count(&selected, &close, Ink::Selected) > count(&selected, &camera, Ink::Selected) * 2, "fitted closer");
+
+    // The motion at another time as the ghost, and an IK target whose centre is drawn where the camera
+    // puts it.
+    let target = animdb::scene::math::Vec3::new(0.1, 0.25, 0.5);
+    let layers = Layers { ghost: Some(preview.scene_wire(0.0, &plain)), targets: vec![target], ..Layers::standard() };
+    assert!(count(&layers, &camera, Ink::Ghost) > 50);
+    let img = preview.indexed(0.2, &camera, &layers, 200, 150);
+    let at = camera.projector(200, 150).project(target).unwrap();
+    assert_eq!(img.palette.colors[img.at(at.x as u32, at.y as u32) as usize], img.palette.ink(Ink::Target));
 }

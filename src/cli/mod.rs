@@ -217,6 +217,15 @@ enum Command {
         /// Without the ground grid and axes.
         #[arg(long)]
         bare: bool,
+        /// Fit the camera to the --select node instead of the whole scene.
+        #[arg(long, requires = "select")]
+        fit_selection: bool,
+        /// Another file or object drawn underneath in the ghost's colour (the motion before an edit).
+        #[arg(long)]
+        ghost: Option<String>,
+        /// Mark an IK target at X,Y,Z (repeatable).
+        #[arg(long, allow_hyphen_values = true)]
+        target: Vec<String>,
     },
     /// Write the sample library (VRML files and catalog) that the binary embeds.
     SampleDb {
@@ -258,6 +267,9 @@ pub fn run() -> ExitCode {
             select,
             motion,
             bare,
+            fit_selection,
+            ghost,
+            target,
         }) => render::render(render::RenderArgs {
             source: &source,
             db: &cli.db,
@@ -279,6 +291,9 @@ pub fn run() -> ExitCode {
             select: select.as_deref(),
             motion: motion.as_deref(),
             bare,
+            fit_selection,
+            ghost: ghost.as_deref(),
+            targets: &target,
         }),
         Some(Command::Export { name, kind, output }) => db::export_cmd(&cli.db, &name, &kind, &output),
         Some(Command::Rm { name, kind }) => db::rm(&cli.db, &name, &kind),

@@ -39,6 +39,9 @@ pub struct RenderArgs<'a> {
     pub select: Option<&'a str>,
     pub motion: Option<&'a str>,
     pub bare: bool,
+    pub fit_selection: bool,
+    pub ghost: Option<&'a str>,
+    pub targets: &'a [String],
 }
 
 /// A file (VRML97 or BVH) when one is there, else a scene, model or motion of the database.
@@ -112,6 +115,17 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             many => return Err(format!("error: --select: {} nodes are named {name}", many.len())),
         }
     }
+    for t in a.targets {
+        let v: Vec<f64> = t
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("error: --target {t}: expected X,Y,Z in metres"))?;
+        let [x, y, z] = v.as_slice() else { return Err(format!("error: --target {t}: expected X,Y,Z in metres")) };
+        layers.targets.push(animdb::scene::math::Vec3::new(*x, *y, *z));
+    }
+    // The ghost's scene lives as long as this command; its wire is taken at the frame's time below.
+    let ghost_scene = a.ghost.map(|g| scene_of(g, a.db)).transpose()?;
     let times = match a.frames {
         None | Some(0) => vec![a.time],
         Some(n) => {
@@ -121,6 +135,12 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     };
     let mut preview = Preview::new(&scene, &theme.preview);
     preview.style.solid = !a.transparent;
+    let ghost = ghost_scene.as_ref().map(|g| Preview::new(g, &theme.preview));
+    let layers_at = |t: f64| -> Layers {
+        let mut l = layers.clone();
+        l.ghost = ghost.as_ref().map(|g| g.scene_wire(t, &Layers { clocks: layers.clocks, ..Layers::default() }));
+        l
+    };
     // Pixels for pictures; character cells for text, each cell two by four pixels (braille) or one by two.
     let (w, h) = match a.output {
         Output::Png | Output::Sixel => size(a.size, (640, 480))?,
@@ -128,7 +148,15 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         Output::Halfblocks => size(a.size, (80, 24)).map(|(w, h)| (w, h * 2))?,
     };
     // One camera for every frame, fitted to all of them, so that the view does not jump.
-    let bounds = times.iter().map(|t| preview.bounds(*t, &layers)).fold(None, union);
+    let bounds = if a.fit_selection {
+        if layers.selected.is_none() {
+            return Err("error: --fit-selection needs --select NODE".into());
+        }
+        times.iter().map(|t| preview.selection_bounds(*t, &layers)).fold(None, union)
+    } else {
+        let ghosts = times.iter().map(|t| layers_at(*t).ghost.and_then(|g| g.bounds()));
+        times.iter().map(|t| preview.bounds(*t, &layers)).chain(ghosts).fold(None, union)
+    };
     let mut camera = Camera { yaw, pitch, ..Camera::default() };
     if a.ortho {
         camera.projection = Projection::Orthographic { height: 2.0 };
@@ -143,7 +171,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     match a.output {
         Output::Png => {
             let path = a.file.ok_or("error: -o needs a file name")?;
-            let pictures: Vec<_> = times.iter().map(|t| preview.pixmap(*t, &camera, &layers, w, h)).collect();
+            let pictures: Vec<_> = times.iter().map(|t| preview.pixmap(*t, &camera, &layers_at(*t), w, h)).collect();
             let bytes = animdb::render::png::encode(&pictures, a.fps).map_err(|e| format!("error: {e}"))?;
             std::fs::write(path, bytes).map_err(|e| format!("error: cannot write {}: {e}", path.display()))?;
             let what = if times.len() > 1 { format!("{} frames", times.len()) } else { format!("t = {} s", times[0]) };
@@ -152,7 +180,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         Output::Sixel => {
             let opts = SixelOptions { transparent: a.transparent, tmux: std::env::var_os("TMUX").is_some() };
             for (k, t) in times.iter().enumerate() {
-                let img = preview.indexed(*t, &camera, &layers, w, h);
+                let img = preview.indexed(*t, &camera, &layers_at(*t), w, h);
                 let seq = sixel::encode(&img, opts);
                 // Every frame but the last is drawn with the cursor put back, so the next one lands on it.
                 let last = k + 1 == times.len();
@@ -163,7 +191,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         }
         Output::Braille | Output::Halfblocks => {
             for (k, t) in times.iter().enumerate() {
-                let img = preview.indexed(*t, &camera, &layers, w, h);
+                let img = preview.indexed(*t, &camera, &layers_at(*t), w, h);
                 let c = if a.output == Output::Braille {
                     cells::braille(&img, !a.transparent)
                 } else {

@@ -105,6 +105,13 @@ impl<'s> Preview<'s> {
         self.scene_wire(t, layers).bounds()
     }
 
+    /// The box around the selected node and what is below it at time `t` (for fitting the camera to
+    /// the selection); `None` without a selection or when it draws nothing.
+    pub fn selection_bounds(&self, t: f64, layers: &Layers) -> Option<Bounds> {
+        layers.selected?;
+        self.scene_wire(t, layers).bounds_of(wire::Ink::Selected)
+    }
+
     /// A frame drawn onto `pixmap`.
     pub fn draw(&self, t: f64, camera: &Camera, layers: &Layers, pixmap: &mut Pixmap) {
         let w = self.wire(t, layers);

@@ -91,6 +91,17 @@ impl Wire {
         Some(Bounds { min, max })
     }
 
+    /// The box around the lines and dots of one ink (the selection, say).
+    pub fn bounds_of(&self, ink: Ink) -> Option<Bounds> {
+        let ends = self.lines.iter().filter(|l| l.2 == ink).flat_map(|l| [l.0, l.1]);
+        let dots = self.dots.iter().filter(|d| d.1 == ink).map(|d| d.0);
+        let pts = ends.chain(dots).map(|i| self.points[i as usize]).filter(|p| p.iter().all(|x| x.is_finite()));
+        pts.fold(None, |b: Option<Bounds>, p| match b {
+            None => Some(Bounds { min: p, max: p }),
+            Some(b) => Some(Bounds { min: b.min.inf(&p), max: b.max.sup(&p) }),
+        })
+    }
+
     /// A ground grid on y = 0 covering `around` (with a margin), in steps of a round length.
     pub fn grid(&mut self, around: &Bounds) {
         let size = around.size();
