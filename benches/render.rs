@@ -57,8 +57,11 @@ fn render(c: &mut Criterion) {
     let mut small = tiny_skia::Pixmap::new(320, 192).unwrap();
     preview.draw(1.5, &camera, &layers, &mut small);
     let b = cells::braille(&Indexed::of(&small, &preview.palette), true);
+    let w = preview.wire(1.5, &layers);
     eprintln!(
-        "bytes per frame: animdb sixel {} (640x480), icy_sixel {}, braille 160x48 {} (with colours)",
+        "a frame: {} lines, {} dots; bytes: animdb sixel {} (640x480), icy_sixel {}, braille 160x48 {} (with colours)",
+        w.lines.len(),
+        w.dots.len(),
         ours.len(),
         peer.len(),
         b.ansi().len()
