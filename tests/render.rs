@@ -348,3 +348,43 @@ fn selection_ghost_and_target_are_drawn_in_their_colours() {
     let at = camera.projector(200, 150).project(target).unwrap();
     assert_eq!(img.palette.colors[img.at(at.x as u32, at.y as u32) as usize], img.palette.ink(Ink::Target));
 }
+
+#[test]
+fn every_corpus_file_is_drawn_and_its_motion_shows() {
+    let files: Vec<PathBuf> =
+        [common::corpus_files("vrml", "wrl"), common::corpus_files("bvh", "bvh")].into_iter().flatten().collect();
+    let theme = Theme::default();
+    for f in files {
+        let scene = animdb::load::read_scene(&f, &Default::default()).unwrap().parsed.scene;
+        // Motions in the wild mostly wait for a TouchSensor: each file's longest motion is played alone.
+        let motions = animdb::scene::motion::motions(&scene);
+        let first = motions.iter().max_by(|a, b| a.duration.total_cmp(&b.duration)).map(|m| m.sensor);
+        let layers =
+            Layers { clocks: animdb::scene::eval::EvalOptions { solo: first, context: None }, ..Layers::default() };
+        let preview = Preview::new(&scene, &theme.preview);
+        let (_, end) = animdb::render::playback::span(&scene, &layers.clocks).unwrap_or((0.0, 0.0));
+        // A third of the way: some motions in the wild are back where they started halfway.
+        let times = [0.0, end / 3.0];
+        // One camera for both times, seeing where everything goes.
+        let mut camera = Camera { yaw: 0.6, pitch: 0.3, ..Camera::default() };
+        let boxes: Vec<_> = times
+            .iter()
+            .map(|t| preview.bounds(*t, &layers).unwrap_or_else(|| panic!("{}: nothing to draw at {t}", f.display())))
+            .collect();
+        let b = animdb::scene::bounds::Bounds {
+            min: boxes[0].min.inf(&boxes[1].min),
+            max: boxes[0].max.sup(&boxes[1].max),
+        };
+        camera.fit(&b);
+        let mut pictures = Vec::new();
+        for t in times {
+            let img = preview.indexed(t, &camera, &layers, 96, 72);
+            let drawn = img.pixels.iter().filter(|p| **p != 0).count();
+            assert!(drawn > 10, "{}: {drawn} pixels drawn at {t} s", f.display());
+            pictures.push(img.pixels);
+        }
+        if first.is_some() && end > 0.0 {
+            assert!(pictures[0] != pictures[1], "{}: the motion shows", f.display());
+        }
+    }
+}
