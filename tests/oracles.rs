@@ -58,28 +58,9 @@ fn tovrmlx3d_accepts_fmt_output_with_no_more_warnings() {
     }
 }
 
-/// One X server at a time: `xvfb-run -a` picks a free display, but two started at once can pick the same.
-static XVFB: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-/// The pixels of view3dscene's picture of `file` at `time`, or why it made none.
+/// The RGBA pixels of view3dscene's picture of `file` at `time`, or why it made none.
 fn screenshot(file: &Path, time: f64, out: &Path) -> Result<Vec<u8>, String> {
-    let _one_at_a_time = XVFB.lock().unwrap_or_else(|e| e.into_inner());
-    let run = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 640x480x24", "view3dscene"])
-        .arg(file)
-        .args(["--geometry", "320x240", "--screenshot", &time.to_string()])
-        .arg(out)
-        .output()
-        .unwrap();
-    if !out.exists() {
-        return Err(String::from_utf8_lossy(&run.stderr).replace(&file.display().to_string(), "FILE"));
-    }
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(out).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    Ok(buf)
+    common::view3dscene(file, time, out).map(|(_, _, rgba)| rgba)
 }
 
 #[test]
@@ -181,9 +162,9 @@ fn view3dscene_plays_table3_ball_rolling_away() {
     let file = dir.path().join("table3.wrl");
     std::fs::write(&file, animdb::ops::generate::vrml(scene)).unwrap();
     let shot = |t: f64| screenshot(&file, t, &dir.path().join(format!("at{t}.png"))).unwrap();
-    // Pixels of the green ball: (x, y) of each, 320 × 240 RGB.
+    // Pixels of the green ball: (x, y) of each, 320 × 240 RGBA.
     let green = |px: &[u8]| -> Vec<(usize, usize)> {
-        px.chunks(3)
+        px.chunks(4)
             .enumerate()
             .filter(|(_, c)| c[1] as i32 > c[0] as i32 + 50 && c[1] as i32 > c[2] as i32 + 40)
             .map(|(i, _)| (i % 320, i / 320))
@@ -194,5 +175,5 @@ fn view3dscene_plays_table3_ball_rolling_away() {
     eprintln!("green pixels: {} at 1.5 s, {} at 3 s", g1.len(), g3.len());
     assert!(g1.len() >= 12, "the ball by the dog shows: {} pixels", g1.len());
     assert!(g3.len() < g1.len() / 4, "the ball has rolled away: {} pixels at 3 s, {} at 1.5 s", g3.len(), g1.len());
-    assert_ne!(shot(1.0), shot(2.0), "the figures move");
+    assert!(shot(1.0) != shot(2.0), "the figures move");
 }

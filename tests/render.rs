@@ -13,7 +13,7 @@ use animdb::render::sixel::{self, SixelOptions};
 use animdb::render::{Layers, Preview};
 use animdb::scene::Scene;
 use animdb::theme::Theme;
-use common::{animdb, oracle, stderr, stdout};
+use common::{animdb, oracle, read_png, stderr, stdout};
 
 /// Table 3's final scene on the sample library, or `None` (skipped) without `../shared`.
 fn table3() -> Option<Scene> {
@@ -100,23 +100,6 @@ fn imagemagick_decodes_the_sixel_to_the_same_pixels() {
     let (w, h, rgba) = read_png(&png);
     assert_eq!((w, h), (160, 120));
     assert!(rgba == expected_rgba(&img, false), "ImageMagick decodes the sixel to the pixels drawn");
-}
-
-fn read_png(path: &Path) -> (u32, u32, Vec<u8>) {
-    let mut decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    // Palette and grey pictures come out as RGB(A).
-    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    // To RGBA whatever the file holds.
-    let rgba = match info.color_type {
-        png::ColorType::Rgba => buf,
-        png::ColorType::Rgb => buf.chunks(3).flat_map(|c| [c[0], c[1], c[2], 255]).collect(),
-        other => panic!("{}: {other:?} PNG", path.display()),
-    };
-    (info.width, info.height, rgba)
 }
 
 fn golden_dir() -> PathBuf {
@@ -231,6 +214,8 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
         (vec!["render", "no_such_thing", "--sixel", "--empty"], "neither a file nor an object"),
         (vec!["render", f, "--theme", "drak", "--sixel"], "did you mean dark?"),
         (vec!["render", f, "--select", "nobody", "--sixel"], "no node named nobody"),
+        (vec!["render", f, "--time", "nan", "--sixel"], "--time NaN: expected a number of seconds"),
+        (vec!["render", f, "--target", "1,2", "--sixel"], "--target 1,2: expected X,Y,Z"),
     ] {
         let mut full = args.clone();
         let db = dir.path().join("empty.db");
@@ -239,19 +224,6 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
         assert!(!o.status.success(), "{args:?} succeeded");
         assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
     }
-}
-
-/// view3dscene's picture of `file` at `t` (320 × 240), as RGBA.
-fn view3dscene(file: &Path, t: f64, out: &Path) -> (u32, u32, Vec<u8>) {
-    let run = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 640x480x24", "view3dscene"])
-        .arg(file)
-        .args(["--geometry", "320x240", "--screenshot", &t.to_string()])
-        .arg(out)
-        .output()
-        .unwrap();
-    assert!(out.exists(), "view3dscene made no picture: {}", String::from_utf8_lossy(&run.stderr));
-    read_png(out)
 }
 
 /// The box around the pixels that differ from the top-left one (the background): x0, y0, x1, y1.
@@ -296,7 +268,7 @@ fn the_silhouette_agrees_with_view3dscene_from_the_same_viewpoint() {
             ),
         )
         .unwrap();
-        let (w, h, theirs) = view3dscene(&file, t, &dir.path().join(format!("{name}.png")));
+        let (w, h, theirs) = common::view3dscene(&file, t, &dir.path().join(format!("{name}.png"))).unwrap();
         let ours = preview.pixmap(t, &camera, &layers, w, h);
         let a = silhouette(w, h, &theirs);
         let b = silhouette(w, h, ours.data());

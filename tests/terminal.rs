@@ -60,15 +60,8 @@ fn xterm_screen(bytes: &[u8], dir: &Path, name: &str) -> (u32, u32, Vec<u8>) {
         .output()
         .unwrap();
     assert!(shot.exists(), "no screenshot: {}", String::from_utf8_lossy(&run.stderr));
-    let mut decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
-    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    let px = if info.color_type == png::ColorType::Rgba { 4 } else { 3 };
-    let rgb = buf.chunks(px).flat_map(|c| [c[0], c[1], c[2]]).collect();
-    (info.width, info.height, rgb)
+    let (w, h, rgba) = common::read_png(&shot);
+    (w, h, rgba.chunks(4).flat_map(|c| [c[0], c[1], c[2]]).collect())
 }
 
 /// Whether the first text row shows the marker: in reverse video, dark cells with light strokes, where

@@ -172,7 +172,7 @@ enum Command {
         /// A VRML97 or BVH file, or the name of a scene, model or motion in the database.
         source: String,
         /// Seconds on the scene clock (with --motion: on the motion's own).
-        #[arg(long, short, default_value_t = 0.0)]
+        #[arg(long, short, default_value_t = 0.0, allow_hyphen_values = true)]
         time: f64,
         /// WIDTHxHEIGHT: pixels for PNG and sixel (default 640x480), character cells for braille and
         /// half blocks (default 80x24).

@@ -94,6 +94,9 @@ fn union(a: Option<Bounds>, b: Option<Bounds>) -> Option<Bounds> {
 }
 
 pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
+    if !a.time.is_finite() {
+        return Err(format!("error: --time {}: expected a number of seconds", a.time));
+    }
     let scene = scene_of(a.source, a.db)?;
     let theme = theme(a.theme)?;
     let (yaw, pitch) = parse_view(a.camera).map_err(|e| format!("error: --camera {e}"))?;
@@ -118,9 +121,9 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     for t in a.targets {
         let v: Vec<f64> = t
             .split(',')
-            .map(|x| x.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| format!("error: --target {t}: expected X,Y,Z in metres"))?;
+            .map(|x| x.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+            .collect::<Option<_>>()
+            .ok_or_else(|| format!("error: --target {t}: expected X,Y,Z in metres"))?;
         let [x, y, z] = v.as_slice() else { return Err(format!("error: --target {t}: expected X,Y,Z in metres")) };
         layers.targets.push(animdb::scene::math::Vec3::new(*x, *y, *z));
     }

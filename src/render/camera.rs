@@ -229,7 +229,13 @@ pub fn parse_view(s: &str) -> Result<(f64, f64), String> {
                 .strip_prefix("orbit:")
                 .ok_or_else(|| format!("unknown camera {s}: expected front, side, top or orbit:YAW,PITCH (degrees)"))?;
             let (y, p) = angles.split_once(',').ok_or_else(|| format!("orbit:{angles}: expected orbit:YAW,PITCH"))?;
-            let num = |t: &str| t.trim().parse::<f64>().map_err(|_| format!("orbit:{angles}: {t} is not a number"));
+            let num = |t: &str| {
+                t.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| format!("orbit:{angles}: {t} is not a number"))
+            };
             Ok((num(y)? * deg, num(p)?.clamp(-90.0, 90.0) * deg))
         }
     }
@@ -322,5 +328,6 @@ mod tests {
         assert!((y - std::f64::consts::FRAC_PI_2).abs() < 1e-12 && (p - std::f64::consts::FRAC_PI_4).abs() < 1e-12);
         assert!(parse_view("back").unwrap_err().contains("expected front, side, top"));
         assert!(parse_view("orbit:x,1").unwrap_err().contains("x is not a number"));
+        assert!(parse_view("orbit:nan,1").unwrap_err().contains("nan is not a number"));
     }
 }

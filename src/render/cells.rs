@@ -137,8 +137,7 @@ mod tests {
     use crate::theme::Theme;
 
     fn image(w: u32, h: u32, f: impl Fn(u32, u32) -> u8) -> Indexed {
-        let pixels = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).map(|(x, y)| f(x, y)).collect();
-        Indexed { width: w, height: h, pixels, palette: Palette::new(&Theme::default().preview) }
+        Indexed::from_fn(w, h, Palette::new(&Theme::default().preview), f)
     }
 
     #[test]

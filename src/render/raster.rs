@@ -154,6 +154,12 @@ impl Indexed {
         Indexed { width: pixmap.width(), height: pixmap.height(), pixels, palette: palette.clone() }
     }
 
+    /// A picture whose pixel (x, y) has the palette index `f(x, y)`.
+    pub fn from_fn(width: u32, height: u32, palette: Palette, f: impl Fn(u32, u32) -> u8) -> Indexed {
+        let pixels = (0..height).flat_map(|y| (0..width).map(move |x| (x, y))).map(|(x, y)| f(x, y)).collect();
+        Indexed { width, height, pixels, palette }
+    }
+
     pub fn at(&self, x: u32, y: u32) -> u8 {
         self.pixels[(y * self.width + x) as usize]
     }

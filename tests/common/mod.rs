@@ -89,3 +89,41 @@ pub fn sample_store(dir: &tempfile::TempDir) -> animdb::db::SqliteStore {
     animdb::sample::seed(&mut s).unwrap();
     s
 }
+
+/// A PNG's pixels as RGBA, whatever its colour type and depth: width, height, bytes.
+pub fn read_png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    // Palette, grey and 16-bit pictures come out as 8-bit RGB(A).
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    let rgba = match info.color_type {
+        png::ColorType::Rgba => buf,
+        png::ColorType::Rgb => buf.chunks(3).flat_map(|c| [c[0], c[1], c[2], 255]).collect(),
+        png::ColorType::GrayscaleAlpha => buf.chunks(2).flat_map(|c| [c[0], c[0], c[0], c[1]]).collect(),
+        _ => buf.iter().flat_map(|g| [*g, *g, *g, 255]).collect(),
+    };
+    (info.width, info.height, rgba)
+}
+
+/// One X server at a time: `xvfb-run -a` picks a free display, but two started at once can pick the same.
+static XVFB: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// view3dscene's 320 × 240 picture of `file` at `time` as RGBA (written to `out` too), or why it made
+/// none (with the file's name as FILE, so that two failures compare).
+pub fn view3dscene(file: &Path, time: f64, out: &Path) -> Result<(u32, u32, Vec<u8>), String> {
+    let _one_at_a_time = XVFB.lock().unwrap_or_else(|e| e.into_inner());
+    let run = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 640x480x24", "view3dscene"])
+        .arg(file)
+        .args(["--geometry", "320x240", "--screenshot", &time.to_string()])
+        .arg(out)
+        .output()
+        .unwrap();
+    if !out.exists() {
+        return Err(String::from_utf8_lossy(&run.stderr).replace(&file.display().to_string(), "FILE"));
+    }
+    Ok(read_png(out))
+}
