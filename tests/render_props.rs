@@ -15,7 +15,7 @@ fn picture(w: u32, h: u32, seed: &[u8], sparse: bool) -> Indexed {
     Indexed::from_fn(w, h, palette, |x, y| {
         let b = seed[((y * w + x) as usize) % seed.len()];
         // Sparse pictures (most pixels background, as a wireframe's) and dense ones.
-        if sparse && b % 5 != 0 { 0 } else { b % n }
+        if sparse && !b.is_multiple_of(5) { 0 } else { b % n }
     })
 }
 
