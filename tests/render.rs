@@ -191,6 +191,13 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&apng).unwrap()));
     let reader = decoder.read_info().unwrap();
     assert_eq!(reader.info().animation_control().map(|a| a.num_frames), Some(5));
+    // A database object by name (a new database is seeded with the sample library).
+    let db = dir.path().join("sample.db");
+    let o = animdb(&["render", "Dog_kicking", "--db", db.to_str().unwrap(), "--braille", "--size", "40x12"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).lines().count(), 12);
+    let o = animdb(&["render", "Dog_kiking", "--db", db.to_str().unwrap(), "--braille"]);
+    assert!(stderr(&o).contains("did you mean Dog_kicking?"), "{}", stderr(&o));
     // A ghost, a target and the camera on the selection.
     let o = animdb(&[
         "render",
