@@ -1,6 +1,7 @@
 //! Sixel in a real terminal: xterm in VT340 mode under Xvfb, its screen read back as a picture. A
 //! preview placed low on the screen with `sixel::max_height` and `sixel::placed` shows, and leaves the
 //! text above it where it was; the same picture made too tall scrolls the screen (the check can fail).
+//! `render --frames` played at the bottom of the screen draws every frame in the same place.
 
 mod common;
 
@@ -96,4 +97,24 @@ fn a_preview_at_the_bottom_does_not_scroll_the_screen() {
     // The control: twice as tall, it runs past the last row and the screen scrolls.
     let (w, _, screen) = xterm_screen(&placed_dog(row, 120), dir.path(), "too_tall");
     assert!(!marker_on_top(w, &screen), "a picture past the last row scrolls the screen");
+}
+
+#[test]
+fn frames_played_at_the_bottom_stay_in_one_place() {
+    let (Some(_), Some(_), Some(_)) = (oracle("xterm"), oracle("xvfb-run"), oracle("import")) else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("kick.wrl");
+    std::fs::write(&file, animdb::vrml::write(&animdb::sample::scenes::dog_kicking().1)).unwrap();
+    // The real command, on the terminal, with the cursor on its last row.
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_animdb"))
+        .args(["render", file.to_str().unwrap(), "--frames", "4", "--sixel", "--size", "240x60", "--fps", "50"])
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    let (w, h, screen) = xterm_screen(&run.stdout, dir.path(), "frames");
+    let bg = Theme::default().preview.background.sixel_exact().0;
+    let rows: Vec<u32> = (0..h).filter(|y| (0..w).any(|x| screen[((y * w + x) * 3) as usize..][..3] == bg)).collect();
+    let (top, bottom) = (rows.first().copied().unwrap_or(0), rows.last().copied().unwrap_or(0));
+    assert!(rows.len() >= 55, "the picture shows: {} rows", rows.len());
+    assert!(bottom - top < 62, "one picture 60 rows tall, not frames one below another: rows {top} to {bottom}");
 }

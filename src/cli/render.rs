@@ -144,11 +144,13 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         l.ghost = ghost.as_ref().map(|g| g.scene_wire(t, &Layers { clocks: layers.clocks, ..Layers::default() }));
         l
     };
+    let terminal = Terminal::of_stdout();
     // Pixels for pictures; character cells for text, each cell two by four pixels (braille) or one by two.
     let (w, h) = match a.output {
-        Output::Png | Output::Sixel => size(a.size, (640, 480))?,
-        Output::Braille => size(a.size, (80, 24)).map(|(w, h)| (w * 2, h * 4))?,
-        Output::Halfblocks => size(a.size, (80, 24)).map(|(w, h)| (w, h * 2))?,
+        Output::Png => size(a.size, (640, 480))?,
+        Output::Sixel => size(a.size, terminal.pixels.unwrap_or((640, 480)))?,
+        Output::Braille => size(a.size, terminal.cells).map(|(w, h)| (w * 2, h * 4))?,
+        Output::Halfblocks => size(a.size, terminal.cells).map(|(w, h)| (w, h * 2))?,
     };
     // One camera for every frame, fitted to all of them, so that the view does not jump.
     let bounds = if a.fit_selection {
@@ -182,15 +184,22 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         }
         Output::Sixel => {
             let opts = SixelOptions { transparent: a.transparent, tmux: std::env::var_os("TMUX").is_some() };
+            if times.len() == 1 {
+                let img = preview.indexed(times[0], &camera, &layers_at(times[0]), w, h);
+                write(&mut out, &sixel::encode(&img, opts))?;
+                write(&mut out, b"\n")?;
+                return Ok(ExitCode::SUCCESS);
+            }
+            // Room for the frames is made first (the screen scrolls now if it must, never under a
+            // frame), then each is drawn there with the cursor put back, and the cursor goes below.
+            let rows = h.div_ceil(terminal.cell_height);
+            write(&mut out, format!("{}\x1b[{rows}A", "\n".repeat(rows as usize)).as_bytes())?;
             for (k, t) in times.iter().enumerate() {
                 let img = preview.indexed(*t, &camera, &layers_at(*t), w, h);
-                let seq = sixel::encode(&img, opts);
-                // Every frame but the last is drawn with the cursor put back, so the next one lands on it.
-                let last = k + 1 == times.len();
-                write(&mut out, if last { seq } else { [b"\x1b7".as_slice(), &seq, b"\x1b8"].concat() }.as_slice())?;
-                pace(&mut out, live && !last, a.fps);
+                write(&mut out, &[b"\x1b7".as_slice(), &sixel::encode(&img, opts), b"\x1b8"].concat())?;
+                pace(&mut out, live && k + 1 < times.len(), a.fps);
             }
-            write(&mut out, b"\n")?;
+            write(&mut out, format!("\x1b[{rows}B\n").as_bytes())?;
         }
         Output::Braille | Output::Halfblocks => {
             for (k, t) in times.iter().enumerate() {
@@ -211,6 +220,30 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// What the terminal on standard output is: its size in cells, and in pixels when it says.
+struct Terminal {
+    cells: (u32, u32),
+    pixels: Option<(u32, u32)>,
+    /// Pixels a text row is tall (a small guess when the terminal does not say: it makes more room
+    /// than needed, never less).
+    cell_height: u32,
+}
+
+impl Terminal {
+    fn of_stdout() -> Terminal {
+        let ws = std::io::stdout().is_terminal().then(crossterm::terminal::window_size).and_then(Result::ok);
+        let Some(ws) = ws.filter(|w| w.rows > 1 && w.columns > 0) else {
+            return Terminal { cells: (80, 24), pixels: None, cell_height: 8 };
+        };
+        // The last row stays free: a picture reaching it would scroll the screen.
+        let rows = ws.rows as u32 - 1;
+        let cell_height = if ws.height > 0 { (ws.height as u32 / ws.rows as u32).max(1) } else { 8 };
+        let pixels = (ws.width > 0 && ws.height > 0)
+            .then(|| (ws.width as u32, sixel::max_height(0, ws.rows, cell_height as u16).max(6)));
+        Terminal { cells: (ws.columns as u32, rows), pixels, cell_height }
+    }
 }
 
 /// On a terminal, frames are shown at their rate; into a file or a pipe they are written at once.
