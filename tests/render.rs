@@ -212,6 +212,13 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
         "--braille",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // Inside tmux the picture is wrapped for its passthrough.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_animdb"))
+        .args(["render", f, "--sixel", "--size", "64x48"])
+        .env("TMUX", "/tmp/tmux-0/default,1,0")
+        .output()
+        .unwrap();
+    assert!(o.stdout.starts_with(b"\x1bPtmux;\x1b\x1bP0;1;0q"), "{:?}", String::from_utf8_lossy(&o.stdout[..20]));
     // A sixel stream of frames: one DCS each.
     let o = animdb(&["render", f, "--frames", "3", "--sixel", "--size", "64x48"]);
     assert_eq!(o.stdout.windows(2).filter(|w| w == b"\x1bP").count(), 3);
