@@ -374,3 +374,37 @@ fn every_corpus_file_is_drawn_and_its_motion_shows() {
         }
     }
 }
+
+#[test]
+fn the_grid_stays_put_during_playback_when_given_an_extent() {
+    // A ball rolling 10 m.
+    let scene = animdb::vrml::read_str(
+        "#VRML V2.0 utf8\nDEF T TimeSensor { cycleInterval 2 }\n\
+         DEF P PositionInterpolator { key [0 1] keyValue [0 0.1 0, 10 0.1 0] }\n\
+         DEF Ball Transform { children Shape { geometry Sphere { radius 0.1 } } }\n\
+         ROUTE T.fraction_changed TO P.set_fraction\nROUTE P.value_changed TO Ball.set_translation",
+    )
+    .unwrap()
+    .scene;
+    let preview = Preview::new(&scene, &Theme::default().preview);
+    use animdb::render::wire::Ink;
+    let grid = |t: f64, layers: &Layers| -> Vec<[i64; 6]> {
+        let w = preview.wire(t, layers);
+        let q = |v: f64| (v * 1000.0).round() as i64;
+        w.lines
+            .iter()
+            .filter(|l| l.2 == Ink::Grid)
+            .map(|l| {
+                let (a, b) = (w.points[l.0 as usize], w.points[l.1 as usize]);
+                [q(a.x), q(a.y), q(a.z), q(b.x), q(b.y), q(b.z)]
+            })
+            .collect()
+    };
+    let (start, end) = animdb::render::playback::span(&scene, &Default::default()).unwrap();
+    let free = Layers::standard();
+    assert!(grid(start, &free) != grid(end, &free), "a grid sized to each frame moves with the ball");
+    let all = [start, end].map(|t| preview.bounds(t, &free).unwrap());
+    let extent = animdb::scene::bounds::Bounds { min: all[0].min.inf(&all[1].min), max: all[0].max.sup(&all[1].max) };
+    let fixed = Layers { extent: Some(extent), ..Layers::standard() };
+    assert_eq!(grid(start, &fixed), grid(end, &fixed));
+}

@@ -139,8 +139,10 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     let mut preview = Preview::new(&scene, &theme.preview);
     preview.style.solid = !a.transparent;
     let ghost = ghost_scene.as_ref().map(|g| Preview::new(g, &theme.preview));
-    let layers_at = |t: f64| -> Layers {
+    // What frame t draws besides the scene; `extent` sizes the grid.
+    let layers_at = |t: f64, extent: Option<Bounds>| -> Layers {
         let mut l = layers.clone();
+        l.extent = extent;
         l.ghost = ghost.as_ref().map(|g| g.scene_wire(t, &Layers { clocks: layers.clocks, ..Layers::default() }));
         l
     };
@@ -159,7 +161,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         }
         times.iter().map(|t| preview.selection_bounds(*t, &layers)).fold(None, union)
     } else {
-        let ghosts = times.iter().map(|t| layers_at(*t).ghost.and_then(|g| g.bounds()));
+        let ghosts = times.iter().map(|t| layers_at(*t, None).ghost.and_then(|g| g.bounds()));
         times.iter().map(|t| preview.bounds(*t, &layers)).chain(ghosts).fold(None, union)
     };
     let mut camera = Camera { yaw, pitch, ..Camera::default() };
@@ -169,6 +171,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     if let Some(b) = &bounds {
         camera.fit(b);
     }
+
     let stdout = std::io::stdout();
     let live = stdout.is_terminal();
     let mut out = stdout.lock();
@@ -176,7 +179,8 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     match a.output {
         Output::Png => {
             let path = a.file.ok_or("error: -o needs a file name")?;
-            let pictures: Vec<_> = times.iter().map(|t| preview.pixmap(*t, &camera, &layers_at(*t), w, h)).collect();
+            let pictures: Vec<_> =
+                times.iter().map(|t| preview.pixmap(*t, &camera, &layers_at(*t, bounds), w, h)).collect();
             let bytes = animdb::render::png::encode(&pictures, a.fps).map_err(|e| format!("error: {e}"))?;
             std::fs::write(path, bytes).map_err(|e| format!("error: cannot write {}: {e}", path.display()))?;
             let what = if times.len() > 1 { format!("{} frames", times.len()) } else { format!("t = {} s", times[0]) };
@@ -185,7 +189,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         Output::Sixel => {
             let opts = SixelOptions { transparent: a.transparent, tmux: std::env::var_os("TMUX").is_some() };
             if times.len() == 1 {
-                let img = preview.indexed(times[0], &camera, &layers_at(times[0]), w, h);
+                let img = preview.indexed(times[0], &camera, &layers_at(times[0], bounds), w, h);
                 write(&mut out, &sixel::encode(&img, opts))?;
                 write(&mut out, b"\n")?;
                 return Ok(ExitCode::SUCCESS);
@@ -195,7 +199,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             let rows = h.div_ceil(terminal.cell_height);
             write(&mut out, format!("{}\x1b[{rows}A", "\n".repeat(rows as usize)).as_bytes())?;
             for (k, t) in times.iter().enumerate() {
-                let img = preview.indexed(*t, &camera, &layers_at(*t), w, h);
+                let img = preview.indexed(*t, &camera, &layers_at(*t, bounds), w, h);
                 write(&mut out, &[b"\x1b7".as_slice(), &sixel::encode(&img, opts), b"\x1b8"].concat())?;
                 pace(&mut out, live && k + 1 < times.len(), a.fps);
             }
@@ -203,7 +207,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         }
         Output::Braille | Output::Halfblocks => {
             for (k, t) in times.iter().enumerate() {
-                let img = preview.indexed(*t, &camera, &layers_at(*t), w, h);
+                let img = preview.indexed(*t, &camera, &layers_at(*t, bounds), w, h);
                 let c = if a.output == Output::Braille {
                     cells::braille(&img, !a.transparent)
                 } else {

@@ -33,6 +33,9 @@ pub struct Layers {
     pub grid: bool,
     /// The world axes at the origin.
     pub axes: bool,
+    /// What the grid and axes are sized for (by default what the frame draws); playback gives the box of
+    /// all its frames, so that the grid stays put while things move.
+    pub extent: Option<Bounds>,
     /// IK targets.
     pub targets: Vec<Vec3>,
     /// Another wire drawn first in the ghost's ink (the original motion beside the edited one).
@@ -82,7 +85,7 @@ impl<'s> Preview<'s> {
     pub fn wire(&self, t: f64, layers: &Layers) -> Wire {
         let scene = self.scene_wire(t, layers);
         let mut w = Wire::default();
-        let around = scene.bounds().or_else(|| layers.ghost.as_ref().and_then(Wire::bounds));
+        let around = layers.extent.or_else(|| scene.bounds()).or_else(|| layers.ghost.as_ref().and_then(Wire::bounds));
         if layers.grid {
             w.grid(&around.unwrap_or(Bounds { min: Vec3::new(-1.0, 0.0, -1.0), max: Vec3::new(1.0, 0.0, 1.0) }));
         }
