@@ -260,17 +260,23 @@ fn the_silhouette_agrees_with_view3dscene_from_the_same_viewpoint() {
     let Some(_) = oracle("view3dscene") else { return };
     let dir = tempfile::tempdir().unwrap();
     let theme = Theme::default();
-    let cases = [
-        ("dog", animdb::sample::scenes::dog_kicking().1, 0.22, "orbit:60,15"),
-        ("croquet", animdb::sample::scenes::croquet().1, 0.0, "orbit:-30,25"),
+    let mut cases = vec![
+        ("dog".to_string(), animdb::sample::scenes::dog_kicking().1, 0.22, "orbit:60,15"),
+        ("croquet".to_string(), animdb::sample::scenes::croquet().1, 0.0, "orbit:-30,25"),
     ];
+    // Table 3's final scene as the session holds it, against view3dscene playing the VRML animdb writes
+    // for it (on one master clock): the ball by the dog, then rolled away.
+    if let Some(t3) = table3() {
+        cases.push(("table3_1.2s".into(), t3.clone(), 1.2, "orbit:30,20"));
+        cases.push(("table3_2.8s".into(), t3, 2.8, "orbit:-20,30"));
+    }
     for (name, scene, t, view) in cases {
         let preview = Preview::new(&scene, &theme.preview);
         let layers = Layers::default();
         let camera = fitted(&preview, t, view, &layers);
         // The same scene with the camera's viewpoint first (the one a browser binds) and a black sky.
         let (pos, ori, fov) = camera.viewpoint();
-        let text = animdb::vrml::write(&scene);
+        let text = animdb::ops::generate::vrml(&scene);
         let (header, rest) = text.split_once('\n').unwrap();
         let file = dir.path().join(format!("{name}.wrl"));
         std::fs::write(
