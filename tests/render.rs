@@ -229,6 +229,7 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
         (vec!["render", f, "--theme", "drak", "--sixel"], "did you mean dark?"),
         (vec!["render", f, "--select", "nobody", "--sixel"], "no node named nobody"),
         (vec!["render", f, "--time", "nan", "--sixel"], "--time NaN: expected a number of seconds"),
+        (vec!["render", f, "--trail", "fl_wirst", "--sixel"], "did you mean"),
         (vec!["render", f, "--target", "1,2", "--sixel"], "--target 1,2: expected X,Y,Z"),
     ] {
         let mut full = args.clone();
@@ -339,6 +340,20 @@ fn selection_ghost_and_target_are_drawn_in_their_colours() {
     let img = preview.indexed(0.2, &camera, &layers, 200, 150);
     let at = camera.projector(200, 150).project(target).unwrap();
     assert_eq!(img.palette.colors[img.at(at.x as u32, at.y as u32) as usize], img.palette.ink(Ink::Target));
+
+    // The paw's path over the kick, as the motion's own pose report gives it, drawn as a trail.
+    let paw = animdb::scene::edit::find_all(&scene, None, "fl_wrist")[0];
+    let times = animdb::render::playback::spread(0.0, 1.5, 16);
+    let path = preview.path_of(paw, &times, &Default::default());
+    let report = animdb::scene::summary::pose(&scene, 0.9, None);
+    let at_09 = report.joints.iter().find(|j| j.name == "fl_wrist").unwrap().position;
+    let k = times.iter().position(|t| (*t - 0.9).abs() < 1e-9).unwrap();
+    assert!((path[k] - animdb::scene::math::Vec3::new(at_09[0], at_09[1], at_09[2])).norm() < 1e-6);
+    let rise = path.iter().map(|p| p.y).fold(f64::MIN, f64::max) - path[0].y;
+    assert!(rise > 0.1, "the paw goes up {rise} m");
+    let layers = Layers { trails: vec![(path, Ink::Target)], ..Layers::default() };
+    let w = preview.wire(0.2, &layers);
+    assert_eq!(w.lines.iter().filter(|l| l.2 == Ink::Target).count(), 15);
 }
 
 #[test]

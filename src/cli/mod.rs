@@ -226,6 +226,10 @@ enum Command {
         /// Mark an IK target at X,Y,Z (repeatable).
         #[arg(long, allow_hyphen_values = true)]
         target: Vec<String>,
+        /// Draw the path this node (a joint, say) takes over the scene's duration; with --ghost, the
+        /// ghost's path too.
+        #[arg(long)]
+        trail: Option<String>,
     },
     /// Write the sample library (VRML files and catalog) that the binary embeds.
     SampleDb {
@@ -270,6 +274,7 @@ pub fn run() -> ExitCode {
             fit_selection,
             ghost,
             target,
+            trail,
         }) => render::render(render::RenderArgs {
             source: &source,
             db: &cli.db,
@@ -294,6 +299,7 @@ pub fn run() -> ExitCode {
             fit_selection,
             ghost: ghost.as_deref(),
             targets: &target,
+            trail: trail.as_deref(),
         }),
         Some(Command::Export { name, kind, output }) => db::export_cmd(&cli.db, &name, &kind, &output),
         Some(Command::Rm { name, kind }) => db::rm(&cli.db, &name, &kind),

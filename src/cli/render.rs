@@ -7,10 +7,11 @@ use std::process::ExitCode;
 use animdb::db::{Kind, Store, export};
 use animdb::render::camera::{Camera, Projection, parse_view};
 use animdb::render::sixel::SixelOptions;
+use animdb::render::wire::Ink;
 use animdb::render::{Layers, Preview, cells, playback, sixel};
 use animdb::scene::bounds::Bounds;
 use animdb::scene::eval::EvalOptions;
-use animdb::scene::{Scene, edit, motion};
+use animdb::scene::{NodeId, Scene, edit, motion};
 use animdb::theme::Theme;
 
 use super::db::DbArgs;
@@ -42,6 +43,7 @@ pub struct RenderArgs<'a> {
     pub fit_selection: bool,
     pub ghost: Option<&'a str>,
     pub targets: &'a [String],
+    pub trail: Option<&'a str>,
 }
 
 /// A file (VRML97 or BVH) when one is there, else a scene, model or motion of the database.
@@ -61,6 +63,22 @@ fn scene_of(source: &str, db: &DbArgs) -> Result<Scene, String> {
             format!("error: {source} is neither a file nor an object of the database{hint}")
         })?;
     export::assemble(&store, found.id).map_err(|e| format!("error: {e}"))
+}
+
+/// The one node called `name` (a DEF name or a joint's name).
+fn unique_node(scene: &Scene, name: &str, option: &str) -> Result<NodeId, String> {
+    match edit::find_all(scene, None, name).as_slice() {
+        [id] => Ok(*id),
+        [] => {
+            let mut names: Vec<&str> = scene.def_index().into_keys().collect();
+            names.sort();
+            let hint = animdb::vrml::error::suggest(name, names.iter().copied())
+                .map(|s| format!("; did you mean {s}?"))
+                .unwrap_or_default();
+            Err(format!("error: {option}: no node named {name}{hint}"))
+        }
+        many => Err(format!("error: {option}: {} nodes are named {name}", many.len())),
+    }
 }
 
 fn theme(arg: Option<&str>) -> Result<Theme, String> {
@@ -112,11 +130,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         layers.clocks = EvalOptions { solo: Some(m.sensor), context: None };
     }
     if let Some(name) = a.select {
-        match edit::find_all(&scene, None, name).as_slice() {
-            [id] => layers.selected = Some(*id),
-            [] => return Err(format!("error: --select: no node named {name}")),
-            many => return Err(format!("error: --select: {} nodes are named {name}", many.len())),
-        }
+        layers.selected = Some(unique_node(&scene, name, "--select")?);
     }
     for t in a.targets {
         let v: Vec<f64> = t
@@ -139,6 +153,17 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     let mut preview = Preview::new(&scene, &theme.preview);
     preview.style.solid = !a.transparent;
     let ghost = ghost_scene.as_ref().map(|g| Preview::new(g, &theme.preview));
+    if let Some(name) = a.trail {
+        // The path over the whole of what plays, in the target's ink; the ghost's in its own.
+        let (start, end) = playback::span(&scene, &layers.clocks).unwrap_or((a.time, a.time));
+        let samples = playback::spread(start, end, 120);
+        let node = unique_node(&scene, name, "--trail")?;
+        layers.trails.push((preview.path_of(node, &samples, &layers.clocks), Ink::Target));
+        if let (Some(g), Some(gs)) = (&ghost, &ghost_scene) {
+            let gnode = unique_node(gs, name, "--trail (in the ghost)")?;
+            layers.trails.push((g.path_of(gnode, &samples, &layers.clocks), Ink::Ghost));
+        }
+    }
     // What frame t draws besides the scene; `extent` sizes the grid.
     let layers_at = |t: f64, extent: Option<Bounds>| -> Layers {
         let mut l = layers.clone();
@@ -162,7 +187,12 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         times.iter().map(|t| preview.selection_bounds(*t, &layers)).fold(None, union)
     } else {
         let ghosts = times.iter().map(|t| layers_at(*t, None).ghost.and_then(|g| g.bounds()));
-        times.iter().map(|t| preview.bounds(*t, &layers)).chain(ghosts).fold(None, union)
+        let trails = layers.trails.iter().map(|(path, _)| {
+            let mut w = animdb::render::wire::Wire::default();
+            path.windows(2).for_each(|p| w.line(p[0], p[1], Ink::Target));
+            w.bounds()
+        });
+        times.iter().map(|t| preview.bounds(*t, &layers)).chain(ghosts).chain(trails).fold(None, union)
     };
     let mut camera = Camera { yaw, pitch, ..Camera::default() };
     if a.ortho {

@@ -165,9 +165,7 @@ fn posed<'s>(scene: &'s Scene, m: &Motion, fr: &[f64], context: Option<f64>) -> 
 
 /// Where a joint's center is in the world, as posed.
 fn joint_at(ev: &Evaluation, pl: &[Placement], joint: NodeId) -> Option<Vector3<f64>> {
-    let p = pl.iter().find(|p| p.node == joint)?;
-    let c = ev.resolved(joint, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
-    Some(math::apply(&p.world, math::vec3(c)))
+    pl.iter().find(|p| p.node == joint).map(|p| ev.position(p))
 }
 
 /// The limb ends (joints with no joint below them) of the model the motion moves.

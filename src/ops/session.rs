@@ -430,7 +430,7 @@ impl<'s> Session<'s> {
                 let at = (start + contact * m.duration).max(context.unwrap_or(0.0));
                 let found = edit::find_all(&scene, None, target.last());
                 let base = match (found.as_slice(), point) {
-                    ([id], _) => world_origin(&scene, *id, at),
+                    ([id], _) => world_position(&scene, *id, at),
                     ([], Some(_)) => nalgebra::Vector3::zeros(),
                     ([], None) => return Err(self.node_unknown(&scene, target.last(), &scene_name)),
                     (many, _) => {
@@ -625,13 +625,9 @@ fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64) 
 }
 
 /// Where a node's own coordinate system has its origin in the world at time `t`, all motions playing.
-fn world_origin(scene: &Scene, id: NodeId, t: f64) -> nalgebra::Vector3<f64> {
+fn world_position(scene: &Scene, id: NodeId, t: f64) -> nalgebra::Vector3<f64> {
     let ev = crate::scene::eval::evaluate(scene, t, &Default::default());
-    ev.placements()
-        .into_iter()
-        .find(|p| p.node == id)
-        .map(|p| crate::scene::math::apply(&p.world, nalgebra::Vector3::zeros()))
-        .unwrap_or_else(nalgebra::Vector3::zeros)
+    ev.placements().iter().find(|p| p.node == id).map(|p| ev.position(p)).unwrap_or_else(nalgebra::Vector3::zeros)
 }
 
 /// When the other motions of the model `m` moves have all ended (`None` when it has no other that

@@ -40,6 +40,9 @@ pub struct Layers {
     pub targets: Vec<Vec3>,
     /// Another wire drawn first in the ghost's ink (the original motion beside the edited one).
     pub ghost: Option<Wire>,
+    /// Paths drawn as lines through their points: where an end effector goes over a motion, in the
+    /// ghost's ink before an edit and the target's after.
+    pub trails: Vec<(Vec<Vec3>, wire::Ink)>,
     /// Which clocks run (a motion played alone, in the Motion Adjustment view).
     pub clocks: EvalOptions,
 }
@@ -97,10 +100,27 @@ impl<'s> Preview<'s> {
         }
         w.extend(&scene);
         let size = around.map(|b| b.size().norm() * 0.03).unwrap_or(0.05).clamp(0.02, 0.5);
+        for (path, ink) in &layers.trails {
+            for pair in path.windows(2) {
+                w.line(pair[0], pair[1], *ink);
+            }
+        }
         for t in &layers.targets {
             w.target(*t, size);
         }
         w
+    }
+
+    /// Where `node` is at each of `times`: a joint's centre, any other node's origin, in the world (the
+    /// origin where the node is not placed). For [`Layers::trails`].
+    pub fn path_of(&self, node: NodeId, times: &[f64], clocks: &EvalOptions) -> Vec<Vec3> {
+        times
+            .iter()
+            .map(|t| {
+                let ev = self.prepared.evaluate(*t, clocks);
+                ev.placements().iter().find(|p| p.node == node).map(|p| ev.position(p)).unwrap_or_else(Vec3::zeros)
+            })
+            .collect()
     }
 
     /// The box around the scene's own lines at time `t` (for fitting the camera).

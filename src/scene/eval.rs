@@ -281,6 +281,18 @@ impl Evaluation<'_> {
         Some(v)
     }
 
+    /// Where a placed node is in the world: a joint's centre (the point it turns about), any other
+    /// node's origin.
+    pub fn position(&self, p: &Placement) -> math::Vec3 {
+        let local = match self.scene.node(p.node).hanim() {
+            Some(HAnim::Joint) => {
+                self.resolved(p.node, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3])
+            }
+            _ => [0.0; 3],
+        };
+        math::apply(&p.world, math::vec3(local))
+    }
+
     fn transform_fields(&self, id: NodeId, inst: &[NodeId]) -> Mat4 {
         let v3 = |n: &str, d: [f32; 3]| self.resolved(id, n, inst).and_then(|v| v.as_vec3()).unwrap_or(d);
         let rot = |n: &str| self.resolved(id, n, inst).and_then(|v| v.as_rotation()).unwrap_or([0.0, 0.0, 1.0, 0.0]);

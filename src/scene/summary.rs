@@ -4,7 +4,6 @@ use serde::Serialize;
 
 use super::eval::{EvalOptions, evaluate};
 use super::hanim::{self, HAnim};
-use super::math::{self, Vec3};
 use super::motion::{self, Motion};
 use super::{Builtin, NodeId, Scene};
 
@@ -208,15 +207,7 @@ pub fn pose(scene: &Scene, t: f64, motion: Option<&Motion>) -> PoseReport {
         if !is_joint && (node.def.is_none() || !placed) {
             continue;
         }
-        let local = if is_joint {
-            ev.resolved(p.node, "center", &p.instances)
-                .and_then(|v| v.as_vec3())
-                .map(math::vec3)
-                .unwrap_or(Vec3::zeros())
-        } else {
-            Vec3::zeros()
-        };
-        let w = math::apply(&p.world, local);
+        let w = ev.position(&p);
         let entry = NodePosition {
             name: label(scene, p.node),
             def: node.def.clone(),
