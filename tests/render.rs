@@ -230,6 +230,7 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
         (vec!["render", f, "--select", "nobody", "--sixel"], "no node named nobody"),
         (vec!["render", f, "--time", "nan", "--sixel"], "--time NaN: expected a number of seconds"),
         (vec!["render", f, "--trail", "fl_wirst", "--sixel"], "did you mean"),
+        (vec!["render", f], "standard output is no terminal: choose -o FILE.png, --sixel, --braille or --halfblocks"),
         (vec!["render", f, "--target", "1,2", "--sixel"], "--target 1,2: expected X,Y,Z"),
     ] {
         let mut full = args.clone();

@@ -34,6 +34,11 @@ fn placed_dog(row: u16, height: u32) -> Vec<u8> {
 fn xterm_screen(bytes: &[u8], dir: &Path, name: &str) -> (u32, u32, Vec<u8>) {
     let seq = dir.join(format!("{name}.six"));
     std::fs::write(&seq, bytes).unwrap();
+    xterm_running(&format!("cat '{}'", seq.display()), dir, name)
+}
+
+/// The same, running the shell command `command` where the bytes were written.
+fn xterm_running(command: &str, dir: &Path, name: &str) -> (u32, u32, Vec<u8>) {
     let done = dir.join(format!("{name}.done"));
     let script = dir.join(format!("{name}.sh"));
     std::fs::write(
@@ -41,8 +46,7 @@ fn xterm_screen(bytes: &[u8], dir: &Path, name: &str) -> (u32, u32, Vec<u8>) {
         format!(
             "printf '\\033[7mMARKER-MARKER-MARKER\\033[0m\\n'\n\
              i=2; while [ $i -le {ROWS} ]; do printf 'line %d' $i; [ $i -lt {ROWS} ] && printf '\\n'; i=$((i+1)); done\n\
-             cat '{}'\ntouch '{}'\nsleep 30\n",
-            seq.display(),
+             {command}\ntouch '{}'\nsleep 30\n",
             done.display()
         ),
     )
@@ -117,4 +121,34 @@ fn frames_played_at_the_bottom_stay_in_one_place() {
     let (top, bottom) = (rows.first().copied().unwrap_or(0), rows.last().copied().unwrap_or(0));
     assert!(rows.len() >= 55, "the picture shows: {} rows", rows.len());
     assert!(bottom - top < 62, "one picture 60 rows tall, not frames one below another: rows {top} to {bottom}");
+}
+
+#[test]
+fn by_default_a_sixel_terminal_gets_sixel_and_tmux_gets_braille() {
+    let (Some(_), Some(_), Some(_)) = (oracle("xterm"), oracle("xvfb-run"), oracle("import")) else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("kick.wrl");
+    std::fs::write(&file, animdb::vrml::write(&animdb::sample::scenes::dog_kicking().1)).unwrap();
+    let render = format!("'{}' render '{}'", env!("CARGO_BIN_EXE_animdb"), file.display());
+    // xterm in VT340 mode says it draws sixel when asked: the picture is drawn as such.
+    let (w, h, screen) = xterm_running(&format!("{render} --size 240x60"), dir.path(), "auto");
+    assert!(preview_pixels(w, &screen, 0, h) > 240 * 50, "a sixel picture shows");
+
+    // tmux 3.3 answers for itself, without sixel: braille.
+    let Some(_) = oracle("tmux") else { return };
+    let socket = dir.path().join("tmux.sock");
+    let tmux = |args: &[&str]| Command::new("tmux").arg("-S").arg(&socket).args(args).output().unwrap();
+    let cmd = format!("{render} --size 60x15; sleep 30");
+    assert!(tmux(&["new-session", "-d", "-x", "100", "-y", "30", &cmd]).status.success());
+    let mut text = String::new();
+    for _ in 0..50 {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        text = String::from_utf8_lossy(&tmux(&["capture-pane", "-p"]).stdout).into_owned();
+        if text.chars().any(|c| ('\u{2801}'..='\u{28ff}').contains(&c)) {
+            break;
+        }
+    }
+    tmux(&["kill-server"]);
+    let braille = text.chars().filter(|c| ('\u{2801}'..='\u{28ff}').contains(c)).count();
+    assert!(braille > 30, "braille in tmux:\n{text}");
 }

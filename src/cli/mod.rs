@@ -166,8 +166,8 @@ enum Command {
         json: bool,
     },
     /// Draw a file or a database object as a wireframe: a PNG (an animated one with --frames), or sixel,
-    /// braille or half blocks on the terminal.
-    #[command(group(clap::ArgGroup::new("format").required(true).args(["output", "sixel", "braille", "halfblocks"])))]
+    /// braille or half blocks on the terminal (by default sixel where the terminal draws it, else braille).
+    #[command(group(clap::ArgGroup::new("format").args(["output", "sixel", "braille", "halfblocks"])))]
     Render {
         /// A VRML97 or BVH file, or the name of a scene, model or motion in the database.
         source: String,
@@ -284,11 +284,12 @@ pub fn run() -> ExitCode {
             ortho,
             frames,
             fps,
-            output: match (sixel, braille, halfblocks) {
-                (true, _, _) => render::Output::Sixel,
-                (_, true, _) => render::Output::Braille,
-                (_, _, true) => render::Output::Halfblocks,
-                _ => render::Output::Png,
+            output: match (sixel, braille, halfblocks, output.is_some()) {
+                (true, _, _, _) => Some(render::Output::Sixel),
+                (_, true, _, _) => Some(render::Output::Braille),
+                (_, _, true, _) => Some(render::Output::Halfblocks),
+                (_, _, _, true) => Some(render::Output::Png),
+                _ => None,
             },
             file: output.as_deref(),
             theme: theme.as_deref(),

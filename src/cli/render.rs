@@ -33,7 +33,8 @@ pub struct RenderArgs<'a> {
     pub ortho: bool,
     pub frames: Option<usize>,
     pub fps: f64,
-    pub output: Output,
+    /// `None`: sixel where the terminal draws it, else braille.
+    pub output: Option<Output>,
     pub file: Option<&'a Path>,
     pub theme: Option<&'a str>,
     pub transparent: bool,
@@ -171,9 +172,21 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         l.ghost = ghost.as_ref().map(|g| g.scene_wire(t, &Layers { clocks: layers.clocks, ..Layers::default() }));
         l
     };
-    let terminal = Terminal::of_stdout();
+    let mut terminal = Terminal::of_stdout();
+    let output = match a.output {
+        Some(o) => o,
+        None => {
+            if !std::io::stdout().is_terminal() {
+                return Err(
+                    "error: standard output is no terminal: choose -o FILE.png, --sixel, --braille or --halfblocks"
+                        .into(),
+                );
+            }
+            terminal.ask()
+        }
+    };
     // Pixels for pictures; character cells for text, each cell two by four pixels (braille) or one by two.
-    let (w, h) = match a.output {
+    let (w, h) = match output {
         Output::Png => size(a.size, (640, 480))?,
         Output::Sixel => size(a.size, terminal.pixels.unwrap_or((640, 480)))?,
         Output::Braille => size(a.size, terminal.cells).map(|(w, h)| (w * 2, h * 4))?,
@@ -206,7 +219,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     let live = stdout.is_terminal();
     let mut out = stdout.lock();
     let write = |out: &mut std::io::StdoutLock, bytes: &[u8]| out.write_all(bytes).map_err(|e| format!("error: {e}"));
-    match a.output {
+    match output {
         Output::Png => {
             let path = a.file.ok_or("error: -o needs a file name")?;
             let pictures: Vec<_> =
@@ -238,7 +251,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         Output::Braille | Output::Halfblocks => {
             for (k, t) in times.iter().enumerate() {
                 let img = preview.indexed(*t, &camera, &layers_at(*t, bounds), w, h);
-                let c = if a.output == Output::Braille {
+                let c = if output == Output::Braille {
                     cells::braille(&img, !a.transparent)
                 } else {
                     cells::halfblocks(&img, !a.transparent)
@@ -266,6 +279,22 @@ struct Terminal {
 }
 
 impl Terminal {
+    /// Asks the terminal whether it draws sixel, and its cell size when the window size left it out:
+    /// sixel if it says so, braille if it does not or does not answer in half a second.
+    fn ask(&mut self) -> Output {
+        use animdb::render::terminal as t;
+        let answer = query_tty(&[t::ASK_CELL_SIZE, t::ASK_ATTRIBUTES].concat(), t::attributes_complete);
+        if let Some((cw, ch)) = t::cell_size(&answer) {
+            self.cell_height = ch as u32;
+            if self.pixels.is_none() {
+                // `cells` leaves the last row out; the height keeps clear of it.
+                let rows = self.cells.1 as u16 + 1;
+                self.pixels = Some((self.cells.0 * cw as u32, sixel::max_height(0, rows, ch).max(6)));
+            }
+        }
+        if t::has_sixel(&answer) { Output::Sixel } else { Output::Braille }
+    }
+
     fn of_stdout() -> Terminal {
         let ws = std::io::stdout().is_terminal().then(crossterm::terminal::window_size).and_then(Result::ok);
         let Some(ws) = ws.filter(|w| w.rows > 1 && w.columns > 0) else {
@@ -278,6 +307,41 @@ impl Terminal {
             .then(|| (ws.width as u32, sixel::max_height(0, ws.rows, cell_height as u16).max(6)));
         Terminal { cells: (ws.columns as u32, rows), pixels, cell_height }
     }
+}
+
+/// Writes `query` to the terminal in raw mode and collects what it answers until `done` says the answer
+/// is whole, or half a second has gone.
+fn query_tty(query: &[u8], done: fn(&[u8]) -> bool) -> Vec<u8> {
+    use std::io::Read;
+    let Ok(mut tty) = std::fs::OpenOptions::new().read(true).write(true).open("/dev/tty") else { return Vec::new() };
+    let Ok(mut reader) = tty.try_clone() else { return Vec::new() };
+    if crossterm::terminal::enable_raw_mode().is_err() {
+        return Vec::new();
+    }
+    let (send, receive) = std::sync::mpsc::channel();
+    // A blocking read in a thread of its own: a terminal that never answers leaves it waiting, and the
+    // command ends without it.
+    std::thread::spawn(move || {
+        let mut buf = [0u8; 256];
+        while let Ok(n) = reader.read(&mut buf) {
+            if n == 0 || send.send(buf[..n].to_vec()).is_err() {
+                break;
+            }
+        }
+    });
+    let mut answer = Vec::new();
+    if tty.write_all(query).and_then(|_| tty.flush()).is_ok() {
+        let until = std::time::Instant::now() + std::time::Duration::from_millis(500);
+        while !done(&answer) {
+            let left = until.saturating_duration_since(std::time::Instant::now());
+            match receive.recv_timeout(left) {
+                Ok(bytes) => answer.extend(bytes),
+                Err(_) => break,
+            }
+        }
+    }
+    let _ = crossterm::terminal::disable_raw_mode();
+    answer
 }
 
 /// On a terminal, frames are shown at their rate; into a file or a pipe they are written at once.

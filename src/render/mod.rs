@@ -10,6 +10,7 @@ pub mod playback;
 pub mod png;
 pub mod raster;
 pub mod sixel;
+pub mod terminal;
 pub mod wire;
 
 use tiny_skia::Pixmap;

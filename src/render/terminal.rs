@@ -1,0 +1,71 @@
+//! What a terminal can show, from its answers to two queries: Primary Device Attributes (whether it
+//! draws sixel) and XTWINOPS 16 (how many pixels a character cell is). The preview uses sixel where the
+//! terminal has it and braille everywhere else; the answers are parsed here, the asking is the
+//! caller's (it needs the terminal in raw mode).
+
+/// Primary Device Attributes: a terminal answers `CSI ? Ps ; … c`, where attribute 4 is sixel.
+pub const ASK_ATTRIBUTES: &[u8] = b"\x1b[c";
+
+/// The cell size in pixels: answered `CSI 6 ; height ; width t`.
+pub const ASK_CELL_SIZE: &[u8] = b"\x1b[16t";
+
+/// The parameters of the first `CSI ? … c` answer in `bytes` (other input around it is skipped).
+fn attributes(bytes: &[u8]) -> Option<Vec<u32>> {
+    let start = bytes.windows(3).position(|w| w == b"\x1b[?")? + 3;
+    let rest = &bytes[start..];
+    let end = rest.iter().position(|b| !(b.is_ascii_digit() || *b == b';'))?;
+    (rest[end] == b'c').then(|| rest[..end].split(|b| *b == b';').filter_map(number).collect())
+}
+
+fn number(digits: &[u8]) -> Option<u32> {
+    std::str::from_utf8(digits).ok()?.parse().ok()
+}
+
+/// Whether a Device Attributes answer says the terminal draws sixel.
+pub fn has_sixel(answer: &[u8]) -> bool {
+    // The first parameter is the terminal's class (62, 64, 65 …); the ones after it its features.
+    attributes(answer).is_some_and(|a| a.iter().skip(1).any(|p| *p == 4))
+}
+
+/// Whether `bytes` hold a whole Device Attributes answer (the end of waiting for it).
+pub fn attributes_complete(bytes: &[u8]) -> bool {
+    attributes(bytes).is_some()
+}
+
+/// The cell size in pixels (width, height) from an XTWINOPS 16 answer.
+pub fn cell_size(answer: &[u8]) -> Option<(u16, u16)> {
+    let start = answer.windows(4).position(|w| w == b"\x1b[6;")? + 4;
+    let rest = &answer[start..];
+    let end = rest.iter().position(|b| *b == b't')?;
+    let mut parts = rest[..end].split(|b| *b == b';').map(number);
+    let (h, w) = (parts.next()??, parts.next()??);
+    (h > 0 && w > 0 && h < 1000 && w < 1000).then_some((w as u16, h as u16))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn answers_of_real_terminals() {
+        // xterm -ti vt340, xterm's default, foot, tmux 3.3, and an answer after a key pressed early.
+        assert!(has_sixel(b"\x1b[?63;1;2;4;6;9;15;16;22;28;29c"));
+        assert!(!has_sixel(b"\x1b[?64;1;2;6;9;15;16;17;18;21;22;28c"));
+        assert!(has_sixel(b"\x1b[?62;4;22c"));
+        assert!(!has_sixel(b"\x1b[?1;2c"));
+        assert!(has_sixel(b"q\x1b[?65;4;1c"));
+        // A class of 4 alone is not the sixel attribute.
+        assert!(!has_sixel(b"\x1b[?4c"));
+        assert!(!attributes_complete(b"\x1b[?63;1;2"));
+        assert!(attributes_complete(b"\x1b[?63;1;2c"));
+    }
+
+    #[test]
+    fn cell_sizes() {
+        assert_eq!(cell_size(b"\x1b[6;13;6t"), Some((6, 13)));
+        assert_eq!(cell_size(b"junk\x1b[6;20;10t"), Some((10, 20)));
+        assert_eq!(cell_size(b"\x1b[6;0;0t"), None);
+        assert_eq!(cell_size(b"\x1b[6;13t"), None);
+        assert_eq!(cell_size(b"\x1b[6;99999999999;1t"), None);
+    }
+}
