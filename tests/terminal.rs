@@ -52,6 +52,7 @@ fn xterm_running(command: &str, dir: &Path, name: &str) -> (u32, u32, Vec<u8>) {
     )
     .unwrap();
     let shot = dir.join(format!("{name}.png"));
+    let _one_at_a_time = common::one_x_server();
     let run = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 640x400x24", "sh", "-c"])
         .arg(format!(

@@ -111,10 +111,15 @@ pub fn read_png(path: &Path) -> (u32, u32, Vec<u8>) {
 /// One X server at a time: `xvfb-run -a` picks a free display, but two started at once can pick the same.
 static XVFB: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// Held while a test's `xvfb-run` runs.
+pub fn one_x_server() -> std::sync::MutexGuard<'static, ()> {
+    XVFB.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// view3dscene's 320 × 240 picture of `file` at `time` as RGBA (written to `out` too), or why it made
 /// none (with the file's name as FILE, so that two failures compare).
 pub fn view3dscene(file: &Path, time: f64, out: &Path) -> Result<(u32, u32, Vec<u8>), String> {
-    let _one_at_a_time = XVFB.lock().unwrap_or_else(|e| e.into_inner());
+    let _one_at_a_time = one_x_server();
     let run = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 640x480x24", "view3dscene"])
         .arg(file)
