@@ -1,5 +1,9 @@
 //! Pictures as text cells, for terminals without graphics: braille (2 × 4 dots a cell, one colour a
 //! cell) and half blocks (two pixels a cell, one above the other, each its own colour).
+//!
+//! Made here from the drawn picture rather than with ratatui's canvas, which plots its own shapes into
+//! braille: the preview's lines are already drawn (clipped, in their inks) by tiny-skia, and the text
+//! must show exactly those pixels, in the CLI as in the TUI.
 
 use super::raster::Indexed;
 use crate::theme::Rgb;
