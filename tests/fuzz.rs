@@ -12,6 +12,23 @@ fn read_never_panics_and_round_trips(bytes: &[u8]) {
         let text = vrml::write(&parsed.scene);
         let again = vrml::read_str(&text).unwrap_or_else(|e| panic!("written text does not read back: {e}\n{text}"));
         assert!(again.scene == parsed.scene, "round trip changed the scene:\n{text}");
+        preview_never_panics(&parsed.scene);
+    }
+}
+
+/// Whatever the reader accepts, the preview draws (or draws nothing) without panicking.
+fn preview_never_panics(scene: &animdb::Scene) {
+    use animdb::render::{Layers, Preview, camera::Camera, cells, sixel};
+    let preview = Preview::new(scene, &animdb::theme::Theme::default().preview);
+    let layers = Layers::standard();
+    for t in [0.0, 1.3] {
+        let mut camera = Camera::default();
+        if let Some(b) = preview.bounds(t, &layers) {
+            camera.fit(&b);
+        }
+        let img = preview.indexed(t, &camera, &layers, 24, 16);
+        let _ = sixel::encode(&img, Default::default());
+        let _ = cells::braille(&img, true);
     }
 }
 

@@ -102,15 +102,18 @@ impl Wire {
         })
     }
 
-    /// A ground grid on y = 0 covering `around` (with a margin), in steps of a round length.
+    /// A ground grid on y = 0 covering `around` (with a margin), in steps of a round length (1, 2 or 5
+    /// times a power of ten): at most 16 steps across, however large the scene.
     pub fn grid(&mut self, around: &Bounds) {
         let size = around.size();
         let extent = size.x.max(size.z).max(1.0);
-        let step = [0.1, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 25.0, 50.0, 100.0]
-            .into_iter()
-            .find(|s| extent / s <= 16.0)
-            .unwrap_or(250.0);
         let c = around.center();
+        if !(extent.is_finite() && c.x.is_finite() && c.z.is_finite()) || extent > 1e12 {
+            return;
+        }
+        let rough = extent / 16.0;
+        let decade = 10f64.powf(rough.log10().floor());
+        let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * decade).find(|s| *s >= rough).unwrap_or(10.0 * decade);
         let half = (extent / 2.0 / step).ceil() as i64 + 1;
         let (cx, cz) = ((c.x / step).round(), (c.z / step).round());
         for k in -half..=half {
@@ -366,6 +369,20 @@ impl<'s> Shapes<'s> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_grid_has_round_steps_and_few_lines_whatever_the_size() {
+        for (extent, step) in [(1.0, 0.1), (3.0, 0.2), (20.0, 2.0), (70.0, 5.0), (1e9, 1e8)] {
+            let mut w = Wire::default();
+            w.grid(&Bounds { min: Vec3::new(-extent / 2.0, 0.0, 0.0), max: Vec3::new(extent / 2.0, 1.0, 1.0) });
+            let (a, b) = (w.points[0], w.points[4]);
+            assert!(((b.x - a.x) - step).abs() < step * 1e-9, "{extent}: step {}", b.x - a.x);
+            assert!(w.lines.len() <= 2 * 21, "{extent}: {} lines", w.lines.len());
+        }
+        let mut w = Wire::default();
+        w.grid(&Bounds { min: Vec3::new(-1e300, 0.0, 0.0), max: Vec3::new(f64::INFINITY, 0.0, 0.0) });
+        assert!(w.lines.is_empty());
+    }
 
     #[test]
     fn a_quad_mesh_has_each_edge_once() {
