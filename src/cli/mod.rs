@@ -185,8 +185,8 @@ enum Command {
         #[arg(long)]
         ortho: bool,
         /// N frames spread over the scene's duration, in one stream (an animated PNG with -o).
-        #[arg(long)]
-        frames: Option<usize>,
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+        frames: Option<u32>,
         /// Frames per second when playing --frames on the terminal or in the animated PNG.
         #[arg(long, default_value_t = 10.0)]
         fps: f64,
@@ -282,7 +282,7 @@ pub fn run() -> ExitCode {
             size: size.as_deref(),
             camera: &camera,
             ortho,
-            frames,
+            frames: frames.map(|n| n as usize),
             fps,
             output: match (sixel, braille, halfblocks, output.is_some()) {
                 (true, _, _, _) => Some(render::Output::Sixel),
