@@ -91,7 +91,7 @@ impl Player {
     /// `elapsed` seconds of wall clock have passed: the new time to show when a frame is due, else
     /// `None` (paused, or less than a frame has passed).
     pub fn tick(&mut self, elapsed: f64) -> Option<f64> {
-        if !self.playing || !(elapsed.is_finite() && elapsed > 0.0) {
+        if !(self.playing && elapsed.is_finite() && elapsed > 0.0) {
             return None;
         }
         self.pending += elapsed;
