@@ -99,3 +99,30 @@ fn table3_runs_unchanged_and_tovrmlx3d_accepts_its_scene() {
         String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.contains("Warning")).map(str::to_string).collect();
     assert!(warnings.is_empty(), "{warnings:#?}");
 }
+
+#[test]
+fn a_database_without_the_sample_library_says_how_to_get_it() {
+    let Some(p) = script("table3.ops") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("empty.db");
+    let db = db.to_str().unwrap();
+    let run = animdb(&["--db", db, "--empty", "run", p.to_str().unwrap()]);
+    assert!(!run.status.success());
+    assert!(
+        stderr(&run).contains(
+            "table3.ops:3:18: error: no scene or model named Maggie_on_sofa in this database; the sample library has one: `animdb sample-db --seed`"
+        ),
+        "{}",
+        stderr(&run)
+    );
+    let seed = animdb(&["--db", db, "sample-db", "--seed"]);
+    assert!(seed.status.success(), "{}", stderr(&seed));
+    let run = animdb(&["--db", db, "run", p.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    // Seeding a database that has the library already stores it as new versions, once.
+    let fresh = dir.path().join("fresh.db");
+    assert!(animdb(&["--db", fresh.to_str().unwrap(), "sample-db", "--seed"]).status.success());
+    let ls = animdb(&["--db", fresh.to_str().unwrap(), "show", "Maggie_on_sofa", "--json"]);
+    let shown: serde_json::Value = serde_json::from_slice(&ls.stdout).unwrap();
+    assert_eq!(shown["history"].as_array().map(|h| h.len()), Some(1), "{shown}");
+}

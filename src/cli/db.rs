@@ -216,6 +216,14 @@ pub fn export_cmd(args: &DbArgs, name: &str, kind: &Option<String>, out: &Path) 
     Ok(ExitCode::SUCCESS)
 }
 
+pub fn seed(args: &DbArgs) -> Result<ExitCode, String> {
+    // Opened as --empty: a database made now would otherwise be seeded twice.
+    let mut store = open(&DbArgs { db: args.db.clone(), empty: true })?;
+    animdb::sample::seed(&mut store).map_err(err)?;
+    eprintln!("stored the sample library in {}", store.path().display());
+    Ok(ExitCode::SUCCESS)
+}
+
 pub fn rm(args: &DbArgs, name: &str, kind: &Option<String>) -> Result<ExitCode, String> {
     let mut store = open(args)?;
     let kind = kind_arg(kind)?;

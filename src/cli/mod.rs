@@ -232,9 +232,14 @@ enum Command {
         trail: Option<String>,
     },
     /// Write the sample library (VRML files and catalog) that the binary embeds.
+    #[command(group(clap::ArgGroup::new("what").required(true).args(["write", "seed"])))]
     SampleDb {
+        /// Write its files (VRML97 and catalog.toml) to DIR.
         #[arg(long, value_name = "DIR")]
-        write: PathBuf,
+        write: Option<PathBuf>,
+        /// Store it in the database (--db): names already there get a new version.
+        #[arg(long)]
+        seed: bool,
     },
 }
 
@@ -329,13 +334,14 @@ pub fn run() -> ExitCode {
         Some(Command::Map { source, target, pairs, mirror, json }) => {
             motion::map_cmd(&source, &target, &pairs, mirror, json)
         }
-        Some(Command::SampleDb { write }) => match animdb::sample::write_dir(&write) {
+        Some(Command::SampleDb { write: Some(write), .. }) => match animdb::sample::write_dir(&write) {
             Ok(names) => {
                 eprintln!("wrote {} files to {}", names.len(), write.display());
                 Ok(ExitCode::SUCCESS)
             }
             Err(e) => Err(format!("error: cannot write {}: {e}", write.display())),
         },
+        Some(Command::SampleDb { write: None, .. }) => db::seed(&cli.db),
     };
     match result {
         Ok(code) => code,

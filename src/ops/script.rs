@@ -36,7 +36,9 @@ impl ExecError {
     pub fn subject(&self) -> Option<&str> {
         match self {
             ExecError::Unknown { name, .. } => name.split(' ').next(),
-            ExecError::Ambiguous { name, .. } | ExecError::WrongKind { name, .. } => Some(name),
+            ExecError::Ambiguous { name, .. }
+            | ExecError::WrongKind { name, .. }
+            | ExecError::NotSeeded { name, .. } => Some(name),
             _ => None,
         }
     }

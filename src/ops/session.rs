@@ -35,6 +35,10 @@ pub enum Value {
 pub enum ExecError {
     #[error("no {what} named {name}{}", suggestion.as_ref().map(|s| format!("; did you mean {s}?")).unwrap_or_default())]
     Unknown { what: &'static str, name: String, suggestion: Option<String> },
+    #[error(
+        "no {what} named {name} in this database; the sample library has one: `animdb sample-db --seed` stores the sample library in the database"
+    )]
+    NotSeeded { what: &'static str, name: String },
     #[error("{name} names {count} nodes in {scene}; name one of them by its path")]
     Ambiguous { name: String, scene: String, count: usize },
     #[error("{name} is a {found}, where a {expected} is wanted")]
@@ -95,6 +99,11 @@ impl<'s> Session<'s> {
     }
 
     fn unknown(&self, what: &'static str, name: &str) -> ExecError {
+        // A database made before the sample library had this object (or made empty) lacks what the
+        // paper's scripts name: say where it is to be had.
+        if crate::sample::names().iter().any(|n| n == name) {
+            return ExecError::NotSeeded { what, name: name.into() };
+        }
         let mut names: Vec<String> = self.results.iter().map(|(n, _)| n.clone()).collect();
         names.extend(self.store.borrow().list(None).unwrap_or_default().into_iter().map(|o| o.name));
         ExecError::Unknown {

@@ -108,6 +108,19 @@ fn entry_meta(m: &BTreeMap<String, String>) -> Vec<MetaEntry> {
     m.iter().filter_map(|(k, v)| MetaEntry::parse_pair(&format!("{k}={v}"))).collect()
 }
 
+/// The names the sample library stores: its scenes, models and motions.
+pub fn names() -> Vec<String> {
+    let Some((_, text)) = embedded_files().iter().find(|f| f.0 == "catalog.toml") else { return Vec::new() };
+    let Ok(catalog) = toml::from_str::<Catalog>(text) else { return Vec::new() };
+    catalog
+        .scene
+        .iter()
+        .flat_map(|s| {
+            std::iter::once(s.name.clone()).chain(s.objects.iter().map(|o| o.name.clone().unwrap_or(o.node.clone())))
+        })
+        .collect()
+}
+
 /// Stores the embedded sample library, in one transaction.
 pub fn seed(store: &mut dyn Store) -> Result<()> {
     let files = embedded_files();
