@@ -88,9 +88,9 @@ pub fn draw(wire: &Wire, projector: &Projector, palette: &Palette, style: Style,
         if off(&pa, &pb) || !(pa.x.is_finite() && pa.y.is_finite() && pb.x.is_finite() && pb.y.is_finite()) {
             continue;
         }
-        let pb_ = &mut paths[slot(ink)];
-        pb_.move_to(pa.x, pa.y);
-        pb_.line_to(pb.x, pb.y);
+        let path = &mut paths[slot(ink)];
+        path.move_to(pa.x, pa.y);
+        path.line_to(pb.x, pb.y);
     }
     let mut dots: Vec<PathBuilder> = Ink::ALL.iter().map(|_| PathBuilder::new()).collect();
     if style.dot > 0 {
