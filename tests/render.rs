@@ -262,9 +262,23 @@ fn the_silhouette_agrees_with_view3dscene_from_the_same_viewpoint() {
     let Some(_) = oracle("view3dscene") else { return };
     let dir = tempfile::tempdir().unwrap();
     let theme = Theme::default();
+    // An Extrusion along a bent spine, scaled and turned, beside an ElevationGrid: the geometries
+    // whose points animdb works out itself.
+    let grids = animdb::vrml::read_str(
+        "#VRML V2.0 utf8\n\
+         Shape { geometry Extrusion { spine [0 0 0, 0 1 0, 0.8 1.6 0, 1.8 1.8 0.5] \
+           crossSection [0.3 0, 0 0.2, -0.3 0, 0 -0.2, 0.3 0] scale [1 1, 0.8 0.8, 0.6 1.2, 0.4 0.4] \
+           orientation [0 1 0 0, 0 1 0 0.4, 0 1 0 0.8, 0 1 0 1.2] } }\n\
+         Transform { translation -2 0 -1 children Shape { geometry ElevationGrid { xDimension 4 zDimension 3 \
+           xSpacing 0.4 zSpacing 0.5 height [0 0.2 0.5 0.1, 0.3 0.9 0.4 0, 0 0.1 0.2 0.6] } } }",
+    )
+    .unwrap()
+    .scene;
     let mut cases = vec![
         ("dog".to_string(), animdb::sample::scenes::dog_kicking().1, 0.22, "orbit:60,15"),
         ("croquet".to_string(), animdb::sample::scenes::croquet().1, 0.0, "orbit:-30,25"),
+        ("grids".to_string(), grids.clone(), 0.0, "orbit:25,20"),
+        ("grids_above".to_string(), grids, 0.0, "orbit:-70,60"),
     ];
     // Table 3's final scene as the session holds it, against view3dscene playing the VRML animdb writes
     // for it (on one master clock): the ball by the dog, then rolled away.

@@ -145,7 +145,7 @@ impl Wire {
 }
 
 /// A geometry's edges in its own coordinates: indices into its coordinates (which may be animated),
-/// or fixed segments of a primitive.
+/// or fixed segments of a primitive or grid.
 #[derive(Debug)]
 enum Edges {
     Indexed { pairs: Vec<(u32, u32)>, dots: bool },
@@ -285,6 +285,11 @@ impl<'s> Shapes<'s> {
                     let a = k as f64 / 8.0 * std::f64::consts::TAU;
                     segs.push((Vec3::new(r * a.cos(), -h / 2.0, r * a.sin()), Vec3::new(0.0, h / 2.0, 0.0)));
                 }
+            }
+            Builtin::ElevationGrid | Builtin::Extrusion => {
+                let get = |n: &str| ev.resolved(id, n, inst).map(|v| v.into_owned());
+                let g = crate::scene::grids::of(self.scene, id, &get)?;
+                segs.extend(g.edges().into_iter().map(|(a, b)| (g.points[a as usize], g.points[b as usize])));
             }
             Builtin::IndexedFaceSet | Builtin::IndexedLineSet | Builtin::PointSet => {
                 let points = self.points(ev, id, inst);

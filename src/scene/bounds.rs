@@ -62,6 +62,10 @@ fn local_points(ev: &Evaluation, id: NodeId, inst: &[NodeId]) -> Vec<Vec3> {
             let h = f("height").and_then(|v| v.as_f64()).unwrap_or(2.0);
             corners(Vec3::new(r, h / 2.0, r))
         }
+        Some(Builtin::ElevationGrid | Builtin::Extrusion) => {
+            let get = |n: &str| ev.resolved(id, n, inst).map(|v| v.into_owned());
+            super::grids::of(ev.scene, id, &get).map(|g| g.points).unwrap_or_default()
+        }
         Some(Builtin::IndexedFaceSet | Builtin::IndexedLineSet | Builtin::PointSet) => {
             let Some(coord) = f("coord").and_then(|v| v.child_nodes().first().copied()) else { return Vec::new() };
             match ev.resolved(coord, "point", inst).as_deref() {

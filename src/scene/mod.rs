@@ -11,6 +11,7 @@ pub mod clock;
 pub mod edit;
 pub mod eval;
 pub mod extract;
+pub mod grids;
 pub mod hanim;
 pub mod math;
 pub mod mesh;
