@@ -226,6 +226,15 @@ impl<'s> Shapes<'s> {
     }
 
     fn edges(&self, ev: &Evaluation, id: NodeId, inst: &[NodeId]) -> Option<Rc<Edges>> {
+        // A geometry whose fields events set this frame (an ElevationGrid's heights, say) is worked out
+        // afresh; an indexed one reads its animated coordinates anyway, so its edges still hold.
+        let indexed = matches!(
+            self.scene.node(id).builtin(),
+            Some(Builtin::IndexedFaceSet | Builtin::IndexedLineSet | Builtin::PointSet)
+        );
+        if ev.is_changed(id) && !indexed {
+            return self.make_edges(ev, id, inst).map(Rc::new);
+        }
         if let Some(e) = self.edges.borrow().get(&id) {
             return e.clone();
         }
@@ -387,6 +396,26 @@ mod tests {
         let mut w = Wire::default();
         w.grid(&Bounds { min: Vec3::new(-1e300, 0.0, 0.0), max: Vec3::new(f64::INFINITY, 0.0, 0.0) });
         assert!(w.lines.is_empty());
+    }
+
+    #[test]
+    fn an_extrusion_whose_spine_events_set_is_drawn_where_it_is_now() {
+        // A CoordinateInterpolator bends the spine from straight up to leaning over +x.
+        let p = crate::vrml::read_str(
+            "#VRML V2.0 utf8\nDEF T TimeSensor { cycleInterval 2 }\n\
+             DEF C CoordinateInterpolator { key [0 1] keyValue [0 0 0, 0 1 0, 0 0 0, 3 1 0] }\n\
+             Shape { geometry DEF E Extrusion { crossSection [0.1 0, -0.1 0] } }\n\
+             ROUTE T.fraction_changed TO C.set_fraction\nROUTE C.value_changed TO E.set_spine",
+        )
+        .unwrap();
+        let s = &p.scene;
+        let shapes = Shapes::new(s);
+        let reach = |t: f64| {
+            let ev = crate::scene::eval::evaluate(s, t, &Default::default());
+            shapes.wire(&ev, &ev.placements(), None).bounds().unwrap().max.x
+        };
+        assert!(reach(0.0) < 0.2);
+        assert!((reach(2.0) - 3.0).abs() < 0.2, "leaning over, not the cached first spine: {}", reach(2.0));
     }
 
     #[test]

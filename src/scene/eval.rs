@@ -53,6 +53,11 @@ impl<'s> Evaluation<'s> {
         self.scene.field_value(id, name)
     }
 
+    /// Whether events changed any field of node `id`.
+    pub fn is_changed(&self, id: NodeId) -> bool {
+        self.overrides.get(&id).is_some_and(|f| !f.is_empty())
+    }
+
     /// The fields events changed, e.g. for showing what a motion drives.
     pub fn changed(&self) -> impl Iterator<Item = (NodeId, &str, &FieldValue)> {
         self.overrides.iter().flat_map(|(id, fs)| fs.iter().map(move |(n, v)| (*id, *n, v)))
