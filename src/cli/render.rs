@@ -99,8 +99,9 @@ fn size(arg: Option<&str>, default: (u32, u32)) -> Result<(u32, u32), String> {
     let bad = || format!("error: --size {s}: expected WIDTHxHEIGHT, e.g. 640x480");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
-    if w == 0 || h == 0 || w > 8192 || h > 8192 {
-        return Err(format!("error: --size {s}: each side from 1 to 8192"));
+    let max = animdb::render::MAX_SIDE;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(format!("error: --size {s}: each side from 1 to {max}"));
     }
     Ok((w, h))
 }
@@ -192,6 +193,9 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         Output::Braille => size(a.size, terminal.cells).map(|(w, h)| (w * 2, h * 4))?,
         Output::Halfblocks => size(a.size, terminal.cells).map(|(w, h)| (w, h * 2))?,
     };
+    if w > animdb::render::MAX_SIDE || h > animdb::render::MAX_SIDE {
+        return Err(format!("error: --size: {w}x{h} pixels is more than {} a side", animdb::render::MAX_SIDE));
+    }
     // One camera for every frame, fitted to all of them, so that the view does not jump.
     let bounds = if a.fit_selection {
         if layers.selected.is_none() {

@@ -142,9 +142,10 @@ impl<'s> Preview<'s> {
         raster::draw(&w, &camera.projector(pixmap.width(), pixmap.height()), &self.palette, self.style, pixmap);
     }
 
-    /// A frame as a new `width` × `height` picture.
+    /// A frame as a new `width` × `height` picture (each side from 1 to [`MAX_SIDE`] pixels).
     pub fn pixmap(&self, t: f64, camera: &Camera, layers: &Layers, width: u32, height: u32) -> Pixmap {
-        let mut p = Pixmap::new(width.max(1), height.max(1)).expect("a picture of at least one pixel");
+        let side = |n: u32| n.clamp(1, MAX_SIDE);
+        let mut p = Pixmap::new(side(width), side(height)).expect("a picture of at most MAX_SIDE a side");
         self.draw(t, camera, layers, &mut p);
         p
     }
@@ -154,6 +155,9 @@ impl<'s> Preview<'s> {
         Indexed::of(&self.pixmap(t, camera, layers, width, height), &self.palette)
     }
 }
+
+/// The longest side of a picture: 8192 pixels (256 MiB of RGBA at most).
+pub const MAX_SIDE: u32 = 8192;
 
 /// Axes a fifth of the scene's size, at least 10 cm.
 fn axes_length(b: Option<&Bounds>) -> f64 {
