@@ -185,6 +185,8 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
     let o = animdb(&["render", f, "--size", "120x90", "-o", png.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(read_png(&png).0, 120);
+    let o = animdb(&["render", f, "--size", "32x24", "-o", "-"]);
+    assert!(o.status.success() && o.stdout.starts_with(b"\x89PNG\r\n"), "a PNG on standard output");
     let apng = dir.path().join("many.png");
     let o = animdb(&["render", f, "--frames", "5", "-o", apng.to_str().unwrap(), "--size", "80x60"]);
     assert!(o.status.success(), "{}", stderr(&o));

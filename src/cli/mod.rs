@@ -190,7 +190,7 @@ enum Command {
         /// Frames per second when playing --frames on the terminal or in the animated PNG.
         #[arg(long, default_value_t = 10.0)]
         fps: f64,
-        /// Write a PNG file.
+        /// Write a PNG file (`-` for standard output).
         #[arg(short, long)]
         output: Option<PathBuf>,
         /// Write sixel graphics to standard output (wrapped for tmux inside tmux).

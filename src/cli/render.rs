@@ -229,6 +229,9 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             let pictures: Vec<_> =
                 times.iter().map(|t| preview.pixmap(*t, &camera, &layers_at(*t, bounds), w, h)).collect();
             let bytes = animdb::render::png::encode(&pictures, a.fps).map_err(|e| format!("error: {e}"))?;
+            if path == Path::new("-") {
+                return write(&mut out, &bytes).map(|_| ExitCode::SUCCESS);
+            }
             std::fs::write(path, bytes).map_err(|e| format!("error: cannot write {}: {e}", path.display()))?;
             let what = if times.len() > 1 { format!("{} frames", times.len()) } else { format!("t = {} s", times[0]) };
             eprintln!("wrote {} ({w}x{h}, {what})", path.display());
