@@ -68,6 +68,32 @@ proptest! {
     }
 
     #[test]
+    fn a_fitted_camera_sees_every_corner(
+        min in proptest::array::uniform3(-1e4f64..1e4), size in proptest::array::uniform3(0.0f64..1e3),
+        yaw in -7.0f64..7.0, pitch in -1.6f64..1.6, ortho in any::<bool>(), fov in 0.2f64..2.5,
+        w in 16u32..400, h in 16u32..400,
+    ) {
+        use animdb::render::camera::{Camera, Projection};
+        use animdb::scene::{bounds::Bounds, math::Vec3};
+        let b = Bounds { min: Vec3::from(min), max: Vec3::from(min) + Vec3::from(size) };
+        let projection = if ortho { Projection::Orthographic { height: 1.0 } } else { Projection::Perspective { fov } };
+        let mut c = Camera { yaw, pitch, projection, ..Camera::default() };
+        c.fit(&b);
+        let p = c.projector(w, h);
+        for k in 0..8 {
+            let corner = Vec3::new(
+                if k & 1 == 0 { b.min.x } else { b.max.x },
+                if k & 2 == 0 { b.min.y } else { b.max.y },
+                if k & 4 == 0 { b.min.z } else { b.max.z },
+            );
+            let s = p.project(corner);
+            prop_assert!(s.is_some(), "corner {} behind the eye", k);
+            let s = s.unwrap();
+            prop_assert!((0.0..=w as f32).contains(&s.x) && (0.0..=h as f32).contains(&s.y), "{:?} in {}x{}", s, w, h);
+        }
+    }
+
+    #[test]
     fn the_view_and_theme_parsers_never_panic(s in ".{0,40}", t in "(orbit:)?[-0-9.,e ]{0,12}") {
         let _ = parse_view(&s);
         let _ = parse_view(&t);
