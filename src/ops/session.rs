@@ -453,11 +453,11 @@ impl<'s> Session<'s> {
                 let offset =
                     point.map(|p| nalgebra::Vector3::new(p[0], p[1], p[2])).unwrap_or_else(nalgebra::Vector3::zeros);
                 opts.target = base + offset;
-                let r = crate::ik::retarget::retarget_planned(&scene, m, &plan, &opts)
-                    .map_err(|e| ExecError::Other(e.to_string()))?;
+                let (r, miss) = retarget_and_miss(&scene, m, &plan, &opts, contact)?;
                 let t = opts.target;
+                let how = if miss <= REACHED { "reaches".to_string() } else { format!("comes within {miss:.3} m of") };
                 self.notes.push(format!(
-                    "{} (turning {}) reaches ({:.3}, {:.3}, {:.3}) at {:.3} s of {}",
+                    "{} (turning {}) {how} ({:.3}, {:.3}, {:.3}) at {:.3} s of {}",
                     r.end_effector,
                     r.chain.join(", "),
                     t.x,
@@ -637,6 +637,25 @@ fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64) 
 fn world_position(scene: &Scene, id: NodeId, t: f64) -> nalgebra::Vector3<f64> {
     let ev = crate::scene::eval::evaluate(scene, t, &Default::default());
     ev.placements().iter().find(|p| p.node == id).map(|p| ev.position(p)).unwrap_or_else(nalgebra::Vector3::zeros)
+}
+
+/// An end effector this close to its target at the contact has reached it (metres).
+const REACHED: f64 = 1e-3;
+
+/// Retargets `m` on `plan`'s chain: the result, and by how much the end effector misses the target at
+/// the contact.
+fn retarget_and_miss(
+    scene: &Scene,
+    m: &Motion,
+    plan: &crate::ik::retarget::Plan,
+    opts: &crate::ik::retarget::RetargetOptions,
+    contact: f64,
+) -> Result<(crate::ik::retarget::Retargeted, f64), ExecError> {
+    let r = crate::ik::retarget::retarget_planned(scene, m, plan, opts).map_err(|e| ExecError::Other(e.to_string()))?;
+    let at_contact =
+        r.frames.iter().min_by(|a, b| (a.fraction - contact).abs().total_cmp(&(b.fraction - contact).abs()));
+    let miss = at_contact.map(|f| f.error).unwrap_or(0.0);
+    Ok((r, miss))
 }
 
 /// When the other motions of the model `m` moves have all ended (`None` when it has no other that
