@@ -193,6 +193,14 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&apng).unwrap()));
     let reader = decoder.read_info().unwrap();
     assert_eq!(reader.info().animation_control().map(|a| a.num_frames), Some(5));
+    // A theme file over a built-in one; a mistake in it is named.
+    let mine = dir.path().join("mine.toml");
+    std::fs::write(&mine, "base = \"light\"\n[preview]\nbone = \"#ff0000\"\n").unwrap();
+    let o = animdb(&["render", f, "--theme", mine.to_str().unwrap(), "--size", "32x24", "-o", "-"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(&mine, "[preview]\nbonee = \"#ff0000\"\n").unwrap();
+    let o = animdb(&["render", f, "--theme", mine.to_str().unwrap(), "--braille"]);
+    assert!(stderr(&o).contains("mine.toml: [preview] has no key bonee; did you mean bone?"), "{}", stderr(&o));
     // A database object by name (a new database is seeded with the sample library).
     let db = dir.path().join("sample.db");
     let o = animdb(&["render", "Dog_kicking", "--db", db.to_str().unwrap(), "--braille", "--size", "40x12"]);
