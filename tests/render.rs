@@ -162,7 +162,20 @@ fn the_cli_draws_braille_that_changes_with_time() {
     std::fs::write(&file, animdb::vrml::write(&animdb::sample::scenes::dog_kicking().1)).unwrap();
     let f = file.to_str().unwrap();
     let at = |t: &str| {
-        let o = animdb(&["render", f, "--braille", "--size", "60x20", "--camera", "side", "-t", t, "--bare"]);
+        let o = animdb(&[
+            "render",
+            f,
+            "--braille",
+            "--size",
+            "60x20",
+            "--camera",
+            "side",
+            "-t",
+            t,
+            "--bare",
+            "--color",
+            "truecolor",
+        ]);
         assert!(o.status.success(), "{}", stderr(&o));
         stdout(&o)
     };
@@ -173,6 +186,11 @@ fn the_cli_draws_braille_that_changes_with_time() {
     assert_ne!(text(&a), text(&b), "the paw moves between 0 s and 0.22 s");
     // Escapes give each cell its colour, and every line ends with the colours reset.
     assert!(a.contains("\x1b[0;38;2;") && a.lines().all(|l| l.ends_with("\x1b[0m")));
+    // In xterm's 256 colours, or none.
+    let o = animdb(&["render", f, "--braille", "--size", "60x20", "--color", "256"]);
+    assert!(stdout(&o).contains(";38;5;") && !stdout(&o).contains(";38;2;"));
+    let o = animdb(&["render", f, "--braille", "--size", "60x20", "--color", "none"]);
+    assert!(!stdout(&o).contains('\x1b') && stdout(&o).lines().count() == 20);
 }
 
 #[test]

@@ -208,6 +208,10 @@ enum Command {
         /// Leave the background undrawn.
         #[arg(long)]
         transparent: bool,
+        /// Colours of braille and half blocks: truecolor, 256 or none (default: what COLORTERM and
+        /// NO_COLOR say).
+        #[arg(long, value_parser = ["truecolor", "256", "none"])]
+        color: Option<String>,
         /// Draw this node (a DEF name or joint name) and what is below it in the selection's colour.
         #[arg(long)]
         select: Option<String>,
@@ -273,6 +277,7 @@ pub fn run() -> ExitCode {
             halfblocks,
             theme,
             transparent,
+            color,
             select,
             motion,
             bare,
@@ -299,6 +304,7 @@ pub fn run() -> ExitCode {
             file: output.as_deref(),
             theme: theme.as_deref(),
             transparent,
+            color: color.as_deref(),
             select: select.as_deref(),
             motion: motion.as_deref(),
             bare,

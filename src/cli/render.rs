@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use animdb::db::{Kind, Store, export};
 use animdb::render::camera::{Camera, Projection, parse_view};
+use animdb::render::cells::ColorDepth;
 use animdb::render::sixel::SixelOptions;
 use animdb::render::wire::Ink;
 use animdb::render::{Layers, Preview, cells, playback, sixel};
@@ -38,6 +39,7 @@ pub struct RenderArgs<'a> {
     pub file: Option<&'a Path>,
     pub theme: Option<&'a str>,
     pub transparent: bool,
+    pub color: Option<&'a str>,
     pub select: Option<&'a str>,
     pub motion: Option<&'a str>,
     pub bare: bool,
@@ -256,6 +258,15 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             write(&mut out, format!("\x1b[{rows}B\n").as_bytes())?;
         }
         Output::Braille | Output::Halfblocks => {
+            let depth = match a.color {
+                Some("truecolor") => ColorDepth::TrueColor,
+                Some("256") => ColorDepth::Xterm256,
+                Some(_) => ColorDepth::None,
+                None => ColorDepth::from_env(
+                    std::env::var("NO_COLOR").ok().as_deref(),
+                    std::env::var("COLORTERM").ok().as_deref(),
+                ),
+            };
             for (k, t) in times.iter().enumerate() {
                 let img = preview.indexed(*t, &camera, &layers_at(*t, bounds), w, h);
                 let c = if output == Output::Braille {
@@ -263,7 +274,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
                 } else {
                     cells::halfblocks(&img, !a.transparent)
                 };
-                write(&mut out, c.ansi().as_bytes())?;
+                write(&mut out, c.ansi_in(depth).as_bytes())?;
                 let last = k + 1 == times.len();
                 if !last {
                     pace(&mut out, live, a.fps);

@@ -41,6 +41,14 @@ impl Cells {
 
     /// The rows with 24-bit colour escapes, a line per row, colours reset at each line's end.
     pub fn ansi(&self) -> String {
+        self.ansi_in(ColorDepth::TrueColor)
+    }
+
+    /// The rows with colour escapes of the given depth (none: the characters alone).
+    pub fn ansi_in(&self, depth: ColorDepth) -> String {
+        if depth == ColorDepth::None {
+            return self.text();
+        }
         let mut s = String::with_capacity(self.cells.len() * 8);
         for row in self.cells.chunks(self.width.max(1) as usize) {
             let mut pen: (Option<Rgb>, Option<Rgb>) = (None, None);
@@ -48,11 +56,16 @@ impl Cells {
                 if (c.fg, c.bg) != pen {
                     use std::fmt::Write;
                     s.push_str("\x1b[0");
-                    if let Some(Rgb([r, g, b])) = c.fg {
-                        let _ = write!(s, ";38;2;{r};{g};{b}");
-                    }
-                    if let Some(Rgb([r, g, b])) = c.bg {
-                        let _ = write!(s, ";48;2;{r};{g};{b}");
+                    for (layer, colour) in [(38, c.fg), (48, c.bg)] {
+                        match (colour, depth) {
+                            (Some(Rgb([r, g, b])), ColorDepth::TrueColor) => {
+                                let _ = write!(s, ";{layer};2;{r};{g};{b}");
+                            }
+                            (Some(rgb), _) => {
+                                let _ = write!(s, ";{layer};5;{}", xterm256(rgb));
+                            }
+                            (None, _) => {}
+                        }
                     }
                     s.push('m');
                     pen = (c.fg, c.bg);
@@ -63,6 +76,44 @@ impl Cells {
         }
         s
     }
+}
+
+/// How many colours the terminal shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColorDepth {
+    /// 24-bit colour (`COLORTERM=truecolor`).
+    TrueColor,
+    /// xterm's 256 colours.
+    Xterm256,
+    /// No colour escapes at all.
+    None,
+}
+
+impl ColorDepth {
+    /// What the environment says: `NO_COLOR` set is none; `COLORTERM` of truecolor or 24bit is 24-bit;
+    /// anything else gets xterm's 256, which nearly every terminal has.
+    pub fn from_env(no_color: Option<&str>, colorterm: Option<&str>) -> ColorDepth {
+        if no_color.is_some_and(|v| !v.is_empty()) {
+            return ColorDepth::None;
+        }
+        match colorterm {
+            Some(c) if c.eq_ignore_ascii_case("truecolor") || c.eq_ignore_ascii_case("24bit") => ColorDepth::TrueColor,
+            _ => ColorDepth::Xterm256,
+        }
+    }
+}
+
+/// The nearest of xterm's 256 colours: the 6 × 6 × 6 cube (16–231) or the grey ramp (232–255).
+pub fn xterm256(c: Rgb) -> u8 {
+    const LEVELS: [i32; 6] = [0, 95, 135, 175, 215, 255];
+    let near = |v: u8| (0..6).min_by_key(|&k| (LEVELS[k] - v as i32).abs()).unwrap_or(0);
+    let [r, g, b] = c.0.map(near);
+    let cube = [LEVELS[r], LEVELS[g], LEVELS[b]];
+    let mean = (c.0.iter().map(|v| *v as i32).sum::<i32>() / 3).clamp(8, 238);
+    let k = ((mean - 8 + 5) / 10).clamp(0, 23);
+    let grey = 8 + 10 * k;
+    let d = |p: [i32; 3]| (0..3).map(|i| (p[i] - c.0[i] as i32).pow(2)).sum::<i32>();
+    if d([grey; 3]) < d(cube) { (232 + k) as u8 } else { (16 + 36 * r + 6 * g + b) as u8 }
 }
 
 /// Braille dot bits of the 2 × 4 dots of a cell, by (column, row): Unicode numbers the dots 1–3 down
@@ -169,6 +220,22 @@ mod tests {
         assert_eq!(braille(&img, true).get(0, 0).bg, Some(top_palette(0)));
         let even = image(2, 4, |_, y| if y < 2 { 9 } else { 6 });
         assert_eq!(braille(&even, false).get(0, 0).fg, Some(top_palette(9)), "the later ink wins a tie");
+    }
+
+    #[test]
+    fn colours_in_fewer_bits() {
+        assert_eq!(xterm256(Rgb([255, 0, 0])), 196);
+        assert_eq!(xterm256(Rgb([0, 0, 0])), 16);
+        assert_eq!(xterm256(Rgb([128, 128, 128])), 244);
+        assert_eq!(xterm256(Rgb([255, 255, 255])), 231);
+        assert_eq!(xterm256(Rgb([95, 135, 175])), 16 + 36 + 12 + 3);
+        let c = braille(&image(4, 4, |_, y| (y == 0) as u8 * 6), true);
+        assert!(c.ansi_in(ColorDepth::Xterm256).contains(";38;5;"));
+        assert!(!c.ansi_in(ColorDepth::Xterm256).contains(";38;2;"));
+        assert_eq!(c.ansi_in(ColorDepth::None), "⠉⠉\n");
+        assert_eq!(ColorDepth::from_env(None, Some("truecolor")), ColorDepth::TrueColor);
+        assert_eq!(ColorDepth::from_env(None, None), ColorDepth::Xterm256);
+        assert_eq!(ColorDepth::from_env(Some("1"), Some("24bit")), ColorDepth::None);
     }
 
     #[test]
