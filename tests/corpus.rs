@@ -59,6 +59,10 @@ fn nancy_has_one_humanoid_with_17_joints_and_four_motions() {
     let walk = &info["motions"][1];
     assert_eq!(walk["interpolators"], 18);
     assert!(walk["targets"].as_array().unwrap().iter().any(|t| t == "hanim_l_knee.rotation"));
+    // On the scene clock: the stance plays at once, the walk waits for its TouchSensor.
+    let stand = &info["motions"][0];
+    assert_eq!((stand["starts"].as_f64(), stand["ends"].as_f64()), (Some(0.0), Some(0.01)));
+    assert_eq!((walk["starts"].as_f64(), walk["ends"].as_f64()), (None, None));
 }
 
 #[test]

@@ -88,8 +88,13 @@ pub fn info(file: &Path, as_json: bool) -> Result<ExitCode, String> {
     }
     println!("motions ({}):", info.motions.len());
     for m in &info.motions {
+        let plays = match (m.starts, m.ends) {
+            (Some(a), Some(b)) => format!("plays {a}-{b} s"),
+            (Some(a), None) => format!("plays from {a} s on"),
+            _ => "waits to be started".to_string(),
+        };
         println!(
-            "  {}: {}s{}, {} keys, {} interpolators -> {}",
+            "  {}: {}s{}, {plays}, {} keys, {} interpolators -> {}",
             m.name,
             m.duration,
             if m.looping { " looping" } else { "" },

@@ -50,6 +50,10 @@ pub struct MotionInfo {
     pub keys: usize,
     pub interpolators: usize,
     pub targets: Vec<String>,
+    /// When it starts on the scene clock (`None`: it waits for something to start it, a TouchSensor).
+    pub starts: Option<f64>,
+    /// When it stops (`None`: it loops on, or never starts).
+    pub ends: Option<f64>,
 }
 
 fn label(scene: &Scene, id: NodeId) -> String {
@@ -112,6 +116,9 @@ pub fn models(scene: &Scene) -> Vec<ModelInfo> {
 }
 
 pub fn motion_info(scene: &Scene, m: &Motion) -> MotionInfo {
+    // A clock that is never started (startTime after stopTime, the usual wait for a TouchSensor) sends
+    // nothing once the world has begun.
+    let run = super::clock::Run::of(scene, m.sensor, &Default::default()).filter(|r| r.end > r.start.max(0.0));
     let mut targets: Vec<String> = Vec::new();
     for c in &m.channels {
         for t in &c.targets {
@@ -129,6 +136,8 @@ pub fn motion_info(scene: &Scene, m: &Motion) -> MotionInfo {
         keys: m.key_fractions(scene).len(),
         interpolators: m.channels.len(),
         targets,
+        starts: run.map(|r| r.start),
+        ends: run.map(|r| r.end).filter(|e| e.is_finite()),
     }
 }
 
