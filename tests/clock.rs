@@ -51,12 +51,13 @@ fn table3_on_one_clock_plays_as_its_scene() {
     // The session keeps the motions apart, each with its own clock.
     let apart = motions(scene);
     let duration = |name: &str| apart.iter().find(|m| m.name == name).map(|m| m.duration);
-    assert_eq!(duration("petting"), Some(0.2), "CROP BY 10 of the 2 s wipe");
+    assert!((duration("petting").unwrap() - 0.2).abs() < 1e-9, "CROP BY 10 of the 2 s wipe: {:?}", duration("petting"));
     assert_eq!(duration("falling"), Some(2.0));
     // JOIN kicking WITH … wagging WHEN (50, 60): the wag plays, the kick comes in at frame 50 (30 fps).
     assert!((duration("kicking_wagging").unwrap() - (50.0 / 30.0 + 1.5)).abs() < 1e-9);
-    // CHANGE SPEED BY 2 then DUPLICATE BY 2 leave the 3 s roll at 3 s.
-    assert_eq!(duration("rolling"), Some(3.0));
+    // USE … WHEN (60, 90) cuts the 3 s roll to its first second; CHANGE SPEED BY 2 then DUPLICATE BY 2
+    // leave that at 1 s: two plays of half a second.
+    assert!((duration("rolling").unwrap() - 1.0).abs() < 1e-9, "{:?}", duration("rolling"));
     let clocked = one_clock(scene);
     let ms = motions(&clocked);
     assert_eq!(ms.len(), 1, "one clock: {:?}", ms.iter().map(|m| &m.name).collect::<Vec<_>>());
@@ -69,8 +70,34 @@ fn table3_on_one_clock_plays_as_its_scene() {
     story_of_table3(&back);
 }
 
-/// The picture the paper's Table 3 makes: a woman sitting on the bed petting the dog, the dog kicking,
-/// the ball rolling away. Checked on the file as a browser plays it.
+/// The world points outlining the geometry under the node called `name` (DEF or H-Anim name) at `t`.
+fn outline(scene: &Scene, t: f64, name: &str) -> Vec<nalgebra::Vector3<f64>> {
+    let ev = evaluate(scene, t, &EvalOptions::default());
+    let pl = ev.placements();
+    let k = pl
+        .iter()
+        .position(|p| {
+            let n = scene.node(p.node);
+            n.def.as_deref() == Some(name) || n.field("name").and_then(|v| v.as_str()) == Some(name)
+        })
+        .unwrap_or_else(|| panic!("no {name}"));
+    animdb::scene::bounds::world_points(&ev, &pl, Some(k))
+}
+
+/// The box around a node's geometry at `t`, and the distance from a point to it (0 inside).
+fn boxed(scene: &Scene, t: f64, name: &str) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
+    let pts = outline(scene, t, name);
+    let lo = pts.iter().fold(nalgebra::Vector3::repeat(f64::INFINITY), |a, p| a.inf(p));
+    let hi = pts.iter().fold(nalgebra::Vector3::repeat(f64::NEG_INFINITY), |a, p| a.sup(p));
+    (lo, hi)
+}
+
+fn to_box(p: &nalgebra::Vector3<f64>, (lo, hi): &(nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)) -> f64 {
+    (p - p.sup(lo).inf(hi)).norm()
+}
+
+/// The picture the paper's Table 3 makes (Figs. 17–23): a woman sitting on the bed petting the dog, the
+/// dog kicking the ball, the ball rolling away over the floor. Checked on the file as a browser plays it.
 fn story_of_table3(scene: &Scene) {
     let at = |t: f64, name: &str| -> nalgebra::Vector3<f64> {
         let pose = animdb::scene::summary::pose(scene, t, None);
@@ -82,27 +109,53 @@ fn story_of_table3(scene: &Scene) {
             .unwrap_or_else(|| panic!("no {name}"));
         nalgebra::Vector3::from(p.position)
     };
-    // She sits on the bed (its mattress is 0.45 m high, its side along z = 0.42).
+    // She stands clear of the bed at the start: no joint of hers inside it.
+    let bed = boxed(scene, 0.0, "bed");
+    let pose = animdb::scene::summary::pose(scene, 0.0, None);
+    for j in pose.joints.iter().filter(|j| j.def.as_deref().is_some_and(|d| d.starts_with("Maggie_"))) {
+        let p = nalgebra::Vector3::from(j.position);
+        assert!(to_box(&p, &bed) > 0.005, "at 0 s her {} is inside the bed: {p:?}", j.name);
+    }
+    // Then she sits on it (its mattress is 0.45 m high, its side along z = 0.42).
     let hips = at(2.5, "sacroiliac");
     assert!(hips.y > 0.45 && hips.y < 0.62 && hips.z < 0.42, "her hips at {hips:?}");
-    // Her right hand is on the dog's back, 0.3 m over its origin (RETARGET … TO dog (0.1, 0.3, 0)).
-    for t in [2.0, 3.0] {
-        let hand = at(t, "r_wrist");
-        let back = at(t, "dog") + nalgebra::Vector3::new(0.1, 0.3, 0.0);
-        assert!((hand - back).norm() < 0.12, "at {t} s her hand is {:.2} m from the dog's back", (hand - back).norm());
+    // Her right hand is on the dog (RETARGET … TO dog (0.1, 0.3, 0)), whenever her stroke comes by.
+    for t in [2.0, 2.4, 2.8] {
+        let dog = boxed(scene, t, "dog");
+        let hand = outline(scene, t, "r_wrist").iter().map(|p| to_box(p, &dog)).fold(f64::INFINITY, f64::min);
+        assert!(hand < 0.03, "at {t} s her hand is {hand:.3} m from the dog");
     }
-    // The dog stands on its four feet, then lifts its front left paw to the ball as the roll begins.
-    let paw = |t: f64| at(t, "fl_wrist");
-    assert!(paw(1.0).y < 0.2, "the paw is down at 1 s: {:?}", paw(1.0));
-    let ball = at(2.0, "green_ball");
+    // The ball falls at the dog's feet, beside the dog's bed (not in it), and rests on the floor.
+    let r = 0.046;
+    let cushion = boxed(scene, 1.9, "dog_bed");
+    let ball = at(1.9, "green_ball");
+    assert!((ball.y - r).abs() < 0.003, "the ball rests on the floor: {ball:?}");
     assert!(
-        (paw(2.0) - (ball + nalgebra::Vector3::new(0.1, 0.3, 0.0))).norm() < 0.06,
-        "the kick at 2 s: {:?}",
-        paw(2.0)
+        outline(scene, 1.9, "green_ball").iter().all(|p| to_box(p, &cushion) > 1e-3),
+        "the ball is in the dog's bed"
     );
-    // The ball lies at the dog's feet until then, and rolls away after.
-    assert!((at(1.9, "green_ball") - at(1.9, "dog")).norm() < 0.6);
-    assert!((at(3.0, "green_ball") - at(3.0, "dog")).norm() > 5.0);
+    // The kick (frame 60): the paw comes down on the ball, within 2 cm of its surface.
+    let paw = (195..=205)
+        .map(|k| k as f64 / 100.0)
+        .map(|t| {
+            let c = at(t, "green_ball");
+            outline(scene, t, "fl_wrist").iter().map(|p| (p - c).norm() - r).fold(f64::INFINITY, f64::min)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(paw.abs() <= 0.02, "the paw is {paw:.3} m from the ball at the kick");
+    // The paw is down again after the kick: the correction eases out.
+    assert!(at(2.6, "fl_wrist").y < 0.16, "the paw stays lifted: {:?}", at(2.6, "fl_wrist"));
+    // The ball rolls away over the floor and stays in the room (6 × 6 m around the scene's middle).
+    let mut last = at(2.0, "green_ball");
+    for k in 0..=24 {
+        let t = 2.0 + k as f64 * 0.05;
+        let b = at(t, "green_ball");
+        assert!((b.y - r).abs() < 0.003, "at {t} s the ball floats at {:.3} m", b.y);
+        assert!(b.x.abs() < 3.0 && b.z.abs() < 3.0, "at {t} s the ball left the room: {b:?}");
+        assert!((b - last).norm() / 0.05 < 10.0, "at {t} s the ball goes at {} m/s", (b - last).norm() / 0.05);
+        last = b;
+    }
+    assert!((at(3.1, "green_ball") - at(2.0, "green_ball")).norm() > 1.5, "the ball rolls away");
 }
 
 #[test]
@@ -126,13 +179,16 @@ ROUTE SpinXOI.value_changed TO Ball.set_rotation
     let clocked = one_clock(&scene);
     let ms = motions(&clocked);
     assert_eq!(ms.len(), 1);
-    assert_eq!(ms[0].duration, 4.0, "the story lasts until the roll stops");
+    // The story lasts until the roll stops (4 s), and on to the end of the spin's sixth turn, so that
+    // the endless spin wraps where it began.
+    assert!((ms[0].duration - 4.2).abs() < 1e-9, "{}", ms[0].duration);
     let ball = scene.find_def("Ball").unwrap();
     let at =
         |s: &Scene, t: f64| evaluate(s, t, &EvalOptions::default()).value(ball, "translation").unwrap().into_owned();
     // Between the fall and the roll the ball rests where the fall left it.
     assert_eq!(at(&clocked, 1.5), animdb::scene::FieldValue::Vec3f([0.0, 0.0, 0.0]));
-    assert_eq!(at(&clocked, 3.0), at(&scene, 3.0));
+    let (a, b) = (at(&clocked, 3.0).as_vec3().unwrap(), at(&scene, 3.0).as_vec3().unwrap());
+    assert!(a.iter().zip(&b).all(|(p, q)| (p - q).abs() < 1e-5), "{a:?} vs {b:?}");
     let rot = |s: &Scene, t: f64| evaluate(s, t, &EvalOptions::default()).value(ball, "rotation").unwrap().into_owned();
     for t in [0.2, 0.69, 0.71, 1.9, 3.3] {
         let (a, b) = (rot(&scene, t).as_rotation().unwrap(), rot(&clocked, t).as_rotation().unwrap());

@@ -120,7 +120,7 @@ fn an_unreachable_target_ends_at_the_closest_pose_without_nan() {
 }
 
 mod retargeting {
-    use animdb::ik::retarget::{Keep, RetargetOptions, retarget};
+    use animdb::ik::retarget::{Keep, Measured, RetargetOptions, Retargeted, measure, retarget};
     use animdb::scene::eval::{EvalOptions, evaluate};
     use animdb::scene::motion::{Motion, motions};
     use animdb::scene::{NodeId, Scene};
@@ -148,6 +148,12 @@ mod retargeting {
         (s, m)
     }
 
+    /// What the result does, written and read back.
+    fn measured(r: &Retargeted, m: &Motion, target: Vector3<f64>, keep: &[Keep]) -> Measured {
+        let back = animdb::vrml::read_str(&animdb::vrml::write(&r.scene)).unwrap().scene;
+        measure(&back, &m.name, (&r.end_effector, r.tip), target, r.contact * m.duration, keep, 30.0, None).unwrap()
+    }
+
     fn largest_step(s: &Scene, m: &Motion, joints: &[NodeId], n: usize) -> f64 {
         let mut worst: f64 = 0.0;
         for j in joints {
@@ -168,7 +174,7 @@ mod retargeting {
         let opts =
             RetargetOptions { target, end_effector: Some("r_wrist".into()), contact: Some(1.0), ..Default::default() };
         let r = retarget(&s, &m, &opts).unwrap();
-        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        assert!(measured(&r, &m, target, &[]).miss < 1e-3);
         assert_eq!(r.chain, ["r_shoulder", "r_elbow", "r_wrist"]);
         let m2 = motions(&r.scene).into_iter().next().unwrap();
         // At the last frame the hand is on the target, within a millimetre.
@@ -221,7 +227,8 @@ mod retargeting {
         let m_raised = motions(&raised.scene).into_iter().next().unwrap();
         let low = high - 0.03;
         let lowered = retarget(&raised.scene, &m_raised, &opts(keep(true, low))).unwrap();
-        assert!(lowered.warnings.is_empty(), "{:?}", lowered.warnings);
+        let held = measured(&lowered, &m_raised, target, &keep(true, low));
+        assert!(held.keep.is_empty() && held.miss < 1e-3, "{held:?}");
         let ys = elbow_heights(&lowered.scene, elbow, &fr);
         for (y, f) in ys.iter().zip(&fr) {
             assert!(*y < low + 1e-3, "elbow at {y} at fraction {f} (limit {low})");
@@ -239,10 +246,12 @@ mod retargeting {
         let target = Vector3::new(0.1, 0.3, 0.55);
         let r = retarget(&s, &m, &RetargetOptions { target, contact: Some(0.4), ..Default::default() }).unwrap();
         let m2 = motions(&r.scene).into_iter().next().unwrap();
-        let at =
-            joint_pos(&r.scene, &m2, paw, m2.duration * r.frames.iter().find(|f| f.fraction >= 0.4).unwrap().fraction);
-        assert!((at - target).norm() < 1e-3, "{at}");
-        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        // The end effector found by itself is the paw's tip, below the wrist joint: it is the tip that
+        // reaches, measured on the file.
+        assert!(r.tip.norm() > 0.01, "{}", r.tip);
+        assert!(measured(&r, &m, target, &[]).miss < 1e-3);
+        let at = joint_pos(&r.scene, &m2, paw, m2.duration * r.contact);
+        assert!((at - target).norm() > 0.01, "the wrist itself is on the target: {at}");
     }
 
     #[test]

@@ -57,7 +57,7 @@ fn table3_up_to_the_falling_ball() {
     // POSITION adds to where a node is: the green ball moved 0.2 m toward +z from where it lay.
     let placed = graph(&s, "Maggie_on_Bed_with_dog_ball");
     let at = placed.field_value(placed.find_def("green_ball").unwrap(), "translation").unwrap().as_vec3().unwrap();
-    assert!((at[2] - (-0.25 + 0.2)).abs() < 1e-6, "{at:?}");
+    assert!((at[2] - (-0.15 + 0.2)).abs() < 1e-6, "{at:?}");
     // Without SAVE AS, EDIT changed Maggie_on_Bed_dog in place: the dog's group became a Transform.
     let dog = graph(&s, "Maggie_on_Bed_dog");
     let g = dog.find_def("Dog_Wagging").unwrap();
@@ -118,8 +118,10 @@ fn join_with_translation_adds_a_displacement() {
     };
     let before = pos(graph(&s, "C"), 3.0);
     s.execute(&parse_script("JOIN C.ball1.r WITH translation (0.6, 0.4, 0)").unwrap()[0].statement).unwrap();
+    // The ball rolls on the lawn: it goes 0.6 m further along x, and stays on the lawn (LANGUAGE.md).
+    assert!(s.notes.iter().any(|n| n.contains("without the vertical 0.4")), "{:?}", s.notes);
     let after = pos(graph(&s, "C"), 3.0);
-    for (k, d) in [0.6, 0.4, 0.0].iter().enumerate() {
+    for (k, d) in [0.6, 0.0, 0.0].iter().enumerate() {
         assert!((after[k] - before[k] - d).abs() < 1e-5, "{after:?} vs {before:?}");
     }
     let start = pos(graph(&s, "C"), 0.0);

@@ -220,16 +220,22 @@ fn statement() -> impl Strategy<Value = Statement> {
             proptest::option::of(name()),
             proptest::collection::vec((name(), any::<bool>(), num()), 0..2),
             proptest::option::of(time()),
+            proptest::option::of(1usize..8),
+            any::<bool>(),
             save()
         )
-            .prop_map(|(motion, target, point, effector, keep, contact, save_as)| Statement::Retarget {
-                motion,
-                target,
-                point,
-                effector,
-                keep: keep.into_iter().map(|(joint, below, height)| Keep { joint, below, height }).collect(),
-                contact,
-                save_as,
+            .prop_map(|(motion, target, point, effector, keep, contact, chain, hold, save_as)| {
+                Statement::Retarget {
+                    motion,
+                    target,
+                    point,
+                    effector,
+                    keep: keep.into_iter().map(|(joint, below, height)| Keep { joint, below, height }).collect(),
+                    contact,
+                    chain,
+                    hold,
+                    save_as,
+                }
             }),
         path().prop_map(|name| Statement::NewScene { name }),
         path().prop_map(|scene| Statement::Open { scene }),

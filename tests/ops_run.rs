@@ -87,11 +87,14 @@ fn table3_runs_unchanged_and_tovrmlx3d_accepts_its_scene() {
     assert!(run.status.success(), "{}", stderr(&run));
     assert_eq!(stdout(&run).matches("\n  -> ").count(), 22, "{}", stdout(&run));
     // The file plays on one master clock, as long as the story: the kick, which ends last, comes in at
-    // frame 50 (30 fps) and lasts 1.5 s.
+    // frame 50 (30 fps) and lasts 1.5 s; and on to a whole number of the 0.2 s petting loop's cycles, so
+    // that the loop wraps without a seam.
     let scene = animdb::vrml::read_file(&out, &Default::default()).unwrap().scene;
     let ms = animdb::scene::motion::motions(&scene);
     assert_eq!(ms.len(), 1, "{:?}", ms.iter().map(|m| &m.name).collect::<Vec<_>>());
-    assert!(ms[0].looping && (ms[0].duration - (50.0 / 30.0 + 1.5)).abs() < 1e-9, "{}", ms[0].duration);
+    let (story, cycles) = (50.0 / 30.0 + 1.5, ms[0].duration / 0.2);
+    assert!(ms[0].looping && ms[0].duration >= story && ms[0].duration < story + 0.2, "{}", ms[0].duration);
+    assert!((cycles - cycles.round()).abs() < 1e-6, "{}", ms[0].duration);
     let Some(tool) = oracle("tovrmlx3d") else { return };
     let o = std::process::Command::new(tool).arg(&out).args(["--encoding", "classic"]).output().unwrap();
     assert!(o.status.success());

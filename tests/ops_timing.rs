@@ -39,9 +39,19 @@ fn crop_keeps_the_first_part() {
     let m = motions(&s).remove(0);
     crop(&mut s, &m, 50.0).unwrap();
     assert!((info_duration(&s) - 0.6).abs() < 1e-9);
-    for t in [0.0, 0.13, 0.3, 0.45, 0.599] {
+    // The part as it was, up to the last 30 %, where the loop fades back to its first pose.
+    for t in [0.0, 0.13, 0.3, 0.41] {
         assert!(near(knee(&s, t), knee(&orig, t)), "t {t}");
     }
+    assert!(!near(knee(&s, 0.5), knee(&orig, 0.5)), "the seam fades");
+    // No seam: the end of a cycle is its start, and no step across it is larger than the walk's own.
+    let step = |s: &Scene, a: f64, b: f64| {
+        let (p, q) = (knee(s, a), knee(s, b));
+        (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt()
+    };
+    let own = (0..60).map(|k| step(&orig, k as f64 * 0.01, (k + 1) as f64 * 0.01)).fold(0.0, f64::max);
+    let seam = step(&s, 0.595, 0.605);
+    assert!(seam <= own, "the seam jumps {seam:.4} m, the walk's largest step {own:.4} m per 0.01 s");
     assert!(crop(&mut s.clone(), &m, 0.0).is_err() && crop(&mut s.clone(), &m, 150.0).is_err());
 }
 

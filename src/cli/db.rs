@@ -227,6 +227,17 @@ pub fn seed(args: &DbArgs) -> Result<ExitCode, String> {
 pub fn rm(args: &DbArgs, name: &str, kind: &Option<String>) -> Result<ExitCode, String> {
     let mut store = open(args)?;
     let kind = kind_arg(kind)?;
+    if kind.is_none() {
+        let kinds = db::kinds_named(&store, name).map_err(err)?;
+        if kinds.len() > 1 {
+            let list: Vec<&str> = kinds.iter().map(|k| k.as_str()).collect();
+            return Err(format!(
+                "error: {name} names a {}: say which to remove with --kind {}",
+                list.join(" and a "),
+                list.join("|")
+            ));
+        }
+    }
     let info = find(&store, kind, name)?;
     let n = store.remove(Some(kind.unwrap_or(info.kind)), &info.name).map_err(err)?;
     eprintln!("removed {} {} ({n} version{})", info.kind, info.name, if n == 1 { "" } else { "s" });

@@ -143,12 +143,16 @@ enum Command {
         /// Keep a joint below or above a height: JOINT:below:H (repeatable).
         #[arg(long)]
         keep: Vec<String>,
-        /// Fraction of the motion at which the target is reached (default 1, the end).
+        /// Fraction of the motion at which the target is reached (default: the furthest reach; for a
+        /// loop, the frame closest to the target).
         #[arg(long)]
         contact: Option<f64>,
         /// How many joints above the end effector turn.
         #[arg(long, default_value_t = 2)]
         chain: usize,
+        /// Keep the correction after the contact instead of easing it out.
+        #[arg(long)]
+        hold: bool,
         #[arg(short, long)]
         output: PathBuf,
     },
@@ -325,7 +329,7 @@ pub fn run() -> ExitCode {
             json,
             check,
         }),
-        Some(Command::Retarget { file, motion, target, end_effector, keep, contact, chain, output }) => {
+        Some(Command::Retarget { file, motion, target, end_effector, keep, contact, chain, hold, output }) => {
             motion::retarget_cmd(motion::RetargetArgs {
                 file: &file,
                 motion: &motion,
@@ -334,6 +338,7 @@ pub fn run() -> ExitCode {
                 keep: &keep,
                 contact,
                 chain,
+                hold,
                 output: &output,
             })
         }

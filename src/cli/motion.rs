@@ -34,6 +34,7 @@ pub struct RetargetArgs<'a> {
     pub keep: &'a [String],
     pub contact: Option<f64>,
     pub chain: usize,
+    pub hold: bool,
     pub output: &'a Path,
 }
 
@@ -64,23 +65,45 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
         keep,
         contact: a.contact,
         chain_joints: a.chain,
+        hold: a.hold,
         ..Default::default()
     };
     let r = retarget(&scene, m, &opts).map_err(|e| format!("error: {e}"))?;
-    for w in &r.warnings {
-        eprintln!("warning: {w}");
-    }
-    let last = r.frames.last().map(|f| f.error).unwrap_or(0.0);
+    std::fs::write(a.output, vrml::write(&r.scene))
+        .map_err(|e| format!("error: cannot write {}: {e}", a.output.display()))?;
+    // What the file does, read back: not what the solver aimed at.
+    let back = read(a.output)?;
+    let contact = r.contact * m.duration;
+    let measured = animdb::ik::retarget::measure(
+        &back,
+        &m.name,
+        (&r.end_effector, r.tip),
+        target,
+        contact,
+        &opts.keep,
+        opts.fps,
+        None,
+    )
+    .ok_or_else(|| format!("error: {} does not read back with motion {}", a.output.display(), m.name))?;
+    let when = if !m.looping && r.contact >= 1.0 - 1e-9 { "at the end" } else { "at the contact" };
     eprintln!(
-        "retargeted {} ({} frames): end effector {}, chain {}; at the end {:.2} mm from the target",
+        "retargeted {} ({} frames): end effector {}, chain {}; {when} ({contact:.3} s) {:.2} mm from the target",
         m.name,
         r.frames.len(),
         r.end_effector,
         r.chain.join(" → "),
-        last * 1000.0
+        measured.miss * 1000.0
     );
-    std::fs::write(a.output, vrml::write(&r.scene))
-        .map_err(|e| format!("error: cannot write {}: {e}", a.output.display()))?;
+    for line in animdb::ik::retarget::shortfalls(&measured, 20) {
+        eprintln!("warning: {line}");
+    }
+    if measured.miss > 1e-3 {
+        let hint = match animdb::ik::retarget::longer_chain_reaching(&scene, m, &opts, r.contact) {
+            Some((n, added)) => format!("; with --chain {n} (adding {}) it reaches", added.join(", ")),
+            None => "; no longer chain reaches it either".into(),
+        };
+        eprintln!("warning: the target is out of reach of this chain{hint}");
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -94,7 +117,12 @@ pub fn map_cmd(source: &Path, target: &Path, pairs: &[String], mirror: bool, jso
         })
         .collect::<Result<_, _>>()?;
     let (s, t) = (read(source)?, read(target)?);
-    let mapping = auto_map(&joint_names(&s), &joint_names(&t), &explicit, mirror);
+    let (sj, tj) = (joint_names(&s), joint_names(&t));
+    animdb::mapping::check_pairs(&sj, &tj, &explicit).map_err(|e| {
+        let file = if e.side() == "the source" { source } else { target };
+        format!("error: {}: {e}", file.display())
+    })?;
+    let mapping = auto_map(&sj, &tj, &explicit, mirror);
     if json {
         println!("{}", serde_json::to_string_pretty(&mapping).map_err(|e| e.to_string())?);
         return Ok(ExitCode::SUCCESS);

@@ -18,11 +18,22 @@ pub fn bindings(channels: &[ChannelRow]) -> Vec<Binding> {
         .collect()
 }
 
+/// Takes out of a model the clocks and interpolators of the motions it holds itself (a TimeSensor inside
+/// a model's own children): each stored motion is attached afresh, and would otherwise play twice.
+fn without_own_motions(scene: &mut Scene) {
+    let ids: Vec<_> = crate::scene::motion::motions(scene)
+        .iter()
+        .flat_map(|m| std::iter::once(m.sensor).chain(m.channels.iter().map(|c| c.interpolator)))
+        .collect();
+    crate::scene::edit::remove_all(scene, &ids);
+}
+
 /// A model with all its motions on it (each on its own TimeSensor), for the operations that take motions
 /// from models (`GET walking FROM Nancy`).
 pub fn model_with_motions(store: &dyn Store, id: ObjectId) -> Result<Scene> {
     let o = store.source(id)?;
     let mut scene = parse_stored(&o)?;
+    without_own_motions(&mut scene);
     for m in o.children.iter().filter(|c| c.kind == Kind::Motion) {
         let motion = store.source(m.id)?;
         attach_motion(&mut scene, &parse_stored(&motion)?, &bindings(&motion.channels), None);
@@ -41,7 +52,16 @@ pub fn assemble(store: &dyn Store, id: ObjectId) -> Result<Scene> {
             let motion_scene = parse_stored(&o)?;
             let Some(model) = o.parents.iter().find(|p| p.kind == Kind::Model) else { return Ok(motion_scene) };
             let mut scene = parse_stored(&store.source(model.id)?)?;
-            attach_motion(&mut scene, &motion_scene, &bindings(&o.channels), None);
+            without_own_motions(&mut scene);
+            let attached = attach_motion(&mut scene, &motion_scene, &bindings(&o.channels), None);
+            // A motion on its model plays when the file opens, though it waited for a touch where it
+            // came from: nothing here would start it.
+            for id in attached.nodes {
+                if scene.node(id).builtin() == Some(crate::scene::Builtin::TimeSensor) {
+                    crate::scene::edit::set_field(&mut scene, id, "startTime", crate::scene::FieldValue::Time(0.0));
+                    crate::scene::edit::set_field(&mut scene, id, "stopTime", crate::scene::FieldValue::Time(0.0));
+                }
+            }
             Ok(scene)
         }
     }

@@ -266,7 +266,10 @@ pub fn import_scene(
     source: Option<&str>,
     own: &[MetaEntry],
 ) -> Result<Imported> {
-    let batch = batch_for_scene(name, scene, source, own, &Naming::default());
+    put(store, batch_for_scene(name, scene, source, own, &Naming::default()), source)
+}
+
+fn put(store: &mut dyn Store, batch: Vec<NewObject>, source: Option<&str>) -> Result<Imported> {
     let described: Vec<(Kind, String)> = batch.iter().map(|o| (o.kind, o.name.clone())).collect();
     let ids = store.put_batch(batch)?;
     Ok(Imported {
@@ -274,6 +277,22 @@ pub fn import_scene(
         objects: described.into_iter().zip(ids).map(|((k, n), id)| (k, n, id)).collect(),
         warnings: Vec::new(),
     })
+}
+
+/// Stores a scene a session made as the next version of `name` (SAVE … TO DATABASE), in one transaction:
+/// each object keeps the own metadata (category, keywords, …) of the stored object it is a new version
+/// of, which the scene graph does not carry. Derived metadata is worked out afresh.
+pub fn save_scene(store: &mut dyn Store, name: &str, scene: &Scene, source: Option<&str>) -> Result<Imported> {
+    let mut batch = batch_for_scene(name, scene, source, &[], &Naming::default());
+    for o in &mut batch {
+        let Some(prev) = store.find(Some(o.kind), &o.name)? else { continue };
+        for m in store.load(prev.id)?.meta.into_iter().filter(|m| m.origin == Origin::Own) {
+            if !o.meta.iter().any(|e| e.key == m.key) {
+                o.meta.push(m);
+            }
+        }
+    }
+    put(store, batch, source)
 }
 
 /// Reads a VRML97 or BVH file and stores what it holds.

@@ -15,56 +15,69 @@ pub struct Column {
     text: Vec<String>,
     lower: Vec<String>,
     num: Vec<f64>,
-    by_text: OnceLock<HashMap<String, Vec<u32>>>,
+    by_text: OnceLock<Distinct>,
+    /// Which distinct values (by their place in [`Distinct`]) have each padded trigram.
     grams: OnceLock<HashMap<[char; 3], Vec<u32>>>,
-}
-
-fn trigrams(s: &str) -> Vec<[char; 3]> {
-    let c: Vec<char> = s.chars().collect();
-    let mut g: Vec<[char; 3]> = c.windows(3).map(|w| [w[0], w[1], w[2]]).collect();
-    g.sort();
-    g.dedup();
-    g
 }
 
 impl Column {
     fn rows_with_text(&self, lower: &str) -> &[u32] {
-        let map = self.by_text.get_or_init(|| {
-            let mut m: HashMap<String, Vec<u32>> = HashMap::new();
-            for (r, t) in self.lower.iter().enumerate() {
-                m.entry(t.clone()).or_default().push(r as u32);
-            }
-            m
-        });
-        map.get(lower).map(|v| v.as_slice()).unwrap_or(&[])
+        let d = self.distinct();
+        d.index.get(lower).map(|&k| d.values[k].1.as_slice()).unwrap_or(&[])
     }
 
-    /// Rows sharing at least half of the term's trigrams: the only ones a typo of it can be.
-    fn fuzzy_candidates(&self, term: &str) -> Vec<u32> {
+    /// Each distinct value (lower case) and the rows that hold it.
+    fn distinct(&self) -> &Distinct {
+        self.by_text.get_or_init(|| {
+            let mut d = Distinct::default();
+            for (r, t) in self.lower.iter().enumerate() {
+                let k = *d.index.entry(t.clone()).or_insert_with(|| {
+                    d.values.push((t.clone(), Vec::new()));
+                    d.values.len() - 1
+                });
+                d.values[k].1.push(r as u32);
+            }
+            d
+        })
+    }
+
+    /// The distinct values that may match `term`: those sharing enough padded trigrams with it
+    /// ([`query::FuzzyTerm::shared_trigrams`]), or all of them where no count rules any out.
+    fn fuzzy_candidates(&self, term: &query::FuzzyTerm) -> Vec<usize> {
+        let d = self.distinct();
+        let need = term.shared_trigrams();
+        if need == 0 {
+            return (0..d.values.len()).collect();
+        }
         let grams = self.grams.get_or_init(|| {
             let mut m: HashMap<[char; 3], Vec<u32>> = HashMap::new();
-            for (r, t) in self.lower.iter().enumerate() {
-                for g in trigrams(t) {
-                    m.entry(g).or_default().push(r as u32);
+            for (k, (t, _)) in d.values.iter().enumerate() {
+                for g in query::padded_trigrams(t) {
+                    m.entry(g).or_default().push(k as u32);
                 }
             }
             m
         });
-        let want = trigrams(term);
-        let need = want.len().div_ceil(2).max(1) as u8;
-        let mut count = vec![0u8; self.obj.len()];
+        let mut count = vec![0u16; d.values.len()];
         let mut out = Vec::new();
-        for g in &want {
-            for &r in grams.get(g).map(|v| v.as_slice()).unwrap_or(&[]) {
-                let c = &mut count[r as usize];
+        for g in query::padded_trigrams(term.text()) {
+            for &k in grams.get(&g).map(|v| v.as_slice()).unwrap_or(&[]) {
+                let c = &mut count[k as usize];
                 *c = c.saturating_add(1);
-                if *c == need {
-                    out.push(r);
+                if *c as usize == need {
+                    out.push(k as usize);
                 }
             }
         }
         out
     }
+}
+
+/// The distinct values of a column, each with the rows holding it.
+#[derive(Default)]
+pub struct Distinct {
+    index: HashMap<String, usize>,
+    values: Vec<(String, Vec<u32>)>,
 }
 
 /// The metadata of the newest objects of one kind.
@@ -125,12 +138,18 @@ impl KindIndex {
                     mark(r as usize, 1.0);
                 }
             }
-            Test::Compare(Op::Fuzzy, Value::Text(t)) if t.chars().count() >= 4 => {
-                let q = t.to_lowercase();
-                for r in col.fuzzy_candidates(&q) {
-                    let s = query::similarity_lower(&col.lower[r as usize], &q);
-                    if s >= query::FUZZY_THRESHOLD {
-                        mark(r as usize, s);
+            Test::Compare(Op::Fuzzy, Value::Text(t)) => {
+                // Each distinct value is scored once; the trigram count only leaves out values that
+                // cannot match (see `FuzzyTerm::shared_trigrams`), so the index gives the scorer's answer.
+                let term = query::FuzzyTerm::new(&t.to_lowercase());
+                let d = col.distinct();
+                for k in col.fuzzy_candidates(&term) {
+                    let (text, rows) = &d.values[k];
+                    let s = term.similarity(text);
+                    if s > 0.0 {
+                        for &r in rows {
+                            mark(r as usize, s);
+                        }
                     }
                 }
             }

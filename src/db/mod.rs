@@ -207,3 +207,15 @@ pub fn suggest_name(store: &dyn Store, kind: Option<Kind>, name: &str) -> Option
     let names = store.list(kind).ok()?;
     crate::vrml::error::suggest(name, names.iter().map(|o| o.name.as_str()))
 }
+
+/// The kinds of the stored objects called `name`: more than one, and a command that removes must ask
+/// which.
+pub fn kinds_named(store: &dyn Store, name: &str) -> Result<Vec<Kind>> {
+    let mut out = Vec::new();
+    for k in Kind::ALL {
+        if store.find(Some(k), name)?.is_some() {
+            out.push(k);
+        }
+    }
+    Ok(out)
+}

@@ -8,7 +8,7 @@
 use std::fmt;
 
 use super::Kind;
-use crate::vrml::error::{edit_distance, suggest};
+use crate::vrml::error::suggest;
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub enum Value {
@@ -402,33 +402,140 @@ pub fn check_attributes(q: &Query, known: &[String]) -> Result<(), QueryError> {
     Ok(())
 }
 
-/// How similar two texts are, from 0 to 1: containment counts high, else edit distance over the words.
+/// How similar two texts are, from 0 to 1 (0: not a match): the whole query inside the text counts
+/// high; else the text, or one of its words, within the query's typo budget ([`typo_budget`]) of it,
+/// by edit distance.
 pub fn similarity(text: &str, query: &str) -> f64 {
     similarity_lower(&text.to_lowercase(), &query.to_lowercase())
 }
 
 /// [`similarity`] of texts already in lower case.
 pub fn similarity_lower(t: &str, q: &str) -> f64 {
-    if q.is_empty() {
-        return 0.0;
-    }
-    if t == q {
-        return 1.0;
-    }
-    if t.contains(q) {
-        return 0.8 + 0.2 * q.chars().count() as f64 / t.chars().count().max(1) as f64;
-    }
-    let score = |w: &str| {
-        let d = edit_distance(w, q) as f64;
-        1.0 - d / w.chars().count().max(q.chars().count()) as f64
-    };
-    let whole = score(t);
-    let words = t.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty()).map(score).fold(0.0, f64::max);
-    whole.max(words * 0.95)
+    FuzzyTerm::new(q).similarity(t)
 }
 
-/// Fuzzy matches below this similarity do not count.
-pub const FUZZY_THRESHOLD: f64 = 0.5;
+/// How many edits (a character added, left out, changed, or two swapped) a `~` term of `len`
+/// characters forgives: one per four characters, and at least one, so that a one-letter typo of any
+/// word is found, and a short term does not match every other short word.
+pub fn typo_budget(len: usize) -> usize {
+    (len / 4).max(1)
+}
+
+/// A `~` term made ready to be compared with many texts, with the edit distance computed bit-parallel
+/// (Hyyrö 2003, optimal string alignment) for an ASCII term of at most 64 characters.
+pub struct FuzzyTerm {
+    q: String,
+    len: usize,
+    budget: usize,
+    /// Bit j set where the term's j-th byte is that byte (ASCII terms only).
+    peq: Option<Box<[u64; 128]>>,
+}
+
+impl FuzzyTerm {
+    /// The term, in lower case.
+    pub fn new(lower: &str) -> FuzzyTerm {
+        let len = lower.chars().count();
+        let peq = (lower.is_ascii() && (1..=64).contains(&len)).then(|| {
+            let mut t = Box::new([0u64; 128]);
+            for (j, b) in lower.bytes().enumerate() {
+                t[b as usize] |= 1 << j;
+            }
+            t
+        });
+        FuzzyTerm { q: lower.to_string(), len, budget: typo_budget(len), peq }
+    }
+
+    pub fn text(&self) -> &str {
+        &self.q
+    }
+
+    /// How many padded trigrams ([`padded_trigrams`]) every text this term matches shares with it, at
+    /// least: each edit spoils at most four of the term's (a swap touches two letters), and a text that
+    /// contains the term has all its inner ones. Zero where no count can rule a text out.
+    pub fn shared_trigrams(&self) -> usize {
+        let by_edits = (self.len + 2).saturating_sub(4 * self.budget);
+        by_edits.min(self.len.saturating_sub(2))
+    }
+
+    fn distance(&self, w: &str) -> usize {
+        match &self.peq {
+            Some(peq) if w.is_ascii() => osa_bits(peq, self.len, w.as_bytes()),
+            _ => crate::vrml::error::edit_distance(w, &self.q),
+        }
+    }
+
+    /// The similarity of `t` (in lower case) and the term; see [`similarity`].
+    pub fn similarity(&self, t: &str) -> f64 {
+        if self.q.is_empty() {
+            return 0.0;
+        }
+        if t == self.q {
+            return 1.0;
+        }
+        if t.contains(self.q.as_str()) {
+            return 0.8 + 0.2 * self.len as f64 / t.chars().count().max(1) as f64;
+        }
+        let score = |w: &str| {
+            let wl = if w.is_ascii() { w.len() } else { w.chars().count() };
+            // An edit distance is at least the difference in length.
+            if wl.abs_diff(self.len) > self.budget {
+                return 0.0;
+            }
+            let d = self.distance(w);
+            if d > self.budget { 0.0 } else { 1.0 - d as f64 / wl.max(self.len) as f64 }
+        };
+        let whole = score(t);
+        let words = t.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty() && w.len() < t.len());
+        whole.max(words.map(score).fold(0.0, f64::max) * 0.95)
+    }
+}
+
+/// The trigrams of a text and of each of its words, each padded with two marks at both ends: what a `~`
+/// term's candidates are found by ([`FuzzyTerm::shared_trigrams`]).
+pub fn padded_trigrams(t: &str) -> Vec<[char; 3]> {
+    const PAD: char = '\u{1}';
+    let mut out = Vec::new();
+    let mut add = |w: &str| {
+        let c: Vec<char> = [PAD, PAD].into_iter().chain(w.chars()).chain([PAD, PAD]).collect();
+        out.extend(c.windows(3).map(|g| [g[0], g[1], g[2]]));
+    };
+    add(t);
+    for w in t.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty() && w.len() < t.len()) {
+        add(w);
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// The optimal-string-alignment distance between a pattern of `m` ASCII bytes (given by its match
+/// masks) and `t`, one machine word per text byte (Hyyrö, "A bit-vector algorithm for computing
+/// Levenshtein and Damerau edit distances", 2003).
+fn osa_bits(peq: &[u64; 128], m: usize, t: &[u8]) -> usize {
+    let top = 1u64 << (m - 1);
+    let mask = if m == 64 { u64::MAX } else { (1u64 << m) - 1 };
+    let (mut vp, mut vn, mut d0_prev, mut pm_prev) = (mask, 0u64, 0u64, 0u64);
+    let mut score = m;
+    for &c in t {
+        let pm = peq[c as usize];
+        let tr = (((!d0_prev) & pm) << 1) & pm_prev;
+        let d0 = ((((pm & vp).wrapping_add(vp)) ^ vp) | pm | vn | tr) & mask;
+        let hp = (vn | !(d0 | vp)) & mask;
+        let hn = d0 & vp;
+        if hp & top != 0 {
+            score += 1;
+        } else if hn & top != 0 {
+            score -= 1;
+        }
+        let hp = (hp << 1) | 1;
+        let hn = hn << 1;
+        vp = (hn | !(d0 | hp)) & mask;
+        vn = hp & d0;
+        d0_prev = d0;
+        pm_prev = pm;
+    }
+    score
+}
 
 /// How well one stored value meets a condition, from 0 (not at all) to 1.
 pub fn degree(test: &Test, text: &str, num: Option<f64>) -> f64 {
@@ -451,10 +558,7 @@ pub fn degree(test: &Test, text: &str, num: Option<f64>) -> f64 {
             Op::Eq => yes(text.eq_ignore_ascii_case(v) || text.to_lowercase() == v.to_lowercase()),
             Op::Ne => yes(text.to_lowercase() != v.to_lowercase()),
             Op::Like => yes(like(text, v)),
-            Op::Fuzzy => {
-                let s = similarity(text, v);
-                if s >= FUZZY_THRESHOLD { s } else { 0.0 }
-            }
+            Op::Fuzzy => similarity(text, v),
             _ => 0.0,
         },
     }
@@ -478,6 +582,63 @@ pub fn like(text: &str, pattern: &str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The definition of `~`, written plainly: what the prepared term must answer.
+    fn by_definition(t: &str, q: &str) -> f64 {
+        use crate::vrml::error::edit_distance;
+        let (n, budget) = (q.chars().count(), typo_budget(q.chars().count()));
+        if t == q {
+            return 1.0;
+        }
+        if t.contains(q) {
+            return 0.8 + 0.2 * n as f64 / t.chars().count() as f64;
+        }
+        let score = |w: &str| {
+            let d = edit_distance(w, q);
+            if d > budget { 0.0 } else { 1.0 - d as f64 / w.chars().count().max(n) as f64 }
+        };
+        let words = t.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty() && w.len() < t.len());
+        score(t).max(words.map(score).fold(0.0, f64::max) * 0.95)
+    }
+
+    proptest::proptest! {
+        // The bit-parallel scorer the index uses is the definition, on any texts: short words, typos,
+        // swaps, words split by punctuation, non-ASCII.
+        #[test]
+        fn the_prepared_term_scores_by_the_definition(t in "[a-cé _-]{0,14}", q in "[a-cé]{1,9}") {
+            let (want, got) = (by_definition(&t, &q), FuzzyTerm::new(&q).similarity(&t));
+            proptest::prop_assert!((want - got).abs() < 1e-12, "{t:?} ~ {q:?}: {want} vs {got}");
+        }
+
+        #[test]
+        fn the_bit_parallel_distance_is_the_table_s(a in "[abcd]{0,70}", b in "[abcd]{1,64}") {
+            let term = FuzzyTerm::new(&b);
+            proptest::prop_assert_eq!(term.distance(&a), crate::vrml::error::edit_distance(&a, &b));
+        }
+
+        // The candidates the index takes (by shared padded trigrams) hold every text the term matches.
+        #[test]
+        fn every_match_shares_the_trigrams_the_index_asks_for(t in "[a-e _]{0,16}", q in "[a-e]{1,12}") {
+            let term = FuzzyTerm::new(&q);
+            if term.similarity(&t) > 0.0 {
+                let (tg, qg) = (padded_trigrams(&t), padded_trigrams(&q));
+                let shared = qg.iter().filter(|g| tg.binary_search(g).is_ok()).count();
+                proptest::prop_assert!(shared >= term.shared_trigrams(), "{t:?} ~ {q:?}: {shared}");
+            }
+        }
+    }
+
+    #[test]
+    fn one_letter_typos_of_short_words_match() {
+        for (t, q) in
+            [("animal", "anmal"), ("animal", "animl"), ("animal", "naimal"), ("dog", "dgo"), ("human", "hman")]
+        {
+            assert!(FuzzyTerm::new(q).similarity(t) > 0.0, "{t} ~ {q}");
+        }
+        assert!((similarity("Animal", "animl") - (1.0 - 1.0 / 6.0)).abs() < 1e-12);
+        // Two typos in five letters are past the budget.
+        assert_eq!(similarity("animal", "anmla"), 0.0);
+    }
 
     #[test]
     fn parses_and_prints() {
@@ -525,7 +686,9 @@ mod tests {
         assert_eq!(degree(&t("size < 2"), "2.5", Some(2.5)), 0.0);
         assert_eq!(degree(&t("name = 'DOG'"), "dog", None), 1.0);
         assert_eq!(degree(&t("name LIKE 'do%'"), "Dog_Wagging", None), 1.0);
-        assert!(degree(&t("name ~ 'wagign'"), "wagging", None) > 0.6);
+        assert!(degree(&t("name ~ 'waging'"), "wagging", None) > 0.8);
+        // Two edits in six letters are past the budget of one.
+        assert_eq!(degree(&t("name ~ 'wagign'"), "wagging", None), 0.0);
         assert_eq!(degree(&t("name ~ 'zebra'"), "wagging", None), 0.0);
         assert!(degree(&t("name ~ 'ball'"), "green_ball", None) > 0.8);
     }

@@ -57,6 +57,9 @@ pub struct RetargetOptions {
     pub fps: f64,
     /// How strongly each frame stays close to its original posture (a secondary task).
     pub posture_weight: f64,
+    /// Keep the correction after the contact (the hand stays on the target); by default it eases out
+    /// as it eased in, and the limb goes back to its own path.
+    pub hold: bool,
 }
 
 impl Default for RetargetOptions {
@@ -70,6 +73,7 @@ impl Default for RetargetOptions {
             keep: Vec::new(),
             fps: 30.0,
             posture_weight: 0.2,
+            hold: false,
         }
     }
 }
@@ -86,9 +90,15 @@ pub struct FrameResult {
 pub struct Retargeted {
     pub scene: Scene,
     pub end_effector: String,
+    /// Where on the end joint the end effector is (from its centre, in its frame): the tip of the
+    /// piece it carries, or nothing for a joint named.
+    pub tip: Vector3<f64>,
     pub chain: Vec<String>,
+    /// The solver's own account of each frame (what it aimed at and how close it came); what the result
+    /// does is measured on it ([`measure`]).
     pub frames: Vec<FrameResult>,
-    pub warnings: Vec<String>,
+    /// The fraction of the motion at which the target is reached.
+    pub contact: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -211,6 +221,26 @@ fn smoothstep(x: f64) -> f64 {
     x * x * (3.0 - 2.0 * x)
 }
 
+/// The tip of the piece a limb-end joint carries: the point of the geometry below it that lies furthest
+/// along the bone from `parent` (the sole of a paw, the fingertips), from the joint's centre, in the
+/// joint's own frame. Zero when it carries no geometry.
+fn segment_tip(ev: &Evaluation, pl: &[Placement], end: NodeId, parent: Option<NodeId>) -> Vector3<f64> {
+    let Some(k) = pl.iter().position(|p| p.node == end) else { return Vector3::zeros() };
+    let at = ev.position(&pl[k]);
+    let from = parent.and_then(|p| joint_at(ev, pl, p)).unwrap_or(at - Vector3::y());
+    let Some(bone) = (at - from).try_normalize(1e-9) else { return Vector3::zeros() };
+    let points = crate::scene::bounds::world_points(ev, pl, Some(k));
+    let Some(far) = points.into_iter().max_by(|a, b| (a - at).dot(&bone).total_cmp(&(b - at).dot(&bone))) else {
+        return Vector3::zeros();
+    };
+    if (far - at).dot(&bone) <= 1e-6 {
+        return Vector3::zeros();
+    }
+    let Some(inv) = pl[k].world.try_inverse() else { return Vector3::zeros() };
+    let center = ev.resolved(end, "center", &pl[k].instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
+    math::apply(&inv, far) - math::vec3(center)
+}
+
 /// The joint called `name`, or an error offering the closest joint name.
 fn named_joint(scene: &Scene, name: &str) -> Result<NodeId, RetargetError> {
     find_target(scene, None, name).ok_or_else(|| {
@@ -233,6 +263,8 @@ pub struct Plan {
     chains: Vec<Chain>,
     /// The end effector's path in the original motion.
     original: Vec<Vector3<f64>>,
+    /// Where the end effector is, from the end joint's centre, in its frame.
+    tip: Vector3<f64>,
 }
 
 impl Plan {
@@ -259,20 +291,59 @@ impl Plan {
             }
         }
         let chain_names = chain_nodes.iter().map(|n| joint_name(scene, *n)).collect();
+        // A limb end found by itself is the piece it carries (the paper's "a hand for an arm"): the tip
+        // of its segment. A joint named is its centre.
+        let tip = match (&opts.end_effector, frames.first()) {
+            (None, Some((ev, pl))) => {
+                segment_tip(ev, pl, end, chain_nodes.len().checked_sub(2).map(|k| chain_nodes[k]))
+            }
+            _ => Vector3::zeros(),
+        };
         let mut chains = Vec::with_capacity(fr.len());
         let mut original = Vec::with_capacity(fr.len());
         for (ev, pl) in &frames {
-            let chain = Chain::between(ev, pl, root, end, Vector3::zeros())?;
+            let chain = Chain::between(ev, pl, root, end, tip)?;
             original.push(chain.forward().1);
             chains.push(chain);
         }
-        Ok(Plan { end, chain_nodes, chain_names, fr, chains, original })
+        Ok(Plan { end, chain_nodes, chain_names, fr, chains, original, tip })
     }
 
     /// The fraction of the motion at which the end effector is furthest from where it starts: the
-    /// contact [`retarget`] infers when none is given.
+    /// contact [`retarget`] infers for a motion that does not loop.
     pub fn inferred_contact(&self) -> f64 {
         self.fr[contact_frame(&self.original)]
+    }
+
+    /// The frame of the contact: the one `contact` names (a fraction), else for a loop the frame whose
+    /// end effector comes closest to `target` (a loop has no end, and is moved whole: the least it
+    /// moves, the more of it stays as it was), else the furthest reach ([`Plan::inferred_contact`]).
+    pub fn contact_frame(&self, contact: Option<f64>, looping: bool, target: Vector3<f64>) -> usize {
+        match contact {
+            Some(c) => (0..self.fr.len())
+                .min_by(|a, b| (self.fr[*a] - c).abs().total_cmp(&(self.fr[*b] - c).abs()))
+                .unwrap_or(0),
+            None if looping => (0..self.original.len())
+                .min_by(|a, b| (self.original[*a] - target).norm().total_cmp(&(self.original[*b] - target).norm()))
+                .unwrap_or(0),
+            None => contact_frame(&self.original),
+        }
+    }
+
+    /// The fraction of the motion at frame `k`.
+    pub fn fraction(&self, k: usize) -> f64 {
+        self.fr[k]
+    }
+
+    /// The end effector, and the joints that turn, root first.
+    pub fn chain_names(&self) -> &[String] {
+        &self.chain_names
+    }
+
+    /// Whether a chain of these joints, from frame `k`'s posture, reaches `target` (metres left over).
+    pub fn reach(&self, k: usize, target: Vector3<f64>) -> f64 {
+        let mut chain = self.chains[k].clone();
+        solve(&mut chain, target, &[], &SolveOptions::default()).error
     }
 }
 
@@ -293,11 +364,8 @@ pub fn retarget_planned(
     plan: &Plan,
     opts: &RetargetOptions,
 ) -> Result<Retargeted, RetargetError> {
-    let Plan { end, chain_nodes, chain_names, fr, chains, original } = plan;
-    let ck = match opts.contact {
-        Some(c) => fr.iter().position(|f| *f >= c.clamp(1e-6, 1.0) - 1e-9).unwrap_or(fr.len() - 1),
-        None => contact_frame(original),
-    };
+    let ck = plan.contact_frame(opts.contact, m.looping, opts.target);
+    let Plan { end, chain_nodes, chain_names, fr, chains, original, tip } = plan;
     let offset = opts.target - original[ck];
     // The correction grows while the limb sets off for the contact: from the last frame before it where
     // the end effector was still near where it started (a kick after a while of standing).
@@ -313,7 +381,6 @@ pub fn retarget_planned(
         keep_tasks.push(Secondary::Height { link, below: k.below, y: k.height, weight: 4.0 });
     }
 
-    let mut warnings = Vec::new();
     let mut frames = Vec::new();
     let mut solved: Vec<Vec<UnitQuaternion<f64>>> = Vec::new();
     let mut correction: Option<Vec<UnitQuaternion<f64>>> = None;
@@ -326,8 +393,18 @@ pub fn retarget_planned(
             let start: Vec<UnitQuaternion<f64>> = c.iter().zip(&orig).map(|(c, o)| c * o).collect();
             chain.set_rotations(&start);
         }
-        // A loop is moved whole: a weight rising within each cycle would jump back at its end.
-        let w = if k >= ck || m.looping { 1.0 } else { smoothstep((*f - fr[rise]) / (fr[ck] - fr[rise]).max(1e-9)) };
+        // A loop is moved whole: a weight rising within each cycle would jump back at its end. Else the
+        // correction rises to the contact and, unless held, falls back over as long as it rose (or to
+        // the end, for a contact at the start).
+        let rose = fr[ck] - fr[rise];
+        let fall = if rose > 1e-9 { rose } else { (1.0 - fr[ck]).max(1e-9) };
+        let w = if m.looping || k == ck || (k > ck && opts.hold) {
+            1.0
+        } else if k < ck {
+            smoothstep((*f - fr[rise]) / rose.max(1e-9))
+        } else {
+            1.0 - smoothstep((*f - fr[ck]) / fall)
+        };
         let goal = original[k] + offset * w;
         let mut tasks = vec![Secondary::Posture { reference: orig.clone(), weight: opts.posture_weight }];
         tasks.extend(keep_tasks.iter().cloned());
@@ -337,32 +414,18 @@ pub fn retarget_planned(
         } else {
             solve(&mut chain, goal, &tasks, &solve_opts)
         };
-        if !sol.reached && warnings.len() < 5 {
-            warnings.push(format!(
-                "frame at {:.3} s: the target is out of reach; the closest pose leaves {:.3} m",
-                f * m.duration,
-                sol.error
-            ));
-        }
-        for k in &opts.keep {
-            if let Some(li) = chain_names.iter().position(|n| n == &k.joint) {
-                let y = chain.pivot(li).y;
-                let over = if k.below { y - k.height } else { k.height - y };
-                if over > 1e-3 && warnings.len() < 10 {
-                    warnings.push(format!(
-                        "frame at {:.3} s: {} stays {:.0} mm {} its limit; reaching the goal leaves it no other way",
-                        f * m.duration,
-                        k.joint,
-                        over * 1000.0,
-                        if k.below { "above" } else { "below" }
-                    ));
-                }
-            }
-        }
         let rots = chain.rotations();
         correction = Some(rots.iter().zip(&orig).map(|(r, o)| r * o.inverse()).collect());
         frames.push(FrameResult { fraction: *f, goal, error: sol.error, iterations: sol.iterations });
         solved.push(rots);
+    }
+    // The end of a loop is the instant it starts again: where the original comes back to where it
+    // began, the first frame's solved pose ends it too, so the written loop has no seam.
+    if m.looping && original.len() > 1 && (original[0] - original[original.len() - 1]).norm() < 1e-6 {
+        let first = solved[0].clone();
+        if let Some(last) = solved.last_mut() {
+            *last = first;
+        }
     }
     let mut out = scene.clone();
     let keys: Vec<f32> = fr.iter().map(|f| *f as f32).collect();
@@ -370,7 +433,14 @@ pub fn retarget_planned(
         let values: Vec<[f32; 4]> = solved.iter().map(|r| math::rotation(&r[li])).collect();
         write_rotation_keys(&mut out, m, *node, &keys, values);
     }
-    Ok(Retargeted { scene: out, end_effector: joint_name(scene, *end), chain: chain_names.clone(), frames, warnings })
+    Ok(Retargeted {
+        scene: out,
+        end_effector: joint_name(scene, *end),
+        tip: *tip,
+        chain: chain_names.clone(),
+        frames,
+        contact: fr[ck],
+    })
 }
 
 /// Sets the keys of the OrientationInterpolator of `m` that drives `node`'s rotation, making one if
@@ -410,4 +480,110 @@ fn write_rotation_keys(scene: &mut Scene, m: &Motion, node: NodeId, keys: &[f32]
     let n = scene.node_mut(interp);
     set(n, "key", FieldValue::MFloat(keys.to_vec()));
     set(n, "keyValue", FieldValue::MRotation(values));
+}
+
+/// A frame at which a KEEP constraint does not hold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeepMiss {
+    /// Seconds into the motion.
+    pub time: f64,
+    pub joint: String,
+    /// How far past its limit the joint is (metres).
+    pub by: f64,
+}
+
+/// What a retargeted motion does, measured on a scene that holds it (the result as written and read
+/// back), not taken from the solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measured {
+    /// Seconds into the motion at which the target was to be reached.
+    pub contact: f64,
+    /// How far the end effector is from the target then (metres).
+    pub miss: f64,
+    /// Every frame at which a KEEP does not hold (by more than a millimetre), in time order.
+    pub keep: Vec<KeepMiss>,
+}
+
+/// Measures motion `motion` (a name or TimeSensor DEF) of `scene` playing alone from 0 (in the posture
+/// the scene's other motions leave at `context`, if given): the distance from the end effector (a
+/// joint, and a tip from its centre in its frame) to `target` at `contact` seconds, and each KEEP at every frame (`fps`) and key of the motion.
+#[allow(clippy::too_many_arguments)]
+pub fn measure(
+    scene: &Scene,
+    motion: &str,
+    effector: (&str, Vector3<f64>),
+    target: Vector3<f64>,
+    contact: f64,
+    keep: &[Keep],
+    fps: f64,
+    context: Option<f64>,
+) -> Option<Measured> {
+    let motions = crate::scene::motion::motions(scene);
+    let m = crate::scene::motion::find_motion(&motions, scene, motion)?;
+    let prepared = Prepared::new(scene);
+    let opts = EvalOptions { solo: Some(m.sensor), context };
+    let end = find_target(scene, None, effector.0)?;
+    let ev = prepared.evaluate(contact, &opts);
+    let pl = ev.placements();
+    let p = pl.iter().find(|p| p.node == end)?;
+    let center = ev.resolved(end, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
+    let miss = (math::apply(&p.world, math::vec3(center) + effector.1) - target).norm();
+    let mut misses = Vec::new();
+    let kept: Vec<(NodeId, &Keep)> =
+        keep.iter().filter_map(|k| Some((find_target(scene, None, &k.joint)?, k))).collect();
+    if !kept.is_empty() {
+        for f in fractions(scene, m, fps) {
+            let t = f * m.duration;
+            let ev = prepared.evaluate(t, &opts);
+            let pl = ev.placements();
+            for (node, k) in &kept {
+                let Some(p) = joint_at(&ev, &pl, *node) else { continue };
+                let over = if k.below { p.y - k.height } else { k.height - p.y };
+                if over > 1e-3 {
+                    misses.push(KeepMiss { time: t, joint: k.joint.clone(), by: over });
+                }
+            }
+        }
+    }
+    Some(Measured { contact, miss, keep: misses })
+}
+
+/// How many joints above the end effector a chain needs to reach `target` at frame `contact` of the
+/// motion, when the one of `opts` does not: up to four more, as long as the skeleton has them. The
+/// joints it would add come with it, root first.
+pub fn longer_chain_reaching(
+    scene: &Scene,
+    m: &Motion,
+    opts: &RetargetOptions,
+    contact: f64,
+) -> Option<(usize, Vec<String>)> {
+    let have = opts.chain_joints.max(1);
+    let mut last_len = 0;
+    for n in have + 1..=have + 4 {
+        let plan = Plan::new(scene, m, &RetargetOptions { chain_joints: n, ..opts.clone() }).ok()?;
+        let names = plan.chain_names();
+        if names.len() == last_len {
+            return None;
+        }
+        last_len = names.len();
+        let k = plan.contact_frame(Some(contact), m.looping, opts.target);
+        if plan.reach(k, opts.target) <= 1e-3 {
+            return Some((n, names[..names.len().saturating_sub(have + 1)].to_vec()));
+        }
+    }
+    None
+}
+
+/// The frames at which KEEP does not hold, a line each (the first `most`, then how many more).
+pub fn shortfalls(m: &Measured, most: usize) -> Vec<String> {
+    let mut out: Vec<String> = m
+        .keep
+        .iter()
+        .take(most)
+        .map(|k| format!("at {:.3} s {} is {:.0} mm past its limit", k.time, k.joint, k.by * 1000.0))
+        .collect();
+    if m.keep.len() > most {
+        out.push(format!("and {} more frames past a KEEP limit", m.keep.len() - most));
+    }
+    out
 }

@@ -359,14 +359,80 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
     // Out of iterations with the target missed: the main task comes first, so finish it alone.
     if !tasks.is_empty() && (target - chain.forward().1).norm() > opts.accept {
         let alone = solve(chain, target, &[], opts);
-        return Solution { iterations: used + alone.iterations, ..alone };
-    }
-    // Keep the pose if it reaches, else the closest one seen.
-    if (target - chain.forward().1).norm() > opts.accept && best.0.is_finite() {
+        used += alone.iterations;
+    } else if (target - chain.forward().1).norm() > opts.accept && best.0.is_finite() {
+        // Keep the pose if it reaches, else the closest one seen.
         chain.set_rotations(&best.1);
+    }
+    if has_heights {
+        used += settle_heights(chain, target, tasks, opts);
     }
     let err = (target - chain.forward().1).norm();
     Solution { iterations: used, error: err, reached: err <= opts.accept }
+}
+
+/// How far the height tasks are from holding (metres past their limits, the worst of them; 0 when all
+/// hold).
+fn height_excess(chain: &Chain, tasks: &[Secondary]) -> f64 {
+    tasks
+        .iter()
+        .filter_map(|t| match t {
+            Secondary::Height { link, below, y, .. } => {
+                let h = chain.pivot(*link).y;
+                Some(if *below { h - y } else { y - h }.max(0.0))
+            }
+            _ => None,
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Where the main loop left a kept joint past its limit (the posture pulling it back, or the iterations
+/// spent), brings it down (or up) within the null space of the main task alone: Gauss-Newton steps on
+/// the heights, each followed by the main task's own correction, until the limits hold with their
+/// margin or the heights stop improving, where the main task allows no lower (higher) joint. Returns
+/// the iterations used. The reach is never given up for a height: a step that loses it is not taken.
+fn settle_heights(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts: &SolveOptions) -> usize {
+    let reach = |c: &Chain| (target - c.forward().1).norm();
+    let start_err = reach(chain).max(opts.tolerance);
+    let mut excess = height_excess(chain, tasks);
+    if excess <= 0.0 {
+        return 0;
+    }
+    let mut since = 0;
+    for it in 0..400 {
+        let Some((j2, want)) = height_rows(chain, tasks) else { return it };
+        let (effector, j) = chain.effector_and_jacobian();
+        let gram = Gram::of(&j);
+        let main = dls_step_with(&j, &gram, &(target - effector), opts.damping);
+        let n = null_projector_with(&j, &gram);
+        let a = &j2 * &n;
+        let d2 = dls(&a, 1e-3) * (want - &j2 * &main);
+        let before = chain.rotations();
+        let step = main + &n * d2;
+        // A step too long for the first-order model is halved until it helps (or is given up).
+        let mut taken = None;
+        for k in 0..8 {
+            chain.set_rotations(&before);
+            if !turn(chain, &step * 0.5f64.powi(k)) {
+                break;
+            }
+            let now = height_excess(chain, tasks);
+            if reach(chain) <= start_err.max(opts.accept) && now <= excess + 1e-9 {
+                taken = Some(now);
+                break;
+            }
+        }
+        let Some(now) = taken else {
+            chain.set_rotations(&before);
+            return it;
+        };
+        since = if now < excess - 1e-6 { 0 } else { since + 1 };
+        excess = now;
+        if excess <= 0.0 && height_rows(chain, tasks).is_none_or(|(_, w)| w.amax() < 1e-5) || since >= 20 {
+            return it + 1;
+        }
+    }
+    400
 }
 
 #[cfg(test)]

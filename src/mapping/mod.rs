@@ -44,6 +44,54 @@ impl Mapping {
     }
 }
 
+/// A pair naming a joint its skeleton lacks, or a skeleton with no joints.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MapError {
+    #[error("{side} has no joint named {name}{}", closest_text(closest))]
+    NoJoint { side: &'static str, name: String, closest: Vec<String> },
+    #[error("{side} has no skeleton: no Humanoid, Joint or BVH joint to map")]
+    NoSkeleton { side: &'static str },
+}
+
+impl MapError {
+    /// Which skeleton the error is about: "the source" or "the target".
+    pub fn side(&self) -> &'static str {
+        match self {
+            MapError::NoJoint { side, .. } | MapError::NoSkeleton { side } => side,
+        }
+    }
+}
+
+fn closest_text(closest: &[String]) -> String {
+    if closest.is_empty() { String::new() } else { format!("; the closest: {}", closest.join(", ")) }
+}
+
+/// The three joint names closest to `name` (by edit distance, ties by name).
+pub fn closest_joints(name: &str, joints: &[String]) -> Vec<String> {
+    let lower = name.to_lowercase();
+    let mut by: Vec<(usize, &String)> =
+        joints.iter().map(|j| (crate::vrml::error::edit_distance(&lower, &j.to_lowercase()), j)).collect();
+    by.sort();
+    by.into_iter().take(3).map(|(_, j)| j.clone()).collect()
+}
+
+/// Checks that both skeletons have joints and that every explicit pair names joints they have.
+pub fn check_pairs(source: &[String], target: &[String], explicit: &[(String, String)]) -> Result<(), MapError> {
+    for (side, joints) in [("the source", source), ("the target", target)] {
+        if joints.is_empty() {
+            return Err(MapError::NoSkeleton { side });
+        }
+    }
+    for (a, b) in explicit {
+        for (side, name, joints) in [("the source", a, source), ("the target", b, target)] {
+            if !joints.iter().any(|j| j == name) {
+                return Err(MapError::NoJoint { side, name: name.clone(), closest: closest_joints(name, joints) });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Assigns each source joint a target joint: explicit pairs first, then equal names, then the alias
 /// tables (with left and right swapped when `mirror`).
 pub fn auto_map(source: &[String], target: &[String], explicit: &[(String, String)], mirror: bool) -> Mapping {

@@ -126,8 +126,12 @@ pub enum Statement {
         point: Option<[f64; 3]>,
         effector: Option<String>,
         keep: Vec<Keep>,
-        /// The frame (or time) at which the target is reached; the motion's end by default.
+        /// The frame (or time) at which the target is reached; see LANGUAGE.md for the default.
         contact: Option<Time>,
+        /// How many joints above the end effector turn (2 by default: elbow and shoulder for a wrist).
+        chain: Option<usize>,
+        /// Keep the correction after the contact, instead of easing it out as it eased in.
+        hold: bool,
         save_as: Option<Path>,
     },
     Query(Query),

@@ -358,7 +358,7 @@ impl<'a> P<'a> {
             } else {
                 None
             };
-            let (mut effector, mut keep, mut contact) = (None, Vec::new(), None);
+            let (mut effector, mut keep, mut contact, mut chain, mut hold) = (None, Vec::new(), None, None, false);
             loop {
                 if self.kw("EFFECTOR") {
                     effector = Some(self.name("the end-effector joint")?);
@@ -374,6 +374,14 @@ impl<'a> P<'a> {
                     keep.push(Keep { joint, below, height: self.number("the height in metres")? });
                 } else if self.kw("CONTACT") {
                     contact = Some(self.time()?);
+                } else if self.kw("CHAIN") {
+                    let n = self.number("how many joints above the end effector turn")?;
+                    if !(n >= 1.0 && n.fract() == 0.0 && n <= 64.0) {
+                        return self.fail("a whole number of joints from 1 to 64", None);
+                    }
+                    chain = Some(n as usize);
+                } else if self.kw("HOLD") {
+                    hold = true;
                 } else {
                     break;
                 }
@@ -385,6 +393,8 @@ impl<'a> P<'a> {
                 effector,
                 keep,
                 contact,
+                chain,
+                hold,
                 save_as: self.save_as()?,
             });
         }

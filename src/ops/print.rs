@@ -130,7 +130,7 @@ impl Display for Statement {
                 let _ = write!(o, "CHANGE SPEED {motion} BY {}", num(*factor));
                 save(&mut o, save_as);
             }
-            Statement::Retarget { motion, target, point, effector, keep, contact, save_as } => {
+            Statement::Retarget { motion, target, point, effector, keep, contact, chain, hold, save_as } => {
                 let _ = write!(o, "RETARGET {motion} TO {target}");
                 if let Some(p) = point {
                     let _ = write!(o, " {}", tuple(p));
@@ -144,6 +144,12 @@ impl Display for Statement {
                 }
                 if let Some(c) = contact {
                     let _ = write!(o, " CONTACT {c}");
+                }
+                if let Some(n) = chain {
+                    let _ = write!(o, " CHAIN {n}");
+                }
+                if *hold {
+                    o.push_str(" HOLD");
                 }
                 save(&mut o, save_as);
             }

@@ -16,12 +16,42 @@ use crate::scene::{FieldValue, NodeId, Scene, Statement as SceneStatement};
 pub struct MotionValue {
     pub scene: Scene,
     pub bindings: Vec<Binding>,
+    /// The rigid object it moved where it came from (a ball's roll), if it moved one.
+    pub body: Option<Body>,
+}
+
+/// The size of a rigid object and the height of its origin over its lowest point: what a motion of one
+/// object is measured against when it is used on another.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    /// Its largest extent (metres).
+    pub size: f64,
+    /// How high its origin is over its lowest point (a ball's radius).
+    pub base: f64,
+}
+
+impl Body {
+    /// Node `id` of `scene` as the world shows it at time 0.
+    pub fn of(scene: &Scene, id: NodeId) -> Option<Body> {
+        let ev = crate::scene::eval::evaluate(scene, 0.0, &Default::default());
+        let placements = ev.placements();
+        let k = placements.iter().position(|p| p.node == id)?;
+        let b = crate::scene::bounds::bounds(&ev, &placements, Some(k))?;
+        let size = b.size().max();
+        (size > 1e-9).then(|| Body { size, base: ev.position(&placements[k]).y - b.min.y })
+    }
 }
 
 impl MotionValue {
     pub fn motion(&self) -> Option<Motion> {
         motion::motions(&self.scene).into_iter().next()
     }
+}
+
+/// What a motion path names: a motion value, or a motion playing in a scene.
+enum MotionAt {
+    Value(MotionValue),
+    Scene { name: String, scene: Scene, motion: Motion },
 }
 
 #[derive(Debug, Clone)]
@@ -189,18 +219,90 @@ impl<'s> Session<'s> {
     fn motion_value(&self, path: &Path) -> Result<MotionValue, ExecError> {
         match self.get(&path.0[0]) {
             Some(Value::Motion(m)) if path.0.len() == 1 => Ok(m.clone()),
-            _ => {
-                let stored = self.store.borrow().find(Some(Kind::Motion), &path.to_string()).ok().flatten();
-                if let Some(o) = stored {
-                    let on = self.store.borrow().source(o.id).map(|o| o.parents).unwrap_or_default();
-                    let from = on.iter().find(|p| p.kind == Kind::Model).map(|p| p.name.clone());
-                    return Err(ExecError::Other(format!(
-                        "{path} is a motion of the database, not yet of this session: GET {path} FROM {} first",
-                        from.unwrap_or_else(|| "its model".into())
-                    )));
+            _ => Err(self.motion_missing(path, None)),
+        }
+    }
+
+    /// The error for a motion path that names nothing: a motion of the database is to be got first
+    /// (GET … FROM its model); else the closest name.
+    fn motion_missing(&self, path: &Path, in_scene: Option<(&Scene, &str)>) -> ExecError {
+        let stored = self.store.borrow().find(Some(Kind::Motion), path.last()).ok().flatten();
+        if let Some(o) = stored {
+            let on = self.store.borrow().source(o.id).map(|o| o.parents).unwrap_or_default();
+            let from = on.iter().find(|p| p.kind == Kind::Model).map(|p| p.name.clone());
+            let m = path.last();
+            return ExecError::Other(format!(
+                "{path} is a motion of the database, not yet of this session: GET {m} FROM {} first",
+                from.unwrap_or_else(|| "its model".into())
+            ));
+        }
+        match in_scene {
+            Some((scene, name)) => match scene_motion(scene, name, path.last()) {
+                Err(e) => e,
+                Ok(_) => self.unknown("motion", &path.to_string()),
+            },
+            None => self.unknown("motion", &path.to_string()),
+        }
+    }
+
+    /// What a motion path names, by one rule for every statement: a motion value of the session
+    /// (`walking1`); or a motion in a scene or model, named first (`Scene.model.motion`, `Nancy.walking`,
+    /// a result of the session or a stored object), else in the current scene (`model.motion`,
+    /// `motion`). Nodes between the first name and the motion narrow the search to their subtree.
+    fn resolve_motion(&self, path: &Path) -> Result<MotionAt, ExecError> {
+        let head = &path.0[0];
+        if path.0.len() == 1
+            && let Some(Value::Motion(m)) = self.get(head)
+        {
+            return Ok(MotionAt::Value(m.clone()));
+        }
+        // A node of the current scene comes before a stored object of the same name (`Andy.walking1`
+        // after Andy was inserted).
+        let in_current = || {
+            self.current.as_ref().and_then(|c| match self.get(c) {
+                Some(Value::Graph(g)) => Some(!edit::find_all(g, None, head).is_empty()),
+                _ => None,
+            })
+        };
+        let names_graph = path.0.len() > 1
+            && match self.get(head) {
+                Some(Value::Graph(_)) => true,
+                Some(Value::Motion(_)) => false,
+                None if in_current() == Some(true) => false,
+                None => {
+                    let store = self.store.borrow();
+                    [Kind::Scene, Kind::Model].iter().any(|k| store.find(Some(*k), head).ok().flatten().is_some())
                 }
-                Err(self.unknown("motion", &path.to_string()))
+            };
+        let (scene_name, nodes) = if names_graph {
+            (head.clone(), &path.0[1..path.0.len() - 1])
+        } else {
+            match &self.current {
+                Some(c) => (c.clone(), &path.0[..path.0.len() - 1]),
+                None => return Err(self.motion_missing(path, None)),
             }
+        };
+        let scene = self.graph(&scene_name)?;
+        let node = if nodes.is_empty() { None } else { self.node_in(&scene, &Path(nodes.to_vec()), &scene_name)? };
+        let found = motion::motions(&scene).into_iter().find(|m| {
+            (m.name == path.last() || scene.node(m.sensor).def.as_deref() == Some(path.last()))
+                && node.is_none_or(|n| m.target_nodes().iter().any(|t| edit::subtree(&scene, n).contains(t)))
+        });
+        match found {
+            Some(motion) => Ok(MotionAt::Scene { name: scene_name, scene, motion }),
+            None => Err(self.motion_missing(path, Some((&scene, &scene_name)))),
+        }
+    }
+
+    /// A motion path that must name a motion playing in a scene (RETARGET, JOIN … WITH translation).
+    fn scene_motion_at(&self, path: &Path, statement: &str) -> Result<(String, Scene, Motion), ExecError> {
+        match self.resolve_motion(path)? {
+            MotionAt::Scene { name, scene, motion } => Ok((name, scene, motion)),
+            MotionAt::Value(_) => Err(ExecError::Other(format!(
+                "{statement} works on a motion playing on a model: USE {path} TO a model first, then name it as \
+                 Scene.model.{}",
+                path.last()
+            ))),
         }
     }
 
@@ -226,7 +328,10 @@ impl<'s> Session<'s> {
                 let id = self
                     .node_in(&s, object, &scene.to_string())?
                     .ok_or_else(|| ExecError::Other("DELETE needs a node, not ROOT".into()))?;
+                // The motions of what went (its clocks and interpolators) go with it.
+                let idle = edit::idle_clocks(&s);
                 edit::remove(&mut s, id);
+                edit::remove_new_idle(&mut s, &idle);
                 Ok(self.save(scene, save_as, Value::Graph(s)))
             }
             Statement::Extract { object, scene, save_as } => {
@@ -234,12 +339,8 @@ impl<'s> Session<'s> {
                 let id = self
                     .node_in(&s, object, &scene.to_string())?
                     .ok_or_else(|| ExecError::Other("EXTRACT needs a node, not ROOT".into()))?;
-                let mut part = subscene(&s, &[id]);
                 let name = save_as.as_ref().unwrap_or(object).last().to_string();
-                if let Some(root) = part.roots().first().copied() {
-                    part.node_mut(root).def = Some(name);
-                }
-                Ok(self.save(object, save_as, Value::Graph(part)))
+                Ok(self.save(object, save_as, Value::Graph(extract_placed(&s, id, &name))))
             }
             Statement::Insert { object, scene, parent, when, save_as } => {
                 let mut target = self.graph(&scene.to_string())?;
@@ -288,7 +389,9 @@ impl<'s> Session<'s> {
                     let v = [0, 1, 2].map(|i| (c[i] as f64 * z[i]) as f32);
                     edit::set_field(&mut s, id, "scale", FieldValue::Vec3f(v));
                 }
-                if let Some(r) = orientation {
+                // A zero angle is no turn, whatever its axis: the Model Metadata view's "no change" is
+                // `ORIENTATION (0, 0, 0, 0)` (section 3.3.3).
+                if let Some(r) = orientation.filter(|r| r[3] != 0.0) {
                     let axis = nalgebra::Vector3::new(r[0], r[1], r[2]);
                     let Some(axis) = nalgebra::Unit::try_new(axis, 1e-12) else {
                         return Err(ExecError::Other(format!(
@@ -318,9 +421,14 @@ impl<'s> Session<'s> {
                             suggestion: crate::vrml::error::suggest(motion.last(), names.iter().copied()),
                         }
                     })?;
+                let moved = m.target_nodes();
                 let value = MotionValue {
                     scene: crate::db::import::motion_scene(&s, m),
                     bindings: export::bindings(&crate::db::import::channels(&s, m)),
+                    body: match moved.as_slice() {
+                        [one] if s.node(*one).hanim().is_none() => Body::of(&s, *one),
+                        _ => None,
+                    },
                 };
                 Ok(self.save(motion, save_as, Value::Motion(value)))
             }
@@ -338,7 +446,21 @@ impl<'s> Session<'s> {
                 self.adjust(motion, save_as, |s, m| timing::project(s, m, t0, t1))
             }
             Statement::Use { motion, to, map, when, save_as } => {
-                let mv = self.motion_value(motion)?;
+                let mut mv = self.motion_value(motion)?;
+                // A window shorter than a motion that plays once cuts it: what plays is its first
+                // t1 − t0 seconds, and the statements after act on that (see LANGUAGE.md).
+                if let (Some(w), Some(m)) = (when, mv.motion()) {
+                    let (t0, t1) = self.window_seconds(w);
+                    if t1 <= t0 {
+                        return Err(ExecError::Other(format!(
+                            "the window ({}, {}) ends before it starts: give it as (from, to)",
+                            w.start, w.end
+                        )));
+                    }
+                    if !m.looping && m.duration > t1 - t0 + 1e-9 {
+                        timing::project(&mut mv.scene, &m, 0.0, t1 - t0)?;
+                    }
+                }
                 let mut target = self.graph(&to.0[0])?;
                 let model =
                     if to.0.len() > 1 { self.node_in(&target, &Path(to.0[1..].to_vec()), &to.0[0])? } else { None };
@@ -368,9 +490,17 @@ impl<'s> Session<'s> {
                 }
                 let t0 = when.map(|w| self.window_seconds(&w).0).unwrap_or(0.0);
                 let before = target.clone();
+                let idle = edit::idle_clocks(&target);
                 let attached = attach_motion(&mut target, &mv.scene, &bindings, model);
+                if !bindings.is_empty() && attached.unmatched.len() == bindings.len() {
+                    let wanted: Vec<&str> = bindings.iter().map(|b| b.target.as_str()).collect();
+                    return Err(ExecError::Other(format!(
+                        "{motion} moves nothing on {to}: it drives {}, which {to} does not have; pair them with MAP",
+                        wanted.join(", ")
+                    )));
+                }
                 if let Some(&sensor) = attached.nodes.first() {
-                    from_where_it_is(&before, &mut target, sensor, t0);
+                    from_where_it_is(&before, &mut target, sensor, t0, mv.body);
                     // The motion is known in the scene by the name it was used under.
                     let mut taken = crate::scene::attach::def_names(&target);
                     taken.remove(target.node(sensor).def.as_deref().unwrap_or(""));
@@ -382,6 +512,8 @@ impl<'s> Session<'s> {
                         edit::set_field(&mut target, sensor, "stopTime", FieldValue::Time(t1));
                     }
                 }
+                // The interpolators of joints the model lacks drive nothing: they do not come along.
+                edit::remove_new_idle(&mut target, &idle);
                 Ok(self.save(&Path(vec![to.0[0].clone()]), save_as, Value::Graph(target)))
             }
             Statement::Disregard { motion, from, save_as } => {
@@ -413,34 +545,29 @@ impl<'s> Session<'s> {
                 }
                 Ok(self.save(&Path(vec![from.0[0].clone()]), save_as, Value::Graph(scene)))
             }
-            Statement::Retarget { motion, target, point, effector, keep, contact, save_as } => {
-                let scene_name = motion.0[0].clone();
-                let scene = self.graph(&scene_name)?;
-                let m = &scene_motion(&scene, &scene_name, motion.last())?;
+            Statement::Retarget { motion, target, point, effector, keep, contact, chain, hold, save_as } => {
+                use crate::ik::retarget as rt;
+                let (scene_name, scene, m) = self.scene_motion_at(motion, "RETARGET")?;
+                let m = &m;
                 // The motion is retargeted in the posture the model's other motions leave it in.
                 let context = settled(&scene, m);
-                let mut opts = crate::ik::retarget::RetargetOptions {
+                let mut opts = rt::RetargetOptions {
                     end_effector: effector.clone(),
                     keep: keep
                         .iter()
-                        .map(|k| crate::ik::retarget::Keep { joint: k.joint.clone(), below: k.below, height: k.height })
+                        .map(|k| rt::Keep { joint: k.joint.clone(), below: k.below, height: k.height })
                         .collect(),
                     contact: contact.map(|c| (self.seconds(c) / m.duration).clamp(1e-6, 1.0)),
+                    chain_joints: chain.unwrap_or(2),
+                    hold: *hold,
                     context,
                     ..Default::default()
                 };
-                let plan =
-                    crate::ik::retarget::Plan::new(&scene, m, &opts).map_err(|e| ExecError::Other(e.to_string()))?;
-                let contact = opts.contact.unwrap_or_else(|| plan.inferred_contact());
-                opts.contact = Some(contact);
-                // The point is given from the target object where it is at the contact, when the scene has
-                // an object of that name.
-                let start = scene.field_value(m.sensor, "startTime").and_then(|v| v.as_f64()).unwrap_or(0.0);
-                let at = (start + contact * m.duration).max(context.unwrap_or(0.0));
+                let plan = rt::Plan::new(&scene, m, &opts).map_err(|e| ExecError::Other(e.to_string()))?;
                 let found = edit::find_all(&scene, None, target.last());
-                let base = match (found.as_slice(), point) {
-                    ([id], _) => world_position(&scene, *id, at),
-                    ([], Some(_)) => nalgebra::Vector3::zeros(),
+                let object = match (found.as_slice(), point) {
+                    ([id], _) => Some(*id),
+                    ([], Some(_)) => None,
                     ([], None) => return Err(self.node_unknown(&scene, target.last(), &scene_name)),
                     (many, _) => {
                         return Err(ExecError::Ambiguous {
@@ -452,21 +579,92 @@ impl<'s> Session<'s> {
                 };
                 let offset =
                     point.map(|p| nalgebra::Vector3::new(p[0], p[1], p[2])).unwrap_or_else(nalgebra::Vector3::zeros);
-                opts.target = base + offset;
-                let (r, miss) = retarget_and_miss(&scene, m, &plan, &opts, contact)?;
+                // The point is read on the target object where it is at the contact; the contact of a loop
+                // depends on the point (the frame closest to it), so it is found once more from there.
+                let start = scene.field_value(m.sensor, "startTime").and_then(|v| v.as_f64()).unwrap_or(0.0);
+                let point_at = |fraction: f64| {
+                    let at = (start + fraction * m.duration).max(context.unwrap_or(0.0));
+                    match object {
+                        Some(id) => point_on(&scene, id, offset, at),
+                        None => offset,
+                    }
+                };
+                let mut fraction = opts.contact.unwrap_or_else(|| plan.inferred_contact());
+                for _ in 0..2 {
+                    let k = plan.contact_frame(opts.contact, m.looping, point_at(fraction));
+                    fraction = plan.fraction(k);
+                }
+                opts.target = point_at(fraction);
+                opts.contact = Some(fraction);
+                // What the result does, measured on it as written and read back.
+                let solve_on = |plan: &rt::Plan, opts: &rt::RetargetOptions| {
+                    let r = rt::retarget_planned(&scene, m, plan, opts).map_err(|e| ExecError::Other(e.to_string()))?;
+                    let back = crate::vrml::read_str(&crate::vrml::write(&r.scene))
+                        .map_err(|e| ExecError::Other(format!("the retargeted scene does not read back: {e}")))?
+                        .scene;
+                    let measured = rt::measure(
+                        &back,
+                        &m.name,
+                        (&r.end_effector, r.tip),
+                        opts.target,
+                        fraction * m.duration,
+                        &opts.keep,
+                        opts.fps,
+                        context,
+                    )
+                    .ok_or_else(|| ExecError::Other(format!("{} does not play in the retargeted scene", m.name)))?;
+                    Ok::<_, ExecError>((r, measured))
+                };
+                let (mut r, mut measured) = solve_on(&plan, &opts)?;
+                // Without CHAIN, the chain is as long as it takes to reach (a seated woman leans to pet
+                // the dog), from two joints above the end effector up to four more.
+                let mut lengthened = None;
+                if measured.miss > REACHED
+                    && chain.is_none()
+                    && let Some((n, added)) = rt::longer_chain_reaching(&scene, m, &opts, fraction)
+                {
+                    let longer = rt::RetargetOptions { chain_joints: n, ..opts.clone() };
+                    let plan = rt::Plan::new(&scene, m, &longer).map_err(|e| ExecError::Other(e.to_string()))?;
+                    let (r2, m2) = solve_on(&plan, &longer)?;
+                    if m2.miss < measured.miss {
+                        (r, measured, lengthened) = (r2, m2, Some((n, added)));
+                    }
+                }
                 let t = opts.target;
-                let how = if miss <= REACHED { "reaches".to_string() } else { format!("comes within {miss:.3} m of") };
+                let how = if measured.miss <= REACHED {
+                    "reaches".to_string()
+                } else {
+                    format!("comes within {:.3} m of", measured.miss)
+                };
+                let when = if !m.looping && fraction >= 1.0 - 1e-9 { "the end" } else { "the contact" };
+                let effector = if r.tip == nalgebra::Vector3::zeros() {
+                    r.end_effector.clone()
+                } else {
+                    format!("{}'s tip", r.end_effector)
+                };
                 self.notes.push(format!(
-                    "{} (turning {}) {how} ({:.3}, {:.3}, {:.3}) at {:.3} s of {}",
-                    r.end_effector,
+                    "{effector} (turning {}) {how} ({:.3}, {:.3}, {:.3}) at {when} ({:.3} s) of {}",
                     r.chain.join(", "),
                     t.x,
                     t.y,
                     t.z,
-                    contact * m.duration,
+                    fraction * m.duration,
                     m.name
                 ));
-                self.notes.extend(r.warnings.iter().cloned());
+                if let Some((n, added)) = &lengthened {
+                    self.notes.push(format!(
+                        "two joints do not reach: {} turn{} too (CHAIN {n}; CHAIN 2 keeps to two)",
+                        added.join(" and "),
+                        if added.len() == 1 { "s" } else { "" }
+                    ));
+                }
+                self.notes.extend(rt::shortfalls(&measured, 20));
+                if measured.miss > REACHED && lengthened.is_none() {
+                    self.notes.push(match rt::longer_chain_reaching(&scene, m, &opts, fraction) {
+                        Some((n, added)) => format!("with CHAIN {n} (adding {}) it reaches", added.join(", ")),
+                        None => "no longer chain reaches it either".into(),
+                    });
+                }
                 let mut out = r.scene;
                 // SAVE AS S.m: the retargeted motion becomes motion m of scene S.
                 let (result, mname) = match save_as {
@@ -519,11 +717,15 @@ impl<'s> Session<'s> {
                 Ok(result)
             }
             Statement::Join { motion, with: JoinWith::Translation(d), when, save_as } => {
-                let scene_name = motion.0[0].clone();
-                let mut scene = self.graph(&scene_name)?;
-                let m = scene_motion(&scene, &scene_name, motion.last())?;
+                let (scene_name, mut scene, m) = self.scene_motion_at(motion, "JOIN … WITH translation")?;
                 let window = when.map(|w| self.window_seconds(&w));
-                timing::add_translation(&mut scene, &m, [d[0], d[1], d[2]], window);
+                if let Some(up) = timing::add_translation(&mut scene, &m, [d[0], d[1], d[2]], window) {
+                    self.notes.push(format!(
+                        "{} keeps its object at one height (it rolls or slides on a floor): it goes on along the \
+                         floor, without the vertical {} of the translation",
+                        m.name, up
+                    ));
+                }
                 Ok(self.save(&Path(vec![scene_name]), save_as, Value::Graph(scene)))
             }
             Statement::Query(q) => {
@@ -557,7 +759,7 @@ impl<'s> Session<'s> {
                 let s = self.graph(&scene.to_string())?;
                 if !self.dry {
                     let mut store = self.store.borrow_mut();
-                    crate::db::import::import_scene(&mut *store, &scene.to_string(), &s, Some("animdb session"), &[])
+                    crate::db::import::save_scene(&mut *store, &scene.to_string(), &s, Some("animdb session"))
                         .map_err(|e| ExecError::Other(e.to_string()))?;
                 }
                 Ok(scene.to_string())
@@ -571,29 +773,17 @@ impl<'s> Session<'s> {
         save_as: &Option<Path>,
         f: impl FnOnce(&mut Scene, &Motion) -> Result<(), timing::TimingError>,
     ) -> Result<String, ExecError> {
-        // A motion value of the session…
-        if let Some(Value::Motion(_)) = self.get(&motion.0[0])
-            && motion.0.len() == 1
-        {
-            let mut mv = self.motion_value(motion)?;
-            let m = mv.motion().ok_or_else(|| ExecError::Other(format!("{motion} has no TimeSensor")))?;
-            f(&mut mv.scene, &m)?;
-            return Ok(self.save(motion, save_as, Value::Motion(mv)));
-        }
-        // …or a motion in a scene: `Scene.model.motion`, or `model.motion` in the current scene.
-        let scene_name = match self.get(&motion.0[0]) {
-            Some(Value::Graph(_)) => motion.0[0].clone(),
-            _ if motion.0.len() > 1
-                && self.store.borrow().find(Some(Kind::Scene), &motion.0[0]).ok().flatten().is_some() =>
-            {
-                motion.0[0].clone()
+        match self.resolve_motion(motion)? {
+            MotionAt::Value(mut mv) => {
+                let m = mv.motion().ok_or_else(|| ExecError::Other(format!("{motion} has no TimeSensor")))?;
+                f(&mut mv.scene, &m)?;
+                Ok(self.save(motion, save_as, Value::Motion(mv)))
             }
-            _ => self.current.clone().ok_or_else(|| self.unknown("motion", &motion.to_string()))?,
-        };
-        let mut scene = self.graph(&scene_name)?;
-        let m = scene_motion(&scene, &scene_name, motion.last())?;
-        f(&mut scene, &m)?;
-        Ok(self.save(&Path(vec![scene_name]), save_as, Value::Graph(scene)))
+            MotionAt::Scene { name, mut scene, motion: m } => {
+                f(&mut scene, &m)?;
+                Ok(self.save(&Path(vec![name]), save_as, Value::Graph(scene)))
+            }
+        }
     }
 }
 
@@ -612,10 +802,19 @@ fn scene_motion(scene: &Scene, scene_name: &str, name: &str) -> Result<Motion, E
 
 /// A motion used on an object moves it from where it stands when the motion starts: each position
 /// channel's path over the ground is shifted to begin at the object's place then (in `before`, the
-/// scene without the motion), and its heights are kept, as heights over the same floor.
-fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64) {
+/// scene without the motion), and its heights are kept, as heights over the same floor. A motion of one
+/// rigid object (`from`) used on another is measured against their bodies: heights are those of the
+/// object's lowest point (a small ball rolls on the floor where a big one did, and lands where it
+/// landed), and the path over the ground is scaled by their sizes, so that a ball half the size rolls
+/// as many turns, half as far.
+fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64, from: Option<Body>) {
     let Some(m) = motion::motions(scene).into_iter().find(|m| m.sensor == sensor) else { return };
     let ev = crate::scene::eval::evaluate(before, t0, &Default::default());
+    let moved = m.target_nodes();
+    let bodies = match (from, moved.as_slice()) {
+        (Some(a), [one]) => Body::of(before, *one).map(|b| (a, b)),
+        _ => None,
+    };
     for c in m.channels.iter().filter(|c| c.kind == crate::scene::Builtin::PositionInterpolator) {
         let Some(t) = c.targets.iter().find(|t| t.field == "translation") else { continue };
         let Some(at) = ev.value(t.node, "translation").and_then(|v| v.as_vec3()) else { continue };
@@ -624,38 +823,47 @@ fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64) 
             node.fields.iter_mut().find(|f| f.name == "keyValue").map(|f| &mut f.value)
             && let Some(first) = vals.first().copied()
         {
-            let (dx, dz) = (at[0] - first[0], at[2] - first[2]);
+            let (scale, lift) = match bodies {
+                Some((a, b)) => ((b.size / a.size) as f32, (b.base - a.base) as f32),
+                None => (1.0, 0.0),
+            };
             for v in vals.iter_mut() {
-                v[0] += dx;
-                v[2] += dz;
+                v[0] = at[0] + (v[0] - first[0]) * scale;
+                v[2] = at[2] + (v[2] - first[2]) * scale;
+                v[1] += lift;
             }
         }
     }
 }
 
-/// Where a node's own coordinate system has its origin in the world at time `t`, all motions playing.
-fn world_position(scene: &Scene, id: NodeId, t: f64) -> nalgebra::Vector3<f64> {
-    let ev = crate::scene::eval::evaluate(scene, t, &Default::default());
-    ev.placements().iter().find(|p| p.node == id).map(|p| ev.position(p)).unwrap_or_else(nalgebra::Vector3::zeros)
-}
-
 /// An end effector this close to its target at the contact has reached it (metres).
 const REACHED: f64 = 1e-3;
 
-/// Retargets `m` on `plan`'s chain: the result, and by how much the end effector misses the target at
-/// the contact.
-fn retarget_and_miss(
-    scene: &Scene,
-    m: &Motion,
-    plan: &crate::ik::retarget::Plan,
-    opts: &crate::ik::retarget::RetargetOptions,
-    contact: f64,
-) -> Result<(crate::ik::retarget::Retargeted, f64), ExecError> {
-    let r = crate::ik::retarget::retarget_planned(scene, m, plan, opts).map_err(|e| ExecError::Other(e.to_string()))?;
-    let at_contact =
-        r.frames.iter().min_by(|a, b| (a.fraction - contact).abs().total_cmp(&(b.fraction - contact).abs()));
-    let miss = at_contact.map(|f| f.error).unwrap_or(0.0);
-    Ok((r, miss))
+/// The place on object `id` that `offset` (from the object's origin, at time `t`) names: the point
+/// itself where it lies within the object's bounding box; else where the line from it to the box's
+/// centre enters the box, so that a hand or a paw sent "to" an object touches it (`TO green_ball (0.1,
+/// 0.3, 0)` is the top of the ball, not a point 30 cm above it).
+fn point_on(scene: &Scene, id: NodeId, offset: nalgebra::Vector3<f64>, t: f64) -> nalgebra::Vector3<f64> {
+    let ev = crate::scene::eval::evaluate(scene, t, &Default::default());
+    let placements = ev.placements();
+    let Some(k) = placements.iter().position(|p| p.node == id) else { return offset };
+    let p = ev.position(&placements[k]) + offset;
+    let Some(b) = crate::scene::bounds::bounds(&ev, &placements, Some(k)) else { return p };
+    let (c, half) = (b.center(), b.size() / 2.0);
+    let d = p - c;
+    // The largest share of the half-size along any axis: above 1, the point is outside.
+    let reach = (0..3)
+        .map(|i| {
+            if half[i] > 1e-9 {
+                d[i].abs() / half[i]
+            } else if d[i].abs() > 1e-9 {
+                f64::INFINITY
+            } else {
+                0.0
+            }
+        })
+        .fold(0.0, f64::max);
+    if reach <= 1.0 || !reach.is_finite() { p } else { c + d / reach }
 }
 
 /// When the other motions of the model `m` moves have all ended (`None` when it has no other that
@@ -673,6 +881,53 @@ fn settled(scene: &Scene, m: &Motion) -> Option<f64> {
         .map(|r| r.end)
         .filter(|e| e.is_finite())
         .reduce(f64::max)
+}
+
+/// Node `id` of `scene` as a scene of its own, named `name`, where it stands in the world and with the
+/// motions that move it: a node placed by its parents goes in a Transform `<name>_place` that puts it
+/// there (the parents' transform at time 0), and each motion driving a node of it comes along.
+fn extract_placed(scene: &Scene, id: NodeId, name: &str) -> Scene {
+    let inside: std::collections::HashSet<NodeId> = edit::subtree(scene, id).into_iter().collect();
+    let mut roots = vec![id];
+    for m in motion::motions(scene).iter().filter(|m| m.target_nodes().iter().any(|t| inside.contains(t))) {
+        roots.push(m.sensor);
+        roots.extend(m.channels.iter().map(|c| c.interpolator));
+    }
+    let mut seen = std::collections::HashSet::new();
+    roots.retain(|r| seen.insert(*r));
+    let mut part = subscene(scene, &roots);
+    let Some(root) = part.roots().first().copied() else { return part };
+    part.node_mut(root).def = Some(name.to_string());
+    let ev = crate::scene::eval::evaluate(scene, 0.0, &Default::default());
+    let placements = ev.placements();
+    let parent_world = placements
+        .iter()
+        .find(|p| p.node == id)
+        .and_then(|p| p.parent)
+        .map(|q| placements[q].world)
+        .unwrap_or_else(nalgebra::Matrix4::identity);
+    if (parent_world - nalgebra::Matrix4::identity()).norm() < 1e-9 {
+        return part;
+    }
+    let Some((t, r, z, so)) = crate::scene::math::decompose(&parent_world) else { return part };
+    use crate::scene::{Builtin, Field, Node, NodeKind};
+    let mut place = Node::new("Transform", NodeKind::Builtin(Builtin::Transform));
+    let mut taken = crate::scene::attach::def_names(&part);
+    place.def = Some(crate::scene::attach::unique_name(&format!("{name}_place"), &mut taken));
+    place.fields = vec![
+        Field { name: "translation".into(), value: FieldValue::Vec3f(t) },
+        Field { name: "rotation".into(), value: FieldValue::Rotation(r) },
+        Field { name: "scale".into(), value: FieldValue::Vec3f(z) },
+        Field { name: "scaleOrientation".into(), value: FieldValue::Rotation(so) },
+        Field { name: "children".into(), value: FieldValue::MNode(vec![root]) },
+    ];
+    let place = part.add_node(place);
+    for st in &mut part.statements {
+        if matches!(st, SceneStatement::Node(n) if *n == root) {
+            *st = SceneStatement::Node(place);
+        }
+    }
+    part
 }
 
 /// A whole scene inserted as a Group DEF `name` holding its contents (bindable nodes left out).

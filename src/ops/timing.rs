@@ -26,7 +26,17 @@ fn set(node: &mut Node, name: &str, v: FieldValue) {
     }
 }
 
+/// Makes the motion last `d` seconds. A window it plays in (USE … WHEN: a stopTime after its
+/// startTime) keeps its start and is scaled with the motion: the window says when the motion plays as
+/// timed when it was used, so that a later CHANGE SPEED, DUPLICATE or CROP shows in it rather than
+/// being cut off at the window's old end.
 fn set_duration(scene: &mut Scene, m: &Motion, d: f64) {
+    let time = |scene: &Scene, name: &str| scene.field_value(m.sensor, name).and_then(|v| v.as_f64());
+    let (start, stop) = (time(scene, "startTime").unwrap_or(0.0), time(scene, "stopTime").unwrap_or(0.0));
+    if stop > start && m.duration > 0.0 {
+        let stop = start + (stop - start) * d / m.duration;
+        set(scene.node_mut(m.sensor), "stopTime", FieldValue::Time(stop));
+    }
     set(scene.node_mut(m.sensor), "cycleInterval", FieldValue::Time(d));
 }
 
@@ -83,16 +93,57 @@ fn all_keys(scene: &Scene, m: &Motion) -> Vec<f64> {
 }
 
 /// `CROP motion BY p`: keeps the first `p` % of the motion; its duration becomes `p` % of what it was.
+/// A loop cropped goes on looping without a seam: over the last [`SEAM`] of its part it cross-fades back
+/// to its first pose (a tenth of a wiping circle becomes a stroke and a return, where played over and
+/// over as cut it would snap back at each end).
 pub fn crop(scene: &mut Scene, m: &Motion, percent: f64) -> Result<(), TimingError> {
     if !(percent > 0.0 && percent <= 100.0) {
         return Err(TimingError::Crop(percent));
     }
     let p = percent / 100.0;
     let mut keys: Vec<f64> = all_keys(scene, m).into_iter().filter(|k| *k < p - 1e-9).map(|k| k / p).collect();
+    let fade = m.looping && percent < 100.0;
+    if fade {
+        // Keys enough for the cross-fade to be smooth however few the part holds.
+        keys.extend((0..SEAM_KEYS).map(|i| 1.0 - SEAM + SEAM * i as f64 / SEAM_KEYS as f64));
+        keys.sort_by(f64::total_cmp);
+        keys.dedup_by(|a, b| (*a - *b).abs() < 1e-7);
+    }
     keys.push(1.0);
     remap(scene, m, &keys, |g| g * p);
+    if fade {
+        cross_fade_to_start(scene, m, &keys);
+    }
     set_duration(scene, m, m.duration * p);
     Ok(())
+}
+
+/// The share of a cropped loop over which it fades back to its first pose.
+pub const SEAM: f64 = 0.3;
+const SEAM_KEYS: usize = 8;
+
+/// Blends each channel's keys at fractions past 1 − [`SEAM`] toward its value at 0, smoothly, so that the
+/// last key is the first.
+fn cross_fade_to_start(scene: &mut Scene, m: &Motion, keys: &[f64]) {
+    for c in &m.channels {
+        let Some(first) = sample(scene, c.interpolator, c.kind, 0.0) else { continue };
+        let vals: Vec<FieldValue> = keys
+            .iter()
+            .filter_map(|g| {
+                let v = sample(scene, c.interpolator, c.kind, *g)?;
+                let x = ((g - (1.0 - SEAM)) / SEAM).clamp(0.0, 1.0);
+                let w = x * x * (3.0 - 2.0 * x);
+                if w <= 0.0 {
+                    return Some(v);
+                }
+                let pair = key_values(c.kind, vec![v, first.clone()]);
+                interpolate(c.kind, &FieldValue::MFloat(vec![0.0, 1.0]), &pair, w)
+            })
+            .collect();
+        if vals.len() == keys.len() {
+            set(scene.node_mut(c.interpolator), "keyValue", key_values(c.kind, vals));
+        }
+    }
 }
 
 /// `DUPLICATE motion BY n`: the motion `n` times in a row; its duration becomes `n` times what it was. A
@@ -180,8 +231,10 @@ pub fn project(scene: &mut Scene, m: &Motion, t0: f64, t1: f64) -> Result<(), Ti
 
 /// `JOIN motion WITH translation (x, y, z)`: adds a displacement growing from nothing at the motion's
 /// start (or the window's) to `d` at its end (or the window's) to the root it moves: the position keys of
-/// the node whose position it drives, or of the node its rotations turn when it moves none.
-pub fn add_translation(scene: &mut Scene, m: &Motion, d: [f64; 3], window: Option<(f64, f64)>) {
+/// the node whose position it drives, or of the node its rotations turn when it moves none. A motion
+/// that keeps its object at one height (a ball rolling, a box sliding on a floor) goes on along the
+/// floor: the vertical part is left out, and the height it would have lifted it by is returned.
+pub fn add_translation(scene: &mut Scene, m: &Motion, mut d: [f64; 3], window: Option<(f64, f64)>) -> Option<f64> {
     let (a, b) = match window {
         Some((t0, t1)) if t1 > t0 => ((t0 / m.duration).clamp(0.0, 1.0), (t1 / m.duration).clamp(0.0, 1.0)),
         _ => (0.0, 1.0),
@@ -191,8 +244,19 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, d: [f64; 3], window: Optio
         .channels
         .iter()
         .find(|c| c.kind == Builtin::PositionInterpolator && c.targets.iter().any(|t| t.field == "translation"));
+    let mut left_out = None;
     match position {
         Some(c) => {
+            let heights: Vec<f32> = match scene.field_value(c.interpolator, "keyValue").as_deref() {
+                Some(FieldValue::MVec3f(v)) => v.iter().map(|p| p[1]).collect(),
+                _ => Vec::new(),
+            };
+            let level = heights.iter().copied().fold(f32::NEG_INFINITY, f32::max)
+                - heights.iter().copied().fold(f32::INFINITY, f32::min);
+            if heights.len() > 1 && level < 1e-4 && d[1] != 0.0 {
+                left_out = Some(d[1]);
+                d[1] = 0.0;
+            }
             let mut keys: Vec<f64> = scene
                 .field_value(c.interpolator, "key")
                 .and_then(|v| v.as_floats())
@@ -217,7 +281,7 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, d: [f64; 3], window: Optio
         }
         None => {
             // No position keys yet: a new interpolator from the node's own translation.
-            let Some(target) = m.channels.first().and_then(|c| c.targets.first()).map(|t| t.node) else { return };
+            let target = m.channels.first().and_then(|c| c.targets.first()).map(|t| t.node)?;
             let base = scene.field_value(target, "translation").and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
             let keys = [0.0, a, b, 1.0];
             let vals: Vec<[f32; 3]> = keys
@@ -258,6 +322,7 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, d: [f64; 3], window: Optio
             )));
         }
     }
+    left_out
 }
 
 /// What one channel of a motion shows at time `t` seconds into it (a looping motion wraps, a finished one

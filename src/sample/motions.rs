@@ -137,7 +137,8 @@ pub fn sitting(height: f64, seat: f64) -> MotionSpec {
             ("l_elbow", w.iter().map(|&a| rx(-0.9 * a)).collect()),
             ("r_elbow", w.iter().map(|&a| rx(-0.9 * a)).collect()),
         ],
-        translations: vec![("HumanoidRoot", w.iter().map(|&a| [0.0, -drop * a, -0.12 * a]).collect())],
+        // Back by 0.4 m onto the seat: from standing clear of its edge to sitting well on it.
+        translations: vec![("HumanoidRoot", w.iter().map(|&a| [0.0, -drop * a, -0.4 * a]).collect())],
         keys: k,
     }
 }
@@ -235,20 +236,21 @@ pub fn running() -> MotionSpec {
     }
 }
 
-/// A ball dropped from `from` metres bouncing on the floor, each bounce 60 % as high (radius `r`).
+/// A ball dropped from `from` metres bouncing on the floor, each bounce 30 % as high (radius `r`), at
+/// rest before the motion ends.
 pub fn falling(from: f64, r: f64, at: [f64; 3]) -> MotionSpec {
     let g = 9.81;
     let duration = 2.0;
     let k = keys(81);
     let ys = k.iter().map(|&p| {
         let mut t = p * duration;
-        // First the drop, then bounces, each leaving at 0.77 of the speed it landed with.
+        // First the drop, then bounces, each leaving at 0.55 of the speed it landed with.
         let fall = (2.0 * (from - r) / g).sqrt();
         if t < fall {
             return [at[0], from - 0.5 * g * t * t, at[2]];
         }
         t -= fall;
-        let mut v = g * fall * 0.77;
+        let mut v = g * fall * 0.55;
         loop {
             let flight = 2.0 * v / g;
             if t < flight || flight < 1e-3 {
@@ -256,7 +258,7 @@ pub fn falling(from: f64, r: f64, at: [f64; 3]) -> MotionSpec {
                 return [at[0], r + y.max(0.0), at[2]];
             }
             t -= flight;
-            v *= 0.77;
+            v *= 0.55;
         }
     });
     MotionSpec {

@@ -140,9 +140,10 @@ pub fn maggie_on_sofa() -> (SceneEntry, Scene) {
     let sofa = props::sofa(&mut b, "sofa", [0.0; 3]);
     b.top(sofa);
     // Her dog's cushion, beside the sofa's end.
-    let cushion = props::cushion(&mut b, "dog_bed", [-0.45, 0.0, 0.25]);
+    let cushion = props::cushion(&mut b, "dog_bed", [-0.45, 0.0, 0.45]);
     b.top(cushion);
-    let f = human(&mut b, "Maggie", &MAGGIE, [0.0, 0.0, 0.2]);
+    // She stands clear of the seat's front edge (z = 0.425) and sits back onto it.
+    let f = human(&mut b, "Maggie", &MAGGIE, [0.0, 0.0, 0.55]);
     moving(&mut b, &f, motions::sitting(MAGGIE.height, 0.45));
     let entry = SceneEntry {
         name: "Maggie_on_sofa".into(),
@@ -258,7 +259,7 @@ pub fn croquet() -> (SceneEntry, Scene) {
     let lawn = props::lawn(&mut b, "lawn");
     b.top(lawn);
     let r = 0.046;
-    let b1 = props::ball(&mut b, "ball1", r, [0.1, 0.6, 0.15], [-0.5, r, -0.25]);
+    let b1 = props::ball(&mut b, "ball1", r, [0.1, 0.6, 0.15], [-0.5, r, -0.15]);
     b.top(b1);
     let b2 = props::ball(&mut b, "ball2", r, [0.75, 0.1, 0.1], [-0.4, r, -0.6]);
     b.top(b2);
@@ -306,7 +307,7 @@ pub fn bowling_alley() -> (SceneEntry, Scene) {
     let r = 0.11;
     let ball = props::ball(&mut b, "ball", r, [0.1, 0.1, 0.45], [0.0, r, 0.0]);
     b.top(ball);
-    let m = motions::rolling(16.0, r, 3.0, r);
+    let m = motions::rolling(5.0, r, 3.0, r);
     let nodes = add_motion_to(&mut b, &m, &|_| ball);
     place_motion(&mut b, nodes, m.name);
     let entry = SceneEntry {

@@ -81,6 +81,15 @@ fn local_points(ev: &Evaluation, id: NodeId, inst: &[NodeId]) -> Vec<Vec3> {
 /// around the whole world when `root` is `None`.
 pub fn bounds(ev: &Evaluation, placements: &[Placement], root: Option<usize>) -> Option<Bounds> {
     let mut out = None;
+    for q in world_points(ev, placements, root) {
+        Bounds::add(&mut out, q);
+    }
+    out
+}
+
+/// The world positions of the points that outline every geometry placed under the placement `root`
+/// (vertices of meshes, corners of primitives' boxes), or of the whole world when `root` is `None`.
+pub fn world_points(ev: &Evaluation, placements: &[Placement], root: Option<usize>) -> Vec<Vec3> {
     let inside = |mut k: usize| -> bool {
         let Some(r) = root else { return true };
         loop {
@@ -93,14 +102,13 @@ pub fn bounds(ev: &Evaluation, placements: &[Placement], root: Option<usize>) ->
             }
         }
     };
+    let mut out = Vec::new();
     for (k, p) in placements.iter().enumerate() {
         let pts = local_points(ev, p.node, &p.instances);
         if pts.is_empty() || !inside(k) {
             continue;
         }
-        for q in pts {
-            Bounds::add(&mut out, math::apply(&p.world, q));
-        }
+        out.extend(pts.into_iter().map(|q| math::apply(&p.world, q)));
     }
     out
 }

@@ -193,9 +193,7 @@ pub fn one_clock(scene: &Scene) -> Scene {
         return scene.clone();
     }
     let runs: Vec<Run> = timed.iter().filter_map(|s| Run::of(scene, *s, &EvalOptions::default())).collect();
-    let finite = runs.iter().filter(|r| r.end.is_finite()).map(|r| r.end).fold(0.0f64, f64::max);
-    let looping = runs.iter().filter(|r| !r.end.is_finite()).map(|r| r.start.max(0.0) + r.cycle).fold(0.0, f64::max);
-    let length = if finite > 0.0 { finite } else { looping.max(1.0) };
+    let length = master_length(&runs);
 
     let mut out = scene.clone();
     let mut gone: Vec<NodeId> = timed.iter().copied().collect();
@@ -244,6 +242,34 @@ pub fn one_clock(scene: &Scene) -> Scene {
         out.route_channel(master, id, d.node, &d.to_field);
     }
     out
+}
+
+/// The master's cycle: the story's length (the latest stop), made long enough for every loop that never
+/// stops to complete its first cycle, then the first time after that at which all such loops that play
+/// from the start complete a whole number of cycles, so that at the master's wrap they go on seamlessly
+/// (a 0.4 s loop on a 1 s master would jump back every second). Where no such time comes within 1,000
+/// cycles of the longest loop or an hour, the longest loop alone is kept seamless.
+fn master_length(runs: &[Run]) -> f64 {
+    let finite = runs.iter().filter(|r| r.end.is_finite()).map(|r| r.end).fold(0.0f64, f64::max);
+    let endless: Vec<&Run> = runs.iter().filter(|r| !r.end.is_finite()).collect();
+    let base = endless.iter().map(|r| r.start.max(0.0) + r.cycle).fold(finite, f64::max);
+    if base <= 0.0 {
+        return 1.0;
+    }
+    // Loops that start later are not playing at the master's start: no length makes their wrap seamless.
+    let cycles: Vec<f64> = endless.iter().filter(|r| r.start <= 1e-9).map(|r| r.cycle).collect();
+    let Some(longest) = cycles.iter().copied().reduce(f64::max) else { return base };
+    let whole = |l: f64, c: f64| ((l / c) - (l / c).round()).abs() * c <= 1e-6 * l.max(1.0);
+    let first = (base / longest - 1e-9).ceil().max(1.0);
+    let mut k = first;
+    while k < first + 1000.0 && k * longest <= 3600.0 {
+        let l = k * longest;
+        if cycles.iter().all(|c| whole(l, *c)) {
+            return l;
+        }
+        k += 1.0;
+    }
+    first * longest
 }
 
 fn suffix(kind: Builtin) -> &'static str {
@@ -397,6 +423,18 @@ mod tests {
         assert_eq!(r.fraction(3.0, Side::Before), Some(1.0));
         assert_eq!(r.fraction(3.0, Side::After), Some(0.0));
         assert!((r.fraction(2.0, Side::After).unwrap() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_master_lasts_a_whole_number_of_every_loop_s_cycles() {
+        let endless = |cycle: f64| run(0.0, f64::INFINITY, cycle);
+        assert!((master_length(&[endless(0.4)]) - 0.4).abs() < 1e-12);
+        assert!((master_length(&[endless(0.4), endless(0.6)]) - 1.2).abs() < 1e-9);
+        // A story of 3 s with a 0.4 s loop: 3.2 s, so the loop wraps where it began.
+        assert!((master_length(&[run(0.0, 3.0, 1.0), endless(0.4)]) - 3.2).abs() < 1e-9);
+        assert_eq!(master_length(&[run(0.0, 2.5, 1.0)]), 2.5);
+        // A later loop cannot wrap seamlessly: the story's length serves.
+        assert_eq!(master_length(&[run(1.0, f64::INFINITY, 0.7)]), 1.7);
     }
 
     #[test]

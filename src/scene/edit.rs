@@ -138,3 +138,33 @@ pub fn set_field(scene: &mut Scene, id: NodeId, name: &str, value: FieldValue) {
         None => node.fields.push(Field { name: name.into(), value }),
     }
 }
+
+/// The clocks and interpolators that drive nothing: an interpolator none of whose events reaches a
+/// node, and a TimeSensor whose events reach nothing but such interpolators.
+pub fn idle_clocks(scene: &Scene) -> HashSet<NodeId> {
+    let reachable: Vec<NodeId> = scene.reachable();
+    let routes = scene.routes();
+    let kind = |id: NodeId| scene.node(id).builtin();
+    let interps: HashSet<NodeId> =
+        reachable.iter().copied().filter(|&id| kind(id).is_some_and(|b| b.is_interpolator())).collect();
+    let idle_interps: HashSet<NodeId> =
+        interps.iter().copied().filter(|id| !routes.iter().any(|r| r.from == *id)).collect();
+    let mut out = idle_interps.clone();
+    for id in reachable.into_iter().filter(|&id| kind(id) == Some(Builtin::TimeSensor)) {
+        let outs: Vec<NodeId> = routes.iter().filter(|r| r.from == id).map(|r| r.to).collect();
+        if !outs.is_empty() && outs.iter().all(|to| idle_interps.contains(to)) {
+            out.insert(id);
+        }
+    }
+    out
+}
+
+/// Removes the clocks and interpolators that drive nothing now and did before (`idle_before`, from
+/// [`idle_clocks`]): what a DELETE or a partly matched USE leaves behind, and nothing a file had idle of
+/// its own.
+pub fn remove_new_idle(scene: &mut Scene, idle_before: &HashSet<NodeId>) {
+    let gone: Vec<NodeId> = idle_clocks(scene).into_iter().filter(|id| !idle_before.contains(id)).collect();
+    if !gone.is_empty() {
+        remove_all(scene, &gone);
+    }
+}

@@ -64,9 +64,55 @@ pub fn apply(m: &Mat4, p: Vec3) -> Vec3 {
     m.transform_point(&nalgebra::Point3::from(p)).coords
 }
 
+/// The fields of a Transform (translation, rotation, scale, scaleOrientation; no center) whose matrix
+/// is `m`, an affine map without reflection: the polar decomposition L = R·P of its linear part, with
+/// P = SO·S·SOᵀ. `None` for a map that flattens or mirrors space, which no Transform makes.
+#[allow(clippy::type_complexity)]
+pub fn decompose(m: &Mat4) -> Option<([f32; 3], [f32; 4], [f32; 3], [f32; 4])> {
+    let l: nalgebra::Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+    if l.determinant().is_nan() || l.determinant() <= 1e-12 {
+        return None;
+    }
+    let svd = l.svd(true, true);
+    let (u, vt) = (svd.u?, svd.v_t?);
+    let mut v = vt.transpose();
+    let r = u * vt;
+    // P = V Σ Vᵀ is the same with a column of V negated: make V a rotation.
+    if v.determinant() < 0.0 {
+        v.column_mut(0).neg_mut();
+    }
+    let to_q = |x: nalgebra::Matrix3<f64>| {
+        UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(x))
+    };
+    let s = svd.singular_values;
+    let t = m.fixed_view::<3, 1>(0, 3);
+    Some((
+        [t[0] as f32, t[1] as f32, t[2] as f32],
+        rotation(&to_q(r)),
+        [s[0] as f32, s[1] as f32, s[2] as f32],
+        rotation(&to_q(v)),
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_decomposed_transform_makes_the_same_matrix() {
+        // A rotated, non-uniformly scaled frame inside another rotated one: a sheared matrix, which
+        // only a scaleOrientation can give back.
+        let inner =
+            transform_matrix([0.5, 0.0, -1.0], [0.0; 3], [1.0, 0.0, 0.0, 0.7], [2.0, 0.5, 1.0], [0.0, 0.0, 1.0, 0.0]);
+        let outer = transform_matrix([-0.75, 0.0, 0.5], [0.0; 3], [0.0, 1.0, 0.0, 2.5], [0.6; 3], [0.0, 0.0, 1.0, 0.0]);
+        for m in [Mat4::identity(), outer, outer * inner] {
+            let (t, r, s, so) = decompose(&m).unwrap();
+            let back = transform_matrix(t, [0.0; 3], r, s, so);
+            assert!((back - m).norm() < 1e-5, "{m} vs {back}");
+        }
+        let mirror = Mat4::new_nonuniform_scaling(&Vec3::new(-1.0, 1.0, 1.0));
+        assert!(decompose(&mirror).is_none());
+    }
 
     #[test]
     fn slerp_is_total_and_shortest() {
