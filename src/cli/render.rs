@@ -211,7 +211,10 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             path.windows(2).for_each(|p| w.line(p[0], p[1], Ink::Target));
             w.bounds()
         });
-        times.iter().map(|t| preview.bounds(*t, &layers)).chain(ghosts).chain(trails).fold(None, union)
+        // The scene's things, leaving out one that stands apart on its own (a kicked ball far away).
+        let scene_box = animdb::render::framing::framed(&scene, &times)
+            .or_else(|| times.iter().map(|t| preview.bounds(*t, &layers)).fold(None, union));
+        std::iter::once(scene_box).chain(ghosts).chain(trails).fold(None, union)
     };
     let mut camera = Camera { yaw, pitch, ..Camera::default() };
     if a.ortho {

@@ -6,6 +6,7 @@
 
 pub mod camera;
 pub mod cells;
+pub mod framing;
 pub mod playback;
 pub mod png;
 pub mod raster;
