@@ -239,6 +239,11 @@ enum Command {
         #[arg(long)]
         trail: Option<String>,
     },
+    /// Open the terminal application (what `animdb` alone does on a terminal), on a scene if named.
+    Tui {
+        /// A stored scene to open first.
+        scene: Option<String>,
+    },
     /// Write the sample library (VRML files and catalog) that the binary embeds.
     #[command(group(clap::ArgGroup::new("what").required(true).args(["write", "seed"])))]
     SampleDb {
@@ -254,11 +259,13 @@ enum Command {
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        // On a terminal, animdb alone is the application; piped, it explains itself.
+        None if std::io::IsTerminal::is_terminal(&std::io::stdout()) => tui(&cli.db, None),
         None => {
-            // Until the terminal UI lands, running animdb bare explains itself.
             let _ = Cli::command().print_help();
             return ExitCode::SUCCESS;
         }
+        Some(Command::Tui { scene }) => tui(&cli.db, scene),
         Some(Command::Check { files, quiet }) => files::check(&files, quiet),
         Some(Command::Fmt { file }) => files::fmt(&file),
         Some(Command::Info { file, json }) => files::info(&file, json),
@@ -361,4 +368,12 @@ pub fn run() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn tui(args: &db::DbArgs, scene: Option<String>) -> Result<ExitCode, String> {
+    let store = db::open(args)?;
+    // The `:` line's history lives beside the database.
+    let history = args.db.clone().unwrap_or_else(db::default_db_path).with_extension("history");
+    crate::tui::run(store, scene, Some(history))?;
+    Ok(ExitCode::SUCCESS)
 }

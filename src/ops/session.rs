@@ -590,20 +590,20 @@ impl<'s> Session<'s> {
                     }
                 };
                 let mut fraction = opts.contact.unwrap_or_else(|| plan.inferred_contact());
-                for _ in 0..2 {
+                // Only a loop's contact depends on where the point is.
+                let passes = if m.looping && opts.contact.is_none() { 2 } else { 0 };
+                for _ in 0..passes {
                     let k = plan.contact_frame(opts.contact, m.looping, point_at(fraction));
                     fraction = plan.fraction(k);
                 }
                 opts.target = point_at(fraction);
                 opts.contact = Some(fraction);
-                // What the result does, measured on it as written and read back.
+                // What the result does, measured on the result (evaluated as it plays, not taken from the
+                // solver); `animdb retarget`, which writes a file, measures the file read back.
                 let solve_on = |plan: &rt::Plan, opts: &rt::RetargetOptions| {
                     let r = rt::retarget_planned(&scene, m, plan, opts).map_err(|e| ExecError::Other(e.to_string()))?;
-                    let back = crate::vrml::read_str(&crate::vrml::write(&r.scene))
-                        .map_err(|e| ExecError::Other(format!("the retargeted scene does not read back: {e}")))?
-                        .scene;
                     let measured = rt::measure(
-                        &back,
+                        &r.scene,
                         &m.name,
                         (&r.end_effector, r.tip),
                         opts.target,

@@ -1,0 +1,518 @@
+//! The application's one state and its update function: keys become commands ([`super::commands`]),
+//! commands change the state, and every change a user makes to a scene is a statement of the language,
+//! shown pending in the command pane (with what it would do, from `Session::preview`) and applied by
+//! the journal when accepted.
+
+use std::cell::RefCell;
+use std::path::PathBuf;
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+use animdb::db::{SqliteStore, Store};
+use animdb::ops::ast::{Path, Statement};
+use animdb::ops::journal::Journal;
+use animdb::ops::parse_script;
+use animdb::ops::session::{Session, Value};
+use animdb::scene::Scene;
+
+use super::commands::{self, Command};
+use super::views::{database::DbView, graph::GraphView, query::QueryView, text::TextView};
+
+/// The views, in the order of their tabs: the paper's seven, then VRML text and the database.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Tab {
+    Query,
+    SceneGraph,
+    Metadata,
+    Adjust,
+    Timeline,
+    Retarget,
+    Mapping,
+    Vrml,
+    Database,
+}
+
+impl Tab {
+    pub const ALL: [Tab; 9] = [
+        Tab::Query,
+        Tab::SceneGraph,
+        Tab::Metadata,
+        Tab::Adjust,
+        Tab::Timeline,
+        Tab::Retarget,
+        Tab::Mapping,
+        Tab::Vrml,
+        Tab::Database,
+    ];
+
+    pub fn title(self) -> &'static str {
+        match self {
+            Tab::Query => "Query",
+            Tab::SceneGraph => "Scene Graph",
+            Tab::Metadata => "Metadata",
+            Tab::Adjust => "Adjust",
+            Tab::Timeline => "Timeline",
+            Tab::Retarget => "Retarget",
+            Tab::Mapping => "Mapping",
+            Tab::Vrml => "VRML",
+            Tab::Database => "Database",
+        }
+    }
+
+    fn index(self) -> usize {
+        Tab::ALL.iter().position(|t| *t == self).unwrap_or(0)
+    }
+}
+
+/// What a prompt's answer becomes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Asked {
+    /// `SAVE current TO FILE 'answer'`.
+    SaveFile,
+    /// `EXTRACT node FROM current SAVE AS answer`.
+    Extract,
+    /// `GET motion FROM current.model SAVE AS answer`.
+    Get,
+    NewScene,
+    Open,
+    /// A value for the Query view's field `k`.
+    QueryField(usize),
+    /// A search of the VRML text.
+    Search,
+}
+
+impl Asked {
+    pub fn label(self) -> &'static str {
+        match self {
+            Asked::SaveFile => "save to file",
+            Asked::Extract => "extract as",
+            Asked::Get => "get as",
+            Asked::NewScene => "new scene",
+            Asked::Open => "open scene",
+            Asked::QueryField(_) => "value",
+            Asked::Search => "search",
+        }
+    }
+}
+
+/// What the keys go to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mode {
+    Normal,
+    /// The `:` line: text, cursor (in characters), place in the history while browsing it.
+    Line {
+        text: String,
+        history_at: Option<usize>,
+    },
+    /// A one-line question (a name for EXTRACT, a path for SAVE … TO FILE).
+    Prompt {
+        text: String,
+        then: Asked,
+    },
+    Help,
+    /// Quit although the session has changes not saved.
+    ConfirmQuit,
+}
+
+/// The statement a view is building, and what it would do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pending {
+    pub statement: Statement,
+    pub outcome: Result<String, String>,
+}
+
+/// A statement the session accepted, with what it made and had to say.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Accepted {
+    pub text: String,
+    pub made: String,
+    pub notes: Vec<String>,
+}
+
+pub struct App<'s> {
+    pub store: &'s RefCell<SqliteStore>,
+    pub session: Session<'s>,
+    pub journal: Journal,
+    pub accepted: Vec<Accepted>,
+    pub tab: Tab,
+    pub mode: Mode,
+    pub pending: Option<Pending>,
+    /// The last thing to tell the user, and whether it is an error.
+    pub message: Option<(String, bool)>,
+    pub query: QueryView,
+    pub graph: GraphView,
+    pub text: TextView,
+    pub db: DbView,
+    pub history: Vec<String>,
+    history_file: Option<PathBuf>,
+    /// Statements accepted since the last SAVE.
+    pub unsaved: bool,
+    pub playing: bool,
+    pub time: f64,
+    pub yaw: f64,
+    pub quit: bool,
+    /// Something changed since the last draw.
+    pub dirty: bool,
+}
+
+impl<'s> App<'s> {
+    pub fn new(store: &'s RefCell<SqliteStore>, history_file: Option<PathBuf>) -> App<'s> {
+        let history = history_file
+            .as_ref()
+            .and_then(|p| std::fs::read_to_string(p).ok())
+            .map(|t| t.lines().map(str::to_string).collect())
+            .unwrap_or_default();
+        let mut app = App {
+            store,
+            session: Session::new(store),
+            journal: Journal::default(),
+            accepted: Vec::new(),
+            tab: Tab::Query,
+            mode: Mode::Normal,
+            pending: None,
+            message: None,
+            query: QueryView::default(),
+            graph: GraphView::default(),
+            text: TextView::default(),
+            db: DbView::default(),
+            history,
+            history_file,
+            unsaved: false,
+            playing: false,
+            time: 0.0,
+            yaw: 35f64.to_radians(),
+            quit: false,
+            dirty: true,
+        };
+        app.refresh();
+        app
+    }
+
+    /// The scene the session is working on, and its name.
+    pub fn current(&self) -> Option<(&str, &Scene)> {
+        let name = self.session.current.as_deref()?;
+        match self.session.get(name) {
+            Some(Value::Graph(g)) => Some((name, g)),
+            _ => None,
+        }
+    }
+
+    /// Everything the views show that the session or the database decide: worked out after each change.
+    pub fn refresh(&mut self) {
+        self.query.refresh(&*self.store.borrow());
+        self.db.refresh(&*self.store.borrow());
+        let current = self.current().map(|(n, s)| (n.to_string(), s.clone()));
+        self.graph.refresh(current.as_ref().map(|(n, s)| (n.as_str(), s)));
+        self.text.refresh(current.as_ref().map(|(_, s)| s));
+        self.update_pending();
+    }
+
+    /// The statement the focused view builds now, run on a copy of the session.
+    pub fn update_pending(&mut self) {
+        let st = match self.tab {
+            Tab::Query => self.query.pending(&*self.store.borrow(), self.current().map(|(n, _)| n)),
+            Tab::SceneGraph => self.graph.pending(),
+            _ => None,
+        };
+        self.pending = st.map(|statement| {
+            let outcome = self.session.preview(&statement).map(|(_, made)| made).map_err(|e| e.to_string());
+            Pending { statement, outcome }
+        });
+    }
+
+    fn say(&mut self, text: impl Into<String>, error: bool) {
+        self.message = Some((text.into(), error));
+    }
+
+    /// Runs statements typed as text (the `:` line): each in turn through the journal; the first error
+    /// stops them, located as `animdb run` locates it.
+    pub fn run_text(&mut self, text: &str) {
+        let stmts = match parse_script(text) {
+            Ok(s) => s,
+            Err(e) => {
+                let help = e.help.as_ref().map(|h| format!(" ({h})")).unwrap_or_default();
+                self.say(format!("{}:{}: expected {}, found {}{help}", e.line, e.col, e.expected, e.found), true);
+                return;
+            }
+        };
+        for st in stmts {
+            if !self.accept(st.statement) {
+                return;
+            }
+        }
+    }
+
+    /// Runs one statement for real; true if it was accepted.
+    pub fn accept(&mut self, st: Statement) -> bool {
+        let text = st.to_string();
+        // What changes nothing to keep leaves the session as saved (or not) as it was.
+        let keeps = matches!(st, Statement::Open { .. } | Statement::Query(_));
+        let saves = matches!(st, Statement::Save { .. });
+        match self.journal.run(&mut self.session, st) {
+            Ok(made) => {
+                let notes = self.session.notes.clone();
+                let said = if matches!(self.journal.done.last(), Some(Statement::Query(_))) {
+                    format!("{} results", made.lines().count())
+                } else {
+                    format!("→ {}", made.lines().next().unwrap_or(""))
+                };
+                self.say(said, false);
+                self.accepted.push(Accepted { text, made, notes });
+                self.unsaved = if saves { false } else { self.unsaved || !keeps };
+                self.refresh();
+                true
+            }
+            Err(e) => {
+                self.say(format!("{text}: {e}"), true);
+                self.update_pending();
+                false
+            }
+        }
+    }
+
+    fn undo(&mut self) {
+        match self.journal.undo(self.store) {
+            Ok(Some(s)) => {
+                self.session = s;
+                if let Some(a) = self.accepted.pop() {
+                    self.say(format!("undone: {}", a.text), false);
+                }
+                self.unsaved = !self.journal.done.is_empty();
+                self.refresh();
+            }
+            Ok(None) => self.say("nothing to undo", false),
+            Err(e) => self.say(format!("undo: {e}"), true),
+        }
+    }
+
+    fn redo(&mut self) {
+        match self.journal.redo(&mut self.session) {
+            Ok(Some(made)) => {
+                let text = self.journal.done.last().map(|s| s.to_string()).unwrap_or_default();
+                let notes = self.session.notes.clone();
+                self.say(format!("redone: {text}"), false);
+                self.accepted.push(Accepted { text, made, notes });
+                self.unsaved = true;
+                self.refresh();
+            }
+            Ok(None) => self.say("nothing to redo", false),
+            Err(e) => self.say(format!("redo: {e}"), true),
+        }
+    }
+
+    /// One key press.
+    pub fn key(&mut self, ev: KeyEvent) {
+        self.dirty = true;
+        match std::mem::replace(&mut self.mode, Mode::Normal) {
+            Mode::Normal => self.normal_key(ev),
+            Mode::Help => {}
+            Mode::ConfirmQuit => {
+                if matches!(ev.code, KeyCode::Char('y') | KeyCode::Char('q')) {
+                    self.quit = true;
+                }
+            }
+            Mode::Line { text, history_at } => self.line_key(ev, text, history_at),
+            Mode::Prompt { text, then } => self.prompt_key(ev, text, then),
+        }
+    }
+
+    fn normal_key(&mut self, ev: KeyEvent) {
+        let Some(cmd) = commands::lookup(self.tab, &ev) else { return };
+        self.message = None;
+        self.command(cmd);
+    }
+
+    /// Runs a command of the list.
+    pub fn command(&mut self, cmd: &Command) {
+        let name = cmd.name;
+        if let Some(n) = name.strip_prefix("view_").and_then(|n| n.parse::<usize>().ok()) {
+            return self.switch(Tab::ALL[n - 1]);
+        }
+        match name {
+            "quit" if self.unsaved => self.mode = Mode::ConfirmQuit,
+            "quit" => self.quit = true,
+            "help" => self.mode = Mode::Help,
+            "command_line" => self.mode = Mode::Line { text: String::new(), history_at: None },
+            "next_view" => self.switch(Tab::ALL[(self.tab.index() + 1) % Tab::ALL.len()]),
+            "previous_view" => self.switch(Tab::ALL[(self.tab.index() + Tab::ALL.len() - 1) % Tab::ALL.len()]),
+            "undo" => self.undo(),
+            "redo" => self.redo(),
+            "play" => self.playing = !self.playing,
+            "step_back" => self.time = (self.time - 1.0 / 30.0).max(0.0),
+            "step_forward" => self.time += 1.0 / 30.0,
+            "orbit_left" => self.yaw -= 15f64.to_radians(),
+            "orbit_right" => self.yaw += 15f64.to_radians(),
+            "back" => {
+                self.pending = None;
+                self.message = None;
+            }
+            "edit_field" if self.query.on_field() => {
+                let k = self.query.cursor;
+                self.mode = Mode::Prompt { text: self.query.field(k).1, then: Asked::QueryField(k) };
+            }
+            "accept" | "edit_field" => {
+                if let Some(p) = self.pending.take() {
+                    self.accept(p.statement);
+                }
+            }
+            "save_db" => {
+                if let Some((n, _)) = self.current() {
+                    let st = Statement::Save { scene: Path(vec![n.to_string()]), file: None };
+                    self.accept(st);
+                } else {
+                    self.say("no scene to save: OPEN or NEW SCENE one first", true);
+                }
+            }
+            "save_file" => self.ask(Asked::SaveFile),
+            "extract" => self.ask(Asked::Extract),
+            "get" => self.ask(Asked::Get),
+            "new_scene" => self.ask(Asked::NewScene),
+            "open" => self.ask(Asked::Open),
+            "search" => self.ask(Asked::Search),
+            _ => self.view_command(name),
+        }
+        self.update_pending();
+    }
+
+    fn ask(&mut self, then: Asked) {
+        self.mode = Mode::Prompt { text: String::new(), then };
+    }
+
+    fn view_command(&mut self, name: &str) {
+        match self.tab {
+            Tab::Query => self.query.command(name),
+            Tab::SceneGraph => self.graph.command(name),
+            Tab::Vrml => self.text.command(name),
+            Tab::Database => {
+                self.db.command(name);
+                self.db.refresh(&*self.store.borrow());
+            }
+            _ => {}
+        }
+        if self.tab == Tab::Query && matches!(name, "kind" | "clear_field") {
+            self.query.refresh(&*self.store.borrow());
+        }
+    }
+
+    fn switch(&mut self, tab: Tab) {
+        self.tab = tab;
+        self.update_pending();
+    }
+
+    fn line_key(&mut self, ev: KeyEvent, mut text: String, mut history_at: Option<usize>) {
+        match ev.code {
+            KeyCode::Esc => return,
+            KeyCode::Enter => {
+                if !text.trim().is_empty() {
+                    self.remember(&text);
+                    self.run_text(&text);
+                }
+                return;
+            }
+            KeyCode::Backspace => {
+                text.pop();
+            }
+            KeyCode::Tab => text = super::views::complete(&text, &self.names()),
+            KeyCode::Up if !self.history.is_empty() => {
+                let k = history_at.map(|k| k.saturating_sub(1)).unwrap_or(self.history.len() - 1);
+                history_at = Some(k);
+                text = self.history[k].clone();
+            }
+            KeyCode::Down => {
+                if let Some(k) = history_at {
+                    history_at = (k + 1 < self.history.len()).then_some(k + 1);
+                    text = history_at.map(|k| self.history[k].clone()).unwrap_or_default();
+                }
+            }
+            KeyCode::Char(c) if !ev.modifiers.contains(KeyModifiers::CONTROL) => text.push(c),
+            _ => {}
+        }
+        self.mode = Mode::Line { text, history_at };
+    }
+
+    fn prompt_key(&mut self, ev: KeyEvent, mut text: String, then: Asked) {
+        match ev.code {
+            KeyCode::Esc => return,
+            KeyCode::Enter => {
+                self.answer(then, text.trim());
+                self.update_pending();
+                return;
+            }
+            KeyCode::Backspace => {
+                text.pop();
+            }
+            KeyCode::Char(c) if !ev.modifiers.contains(KeyModifiers::CONTROL) => text.push(c),
+            _ => {}
+        }
+        self.mode = Mode::Prompt { text, then };
+    }
+
+    fn answer(&mut self, asked: Asked, text: &str) {
+        let name = |t: &str| Path(t.split('.').map(str::to_string).collect());
+        let current = self.current().map(|(n, _)| Path(vec![n.to_string()]));
+        let st = match asked {
+            Asked::QueryField(k) => {
+                self.query.set_field(k, text);
+                self.query.refresh(&*self.store.borrow());
+                return;
+            }
+            Asked::Search => return self.text.search(text),
+            _ if text.is_empty() => return self.say(format!("{}: give a name", asked.label()), true),
+            Asked::SaveFile => current.map(|scene| Statement::Save { scene, file: Some(text.to_string()) }),
+            Asked::Extract => self.graph.extract(text),
+            Asked::Get => self.graph.get(text),
+            Asked::NewScene => Some(Statement::NewScene { name: name(text) }),
+            Asked::Open => Some(Statement::Open { scene: name(text) }),
+        };
+        match st {
+            Some(st) => {
+                self.accept(st);
+            }
+            None => self.say(format!("{}: select a node of a scene first", asked.label()), true),
+        }
+    }
+
+    fn remember(&mut self, text: &str) {
+        if self.history.last().map(String::as_str) != Some(text) {
+            self.history.push(text.to_string());
+        }
+        if let Some(p) = &self.history_file {
+            let keep = &self.history[self.history.len().saturating_sub(500)..];
+            if let Some(dir) = p.parent() {
+                let _ = std::fs::create_dir_all(dir);
+            }
+            let _ = std::fs::write(p, keep.join("\n") + "\n");
+        }
+    }
+
+    /// The names a statement may use here: keywords, database objects, session results, the current
+    /// scene's nodes and motions.
+    pub fn names(&self) -> Vec<String> {
+        let mut out: Vec<String> = animdb::ops::KEYWORDS.iter().map(|k| k.to_string()).collect();
+        out.extend(self.store.borrow().list(None).unwrap_or_default().into_iter().map(|o| o.name));
+        out.extend(self.session.results.iter().map(|(n, _)| n.clone()));
+        if let Some((_, s)) = self.current() {
+            out.extend(s.def_index().keys().map(|k| k.to_string()));
+            out.extend(animdb::scene::motion::motions(s).into_iter().map(|m| m.name));
+        }
+        out.sort();
+        out.dedup();
+        out
+    }
+
+    /// A frame of playback: the clock moves on.
+    pub fn tick(&mut self, dt: f64) {
+        if self.playing {
+            self.time += dt;
+            let end = self
+                .current()
+                .and_then(|(_, s)| animdb::render::playback::span(s, &Default::default()))
+                .map(|(_, end)| end)
+                .unwrap_or(1.0);
+            if self.time > end {
+                self.time = 0.0;
+            }
+            self.dirty = true;
+        }
+    }
+}

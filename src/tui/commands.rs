@@ -1,0 +1,156 @@
+//! The application's commands, each listed once: its name, default keys, where it applies and a line
+//! of help. The status bar, the `?` help and the key lookup all read this list, so nothing about a key
+//! is written twice (gitui's way).
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+use super::app::Tab;
+
+/// Where a command applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    /// In every view.
+    Global,
+    /// In one view.
+    View(Tab),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Command {
+    pub name: &'static str,
+    /// Keys as written in the help and a keymap: `q`, `?`, `Enter`, `Esc`, `Tab`, `BackTab`, `Space`,
+    /// `Up`, `Down`, `PageUp`, `PageDown`, `C-r` (Ctrl), one character otherwise.
+    pub keys: &'static [&'static str],
+    pub scope: Scope,
+    pub help: &'static str,
+    /// Shown in the status bar (the others only in `?`).
+    pub status: bool,
+}
+
+const fn global(name: &'static str, keys: &'static [&'static str], help: &'static str, status: bool) -> Command {
+    Command { name, keys, scope: Scope::Global, help, status }
+}
+
+const fn view(tab: Tab, name: &'static str, keys: &'static [&'static str], help: &'static str) -> Command {
+    Command { name, keys, scope: Scope::View(tab), help, status: true }
+}
+
+pub const COMMANDS: &[Command] = &[
+    view(Tab::Query, "edit_field", &["Enter"], "edit the field / use the result (INSERT, GET)"),
+    view(Tab::Query, "kind", &["m"], "query models, motions or scenes"),
+    view(Tab::Query, "clear_field", &["x"], "clear the field"),
+    view(Tab::SceneGraph, "delete", &["d"], "DELETE the node"),
+    view(Tab::SceneGraph, "extract", &["e"], "EXTRACT the node as a model (asks a name)"),
+    view(Tab::SceneGraph, "get", &["g"], "GET the motion (asks a name)"),
+    view(Tab::SceneGraph, "disregard", &["D"], "DISREGARD the motion"),
+    view(Tab::SceneGraph, "new_scene", &["n"], "NEW SCENE (asks a name)"),
+    view(Tab::SceneGraph, "open", &["o"], "OPEN a stored scene (asks its name)"),
+    view(Tab::Vrml, "search", &["/"], "search the text"),
+    view(Tab::Vrml, "next_match", &["n"], "next match"),
+    view(Tab::Vrml, "save_file", &["w"], "SAVE … TO FILE (asks a path)"),
+    view(Tab::Database, "kind_filter", &["m"], "show scenes, models, motions or all"),
+    view(Tab::Database, "save_db", &["W"], "SAVE the current scene TO DATABASE"),
+    global("accept", &["Enter"], "accept the pending statement", false),
+    global("back", &["Esc"], "back out: close, cancel, discard the pending statement", false),
+    global("up", &["k", "Up"], "move up", false),
+    global("down", &["j", "Down"], "move down", false),
+    global("page_up", &["PageUp"], "a page up", false),
+    global("page_down", &["PageDown"], "a page down", false),
+    global("next_view", &["Tab"], "next view", false),
+    global("previous_view", &["BackTab"], "previous view", false),
+    global("view_1", &["1"], "Query", false),
+    global("view_2", &["2"], "Scene Graph", false),
+    global("view_3", &["3"], "Model Metadata", false),
+    global("view_4", &["4"], "Motion Adjustment", false),
+    global("view_5", &["5"], "Timeline", false),
+    global("view_6", &["6"], "Retarget", false),
+    global("view_7", &["7"], "Motion Mapping", false),
+    global("view_8", &["8"], "VRML Text", false),
+    global("view_9", &["9"], "Database", false),
+    global("command_line", &[":"], "type statements of the language", true),
+    global("undo", &["u"], "undo the last statement", true),
+    global("redo", &["C-r"], "redo", false),
+    global("play", &["Space"], "play / pause the preview", true),
+    global("step_back", &["["], "a frame back", false),
+    global("step_forward", &["]"], "a frame on", false),
+    global("orbit_left", &["<"], "turn the camera left", false),
+    global("orbit_right", &[">"], "turn the camera right", false),
+    global("help", &["?"], "all the keys", true),
+    global("quit", &["q"], "quit (asks when there are unsaved changes)", true),
+];
+
+/// Whether `key` (as written in [`Command::keys`]) is the key event `ev`.
+pub fn matches(key: &str, ev: &KeyEvent) -> bool {
+    let ctrl = ev.modifiers.contains(KeyModifiers::CONTROL);
+    if let Some(c) = key.strip_prefix("C-") {
+        return ctrl && matches!(ev.code, KeyCode::Char(k) if c.chars().eq(std::iter::once(k)));
+    }
+    if ctrl {
+        return false;
+    }
+    match (key, ev.code) {
+        ("Enter", KeyCode::Enter)
+        | ("Esc", KeyCode::Esc)
+        | ("Tab", KeyCode::Tab)
+        | ("BackTab", KeyCode::BackTab)
+        | ("Up", KeyCode::Up)
+        | ("Down", KeyCode::Down)
+        | ("PageUp", KeyCode::PageUp)
+        | ("PageDown", KeyCode::PageDown)
+        | ("Space", KeyCode::Char(' ')) => true,
+        (k, KeyCode::Char(c)) => k.chars().eq(std::iter::once(c)),
+        _ => false,
+    }
+}
+
+/// The command a key runs in `tab`: the view's own first, then the global ones.
+pub fn lookup(tab: Tab, ev: &KeyEvent) -> Option<&'static Command> {
+    let hit = |c: &&Command| c.keys.iter().any(|k| matches(k, ev));
+    COMMANDS
+        .iter()
+        .filter(|c| c.scope == Scope::View(tab))
+        .find(hit)
+        .or_else(|| COMMANDS.iter().filter(|c| c.scope == Scope::Global).find(hit))
+}
+
+/// The commands of the status bar in `tab`: the view's, then the global ones marked for it.
+pub fn status(tab: Tab) -> impl Iterator<Item = &'static Command> {
+    let own = COMMANDS.iter().filter(move |c| c.scope == Scope::View(tab));
+    own.chain(COMMANDS.iter().filter(|c| c.scope == Scope::Global && c.status))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_key_runs_two_commands_in_one_place() {
+        for tab in Tab::ALL {
+            let mut seen: Vec<(&str, &str)> = Vec::new();
+            for c in COMMANDS.iter().filter(|c| c.scope == Scope::View(tab)) {
+                for k in c.keys {
+                    assert!(!seen.iter().any(|(s, _)| s == k), "{k} is bound twice in {tab:?}");
+                    seen.push((k, c.name));
+                }
+            }
+        }
+        let globals: Vec<&str> =
+            COMMANDS.iter().filter(|c| c.scope == Scope::Global).flat_map(|c| c.keys.iter().copied()).collect();
+        let mut sorted = globals.clone();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), globals.len(), "a global key is bound twice");
+    }
+
+    #[test]
+    fn keys_are_found_by_view_then_globally() {
+        let key = |c| KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE);
+        assert_eq!(lookup(Tab::SceneGraph, &key('d')).unwrap().name, "delete");
+        assert_eq!(lookup(Tab::Query, &key('d')), None);
+        assert_eq!(lookup(Tab::Vrml, &key('n')).unwrap().name, "next_match");
+        assert_eq!(lookup(Tab::SceneGraph, &key('n')).unwrap().name, "new_scene");
+        assert_eq!(lookup(Tab::Query, &key('q')).unwrap().name, "quit");
+        let ctrl_r = KeyEvent::new(KeyCode::Char('r'), KeyModifiers::CONTROL);
+        assert_eq!(lookup(Tab::Query, &ctrl_r).unwrap().name, "redo");
+    }
+}

@@ -1,0 +1,330 @@
+//! Drawing: reads the state and writes nothing back. The frame (tabs, the focused view beside the
+//! preview, the command pane, the status bar), one function a view, and the popups.
+
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Direction, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Borders, Clear, List, ListItem, ListState, Paragraph, Tabs, Wrap};
+
+use super::app::{App, Mode, Tab};
+use super::commands::{self, COMMANDS, Scope};
+
+const ACCENT: Color = Color::Cyan;
+const PENDING: Color = Color::Yellow;
+const ERROR: Color = Color::LightRed;
+const DIM: Color = Color::DarkGray;
+
+/// The smallest terminal the layout fits in.
+pub const MIN: (u16, u16) = (60, 16);
+
+pub fn draw(f: &mut Frame, app: &mut App) {
+    let area = f.area();
+    if area.width < MIN.0 || area.height < MIN.1 {
+        let msg = format!(
+            "animdb needs a terminal of at least {}×{} (this one is {}×{})",
+            MIN.0, MIN.1, area.width, area.height
+        );
+        f.render_widget(Paragraph::new(msg).wrap(Wrap { trim: true }), area);
+        return;
+    }
+    let pane_h = if area.height >= 40 { 9 } else { 5 };
+    let rows = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([Constraint::Length(1), Constraint::Min(5), Constraint::Length(pane_h), Constraint::Length(1)])
+        .split(area);
+    tabs(f, app, rows[0]);
+    // Wide: the view and the preview side by side; narrow: the view alone above the command pane.
+    let (view_area, preview_area) = if area.width >= 120 {
+        let cols = Layout::default()
+            .direction(Direction::Horizontal)
+            .constraints([Constraint::Percentage(55), Constraint::Percentage(45)])
+            .split(rows[1]);
+        (cols[0], Some(cols[1]))
+    } else {
+        (rows[1], None)
+    };
+    match app.tab {
+        Tab::Query => query(f, app, view_area),
+        Tab::SceneGraph => graph(f, app, view_area),
+        Tab::Vrml => vrml(f, app, view_area),
+        Tab::Database => database(f, app, view_area),
+        other => coming(f, other, view_area),
+    }
+    if let Some(p) = preview_area {
+        super::preview::draw(f, app, p);
+    }
+    command_pane(f, app, rows[2]);
+    status(f, app, rows[3]);
+    match &app.mode {
+        Mode::Help => help(f, app, area),
+        Mode::ConfirmQuit => {
+            popup(f, area, "Quit?", "The session has statements not saved (W: SAVE … TO DATABASE). Quit anyway? y / n")
+        }
+        _ => {}
+    }
+}
+
+fn tabs(f: &mut Frame, app: &App, area: Rect) {
+    let titles: Vec<Line> =
+        Tab::ALL.iter().enumerate().map(|(k, t)| Line::from(format!("{} {}", k + 1, t.title()))).collect();
+    let selected = Tab::ALL.iter().position(|t| *t == app.tab).unwrap_or(0);
+    let tabs = Tabs::new(titles)
+        .select(selected)
+        .highlight_style(Style::default().fg(ACCENT).add_modifier(Modifier::BOLD | Modifier::REVERSED))
+        .divider("│");
+    f.render_widget(tabs, area);
+}
+
+fn block(title: &str) -> Block<'_> {
+    Block::default().borders(Borders::ALL).title(title).border_style(Style::default().fg(DIM))
+}
+
+fn selected_style() -> Style {
+    Style::default().add_modifier(Modifier::REVERSED)
+}
+
+fn query(f: &mut Frame, app: &App, area: Rect) {
+    let q = &app.query;
+    let n = super::views::query::QueryView::fields();
+    let parts = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([Constraint::Length(n as u16 + 2), Constraint::Min(3)])
+        .split(area);
+    let form: Vec<ListItem> = (0..n)
+        .map(|k| {
+            let (label, value) = q.field(k);
+            let shown = match (&app.mode, k == q.cursor) {
+                (Mode::Prompt { text, then: super::app::Asked::QueryField(_) }, true) => format!("{text}▏"),
+                _ => value,
+            };
+            ListItem::new(Line::from(vec![
+                Span::styled(format!("{label:>18}  "), Style::default().fg(DIM)),
+                Span::raw(shown),
+            ]))
+        })
+        .collect();
+    let mut state = ListState::default().with_selected((q.cursor < n).then_some(q.cursor));
+    f.render_stateful_widget(
+        List::new(form).block(block("Query: conditions")).highlight_style(selected_style()),
+        parts[0],
+        &mut state,
+    );
+    let title = match &q.error {
+        Some(e) => format!("Results: {e}"),
+        None => format!("Results: {} ranked", q.hits.len()),
+    };
+    let hits: Vec<ListItem> = q
+        .hits
+        .iter()
+        .map(|h| {
+            let inside = h.scene.as_ref().map(|s| format!("  in {s}")).unwrap_or_default();
+            ListItem::new(format!("{:.3}  {:<6} {}{inside}", h.score, h.object.kind.as_str(), h.object.name))
+        })
+        .collect();
+    let mut state = ListState::default().with_selected(q.cursor.checked_sub(n));
+    f.render_stateful_widget(
+        List::new(hits).block(block(&title)).highlight_style(selected_style()),
+        parts[1],
+        &mut state,
+    );
+}
+
+fn graph(f: &mut Frame, app: &App, area: Rect) {
+    let g = &app.graph;
+    let title = match &g.scene {
+        Some(s) => format!("Scene Graph: {s}"),
+        None => "Scene Graph: no scene yet (n: NEW SCENE, o: OPEN, or INSERT from the Query view)".into(),
+    };
+    let items: Vec<ListItem> =
+        g.rows.iter().map(|r| ListItem::new(format!("{}{}", "  ".repeat(r.depth), r.label))).collect();
+    let mut state = ListState::default().with_selected((!g.rows.is_empty()).then_some(g.cursor));
+    f.render_stateful_widget(List::new(items).block(block(&title)).highlight_style(selected_style()), area, &mut state);
+}
+
+fn vrml(f: &mut Frame, app: &mut App, area: Rect) {
+    let t = &mut app.text;
+    t.page = area.height.saturating_sub(2) as usize;
+    let keyword = Style::default().fg(ACCENT);
+    let lines: Vec<Line> = t
+        .lines
+        .iter()
+        .skip(t.top)
+        .take(t.page)
+        .map(|l| {
+            // Colour by token: node types and keywords (capitalised words, DEF, USE, ROUTE, TO), the rest plain.
+            let mut spans = Vec::new();
+            for (k, w) in l.split(' ').enumerate() {
+                if k > 0 {
+                    spans.push(Span::raw(" "));
+                }
+                let hit = t.search.as_deref().is_some_and(|s| !s.is_empty() && w.contains(s));
+                let style = if hit {
+                    Style::default().fg(Color::Black).bg(PENDING)
+                } else if matches!(w, "DEF" | "USE" | "ROUTE" | "TO" | "PROTO" | "IS")
+                    || w.starts_with(char::is_uppercase)
+                {
+                    keyword
+                } else if w.starts_with('#') {
+                    Style::default().fg(DIM)
+                } else {
+                    Style::default()
+                };
+                spans.push(Span::styled(w.to_string(), style));
+            }
+            Line::from(spans)
+        })
+        .collect();
+    let title = format!("VRML Text: line {} of {}", (t.top + 1).min(t.lines.len()), t.lines.len());
+    f.render_widget(Paragraph::new(lines).block(block(&title)), area);
+}
+
+fn database(f: &mut Frame, app: &App, area: Rect) {
+    let d = &app.db;
+    let cols = Layout::default()
+        .direction(Direction::Horizontal)
+        .constraints([Constraint::Percentage(45), Constraint::Percentage(55)])
+        .split(area);
+    let kind = d.kind.map(|k| k.as_str()).unwrap_or("all");
+    let items: Vec<ListItem> =
+        d.objects.iter().map(|o| ListItem::new(format!("{:<6} {} v{}", o.kind.as_str(), o.name, o.version))).collect();
+    let mut state = ListState::default().with_selected((!d.objects.is_empty()).then_some(d.cursor));
+    f.render_stateful_widget(
+        List::new(items)
+            .block(block(&format!("Database: {} {kind}", d.objects.len())))
+            .highlight_style(selected_style()),
+        cols[0],
+        &mut state,
+    );
+    let mut lines: Vec<Line> = Vec::new();
+    if let Some(o) = &d.detail {
+        lines.push(Line::styled(
+            format!("{} {} (version {} of {})", o.info.kind.as_str(), o.info.name, o.info.version, d.history.len()),
+            Style::default().add_modifier(Modifier::BOLD),
+        ));
+        for m in &o.meta {
+            let origin = match m.origin {
+                animdb::db::Origin::Own => "own",
+                animdb::db::Origin::Derived => "derived",
+                animdb::db::Origin::Propagated => "carried up",
+            };
+            lines.push(Line::from(vec![
+                Span::raw(format!("  {:<12} {:<22}", m.key, m.text)),
+                Span::styled(origin, Style::default().fg(DIM)),
+            ]));
+        }
+        if !o.children.is_empty() {
+            lines.push(Line::raw(format!(
+                "holds: {}",
+                o.children.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+            )));
+        }
+        if !o.parents.is_empty() {
+            lines.push(Line::raw(format!(
+                "in: {}",
+                o.parents.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+            )));
+        }
+    }
+    f.render_widget(Paragraph::new(lines).block(block("Metadata")).wrap(Wrap { trim: false }), cols[1]);
+}
+
+fn coming(f: &mut Frame, tab: Tab, area: Rect) {
+    let text =
+        format!("The {} view comes in the next release; its statements can be typed at the : line now.", tab.title());
+    f.render_widget(Paragraph::new(text).block(block(tab.title())).wrap(Wrap { trim: true }), area);
+}
+
+/// The paper's Operation Generator made visible: the accepted statements, numbered as the journal has
+/// them, and the pending one, with what it would do.
+fn command_pane(f: &mut Frame, app: &App, area: Rect) {
+    let inner_h = area.height.saturating_sub(2) as usize;
+    let mut lines: Vec<Line> = Vec::new();
+    for (k, a) in app.accepted.iter().enumerate() {
+        let note = a.notes.first().map(|n| format!("   → {n}")).unwrap_or_default();
+        lines.push(Line::from(vec![
+            Span::styled(format!("{:>3} ", k + 1), Style::default().fg(DIM)),
+            Span::raw(a.text.clone()),
+            Span::styled(note, Style::default().fg(DIM)),
+        ]));
+    }
+    if let Some(p) = &app.pending {
+        let (tail, style) = match &p.outcome {
+            Ok(made) => {
+                (format!("   (Enter: accept → {})", made.lines().next().unwrap_or("")), Style::default().fg(DIM))
+            }
+            Err(e) => (format!("   error: {e}"), Style::default().fg(ERROR)),
+        };
+        lines.push(Line::from(vec![
+            Span::styled(format!("  ▸ {}", p.statement), Style::default().fg(PENDING)),
+            Span::styled(tail, style),
+        ]));
+    }
+    let mut bottom = match &app.mode {
+        Mode::Line { text, .. } => {
+            Some(Line::from(vec![Span::styled(":", Style::default().fg(ACCENT)), Span::raw(format!("{text}▏"))]))
+        }
+        Mode::Prompt { text, then } if !matches!(then, super::app::Asked::QueryField(_)) => {
+            Some(Line::from(format!("{}: {text}▏", then.label())))
+        }
+        _ => None,
+    };
+    if bottom.is_none()
+        && let Some((m, err)) = &app.message
+    {
+        bottom = Some(Line::styled(m.clone(), Style::default().fg(if *err { ERROR } else { DIM })));
+    }
+    let room = inner_h.saturating_sub(usize::from(bottom.is_some()));
+    let skip = lines.len().saturating_sub(room);
+    let mut shown: Vec<Line> = lines.into_iter().skip(skip).collect();
+    shown.extend(bottom);
+    f.render_widget(Paragraph::new(shown).block(block("Commands")), area);
+}
+
+/// The focused view's keys, from the command list, and the session's state.
+fn status(f: &mut Frame, app: &App, area: Rect) {
+    let scene = match app.current() {
+        Some((n, _)) => format!("{n}{}", if app.unsaved { "*" } else { "" }),
+        None => "no scene".into(),
+    };
+    let mut spans =
+        vec![Span::styled(format!(" {scene} "), Style::default().fg(Color::Black).bg(ACCENT)), Span::raw(" ")];
+    for c in commands::status(app.tab) {
+        spans.push(Span::styled(c.keys[0].to_string(), Style::default().fg(ACCENT)));
+        spans.push(Span::raw(format!(" {}  ", short(c.help))));
+    }
+    f.render_widget(Paragraph::new(Line::from(spans)), area);
+}
+
+/// A help line's first words, for the status bar.
+fn short(help: &str) -> &str {
+    help.split([' ', '(', ':']).next().unwrap_or(help)
+}
+
+fn help(f: &mut Frame, app: &App, area: Rect) {
+    let mut lines: Vec<Line> = Vec::new();
+    let show = |lines: &mut Vec<Line>, scope: Scope| {
+        for c in COMMANDS.iter().filter(|c| c.scope == scope) {
+            lines.push(Line::from(vec![
+                Span::styled(format!("{:>14}  ", c.keys.join(" ")), Style::default().fg(ACCENT)),
+                Span::raw(c.help),
+            ]));
+        }
+    };
+    lines.push(Line::styled(format!("{} view", app.tab.title()), Style::default().add_modifier(Modifier::BOLD)));
+    show(&mut lines, Scope::View(app.tab));
+    lines.push(Line::styled("everywhere", Style::default().add_modifier(Modifier::BOLD)));
+    show(&mut lines, Scope::Global);
+    let w = area.width.min(72);
+    let h = (lines.len() as u16 + 2).min(area.height);
+    let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
+    f.render_widget(Clear, r);
+    f.render_widget(Paragraph::new(lines).block(block("Keys (any key closes)")), r);
+}
+
+fn popup(f: &mut Frame, area: Rect, title: &str, text: &str) {
+    let w = area.width.min(60);
+    let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + area.height / 2 - 2, width: w, height: 4 };
+    f.render_widget(Clear, r);
+    f.render_widget(Paragraph::new(text).wrap(Wrap { trim: true }).block(block(title)), r);
+}

@@ -1,0 +1,68 @@
+//! The terminal application (ratatui on crossterm): one state ([`app::App`]), commands from keys
+//! ([`commands`], the one list that the status bar, the help and the key lookup read), an update
+//! function ([`app::App::key`]), and a draw function a view ([`draw`]). It draws only when something
+//! changed or while playing, so an idle application uses no CPU. Everything a user does to a scene is a
+//! statement of the language, run by the engine's session and journal.
+
+pub mod app;
+pub mod commands;
+mod draw;
+mod preview;
+mod views;
+
+use std::cell::RefCell;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use crossterm::event::{self, Event, KeyEventKind};
+
+use animdb::db::SqliteStore;
+
+/// Frames a second while playing.
+const FPS: f64 = 24.0;
+
+/// Runs the application on `store` until the user quits, opening `scene` first if given.
+pub fn run(store: SqliteStore, scene: Option<String>, history: Option<PathBuf>) -> Result<(), String> {
+    let store = RefCell::new(store);
+    let mut app = app::App::new(&store, history);
+    if let Some(s) = scene {
+        app.run_text(&format!("OPEN {s}"));
+        app.tab = app::Tab::SceneGraph;
+    }
+    // ratatui::init enters raw mode and the alternate screen, and restores the terminal on a panic
+    // before the panic is printed.
+    let mut terminal = ratatui::init();
+    let result = event_loop(&mut terminal, &mut app);
+    ratatui::restore();
+    result
+}
+
+fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Result<(), String> {
+    let frame = Duration::from_secs_f64(1.0 / FPS);
+    let mut last = Instant::now();
+    while !app.quit {
+        if app.dirty {
+            terminal.draw(|f| draw::draw(f, app)).map_err(|e| format!("error: drawing: {e}"))?;
+            app.dirty = false;
+        }
+        // Idle, the loop sleeps until a key; playing, it wakes for the next frame.
+        let wait = if app.playing { frame.saturating_sub(last.elapsed()) } else { Duration::from_secs(3600) };
+        if event::poll(wait).map_err(|e| format!("error: reading the terminal: {e}"))? {
+            match event::read().map_err(|e| format!("error: reading the terminal: {e}"))? {
+                Event::Key(k) if k.kind != KeyEventKind::Release => app.key(k),
+                Event::Resize(..) => app.dirty = true,
+                _ => {}
+            }
+        }
+        if app.playing && last.elapsed() >= frame {
+            app.tick(last.elapsed().as_secs_f64());
+            last = Instant::now();
+        } else if !app.playing {
+            last = Instant::now();
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,174 @@
+//! The whole application drawn on ratatui's TestBackend, on the sample library, at 80×24 and 160×48:
+//! each view, and the keys that make statements.
+
+use std::cell::RefCell;
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+
+use super::app::{App, Tab};
+
+fn store(dir: &tempfile::TempDir) -> RefCell<animdb::db::SqliteStore> {
+    let mut s = animdb::db::SqliteStore::open(&dir.path().join("t.db"), true).unwrap();
+    animdb::sample::seed(&mut s).unwrap();
+    RefCell::new(s)
+}
+
+fn screen(app: &mut App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| super::draw::draw(f, app)).unwrap();
+    let buf = t.backend().buffer();
+    let mut out = String::new();
+    for y in 0..h {
+        for x in 0..w {
+            out.push_str(buf[(x, y)].symbol());
+        }
+        out.push('\n');
+    }
+    out
+}
+
+fn keys(app: &mut App, text: &str) {
+    for c in text.chars() {
+        let code = match c {
+            '\n' => KeyCode::Enter,
+            '\u{1b}' => KeyCode::Esc,
+            '\t' => KeyCode::Tab,
+            c => KeyCode::Char(c),
+        };
+        app.key(KeyEvent::new(code, KeyModifiers::NONE));
+    }
+}
+
+#[test]
+fn every_view_at_two_sizes() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    app.run_text("OPEN Dog_Wagging");
+    for (k, tab) in Tab::ALL.iter().enumerate() {
+        app.tab = *tab;
+        app.update_pending();
+        for (w, h) in [(80, 24), (160, 48)] {
+            insta::assert_snapshot!(
+                format!("view_{}_{}_{w}x{h}", k + 1, tab.title().replace(' ', "_")),
+                screen(&mut app, w, h)
+            );
+        }
+    }
+}
+
+#[test]
+fn the_help_and_a_terminal_too_small() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    keys(&mut app, "?");
+    insta::assert_snapshot!("help_80x24", screen(&mut app, 80, 24));
+    let small = screen(&mut app, 40, 10);
+    assert!(small.contains("needs a terminal of at least"), "{small}");
+}
+
+#[test]
+fn statements_made_by_keys_are_the_ones_typed() {
+    // Table 3, lines 1, 2, 4 and 6, by keystrokes in the Query and Scene Graph views.
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut by_keys = App::new(&db, None);
+    // Scene Graph: open Maggie_on_sofa, select the sofa, DELETE … SAVE AS is typed at the : line for
+    // now; DELETE in place is a key.
+    keys(&mut by_keys, "2o");
+    keys(&mut by_keys, "Maggie_on_sofa\n");
+    assert_eq!(by_keys.current().map(|(n, _)| n.to_string()), Some("Maggie_on_sofa".into()));
+    let sofa = by_keys.graph.rows.iter().position(|r| r.name.as_deref() == Some("sofa")).unwrap();
+    for _ in 0..sofa {
+        keys(&mut by_keys, "j");
+    }
+    keys(&mut by_keys, "d");
+    assert_eq!(
+        by_keys.pending.as_ref().map(|p| p.statement.to_string()),
+        Some("DELETE sofa FROM Maggie_on_sofa".into())
+    );
+    keys(&mut by_keys, "\n");
+    // Query: models whose category is furniture; the bed goes in at ROOT.
+    keys(&mut by_keys, "1\nfurniture\n");
+    let bed = by_keys.query.hits.iter().position(|h| h.object.name == "bed").expect("the bed is found");
+    for _ in 0..(super::views::query::QueryView::fields() - 1 + bed) {
+        keys(&mut by_keys, "j");
+    }
+    let p = by_keys.pending.clone().unwrap_or_else(|| {
+        panic!(
+            "no pending INSERT: cursor {} of {} hits, {:?}",
+            by_keys.query.cursor,
+            by_keys.query.hits.len(),
+            by_keys.message
+        )
+    });
+    assert_eq!(p.statement.to_string(), "INSERT bed TO Maggie_on_sofa PARENT ROOT");
+    keys(&mut by_keys, "\n");
+    let texts: Vec<String> = by_keys.accepted.iter().map(|a| a.text.clone()).collect();
+    assert_eq!(
+        texts,
+        ["OPEN Maggie_on_sofa", "DELETE sofa FROM Maggie_on_sofa", "INSERT bed TO Maggie_on_sofa PARENT ROOT"]
+    );
+    // The same statements typed at the : line make the same scene.
+    let mut typed = App::new(&db, None);
+    keys(
+        &mut typed,
+        ":OPEN Maggie_on_sofa; DELETE sofa FROM Maggie_on_sofa; INSERT bed TO Maggie_on_sofa PARENT ROOT\n",
+    );
+    let vrml = |a: &App| animdb::ops::generate::vrml(a.current().unwrap().1);
+    assert_eq!(vrml(&by_keys), vrml(&typed));
+    // Undo takes the last back.
+    keys(&mut typed, "u");
+    assert_eq!(typed.accepted.len(), 2);
+    assert!(typed.unsaved);
+}
+
+#[test]
+fn a_failing_statement_says_where_and_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    keys(&mut app, ":DELETE sofa FROM Nosuch\n");
+    let (m, err) = app.message.clone().unwrap();
+    assert!(err && m.contains("Nosuch"), "{m}");
+    assert!(app.accepted.is_empty());
+    keys(&mut app, ":CROP walking BI 50\n");
+    assert!(app.message.clone().unwrap().0.starts_with("1:14: expected"), "{:?}", app.message);
+}
+
+#[test]
+fn the_line_completes_and_remembers() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let hist = dir.path().join("history");
+    let mut app = App::new(&db, Some(hist.clone()));
+    keys(&mut app, ":OPEN Maggie_on_s\t");
+    assert!(
+        matches!(&app.mode, super::app::Mode::Line { text, .. } if text == "OPEN Maggie_on_sofa "),
+        "{:?}",
+        app.mode
+    );
+    keys(&mut app, "\n");
+    assert_eq!(std::fs::read_to_string(&hist).unwrap(), "OPEN Maggie_on_sofa \n");
+    let mut again = App::new(&db, Some(hist));
+    keys(&mut again, ":");
+    again.key(KeyEvent::new(KeyCode::Up, KeyModifiers::NONE));
+    assert!(matches!(&again.mode, super::app::Mode::Line { text, .. } if text == "OPEN Maggie_on_sofa "));
+}
+
+#[test]
+fn quit_asks_when_there_are_unsaved_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    keys(&mut app, ":NEW SCENE s\n");
+    keys(&mut app, "q");
+    assert!(!app.quit && app.mode == super::app::Mode::ConfirmQuit);
+    keys(&mut app, "n");
+    assert!(!app.quit);
+    keys(&mut app, "qy");
+    assert!(app.quit);
+}

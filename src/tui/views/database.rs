@@ -1,0 +1,48 @@
+//! The Database view (Table 1 task 24, and inspecting the library's metadata): the stored objects by
+//! kind, and the selected one's metadata (own, derived, carried up), what it contains and is part of,
+//! and its versions.
+
+use animdb::db::{Kind, Object, ObjectInfo, Store};
+
+#[derive(Default)]
+pub struct DbView {
+    /// None: every kind.
+    pub kind: Option<Kind>,
+    pub objects: Vec<ObjectInfo>,
+    pub cursor: usize,
+    pub detail: Option<Object>,
+    pub history: Vec<ObjectInfo>,
+}
+
+impl DbView {
+    pub fn refresh(&mut self, store: &dyn Store) {
+        self.objects = store.list(self.kind).unwrap_or_default();
+        self.cursor = self.cursor.min(self.objects.len().saturating_sub(1));
+        let sel = self.objects.get(self.cursor);
+        self.detail = sel.and_then(|o| store.load(o.id).ok()).map(|mut o| {
+            o.vrml.clear();
+            o
+        });
+        self.history = sel.and_then(|o| store.history(o.kind, &o.name).ok()).unwrap_or_default();
+    }
+
+    pub fn command(&mut self, name: &str) {
+        let last = self.objects.len().saturating_sub(1);
+        match name {
+            "up" => self.cursor = self.cursor.saturating_sub(1),
+            "down" => self.cursor = (self.cursor + 1).min(last),
+            "page_up" => self.cursor = self.cursor.saturating_sub(10),
+            "page_down" => self.cursor = (self.cursor + 10).min(last),
+            "kind_filter" => {
+                self.kind = match self.kind {
+                    None => Some(Kind::Scene),
+                    Some(Kind::Scene) => Some(Kind::Model),
+                    Some(Kind::Model) => Some(Kind::Motion),
+                    Some(Kind::Motion) => None,
+                };
+                self.cursor = 0;
+            }
+            _ => {}
+        }
+    }
+}

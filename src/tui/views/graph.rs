@@ -1,0 +1,175 @@
+//! The Scene Graph view (Table 1 tasks 1, 4–6, 13, 14, 21): the current scene as a tree of its nodes
+//! (models, their joints, other nodes), then its motions with their timing; on the selection DELETE,
+//! EXTRACT, GET and DISREGARD as statements.
+
+use animdb::ops::ast::{Path, Statement};
+use animdb::scene::hanim::HAnim;
+use animdb::scene::{Builtin, NodeId, Scene};
+
+/// One row of the tree.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub depth: usize,
+    pub label: String,
+    /// What the row names in a statement: a node's DEF (or H-Anim name), or a motion's name.
+    pub name: Option<String>,
+    pub what: What,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum What {
+    Model,
+    Joint,
+    Node,
+    Motion,
+}
+
+#[derive(Default)]
+pub struct GraphView {
+    pub scene: Option<String>,
+    pub rows: Vec<Row>,
+    pub cursor: usize,
+    /// The row's model, for a motion: the top-level node it moves.
+    models_of_motions: Vec<Option<String>>,
+    /// The statement a key staged on the selection, pending until Enter (or Esc, or a move).
+    staged: Option<Statement>,
+}
+
+fn name_of(scene: &Scene, id: NodeId) -> Option<String> {
+    let n = scene.node(id);
+    n.def.clone().or_else(|| n.field("name").and_then(|v| v.as_str()).map(str::to_string))
+}
+
+impl GraphView {
+    pub fn refresh(&mut self, current: Option<(&str, &Scene)>) {
+        self.rows.clear();
+        self.models_of_motions.clear();
+        self.scene = current.map(|(n, _)| n.to_string());
+        let Some((_, scene)) = current else { return };
+        let clockwork =
+            |id: NodeId| scene.node(id).builtin().is_some_and(|b| b == Builtin::TimeSensor || b.is_interpolator());
+        // Depth first, children after their parent, each node once; a model is a top-level node.
+        let mut stack: Vec<(NodeId, usize)> =
+            scene.roots().into_iter().filter(|id| !clockwork(*id)).rev().map(|id| (id, 0)).collect();
+        let mut seen = std::collections::HashSet::new();
+        while let Some((id, depth)) = stack.pop() {
+            if !seen.insert(id) || self.rows.len() >= 5000 {
+                continue;
+            }
+            let n = scene.node(id);
+            let what = match (depth, n.hanim()) {
+                (_, Some(HAnim::Joint)) => What::Joint,
+                (0, _) => What::Model,
+                _ => What::Node,
+            };
+            // Shapes, appearances and geometry are the model's, not nodes a statement names.
+            let shown = name_of(scene, id).is_some() || depth == 0;
+            if shown && n.hanim() != Some(HAnim::Segment) {
+                let label = match (&n.def, n.field("name").and_then(|v| v.as_str())) {
+                    (Some(d), Some(h)) if d != h => format!("{h} [{d}]"),
+                    (Some(d), _) => format!("{d}  {}", n.type_name),
+                    (None, Some(h)) => h.to_string(),
+                    (None, None) => n.type_name.clone(),
+                };
+                self.rows.push(Row { depth, label, name: name_of(scene, id), what });
+                self.models_of_motions.push(None);
+            }
+            let mut kids = Vec::new();
+            scene.for_each_child(id, |c| kids.push(c));
+            let d = if shown { depth + 1 } else { depth };
+            stack.extend(kids.into_iter().rev().map(|c| (c, d)));
+        }
+        for m in animdb::scene::motion::motions(scene) {
+            let run = animdb::scene::clock::Run::of(scene, m.sensor, &Default::default());
+            let when = match run {
+                Some(r) if r.end.is_finite() => format!("{:.2}–{:.2} s", r.start.max(0.0), r.end),
+                Some(r) => format!("from {:.2} s, looping", r.start.max(0.0)),
+                None => "waits to be started".into(),
+            };
+            let model = m
+                .target_nodes()
+                .first()
+                .and_then(|t| scene.roots().into_iter().find(|r| animdb::scene::edit::subtree(scene, *r).contains(t)));
+            self.rows.push(Row {
+                depth: 0,
+                label: format!("▶ {}  {:.2} s, {when}", m.name, m.duration),
+                name: Some(m.name.clone()),
+                what: What::Motion,
+            });
+            self.models_of_motions.push(model.and_then(|r| name_of(scene, r)));
+        }
+        self.cursor = self.cursor.min(self.rows.len().saturating_sub(1));
+        self.staged = None;
+    }
+
+    pub fn selected(&self) -> Option<&Row> {
+        self.rows.get(self.cursor)
+    }
+
+    fn selected_name(&self) -> Option<Path> {
+        self.selected()?.name.as_ref().map(|n| Path(vec![n.clone()]))
+    }
+
+    fn scene_path(&self) -> Option<Path> {
+        self.scene.as_ref().map(|s| Path(vec![s.clone()]))
+    }
+
+    /// The motion's scene and model, `Scene.model`.
+    fn motion_owner(&self) -> Option<Path> {
+        let model = self.models_of_motions.get(self.cursor)?.clone()?;
+        Some(Path(vec![self.scene.clone()?, model]))
+    }
+
+    /// The statement staged on the selection (DELETE, DISREGARD), until accepted or moved off.
+    pub fn pending(&self) -> Option<Statement> {
+        self.staged.clone()
+    }
+
+    pub fn delete(&self) -> Option<Statement> {
+        let row = self.selected()?;
+        if row.what == What::Motion {
+            return None;
+        }
+        Some(Statement::Delete { object: self.selected_name()?, scene: self.scene_path()?, save_as: None })
+    }
+
+    pub fn disregard(&self) -> Option<Statement> {
+        let row = self.selected()?;
+        (row.what == What::Motion).then_some(())?;
+        Some(Statement::Disregard { motion: self.selected_name()?, from: self.motion_owner()?, save_as: None })
+    }
+
+    pub fn extract(&self, name: &str) -> Option<Statement> {
+        let row = self.selected()?;
+        (row.what != What::Motion).then_some(())?;
+        Some(Statement::Extract {
+            object: self.selected_name()?,
+            scene: self.scene_path()?,
+            save_as: Some(Path(vec![name.to_string()])),
+        })
+    }
+
+    pub fn get(&self, name: &str) -> Option<Statement> {
+        let row = self.selected()?;
+        (row.what == What::Motion).then_some(())?;
+        Some(Statement::Get {
+            motion: self.selected_name()?,
+            from: self.motion_owner()?,
+            save_as: Some(Path(vec![name.to_string()])),
+        })
+    }
+
+    pub fn command(&mut self, name: &str) {
+        let last = self.rows.len().saturating_sub(1);
+        self.staged = None;
+        match name {
+            "delete" => self.staged = self.delete(),
+            "disregard" => self.staged = self.disregard(),
+            "up" => self.cursor = self.cursor.saturating_sub(1),
+            "down" => self.cursor = (self.cursor + 1).min(last),
+            "page_up" => self.cursor = self.cursor.saturating_sub(10),
+            "page_down" => self.cursor = (self.cursor + 10).min(last),
+            _ => {}
+        }
+    }
+}

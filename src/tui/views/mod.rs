@@ -1,0 +1,49 @@
+//! One module a view: its own state, the statement it builds, and its draw function.
+
+pub mod database;
+pub mod graph;
+pub mod query;
+pub mod text;
+
+/// Tab completion of the last word of a statement line: the one name that starts so, else as much as
+/// all the names that start so share (case-insensitive for keywords' sake).
+pub fn complete(line: &str, names: &[String]) -> String {
+    let start = line.rfind(|c: char| c.is_whitespace() || c == '(' || c == ',').map(|k| k + 1).unwrap_or(0);
+    let (head, word) = line.split_at(start);
+    // A path completes its last segment.
+    let (prefix, seg) = match word.rfind('.') {
+        Some(k) => word.split_at(k + 1),
+        None => ("", word),
+    };
+    if seg.is_empty() {
+        return line.to_string();
+    }
+    let low = seg.to_lowercase();
+    let hits: Vec<&String> = names.iter().filter(|n| n.to_lowercase().starts_with(&low)).collect();
+    let Some(first) = hits.first() else { return line.to_string() };
+    let mut common: String = first.to_string();
+    for h in &hits[1..] {
+        let n = common.chars().zip(h.chars()).take_while(|(a, b)| a.eq_ignore_ascii_case(b)).count();
+        common = common.chars().take(n).collect();
+    }
+    let done = if hits.len() == 1 { format!("{common} ") } else { common };
+    if done.chars().count() < seg.chars().count() {
+        return line.to_string();
+    }
+    format!("{head}{prefix}{done}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::complete;
+
+    #[test]
+    fn the_last_word_completes() {
+        let names: Vec<String> =
+            ["CROP", "CHANGE", "Croquet", "Maggie_on_sofa", "Maggie_on_Bed"].map(String::from).into();
+        assert_eq!(complete("del", &["DELETE".to_string()]), "DELETE ");
+        assert_eq!(complete("INSERT bed TO Mag", &names), "INSERT bed TO Maggie_on_");
+        assert_eq!(complete("GET x FROM Croquet.ba", &["ball1".to_string()]), "GET x FROM Croquet.ball1 ");
+        assert_eq!(complete("zz", &names), "zz");
+    }
+}
