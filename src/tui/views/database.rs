@@ -27,22 +27,18 @@ impl DbView {
     }
 
     pub fn command(&mut self, name: &str) {
-        let last = self.objects.len().saturating_sub(1);
-        match name {
-            "up" => self.cursor = self.cursor.saturating_sub(1),
-            "down" => self.cursor = (self.cursor + 1).min(last),
-            "page_up" => self.cursor = self.cursor.saturating_sub(10),
-            "page_down" => self.cursor = (self.cursor + 10).min(last),
-            "kind_filter" => {
-                self.kind = match self.kind {
-                    None => Some(Kind::Scene),
-                    Some(Kind::Scene) => Some(Kind::Model),
-                    Some(Kind::Model) => Some(Kind::Motion),
-                    Some(Kind::Motion) => None,
-                };
-                self.cursor = 0;
-            }
-            _ => {}
+        if let Some(c) = super::moved(self.cursor, name, self.objects.len(), 10) {
+            self.cursor = c;
+            return;
+        }
+        if name == "kind_filter" {
+            self.kind = match self.kind {
+                None => Some(Kind::Scene),
+                Some(Kind::Scene) => Some(Kind::Model),
+                Some(Kind::Model) => Some(Kind::Motion),
+                Some(Kind::Motion) => None,
+            };
+            self.cursor = 0;
         }
     }
 }

@@ -160,16 +160,11 @@ impl GraphView {
     }
 
     pub fn command(&mut self, name: &str) {
-        let last = self.rows.len().saturating_sub(1);
         self.staged = None;
         match name {
             "delete" => self.staged = self.delete(),
             "disregard" => self.staged = self.disregard(),
-            "up" => self.cursor = self.cursor.saturating_sub(1),
-            "down" => self.cursor = (self.cursor + 1).min(last),
-            "page_up" => self.cursor = self.cursor.saturating_sub(10),
-            "page_down" => self.cursor = (self.cursor + 10).min(last),
-            _ => {}
+            _ => self.cursor = super::moved(self.cursor, name, self.rows.len(), 10).unwrap_or(self.cursor),
         }
     }
 }

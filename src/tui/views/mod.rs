@@ -5,6 +5,19 @@ pub mod graph;
 pub mod query;
 pub mod text;
 
+/// Where a list's cursor goes on a moving command (`up`, `down`, `page_up`, `page_down`), among
+/// `len` rows, a page being `page` rows; `None` for any other command.
+pub fn moved(cursor: usize, name: &str, len: usize, page: usize) -> Option<usize> {
+    let last = len.saturating_sub(1);
+    Some(match name {
+        "up" => cursor.saturating_sub(1),
+        "down" => (cursor + 1).min(last),
+        "page_up" => cursor.saturating_sub(page),
+        "page_down" => (cursor + page).min(last),
+        _ => return None,
+    })
+}
+
 /// Tab completion of the last word of a statement line: the one name that starts so, else as much as
 /// all the names that start so share (case-insensitive for keywords' sake).
 pub fn complete(line: &str, names: &[String]) -> String {

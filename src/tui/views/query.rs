@@ -120,11 +120,11 @@ impl QueryView {
     }
 
     pub fn command(&mut self, name: &str) {
+        if let Some(c) = super::moved(self.cursor, name, FIELDS.len() + self.hits.len(), 10) {
+            self.cursor = c;
+            return;
+        }
         match name {
-            "up" => self.cursor = self.cursor.saturating_sub(1),
-            "down" => self.cursor = (self.cursor + 1).min(FIELDS.len() + self.hits.len().saturating_sub(1)),
-            "page_down" => self.cursor = (self.cursor + 10).min(FIELDS.len() + self.hits.len().saturating_sub(1)),
-            "page_up" => self.cursor = self.cursor.saturating_sub(10),
             "kind" => {
                 self.kind = match self.kind {
                     Kind::Model => Kind::Motion,

@@ -39,15 +39,9 @@ impl TextView {
     }
 
     pub fn command(&mut self, name: &str) {
-        let last = self.lines.len().saturating_sub(1);
-        let page = self.page.max(1);
         match name {
-            "up" => self.top = self.top.saturating_sub(1),
-            "down" => self.top = (self.top + 1).min(last),
-            "page_up" => self.top = self.top.saturating_sub(page),
-            "page_down" => self.top = (self.top + page).min(last),
             "next_match" => self.next_match(),
-            _ => {}
+            _ => self.top = super::moved(self.top, name, self.lines.len(), self.page.max(1)).unwrap_or(self.top),
         }
     }
 }
