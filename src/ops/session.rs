@@ -893,8 +893,9 @@ fn extract_placed(scene: &Scene, id: NodeId, name: &str) -> Scene {
         roots.push(m.sensor);
         roots.extend(m.channels.iter().map(|c| c.interpolator));
     }
+    // Each once, and not those inside the node already (a clock among a model's own children).
     let mut seen = std::collections::HashSet::new();
-    roots.retain(|r| seen.insert(*r));
+    roots.retain(|r| seen.insert(*r) && (*r == id || !inside.contains(r)));
     let mut part = subscene(scene, &roots);
     let Some(root) = part.roots().first().copied() else { return part };
     part.node_mut(root).def = Some(name.to_string());
