@@ -152,6 +152,26 @@ pub enum Statement {
 
 impl Statement {
     /// The statement's keyword(s), for messages.
+    /// The statement's `SAVE AS` target, where it takes one (QUERY, NEW SCENE, OPEN and SAVE do not).
+    pub fn save_as_mut(&mut self) -> Option<&mut Option<Path>> {
+        match self {
+            Statement::Insert { save_as, .. }
+            | Statement::Delete { save_as, .. }
+            | Statement::Extract { save_as, .. }
+            | Statement::Edit { save_as, .. }
+            | Statement::Get { save_as, .. }
+            | Statement::Use { save_as, .. }
+            | Statement::Join { save_as, .. }
+            | Statement::Disregard { save_as, .. }
+            | Statement::Project { save_as, .. }
+            | Statement::Crop { save_as, .. }
+            | Statement::Duplicate { save_as, .. }
+            | Statement::ChangeSpeed { save_as, .. }
+            | Statement::Retarget { save_as, .. } => Some(save_as),
+            Statement::Query(_) | Statement::NewScene { .. } | Statement::Open { .. } | Statement::Save { .. } => None,
+        }
+    }
+
     pub fn keyword(&self) -> &'static str {
         match self {
             Statement::Insert { .. } => "INSERT",
@@ -172,5 +192,19 @@ impl Statement {
             Statement::Open { .. } => "OPEN",
             Statement::Save { .. } => "SAVE",
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn save_as_is_set_where_a_statement_takes_it() {
+        let mut st = crate::ops::parse_script("DELETE sofa FROM Maggie_on_sofa").unwrap().remove(0).statement;
+        *st.save_as_mut().unwrap() = Some(Path(vec!["Maggie".into()]));
+        assert_eq!(st.to_string(), "DELETE sofa FROM Maggie_on_sofa SAVE AS Maggie");
+        let mut open = Statement::Open { scene: Path(vec!["x".into()]) };
+        assert!(open.save_as_mut().is_none());
     }
 }

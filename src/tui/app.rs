@@ -79,6 +79,8 @@ pub enum Asked {
     QueryField(usize),
     /// A search of the VRML text.
     Search,
+    /// The pending statement's SAVE AS name.
+    SaveAs,
 }
 
 impl Asked {
@@ -91,6 +93,7 @@ impl Asked {
             Asked::Open => "open scene",
             Asked::QueryField(_) => "value",
             Asked::Search => "search",
+            Asked::SaveAs => "save as",
         }
     }
 }
@@ -151,6 +154,8 @@ pub struct App<'s> {
     pub time: f64,
     pub yaw: f64,
     pub quit: bool,
+    /// The statement a SAVE AS prompt is naming.
+    staged_save_as: Option<Statement>,
     /// Something changed since the last draw.
     pub dirty: bool,
 }
@@ -182,6 +187,7 @@ impl<'s> App<'s> {
             time: 0.0,
             yaw: 35f64.to_radians(),
             quit: false,
+            staged_save_as: None,
             dirty: true,
         };
         app.refresh();
@@ -369,6 +375,14 @@ impl<'s> App<'s> {
             "new_scene" => self.ask(Asked::NewScene),
             "open" => self.ask(Asked::Open),
             "search" => self.ask(Asked::Search),
+            "save_as" if self.pending.as_ref().is_some_and(|p| p.statement.clone().save_as_mut().is_some()) => {
+                // The pending statement waits for its name; the view keeps it.
+                let keep = self.pending.clone();
+                self.ask(Asked::SaveAs);
+                self.staged_save_as = keep.map(|p| p.statement);
+                return;
+            }
+            "save_as" => self.say("nothing pending takes SAVE AS", true),
             _ => self.view_command(name),
         }
         self.update_pending();
@@ -457,11 +471,19 @@ impl<'s> App<'s> {
                 return;
             }
             Asked::Search => return self.text.search(text),
+            Asked::SaveAs if !text.is_empty() => {
+                let mut st = self.staged_save_as.take();
+                if let Some(slot) = st.as_mut().and_then(Statement::save_as_mut) {
+                    *slot = Some(name(text));
+                }
+                st
+            }
             _ if text.is_empty() => return self.say(format!("{}: give a name", asked.label()), true),
             Asked::SaveFile => current.map(|scene| Statement::Save { scene, file: Some(text.to_string()) }),
             Asked::Extract => self.graph.extract(text),
             Asked::Get => self.graph.get(text),
             Asked::NewScene => Some(Statement::NewScene { name: name(text) }),
+            Asked::SaveAs => None,
             Asked::Open => Some(Statement::Open { scene: name(text) }),
         };
         match st {

@@ -67,6 +67,7 @@ pub const COMMANDS: &[Command] = &[
     global("view_7", &["7"], "Motion Mapping", false),
     global("view_8", &["8"], "VRML Text", false),
     global("view_9", &["9"], "Database", false),
+    global("save_as", &["a"], "SAVE AS: give the pending statement a result name", true),
     global("command_line", &[":"], "type statements of the language", true),
     global("undo", &["u"], "undo the last statement", true),
     global("redo", &["C-r"], "redo", false),

@@ -72,12 +72,11 @@ fn the_help_and_a_terminal_too_small() {
 
 #[test]
 fn statements_made_by_keys_are_the_ones_typed() {
-    // Table 3, lines 1, 2, 4 and 6, by keystrokes in the Query and Scene Graph views.
+    // Table 3, lines 1 and 2, by keystrokes in the Scene Graph and Query views.
     let dir = tempfile::tempdir().unwrap();
     let db = store(&dir);
     let mut by_keys = App::new(&db, None);
-    // Scene Graph: open Maggie_on_sofa, select the sofa, DELETE … SAVE AS is typed at the : line for
-    // now; DELETE in place is a key.
+    // Scene Graph: open Maggie_on_sofa, select the sofa, DELETE it, SAVE AS Maggie.
     keys(&mut by_keys, "2o");
     keys(&mut by_keys, "Maggie_on_sofa\n");
     assert_eq!(by_keys.current().map(|(n, _)| n.to_string()), Some("Maggie_on_sofa".into()));
@@ -90,7 +89,7 @@ fn statements_made_by_keys_are_the_ones_typed() {
         by_keys.pending.as_ref().map(|p| p.statement.to_string()),
         Some("DELETE sofa FROM Maggie_on_sofa".into())
     );
-    keys(&mut by_keys, "\n");
+    keys(&mut by_keys, "aMaggie\n");
     // Query: models whose category is furniture; the bed goes in at ROOT.
     keys(&mut by_keys, "1\nfurniture\n");
     let bed = by_keys.query.hits.iter().position(|h| h.object.name == "bed").expect("the bed is found");
@@ -105,19 +104,15 @@ fn statements_made_by_keys_are_the_ones_typed() {
             by_keys.message
         )
     });
-    assert_eq!(p.statement.to_string(), "INSERT bed TO Maggie_on_sofa PARENT ROOT");
-    keys(&mut by_keys, "\n");
+    assert_eq!(p.statement.to_string(), "INSERT bed TO Maggie PARENT ROOT");
+    keys(&mut by_keys, "aMaggie_Bed\n");
     let texts: Vec<String> = by_keys.accepted.iter().map(|a| a.text.clone()).collect();
-    assert_eq!(
-        texts,
-        ["OPEN Maggie_on_sofa", "DELETE sofa FROM Maggie_on_sofa", "INSERT bed TO Maggie_on_sofa PARENT ROOT"]
-    );
+    let table3 =
+        ["DELETE sofa FROM Maggie_on_sofa SAVE AS Maggie", "INSERT bed TO Maggie PARENT ROOT SAVE AS Maggie_Bed"];
+    assert_eq!(texts, ["OPEN Maggie_on_sofa", table3[0], table3[1]]);
     // The same statements typed at the : line make the same scene.
     let mut typed = App::new(&db, None);
-    keys(
-        &mut typed,
-        ":OPEN Maggie_on_sofa; DELETE sofa FROM Maggie_on_sofa; INSERT bed TO Maggie_on_sofa PARENT ROOT\n",
-    );
+    keys(&mut typed, &format!(":OPEN Maggie_on_sofa; {}; {}\n", table3[0], table3[1]));
     let vrml = |a: &App| animdb::ops::generate::vrml(a.current().unwrap().1);
     assert_eq!(vrml(&by_keys), vrml(&typed));
     // Undo takes the last back.
