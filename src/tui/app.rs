@@ -151,6 +151,7 @@ pub struct App<'s> {
     /// Statements accepted since the last SAVE.
     pub unsaved: bool,
     pub playing: bool,
+    pub show_preview: bool,
     pub time: f64,
     pub yaw: f64,
     pub quit: bool,
@@ -184,6 +185,7 @@ impl<'s> App<'s> {
             history_file,
             unsaved: false,
             playing: false,
+            show_preview: true,
             time: 0.0,
             yaw: 35f64.to_radians(),
             quit: false,
@@ -344,6 +346,7 @@ impl<'s> App<'s> {
             "undo" => self.undo(),
             "redo" => self.redo(),
             "play" => self.playing = !self.playing,
+            "preview" => self.show_preview = !self.show_preview,
             "step_back" => self.time = (self.time - 1.0 / 30.0).max(0.0),
             "step_forward" => self.time += 1.0 / 30.0,
             "orbit_left" => self.yaw -= 15f64.to_radians(),

@@ -74,6 +74,7 @@ pub const COMMANDS: &[Command] = &[
     global("play", &["Space"], "play / pause the preview", true),
     global("step_back", &["["], "a frame back", false),
     global("step_forward", &["]"], "a frame on", false),
+    global("preview", &["p"], "show or hide the preview", false),
     global("orbit_left", &["<"], "turn the camera left", false),
     global("orbit_right", &[">"], "turn the camera right", false),
     global("help", &["?"], "all the keys", true),

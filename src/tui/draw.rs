@@ -34,13 +34,22 @@ pub fn draw(f: &mut Frame, app: &mut App) {
         .constraints([Constraint::Length(1), Constraint::Min(5), Constraint::Length(pane_h), Constraint::Length(1)])
         .split(area);
     tabs(f, app, rows[0]);
-    // Wide: the view and the preview side by side; narrow: the view alone above the command pane.
-    let (view_area, preview_area) = if area.width >= 120 {
+    // Wide: the view and the preview side by side; narrow and tall enough: the preview below the view;
+    // else (or with the preview turned off) the view alone.
+    let (view_area, preview_area) = if !app.show_preview {
+        (rows[1], None)
+    } else if area.width >= 120 {
         let cols = Layout::default()
             .direction(Direction::Horizontal)
             .constraints([Constraint::Percentage(55), Constraint::Percentage(45)])
             .split(rows[1]);
         (cols[0], Some(cols[1]))
+    } else if rows[1].height >= 16 {
+        let parts = Layout::default()
+            .direction(Direction::Vertical)
+            .constraints([Constraint::Percentage(55), Constraint::Percentage(45)])
+            .split(rows[1]);
+        (parts[0], Some(parts[1]))
     } else {
         (rows[1], None)
     };
