@@ -359,11 +359,15 @@ impl<'s> App<'s> {
                 let k = self.query.cursor;
                 self.mode = Mode::Prompt { text: self.query.field(k).1, then: Asked::QueryField(k) };
             }
-            "accept" | "edit_field" => {
-                if let Some(p) = self.pending.take() {
+            "accept" | "edit_field" => match self.pending.take() {
+                Some(p) => {
                     self.accept(p.statement);
                 }
-            }
+                None if self.tab == Tab::Query && self.current().is_none() => {
+                    self.say("no scene to insert into: NEW SCENE (n) or OPEN (o) one in the Scene Graph view", true)
+                }
+                None => self.say("nothing pending to accept", false),
+            },
             "save_db" => {
                 if let Some((n, _)) = self.current() {
                     let st = Statement::Save { scene: Path(vec![n.to_string()]), file: None };
