@@ -61,6 +61,10 @@ fn the_application_opens_makes_statements_and_quits() {
     assert!(t.run(&["new-session", "-d", "-x", "100", "-y", "30", &cmd]).status.success());
     let s = t.wait_for("1 Query");
     assert!(s.contains("2 Scene Graph") && s.contains("Commands") && s.contains("Results"), "{s}");
+    // A query typed in the form: ranked, scored results, and its QUERY pending.
+    t.keys(&["Enter", "animal", "Enter"]);
+    let s = t.wait_for("QUERY MODEL WHERE category = 'animal'");
+    assert!(s.contains("1.000  model  dog") && s.contains("Results: 1 ranked"), "{s}");
     // A statement at the : line shows in the command pane; the status bar says the scene is unsaved.
     t.keys(&[":", "NEW SCENE Story", "Enter"]);
     let s = t.wait_for("1 NEW SCENE Story");
