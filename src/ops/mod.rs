@@ -14,28 +14,11 @@ pub mod timing;
 pub use ast::{JoinWith, Keep, Path, Statement, Time, Window};
 pub use parse::{Located, ParseError, parse_script};
 
-/// The words of the language, as a statement line completes them.
-pub const KEYWORDS: &[&str] = &[
-    "INSERT",
-    "DELETE",
-    "EXTRACT",
-    "EDIT",
-    "GET",
-    "USE",
+/// The words of the language besides those a statement starts with ([`parse::STARTS`]).
+const OTHER_WORDS: &[&str] = &[
     "MAP",
-    "JOIN",
-    "DISREGARD",
-    "PROJECT",
-    "CROP",
-    "DUPLICATE",
-    "CHANGE",
     "SPEED",
-    "RETARGET",
-    "QUERY",
-    "NEW",
     "SCENE",
-    "OPEN",
-    "SAVE",
     "AS",
     "TO",
     "FROM",
@@ -67,3 +50,8 @@ pub const KEYWORDS: &[&str] = &[
     "LIKE",
     "translation",
 ];
+
+/// Every word of the language, as a statement line completes them.
+pub fn keywords() -> impl Iterator<Item = &'static str> {
+    parse::STARTS.iter().chain(OTHER_WORDS).copied()
+}

@@ -26,7 +26,8 @@ pub struct ParseError {
     pub help: Option<String>,
 }
 
-const STARTS: &[&str] = &[
+/// The words a statement starts with.
+pub const STARTS: &[&str] = &[
     "INSERT",
     "DELETE",
     "EXTRACT",

@@ -517,7 +517,7 @@ impl<'s> App<'s> {
     /// The names a statement may use here: keywords, database objects, session results, the current
     /// scene's nodes and motions.
     pub fn names(&self) -> Vec<String> {
-        let mut out: Vec<String> = animdb::ops::KEYWORDS.iter().map(|k| k.to_string()).collect();
+        let mut out: Vec<String> = animdb::ops::keywords().map(str::to_string).collect();
         out.extend(self.store.borrow().list(None).unwrap_or_default().into_iter().map(|o| o.name));
         out.extend(self.session.results.iter().map(|(n, _)| n.clone()));
         if let Some((_, s)) = self.current() {
