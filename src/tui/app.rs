@@ -352,7 +352,8 @@ impl<'s> App<'s> {
             "orbit_left" => self.yaw -= 15f64.to_radians(),
             "orbit_right" => self.yaw += 15f64.to_radians(),
             "back" => {
-                self.pending = None;
+                // The view forgets what it staged, and the pending statement goes with it.
+                self.view_command("back");
                 self.message = None;
             }
             "edit_field" if self.query.on_field() => {

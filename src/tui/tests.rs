@@ -84,6 +84,8 @@ fn statements_made_by_keys_are_the_ones_typed() {
     for _ in 0..sofa {
         keys(&mut by_keys, "j");
     }
+    keys(&mut by_keys, "d\u{1b}");
+    assert!(by_keys.pending.is_none(), "Esc discards the pending DELETE");
     keys(&mut by_keys, "d");
     assert_eq!(
         by_keys.pending.as_ref().map(|p| p.statement.to_string()),
