@@ -81,6 +81,8 @@ pub enum Asked {
     Search,
     /// The pending statement's SAVE AS name.
     SaveAs,
+    /// The scene to work on.
+    Choose,
 }
 
 impl Asked {
@@ -94,6 +96,7 @@ impl Asked {
             Asked::QueryField(_) => "value",
             Asked::Search => "search",
             Asked::SaveAs => "save as",
+            Asked::Choose => "work on scene",
         }
     }
 }
@@ -155,6 +158,10 @@ pub struct App<'s> {
     pub time: f64,
     pub yaw: f64,
     pub quit: bool,
+    /// A scene chosen to work on (`c`) that is not the session's current one: a stored scene, or an
+    /// earlier result. Choosing is no statement (the statements the views build name their scene); the
+    /// next accepted statement's scene takes over.
+    pub shown: Option<(String, Scene)>,
     /// The statement a SAVE AS prompt is naming.
     staged_save_as: Option<Statement>,
     /// Something changed since the last draw.
@@ -190,6 +197,7 @@ impl<'s> App<'s> {
             yaw: 35f64.to_radians(),
             quit: false,
             staged_save_as: None,
+            shown: None,
             dirty: true,
         };
         app.refresh();
@@ -198,6 +206,9 @@ impl<'s> App<'s> {
 
     /// The scene the session is working on, and its name.
     pub fn current(&self) -> Option<(&str, &Scene)> {
+        if let Some((n, s)) = &self.shown {
+            return Some((n, s));
+        }
         let name = self.session.current.as_deref()?;
         match self.session.get(name) {
             Some(Value::Graph(g)) => Some((name, g)),
@@ -266,6 +277,7 @@ impl<'s> App<'s> {
                 };
                 self.say(said, false);
                 self.accepted.push(Accepted { text, made, notes });
+                self.shown = None;
                 self.unsaved = if saves { false } else { self.unsaved || !keeps };
                 self.refresh();
                 true
@@ -383,6 +395,7 @@ impl<'s> App<'s> {
             "new_scene" => self.ask(Asked::NewScene),
             "open" => self.ask(Asked::Open),
             "search" => self.ask(Asked::Search),
+            "choose" => self.ask(Asked::Choose),
             "save_as" if self.pending.as_ref().is_some_and(|p| p.statement.clone().save_as_mut().is_some()) => {
                 // The pending statement waits for its name; the view keeps it.
                 let keep = self.pending.clone();
@@ -479,6 +492,7 @@ impl<'s> App<'s> {
                 return;
             }
             Asked::Search => return self.text.search(text),
+            Asked::Choose => return self.choose(text),
             Asked::SaveAs if !text.is_empty() => {
                 let mut st = self.staged_save_as.take();
                 if let Some(slot) = st.as_mut().and_then(Statement::save_as_mut) {
@@ -499,6 +513,25 @@ impl<'s> App<'s> {
                 self.accept(st);
             }
             None => self.say(format!("{}: select a node of a scene first", asked.label()), true),
+        }
+    }
+
+    /// Works on scene `name` (a result of the session, else a stored scene) without a statement.
+    fn choose(&mut self, name: &str) {
+        let scene = match self.session.get(name) {
+            Some(Value::Graph(g)) => Some(g.clone()),
+            _ => {
+                let store = self.store.borrow();
+                let found = store.find(Some(animdb::db::Kind::Scene), name).ok().flatten();
+                found.and_then(|o| animdb::db::export::assemble(&*store, o.id).ok())
+            }
+        };
+        match scene {
+            Some(s) => {
+                self.shown = Some((name.to_string(), s));
+                self.refresh();
+            }
+            None => self.say(format!("no scene named {name} in the session or the database"), true),
         }
     }
 

@@ -45,6 +45,7 @@ pub const COMMANDS: &[Command] = &[
     view(Tab::SceneGraph, "disregard", &["D"], "DISREGARD the motion"),
     view(Tab::SceneGraph, "new_scene", &["n"], "NEW SCENE (asks a name)"),
     view(Tab::SceneGraph, "open", &["o"], "OPEN a stored scene (asks its name)"),
+    view(Tab::SceneGraph, "choose", &["c"], "work on another scene, without a statement (asks its name)"),
     view(Tab::Vrml, "search", &["/"], "search the text"),
     view(Tab::Vrml, "next_match", &["n"], "next match"),
     view(Tab::Vrml, "save_file", &["w"], "SAVE … TO FILE (asks a path)"),

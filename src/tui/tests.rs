@@ -124,6 +124,25 @@ fn statements_made_by_keys_are_the_ones_typed() {
 }
 
 #[test]
+fn a_scene_chosen_to_work_on_takes_no_statement() {
+    // Table 3, line 6, by keys: choose Croquet, select ball1, EXTRACT it as green_ball.
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    keys(&mut app, "2cCroquet\n");
+    let ball = app.graph.rows.iter().position(|r| r.name.as_deref() == Some("ball1")).unwrap();
+    for _ in 0..ball {
+        keys(&mut app, "j");
+    }
+    keys(&mut app, "egreen_ball\n");
+    let texts: Vec<String> = app.accepted.iter().map(|a| a.text.clone()).collect();
+    assert_eq!(texts, ["EXTRACT ball1 FROM Croquet SAVE AS green_ball"]);
+    assert_eq!(app.current().map(|(n, _)| n.to_string()), Some("green_ball".into()));
+    keys(&mut app, "cNosuch\n");
+    assert!(app.message.as_ref().is_some_and(|(m, e)| *e && m.contains("Nosuch")));
+}
+
+#[test]
 fn a_failing_statement_says_where_and_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let db = store(&dir);
