@@ -83,6 +83,8 @@ pub enum Asked {
     SaveAs,
     /// The scene to work on.
     Choose,
+    /// A file to import into the database.
+    Import,
 }
 
 impl Asked {
@@ -97,6 +99,7 @@ impl Asked {
             Asked::Search => "search",
             Asked::SaveAs => "save as",
             Asked::Choose => "work on scene",
+            Asked::Import => "import file",
         }
     }
 }
@@ -118,6 +121,11 @@ pub enum Mode {
     Help,
     /// Quit although the session has changes not saved.
     ConfirmQuit,
+    /// Remove every version of a stored object.
+    ConfirmRemove {
+        kind: animdb::db::Kind,
+        name: String,
+    },
 }
 
 /// The statement a view is building, and what it would do.
@@ -331,6 +339,11 @@ impl<'s> App<'s> {
                     self.quit = true;
                 }
             }
+            Mode::ConfirmRemove { kind, name } => {
+                if ev.code == KeyCode::Char('y') {
+                    self.remove(kind, &name);
+                }
+            }
             Mode::Line { text, history_at } => self.line_key(ev, text, history_at),
             Mode::Prompt { text, then } => self.prompt_key(ev, text, then),
         }
@@ -396,6 +409,11 @@ impl<'s> App<'s> {
             "open" => self.ask(Asked::Open),
             "search" => self.ask(Asked::Search),
             "choose" => self.ask(Asked::Choose),
+            "import" => self.ask(Asked::Import),
+            "remove" => match self.db.objects.get(self.db.cursor) {
+                Some(o) => self.mode = Mode::ConfirmRemove { kind: o.kind, name: o.name.clone() },
+                None => self.say("nothing to remove", true),
+            },
             "save_as" if self.pending.as_ref().is_some_and(|p| p.statement.clone().save_as_mut().is_some()) => {
                 // The pending statement waits for its name; the view keeps it.
                 let keep = self.pending.clone();
@@ -493,6 +511,7 @@ impl<'s> App<'s> {
             }
             Asked::Search => return self.text.search(text),
             Asked::Choose => return self.choose(text),
+            Asked::Import => return self.import(text),
             Asked::SaveAs if !text.is_empty() => {
                 let mut st = self.staged_save_as.take();
                 if let Some(slot) = st.as_mut().and_then(Statement::save_as_mut) {
@@ -513,6 +532,41 @@ impl<'s> App<'s> {
                 self.accept(st);
             }
             None => self.say(format!("{}: select a node of a scene first", asked.label()), true),
+        }
+    }
+
+    /// Stores what a file holds (VRML97 or BVH), in one transaction.
+    fn import(&mut self, path: &str) {
+        let result = animdb::db::import::import_file(
+            &mut *self.store.borrow_mut(),
+            std::path::Path::new(path),
+            &Default::default(),
+        );
+        match result {
+            Ok(done) => {
+                let warned = if done.warnings.is_empty() {
+                    String::new()
+                } else {
+                    format!(", {} warnings", done.warnings.len())
+                };
+                self.say(format!("imported {path}: {} objects{warned}", done.objects.len()), false);
+                self.refresh();
+            }
+            Err(e) => self.say(format!("{path}: {e}"), true),
+        }
+    }
+
+    fn remove(&mut self, kind: animdb::db::Kind, name: &str) {
+        let result = self.store.borrow_mut().remove(Some(kind), name);
+        match result {
+            Ok(n) => {
+                self.say(
+                    format!("removed {} {name} ({n} version{})", kind.as_str(), if n == 1 { "" } else { "s" }),
+                    false,
+                );
+                self.refresh();
+            }
+            Err(e) => self.say(format!("removing {name}: {e}"), true),
         }
     }
 

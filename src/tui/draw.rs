@@ -67,6 +67,10 @@ pub fn draw(f: &mut Frame, app: &mut App) {
     status(f, app, rows[3]);
     match &app.mode {
         Mode::Help => help(f, app, area),
+        Mode::ConfirmRemove { kind, name } => {
+            let text = format!("Remove {} {name}, every version, from the database? y / n", kind.as_str());
+            popup(f, area, "Remove?", &text)
+        }
         Mode::ConfirmQuit => {
             popup(f, area, "Quit?", "The session has statements not saved (W: SAVE … TO DATABASE). Quit anyway? y / n")
         }

@@ -143,6 +143,26 @@ fn a_scene_chosen_to_work_on_takes_no_statement() {
 }
 
 #[test]
+fn the_database_view_imports_and_removes_after_asking() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    let file = dir.path().join("crate.wrl");
+    std::fs::write(&file, "#VRML V2.0 utf8\nDEF Crate Transform { children Shape { geometry Box {} } }\n").unwrap();
+    keys(&mut app, &format!("9i{}\n", file.display()));
+    assert!(app.message.as_ref().is_some_and(|(m, e)| !e && m.contains("imported")), "{:?}", app.message);
+    let k = app.db.objects.iter().position(|o| o.name == "Crate").expect("Crate is stored");
+    for _ in 0..k {
+        keys(&mut app, "j");
+    }
+    keys(&mut app, "rn");
+    assert!(app.db.objects.iter().any(|o| o.name == "Crate"), "n keeps it");
+    keys(&mut app, "ry");
+    assert!(!app.db.objects.iter().any(|o| o.name == "Crate"), "y removes it");
+    assert!(animdb::db::Store::find(&*db.borrow(), Some(animdb::db::Kind::Model), "Crate").unwrap().is_none());
+}
+
+#[test]
 fn a_failing_statement_says_where_and_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let db = store(&dir);
