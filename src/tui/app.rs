@@ -85,6 +85,8 @@ pub enum Asked {
     Choose,
     /// A file to import into the database.
     Import,
+    /// `attribute=weight` for the ranked query.
+    Weight,
 }
 
 impl Asked {
@@ -100,6 +102,7 @@ impl Asked {
             Asked::SaveAs => "save as",
             Asked::Choose => "work on scene",
             Asked::Import => "import file",
+            Asked::Weight => "weight (attribute=w)",
         }
     }
 }
@@ -410,6 +413,7 @@ impl<'s> App<'s> {
             "search" => self.ask(Asked::Search),
             "choose" => self.ask(Asked::Choose),
             "import" => self.ask(Asked::Import),
+            "weight" => self.ask(Asked::Weight),
             "remove" => match self.db.objects.get(self.db.cursor) {
                 Some(o) => self.mode = Mode::ConfirmRemove { kind: o.kind, name: o.name.clone() },
                 None => self.say("nothing to remove", true),
@@ -512,6 +516,7 @@ impl<'s> App<'s> {
             Asked::Search => return self.text.search(text),
             Asked::Choose => return self.choose(text),
             Asked::Import => return self.import(text),
+            Asked::Weight => return self.weight(text),
             Asked::SaveAs if !text.is_empty() => {
                 let mut st = self.staged_save_as.take();
                 if let Some(slot) = st.as_mut().and_then(Statement::save_as_mut) {
@@ -553,6 +558,22 @@ impl<'s> App<'s> {
                 self.refresh();
             }
             Err(e) => self.say(format!("{path}: {e}"), true),
+        }
+    }
+
+    /// Sets the weight of a metadata attribute in the ranked query.
+    fn weight(&mut self, text: &str) {
+        let parsed = text.split_once('=').and_then(|(a, w)| Some((a.trim(), w.trim().parse::<f64>().ok()?)));
+        let Some((attr, w)) = parsed.filter(|(a, w)| !a.is_empty() && w.is_finite() && *w >= 0.0) else {
+            return self.say(format!("a weight is attribute=number (category=2), not {text:?}"), true);
+        };
+        let result = self.store.borrow_mut().set_weight(attr, w);
+        match result {
+            Ok(()) => {
+                self.say(format!("{attr} now weighs {w} in the ranked query"), false);
+                self.refresh();
+            }
+            Err(e) => self.say(format!("weight of {attr}: {e}"), true),
         }
     }
 

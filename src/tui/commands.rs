@@ -52,6 +52,7 @@ pub const COMMANDS: &[Command] = &[
     view(Tab::Database, "kind_filter", &["m"], "show scenes, models, motions or all"),
     view(Tab::Database, "save_db", &["W"], "SAVE the current scene TO DATABASE"),
     view(Tab::Database, "import", &["i"], "import a VRML97 or BVH file (asks its path)"),
+    view(Tab::Database, "weight", &["w"], "set a query weight (attribute=weight)"),
     view(Tab::Database, "remove", &["r"], "remove the object, every version (asks first)"),
     global("accept", &["Enter"], "accept the pending statement", false),
     global("back", &["Esc"], "back out: close, cancel, discard the pending statement", false),

@@ -222,7 +222,7 @@ fn database(f: &mut Frame, app: &App, area: Rect) {
                 animdb::db::Origin::Propagated => "carried up",
             };
             lines.push(Line::from(vec![
-                Span::raw(format!("  {:<12} {:<22}", m.key, m.text)),
+                Span::raw(format!("  {:<12} {:<22} ", m.key, clip(&m.text, 22))),
                 Span::styled(origin, Style::default().fg(DIM)),
             ]));
         }
@@ -239,7 +239,16 @@ fn database(f: &mut Frame, app: &App, area: Rect) {
             )));
         }
     }
-    f.render_widget(Paragraph::new(lines).block(block("Metadata")).wrap(Wrap { trim: false }), cols[1]);
+    if !d.weights.is_empty() {
+        let ws: Vec<String> = d.weights.iter().map(|(a, w)| format!("{a} {w}")).collect();
+        lines.push(Line::styled(format!("query weights: {}", ws.join(", ")), Style::default().fg(DIM)));
+    }
+    f.render_widget(Paragraph::new(lines).block(block("Metadata")), cols[1]);
+}
+
+/// At most `n` characters of `s`, an ellipsis marking the cut.
+fn clip(s: &str, n: usize) -> String {
+    if s.chars().count() <= n { s.to_string() } else { s.chars().take(n - 1).chain(['…']).collect() }
 }
 
 fn coming(f: &mut Frame, tab: Tab, area: Rect) {

@@ -155,6 +155,10 @@ fn the_database_view_imports_and_removes_after_asking() {
     for _ in 0..k {
         keys(&mut app, "j");
     }
+    keys(&mut app, "wcategory=3\n");
+    assert!(app.db.weights.iter().any(|(a, w)| a == "category" && *w == 3.0), "{:?}", app.db.weights);
+    keys(&mut app, "wcategory\n");
+    assert!(app.message.as_ref().is_some_and(|(_, e)| *e));
     keys(&mut app, "rn");
     assert!(app.db.objects.iter().any(|o| o.name == "Crate"), "n keeps it");
     keys(&mut app, "ry");

@@ -12,6 +12,8 @@ pub struct DbView {
     pub cursor: usize,
     pub detail: Option<Object>,
     pub history: Vec<ObjectInfo>,
+    /// The ranked query's weights, by attribute.
+    pub weights: Vec<(String, f64)>,
 }
 
 impl DbView {
@@ -24,6 +26,7 @@ impl DbView {
             o
         });
         self.history = sel.and_then(|o| store.history(o.kind, &o.name).ok()).unwrap_or_default();
+        self.weights = store.weights().unwrap_or_default();
     }
 
     pub fn command(&mut self, name: &str) {
