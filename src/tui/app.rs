@@ -498,6 +498,12 @@ impl<'s> App<'s> {
             KeyCode::Backspace => {
                 text.pop();
             }
+            KeyCode::Tab if matches!(then, Asked::Import | Asked::SaveFile) => {
+                text = super::views::complete_path(&text)
+            }
+            KeyCode::Tab if matches!(then, Asked::Choose | Asked::Open) => {
+                text = super::views::complete(&text, &self.names())
+            }
             KeyCode::Char(c) if !ev.modifiers.contains(KeyModifiers::CONTROL) => text.push(c),
             _ => {}
         }

@@ -46,9 +46,53 @@ pub fn complete(line: &str, names: &[String]) -> String {
     format!("{head}{prefix}{done}")
 }
 
+/// Tab completion of a file path: the one entry of its folder that starts so (a folder gets its `/`),
+/// else as much as the entries that start so share.
+pub fn complete_path(text: &str) -> String {
+    let (dir, stem) = match text.rfind('/') {
+        Some(k) => text.split_at(k + 1),
+        None => ("", text),
+    };
+    let listed = std::fs::read_dir(if dir.is_empty() { "." } else { dir });
+    let names: Vec<String> = listed
+        .map(|it| {
+            it.flatten()
+                .map(|e| {
+                    let mut n = e.file_name().to_string_lossy().into_owned();
+                    if e.file_type().is_ok_and(|t| t.is_dir()) {
+                        n.push('/');
+                    }
+                    n
+                })
+                .filter(|n| n.starts_with(stem) && (!n.starts_with('.') || stem.starts_with('.')))
+                .collect()
+        })
+        .unwrap_or_default();
+    let Some(first) = names.first() else { return text.to_string() };
+    let mut common = first.clone();
+    for n in &names[1..] {
+        let k = common.chars().zip(n.chars()).take_while(|(a, b)| a == b).count();
+        common = common.chars().take(k).collect();
+    }
+    format!("{dir}{common}")
+}
+
 #[cfg(test)]
 mod tests {
-    use super::complete;
+    use super::{complete, complete_path};
+
+    #[test]
+    fn a_path_completes_from_its_folder() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("walk.wrl"), "").unwrap();
+        std::fs::write(dir.path().join("walk.bvh"), "").unwrap();
+        std::fs::create_dir(dir.path().join("scenes")).unwrap();
+        let base = format!("{}/", dir.path().display());
+        assert_eq!(complete_path(&format!("{base}sc")), format!("{base}scenes/"));
+        assert_eq!(complete_path(&format!("{base}wa")), format!("{base}walk."));
+        assert_eq!(complete_path(&format!("{base}walk.w")), format!("{base}walk.wrl"));
+        assert_eq!(complete_path(&format!("{base}zz")), format!("{base}zz"));
+    }
 
     #[test]
     fn the_last_word_completes() {
