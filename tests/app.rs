@@ -97,3 +97,77 @@ fn without_a_terminal_animdb_prints_its_help() {
     let text = stdout(&o);
     assert!(text.contains("Usage") && text.contains("tui"), "{text}");
 }
+
+/// Pixels of the preview's background colour in the rectangle `x0..x1` × `y0..y1` of an RGB screen.
+fn preview_background(shot: &(u32, u32, Vec<u8>), (x0, y0, x1, y1): (u32, u32, u32, u32)) -> usize {
+    let (w, h, rgba) = shot;
+    let bg = animdb::theme::Theme::default().preview.background.sixel_exact().0;
+    (y0..y1.min(*h))
+        .flat_map(|y| (x0..x1.min(*w)).map(move |x| ((y * w + x) * 4) as usize))
+        .filter(|&k| rgba[k..k + 3] == bg)
+        .count()
+}
+
+/// Pixels that differ between two screens in a rectangle.
+fn changed(a: &(u32, u32, Vec<u8>), b: &(u32, u32, Vec<u8>), (x0, y0, x1, y1): (u32, u32, u32, u32)) -> usize {
+    let w = a.0;
+    (y0..y1)
+        .flat_map(|y| (x0..x1).map(move |x| ((y * w + x) * 4) as usize))
+        .filter(|&k| a.2[k..k + 3] != b.2[k..k + 3])
+        .count()
+}
+
+#[test]
+fn in_a_sixel_terminal_the_preview_shows_plays_and_leaves_nothing_behind() {
+    let (Some(_), Some(_), Some(_), Some(_)) =
+        (oracle("xterm"), oracle("xvfb-run"), oracle("import"), oracle("xdotool"))
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let app = format!("{} --db {}", env!("CARGO_BIN_EXE_animdb"), d.join("lib.db").display());
+    let shot = |name: &str| format!("import -window root '{}'", d.join(format!("{name}.png")).display());
+    // xterm as a VT340 (it answers that it draws sixel), 120 × 40 cells of 6 × 13 pixels: the preview
+    // beside the view. Keys from xdotool; screenshots of the X screen at each step.
+    let script = format!(
+        "xterm -ti vt340 -fn 6x13 -geometry 120x40+0+0 -e {app} &\n\
+         W=$(xdotool search --sync --class xterm | head -1); xdotool windowfocus --sync $W; sleep 3\n\
+         xdotool type --delay 40 ':OPEN Tennis'; xdotool key Return; sleep 1.5; {a}\n\
+         xdotool key space; sleep 0.6; {b1}; sleep 0.7; {b2}; xdotool key space\n\
+         xdotool key p; sleep 1; {c}\n\
+         xdotool key p; sleep 0.5; xdotool key 8; sleep 1; {vrml}\n\
+         xdotool windowsize $W 600 520; sleep 2; {e}\n\
+         xdotool key q; sleep 1; kill %1 2>/dev/null; true\n",
+        a = shot("shown"),
+        b1 = shot("playing1"),
+        b2 = shot("playing2"),
+        c = shot("hidden"),
+        vrml = shot("vrml"),
+        e = shot("resized"),
+    );
+    let _one_at_a_time = common::one_x_server();
+    let run =
+        Command::new("xvfb-run").args(["-a", "-s", "-screen 0 800x600x24", "sh", "-c", &script]).output().unwrap();
+    let read = |name: &str| {
+        let p = d.join(format!("{name}.png"));
+        assert!(p.exists(), "no screenshot {name}: {}", String::from_utf8_lossy(&run.stderr));
+        read_png(&p)
+    };
+    // 120 columns: the preview takes the right 45 % (x from about 400 px), below the tab row.
+    let right = (400, 14, 720, 460);
+    let shown = read("shown");
+    let whole = (0, 0, 720, 520);
+    assert!(preview_background(&shown, right) > 200 * 200, "the sixel preview shows the scene");
+    let (p1, p2) = (read("playing1"), read("playing2"));
+    assert!(preview_background(&p2, right) > 200 * 200, "the picture stays while playing");
+    let inside = (410, 30, 710, 450);
+    assert!(changed(&p1, &p2, inside) > 20, "the picture changes while playing");
+    assert_eq!(preview_background(&read("hidden"), whole), 0, "the preview hidden leaves no picture");
+    assert!(preview_background(&read("vrml"), right) > 200 * 200, "another tab has the preview too");
+    // 100 × 40 cells after the resize: narrower than 120 the preview goes below the view, so nothing
+    // of the picture may be left at the top right where it was.
+    let resized = read("resized");
+    assert_eq!(preview_background(&resized, (0, 0, 600, 200)), 0, "no stale picture after the resize");
+    assert!(preview_background(&resized, (0, 200, 600, 520)) > 100 * 100, "the picture drawn where it moved");
+}

@@ -304,7 +304,7 @@ impl Terminal {
     /// sixel if it says so, braille if it does not or does not answer in half a second.
     fn ask(&mut self) -> Output {
         use animdb::render::terminal as t;
-        let answer = query_tty(&[t::ASK_CELL_SIZE, t::ASK_ATTRIBUTES].concat(), t::attributes_complete);
+        let answer = crate::tty::ask(&[t::ASK_CELL_SIZE, t::ASK_ATTRIBUTES].concat(), t::attributes_complete);
         if let Some((cw, ch)) = t::cell_size(&answer) {
             self.cell_height = ch as u32;
             if self.pixels.is_none() {
@@ -328,41 +328,6 @@ impl Terminal {
             .then(|| (ws.width as u32, sixel::max_height(0, ws.rows, cell_height as u16).max(6)));
         Terminal { cells: (ws.columns as u32, rows), pixels, cell_height }
     }
-}
-
-/// Writes `query` to the terminal in raw mode and collects what it answers until `done` says the answer
-/// is whole, or half a second has gone.
-fn query_tty(query: &[u8], done: fn(&[u8]) -> bool) -> Vec<u8> {
-    use std::io::Read;
-    let Ok(mut tty) = std::fs::OpenOptions::new().read(true).write(true).open("/dev/tty") else { return Vec::new() };
-    let Ok(mut reader) = tty.try_clone() else { return Vec::new() };
-    if crossterm::terminal::enable_raw_mode().is_err() {
-        return Vec::new();
-    }
-    let (send, receive) = std::sync::mpsc::channel();
-    // A blocking read in a thread of its own: a terminal that never answers leaves it waiting, and the
-    // command ends without it.
-    std::thread::spawn(move || {
-        let mut buf = [0u8; 256];
-        while let Ok(n) = reader.read(&mut buf) {
-            if n == 0 || send.send(buf[..n].to_vec()).is_err() {
-                break;
-            }
-        }
-    });
-    let mut answer = Vec::new();
-    if tty.write_all(query).and_then(|_| tty.flush()).is_ok() {
-        let until = std::time::Instant::now() + std::time::Duration::from_millis(500);
-        while !done(&answer) {
-            let left = until.saturating_duration_since(std::time::Instant::now());
-            match receive.recv_timeout(left) {
-                Ok(bytes) => answer.extend(bytes),
-                Err(_) => break,
-            }
-        }
-    }
-    let _ = crossterm::terminal::disable_raw_mode();
-    answer
 }
 
 /// On a terminal, frames are shown at their rate; into a file or a pipe they are written at once.

@@ -177,6 +177,8 @@ pub struct App<'s> {
     staged_save_as: Option<Statement>,
     /// Something changed since the last draw.
     pub dirty: bool,
+    /// How the preview is drawn on this terminal.
+    pub graphics: super::graphics::Graphics,
 }
 
 impl<'s> App<'s> {
@@ -210,6 +212,7 @@ impl<'s> App<'s> {
             staged_save_as: None,
             shown: None,
             dirty: true,
+            graphics: super::graphics::Graphics::Braille,
         };
         app.refresh();
         app

@@ -18,7 +18,8 @@ const DIM: Color = Color::DarkGray;
 /// The smallest terminal the layout fits in.
 pub const MIN: (u16, u16) = (60, 16);
 
-pub fn draw(f: &mut Frame, app: &mut App) {
+/// Draws the whole frame; returns where the preview's sixel picture goes, when it is one.
+pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
     let area = f.area();
     if area.width < MIN.0 || area.height < MIN.1 {
         let msg = format!(
@@ -26,7 +27,7 @@ pub fn draw(f: &mut Frame, app: &mut App) {
             MIN.0, MIN.1, area.width, area.height
         );
         f.render_widget(Paragraph::new(msg).wrap(Wrap { trim: true }), area);
-        return;
+        return None;
     }
     let pane_h = if area.height >= 40 { 9 } else { 5 };
     let rows = Layout::default()
@@ -60,9 +61,7 @@ pub fn draw(f: &mut Frame, app: &mut App) {
         Tab::Database => database(f, app, view_area),
         other => coming(f, other, view_area),
     }
-    if let Some(p) = preview_area {
-        super::preview::draw(f, app, p);
-    }
+    let picture = preview_area.and_then(|p| super::preview::draw(f, app, p));
     command_pane(f, app, rows[2]);
     status(f, app, rows[3]);
     match &app.mode {
@@ -76,6 +75,7 @@ pub fn draw(f: &mut Frame, app: &mut App) {
         }
         _ => {}
     }
+    picture
 }
 
 fn tabs(f: &mut Frame, app: &App, area: Rect) {

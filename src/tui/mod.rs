@@ -7,6 +7,7 @@
 pub mod app;
 pub mod commands;
 mod draw;
+mod graphics;
 mod preview;
 mod views;
 
@@ -32,6 +33,8 @@ pub fn run(store: SqliteStore, scene: Option<String>, history: Option<PathBuf>) 
     // ratatui::init enters raw mode and the alternate screen, and restores the terminal on a panic
     // before the panic is printed.
     let mut terminal = ratatui::init();
+    // Asked once, in raw mode, before the loop reads keys: the answer must not be taken for keys.
+    app.graphics = graphics::Graphics::detect();
     let result = event_loop(&mut terminal, &mut app);
     ratatui::restore();
     result
@@ -40,9 +43,10 @@ pub fn run(store: SqliteStore, scene: Option<String>, history: Option<PathBuf>) 
 fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Result<(), String> {
     let frame = Duration::from_secs_f64(1.0 / FPS);
     let mut last = Instant::now();
+    let mut overlay = graphics::Overlay::default();
     while !app.quit {
         if app.dirty {
-            terminal.draw(|f| draw::draw(f, app)).map_err(|e| format!("error: drawing: {e}"))?;
+            frame_out(terminal, app, &mut overlay).map_err(|e| format!("error: drawing: {e}"))?;
             app.dirty = false;
         }
         // Idle, the loop sleeps until a key; playing, it wakes for the next frame.
@@ -60,6 +64,29 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
         } else if !app.playing {
             last = Instant::now();
         }
+    }
+    Ok(())
+}
+
+/// Draws a frame: ratatui's diff of the cells, then the sixel picture over the cells it skipped. A
+/// picture whose place changed leaves the old one on cells the diff believes blank: the screen is
+/// cleared and drawn whole first.
+fn frame_out(
+    terminal: &mut ratatui::DefaultTerminal,
+    app: &mut app::App,
+    overlay: &mut graphics::Overlay,
+) -> std::io::Result<()> {
+    let mut at = None;
+    terminal.draw(|f| at = draw::draw(f, app))?;
+    if overlay.must_clear(at) {
+        terminal.clear()?;
+        overlay.cleared();
+        terminal.draw(|f| at = draw::draw(f, app))?;
+    }
+    if let Some(at) = at
+        && let Some(seq) = preview::sixel(app, at)
+    {
+        overlay.show(terminal.backend_mut(), at, seq)?;
     }
     Ok(())
 }

@@ -1,17 +1,21 @@
-//! The preview pane: the engine's wireframe of the current scene at the playhead, as braille cells in
-//! the buffer (so ratatui's diff sends only what changed from one frame to the next), with the time.
+//! The preview pane: the engine's wireframe of the current scene at the playhead. As braille cells in
+//! the buffer (so ratatui's diff sends only what changed from one frame to the next), or, on a terminal
+//! that draws sixel, as a picture over cells the buffer leaves alone ([`super::graphics`]).
 
 use ratatui::Frame;
+use ratatui::buffer::CellDiffOption;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
 use ratatui::widgets::{Block, Borders};
 
 use animdb::render::camera::Camera;
+use animdb::render::raster::Indexed;
 use animdb::render::{Layers, Preview, cells};
 
-use super::app::App;
+use super::app::{App, Mode};
 
-pub fn draw(f: &mut Frame, app: &App, area: Rect) {
+/// Draws the pane; returns where a sixel picture goes, if it is one.
+pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
     let title = match app.current() {
         Some((n, _)) => format!("Preview: {n}  {} {:.2} s", if app.playing { "▶" } else { "⏸" }, app.time),
         None => "Preview".into(),
@@ -19,19 +23,25 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
     let block = Block::default().borders(Borders::ALL).title(title).border_style(Style::default().fg(Color::DarkGray));
     let inner = block.inner(area);
     f.render_widget(block, area);
-    let Some((_, scene)) = app.current() else { return };
+    app.current()?;
     if inner.width < 2 || inner.height < 2 {
-        return;
+        return None;
     }
-    let theme = animdb::theme::Theme::default();
-    let preview = Preview::new(scene, &theme.preview);
-    let layers = Layers::standard();
-    let mut camera = Camera { yaw: app.yaw, pitch: 20f64.to_radians(), ..Camera::default() };
-    if let Some(b) = animdb::render::framing::framed(scene, &[app.time]) {
-        camera.fit(&b);
+    // A popup over the pane would be drawn over by the picture: under one, braille.
+    let popup = matches!(app.mode, Mode::Help | Mode::ConfirmQuit | Mode::ConfirmRemove { .. });
+    if let (Some(_), false) = (app.graphics.pixels(inner), popup) {
+        let buf = f.buffer_mut();
+        for y in inner.top()..inner.bottom() {
+            for x in inner.left()..inner.right() {
+                if let Some(cell) = buf.cell_mut((x, y)) {
+                    cell.reset();
+                    cell.set_diff_option(CellDiffOption::Skip);
+                }
+            }
+        }
+        return Some(inner);
     }
-    let (w, h) = (inner.width as u32 * 2, inner.height as u32 * 4);
-    let img = preview.indexed(app.time, &camera, &layers, w, h);
+    let img = picture(app, inner.width as u32 * 2, inner.height as u32 * 4)?;
     let picture = cells::braille(&img, false);
     let buf = f.buffer_mut();
     for row in 0..picture.height.min(inner.height) {
@@ -45,4 +55,24 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
             }
         }
     }
+    None
+}
+
+/// The current scene at the playhead, `w` × `h` pixels, framed on what it covers now.
+pub fn picture(app: &App, w: u32, h: u32) -> Option<Indexed> {
+    let (_, scene) = app.current()?;
+    let theme = animdb::theme::Theme::default();
+    let preview = Preview::new(scene, &theme.preview);
+    let layers = Layers::standard();
+    let mut camera = Camera { yaw: app.yaw, pitch: 20f64.to_radians(), ..Camera::default() };
+    if let Some(b) = animdb::render::framing::framed(scene, &[app.time]) {
+        camera.fit(&b);
+    }
+    Some(preview.indexed(app.time, &camera, &layers, w, h))
+}
+
+/// The sixel picture for the pane's inside `at`.
+pub fn sixel(app: &App, at: Rect) -> Option<Vec<u8>> {
+    let (w, h) = app.graphics.pixels(at)?;
+    picture(app, w, h).map(|img| super::graphics::encode(&img))
 }

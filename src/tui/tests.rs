@@ -17,7 +17,10 @@ fn store(dir: &tempfile::TempDir) -> RefCell<animdb::db::SqliteStore> {
 
 fn screen(app: &mut App, w: u16, h: u16) -> String {
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| super::draw::draw(f, app)).unwrap();
+    t.draw(|f| {
+        super::draw::draw(f, app);
+    })
+    .unwrap();
     let buf = t.backend().buffer();
     let mut out = String::new();
     for y in 0..h {

@@ -1,0 +1,122 @@
+//! The preview as a sixel picture inside ratatui's cell buffer.
+//!
+//! ratatui diffs cells; a sixel picture is one escape sequence over many cells. The preview marks its
+//! cells skipped, so the diff never writes over the picture, and the picture is written after the frame
+//! is flushed, only when it or its place changed. When the place moves, shrinks or goes (a tab without
+//! a preview, a resize, a popup over it) the screen is cleared and drawn whole once, so no stale
+//! picture is left behind: a skipped cell the diff thinks blank may still show the old picture.
+
+use std::io::Write;
+
+use ratatui::layout::Rect;
+
+use animdb::render::sixel::{self, SixelOptions};
+use animdb::render::terminal as answers;
+
+/// How the preview is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Graphics {
+    /// Braille cells in the buffer: every terminal, and ratatui's diff keeps playback cheap.
+    Braille,
+    /// Sixel, on a terminal that says it draws it; `cell` is a character cell in pixels.
+    Sixel { cell: (u16, u16) },
+}
+
+impl Graphics {
+    /// What this terminal draws: `ANIMDB_PREVIEW=braille` or `sixel` decides when set; otherwise sixel
+    /// where the terminal says it has it (Device Attributes) and tells its cell size, braille elsewhere.
+    /// Inside tmux the answer is tmux's own: sixel only where tmux draws sixel itself, since a picture
+    /// passed through to the outer terminal is placed by a cursor tmux does not track.
+    pub fn detect() -> Graphics {
+        let forced = std::env::var("ANIMDB_PREVIEW").ok();
+        if forced.as_deref() == Some("braille") {
+            return Graphics::Braille;
+        }
+        let answer = crate::tty::ask(&[answers::ASK_CELL_SIZE, answers::ASK_ATTRIBUTES].concat(), |a| {
+            answers::attributes_complete(a)
+        });
+        let from_window = crossterm::terminal::window_size()
+            .ok()
+            .filter(|w| w.width > 0 && w.height > 0 && w.columns > 0 && w.rows > 0)
+            .map(|w| (w.width / w.columns, w.height / w.rows));
+        let cell = answers::cell_size(&answer).or(from_window).filter(|(w, h)| *w > 0 && *h > 0);
+        match cell {
+            Some(cell) if answers::has_sixel(&answer) || forced.as_deref() == Some("sixel") => Graphics::Sixel { cell },
+            _ => Graphics::Braille,
+        }
+    }
+
+    /// The picture's size in pixels for a preview of `area` cells: whole sixel bands, so its bottom
+    /// never reaches into the row below.
+    pub fn pixels(self, area: Rect) -> Option<(u32, u32)> {
+        let Graphics::Sixel { cell } = self else { return None };
+        let (w, h) = (area.width as u32 * cell.0 as u32, area.height as u32 * cell.1 as u32 / 6 * 6);
+        (w >= 2 && h >= 6).then_some((w, h))
+    }
+}
+
+/// The sixel picture on screen: where, and the bytes that drew it.
+#[derive(Default)]
+pub struct Overlay {
+    shown: Option<(Rect, Vec<u8>)>,
+}
+
+impl Overlay {
+    /// Whether drawing a picture at `want` (or none) needs the screen cleared first.
+    pub fn must_clear(&self, want: Option<Rect>) -> bool {
+        self.shown.as_ref().is_some_and(|(at, _)| Some(*at) != want)
+    }
+
+    /// Forgets the picture: the screen was cleared.
+    pub fn cleared(&mut self) {
+        self.shown = None;
+    }
+
+    /// Writes the picture `seq` at `at` unless that very picture is already there. Returns the bytes
+    /// written.
+    pub fn show(&mut self, out: &mut impl Write, at: Rect, seq: Vec<u8>) -> std::io::Result<usize> {
+        if self.shown.as_ref().is_some_and(|(a, s)| *a == at && *s == seq) {
+            return Ok(0);
+        }
+        let bytes = sixel::placed(&seq, at.y, at.x);
+        out.write_all(&bytes)?;
+        out.flush()?;
+        self.shown = Some((at, seq));
+        Ok(bytes.len())
+    }
+}
+
+/// The sixel sequence of an indexed picture.
+pub fn encode(img: &animdb::render::raster::Indexed) -> Vec<u8> {
+    sixel::encode(img, SixelOptions::default())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pictures_are_whole_bands_inside_their_cells() {
+        let g = Graphics::Sixel { cell: (6, 13) };
+        assert_eq!(g.pixels(Rect::new(0, 0, 40, 10)), Some((240, 126)));
+        assert_eq!(Graphics::Braille.pixels(Rect::new(0, 0, 40, 10)), None);
+        assert_eq!(g.pixels(Rect::new(0, 0, 40, 0)), None);
+    }
+
+    #[test]
+    fn a_picture_is_written_once_and_cleared_when_its_place_changes() {
+        let mut o = Overlay::default();
+        let at = Rect::new(50, 2, 30, 10);
+        let mut out = Vec::new();
+        assert!(!o.must_clear(Some(at)), "nothing shown, nothing to clear");
+        assert!(o.show(&mut out, at, b"\x1bPq#0~\x1b\\".to_vec()).unwrap() > 0);
+        assert!(out.starts_with(b"\x1b7\x1b[3;51H"), "placed at the preview's cell");
+        assert_eq!(o.show(&mut out, at, b"\x1bPq#0~\x1b\\".to_vec()).unwrap(), 0, "the same picture is not sent again");
+        assert!(o.show(&mut out, at, b"\x1bPq#1~\x1b\\".to_vec()).unwrap() > 0, "a new frame is");
+        assert!(!o.must_clear(Some(at)));
+        assert!(o.must_clear(Some(Rect::new(50, 2, 20, 10))), "a smaller place leaves picture behind");
+        assert!(o.must_clear(None), "a view without the preview");
+        o.cleared();
+        assert!(!o.must_clear(None));
+    }
+}
