@@ -269,3 +269,29 @@ fn a_failing_statement_of_each_kind_is_located() {
         assert_eq!(s.results.len(), 2, "{stmt}");
     }
 }
+
+#[test]
+fn statements_previewed_together_see_each_other_and_change_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = std::cell::RefCell::new(store(&dir));
+    let mut s = Session::new(&db);
+    s.execute(&parse_script("OPEN Maggie_on_sofa").unwrap()[0].statement).unwrap();
+    let sts: Vec<_> = parse_script(
+        "GET wiping FROM Barmaid_wiping_table.Barmaid SAVE AS petting\nUSE petting TO Maggie_on_sofa.Maggie",
+    )
+    .unwrap()
+    .into_iter()
+    .map(|s| s.statement)
+    .collect();
+    // Alone, the USE has no motion to use; after the GET on the same copy it has.
+    assert!(s.preview(&sts[1]).is_err());
+    let (after, made) = s.preview_all(&sts).unwrap();
+    assert_eq!(made.len(), 2);
+    assert!(matches!(after.get("petting"), Some(Value::Motion(_))));
+    assert!(s.get("petting").is_none(), "the session itself is as it was");
+    // The failing one is named by its place.
+    let wrong =
+        parse_script("GET wiping FROM Barmaid_wiping_table.Barmaid\nUSE nothing TO Maggie_on_sofa.Maggie").unwrap();
+    let wrong: Vec<_> = wrong.into_iter().map(|s| s.statement).collect();
+    assert_eq!(s.preview_all(&wrong).err().map(|(k, _)| k), Some(1));
+}

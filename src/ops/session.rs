@@ -116,6 +116,20 @@ impl<'s> Session<'s> {
         Ok((copy, made))
     }
 
+    /// Statements in turn on one copy, each seeing what the ones before it made (a GET, then the USE of
+    /// what it got). Fails with the index of the statement that failed.
+    pub fn preview_all(&self, sts: &[Statement]) -> Result<(Session<'s>, Vec<String>), (usize, ExecError)> {
+        let mut copy = self.clone();
+        copy.dry = true;
+        copy.notes.clear();
+        let mut made = Vec::with_capacity(sts.len());
+        for (k, st) in sts.iter().enumerate() {
+            made.push(copy.apply(st).map_err(|e| (k, e))?);
+        }
+        copy.dry = self.dry;
+        Ok((copy, made))
+    }
+
     pub fn get(&self, name: &str) -> Option<&Value> {
         self.results.iter().rev().find(|(n, _)| n == name).map(|(_, v)| &**v)
     }

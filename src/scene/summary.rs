@@ -115,6 +115,22 @@ pub fn models(scene: &Scene) -> Vec<ModelInfo> {
         .collect()
 }
 
+/// The nodes of a scene something can be inserted under, as INSERT … PARENT names them: `ROOT`, then
+/// every named grouping node and H-Anim joint (a ball put in a hand), in the order of the file.
+pub fn parents(scene: &Scene) -> Vec<String> {
+    let mut named: Vec<(NodeId, &str)> = scene
+        .def_index()
+        .into_iter()
+        .filter(|(_, id)| {
+            let n = scene.node(*id);
+            n.builtin().is_some_and(Builtin::is_grouping) || n.hanim() == Some(HAnim::Joint)
+        })
+        .map(|(name, id)| (id, name))
+        .collect();
+    named.sort();
+    std::iter::once("ROOT".to_string()).chain(named.into_iter().map(|(_, n)| n.to_string())).collect()
+}
+
 pub fn motion_info(scene: &Scene, m: &Motion) -> MotionInfo {
     // A clock that is never started (startTime after stopTime, the usual wait for a TouchSensor) sends
     // nothing once the world has begun.
@@ -231,4 +247,23 @@ pub fn pose(scene: &Scene, t: f64, motion: Option<&Motion>) -> PoseReport {
         }
     }
     PoseReport { time: t, motion: motion.map(|m| m.name.clone()), joints, nodes }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parents_are_root_then_named_groups_and_joints_in_file_order() {
+        let scene = crate::vrml::read_str(
+            "#VRML V2.0 utf8\nDEF room Transform { children [ DEF table Transform { children Shape {} } DEF lamp Shape {} ] }\n\
+             DEF hips Transform {}\nGroup {}",
+        )
+        .unwrap()
+        .scene;
+        assert_eq!(parents(&scene), vec!["ROOT", "room", "table", "hips"], "a named Shape holds nothing");
+        let (_, maggie) = crate::sample::scenes::maggie_on_sofa();
+        let p = parents(&maggie);
+        assert!(p.iter().any(|n| n == "Maggie_r_wrist") && p.iter().any(|n| n == "sofa"), "{p:?}");
+    }
 }

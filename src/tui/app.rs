@@ -16,6 +16,8 @@ use animdb::ops::session::{Session, Value};
 use animdb::scene::Scene;
 
 use super::commands::{self, Command};
+use super::picker::{Picked, Picker};
+use super::views::query::Target;
 use super::views::{database::DbView, graph::GraphView, query::QueryView, text::TextView};
 
 /// The views, in the order of their tabs: the paper's seven, then VRML text and the database.
@@ -122,6 +124,8 @@ pub enum Mode {
         then: Asked,
     },
     Help,
+    /// A choice from a list (a scene, a parent, a model).
+    Pick(super::picker::Picker),
     /// Quit although the session has changes not saved.
     ConfirmQuit,
     /// Remove every version of a stored object.
@@ -131,11 +135,19 @@ pub enum Mode {
     },
 }
 
-/// The statement a view is building, and what it would do.
+/// The statements a view is building (one, or a GET and the USE of what it gets), and what they would
+/// do.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pending {
-    pub statement: Statement,
+    pub statements: Vec<Statement>,
     pub outcome: Result<String, String>,
+}
+
+impl Pending {
+    /// As the command pane and the `:` line write them.
+    pub fn text(&self) -> String {
+        self.statements.iter().map(|s| s.to_string()).collect::<Vec<_>>().join("; ")
+    }
 }
 
 /// A statement the session accepted, with what it made and had to say.
@@ -173,8 +185,8 @@ pub struct App<'s> {
     /// earlier result. Choosing is no statement (the statements the views build name their scene); the
     /// next accepted statement's scene takes over.
     pub shown: Option<(String, Scene)>,
-    /// The statement a SAVE AS prompt is naming.
-    staged_save_as: Option<Statement>,
+    /// The statements a SAVE AS prompt is naming (the last one takes the name).
+    staged_save_as: Option<Vec<Statement>>,
     /// Something changed since the last draw.
     pub dirty: bool,
     /// How the preview is drawn on this terminal.
@@ -242,14 +254,18 @@ impl<'s> App<'s> {
 
     /// The statement the focused view builds now, run on a copy of the session.
     pub fn update_pending(&mut self) {
-        let st = match self.tab {
+        let statements = match self.tab {
             Tab::Query => self.query.pending(&*self.store.borrow(), self.current().map(|(n, _)| n)),
-            Tab::SceneGraph => self.graph.pending(),
-            _ => None,
+            Tab::SceneGraph => self.graph.pending().into_iter().collect(),
+            _ => Vec::new(),
         };
-        self.pending = st.map(|statement| {
-            let outcome = self.session.preview(&statement).map(|(_, made)| made).map_err(|e| e.to_string());
-            Pending { statement, outcome }
+        self.pending = (!statements.is_empty()).then(|| {
+            let outcome = match self.session.preview_all(&statements) {
+                Ok((_, made)) => Ok(made.last().cloned().unwrap_or_default()),
+                Err((k, e)) if statements.len() > 1 => Err(format!("{}: {e}", statements[k])),
+                Err((_, e)) => Err(e.to_string()),
+            };
+            Pending { statements, outcome }
         });
     }
 
@@ -275,6 +291,24 @@ impl<'s> App<'s> {
         }
     }
 
+    /// Runs statements for real, all or none: when one fails, those before it are undone.
+    pub fn accept_all(&mut self, sts: Vec<Statement>) -> bool {
+        for (k, st) in sts.into_iter().enumerate() {
+            if !self.accept(st) {
+                let message = self.message.take();
+                for _ in 0..k {
+                    self.undo();
+                }
+                // Half a batch is nothing to redo.
+                let keep = self.journal.undone.len().saturating_sub(k);
+                self.journal.undone.truncate(keep);
+                self.message = message;
+                return false;
+            }
+        }
+        true
+    }
+
     /// Runs one statement for real; true if it was accepted.
     pub fn accept(&mut self, st: Statement) -> bool {
         let text = st.to_string();
@@ -292,6 +326,8 @@ impl<'s> App<'s> {
                 self.say(said, false);
                 self.accepted.push(Accepted { text, made, notes });
                 self.shown = None;
+                // A picked target was for that statement; the next goes into its result.
+                self.query.target = None;
                 self.unsaved = if saves { false } else { self.unsaved || !keeps };
                 self.refresh();
                 true
@@ -340,6 +376,11 @@ impl<'s> App<'s> {
         match std::mem::replace(&mut self.mode, Mode::Normal) {
             Mode::Normal => self.normal_key(ev),
             Mode::Help => {}
+            Mode::Pick(p) => match p.key(ev) {
+                super::picker::Outcome::Open(p) => self.mode = Mode::Pick(p),
+                super::picker::Outcome::Chosen(choice, then) => self.picked(choice, then),
+                super::picker::Outcome::Cancelled => {}
+            },
             Mode::ConfirmQuit => {
                 if matches!(ev.code, KeyCode::Char('y') | KeyCode::Char('q')) {
                     self.quit = true;
@@ -391,15 +432,15 @@ impl<'s> App<'s> {
                 let k = self.query.cursor;
                 self.mode = Mode::Prompt { text: self.query.field(k).1, then: Asked::QueryField(k) };
             }
+            // With no scene to go into yet, a result asks for one.
+            "edit_field" if self.pending.is_none() && self.query.selected().is_some() => self.pick_target(),
             "accept" | "edit_field" => match self.pending.take() {
                 Some(p) => {
-                    self.accept(p.statement);
-                }
-                None if self.tab == Tab::Query && self.current().is_none() => {
-                    self.say("no scene to insert into: NEW SCENE (n) or OPEN (o) one in the Scene Graph view", true)
+                    self.accept_all(p.statements);
                 }
                 None => self.say("nothing pending to accept", false),
             },
+            "target" => self.pick_target(),
             "save_db" => {
                 if let Some((n, _)) = self.current() {
                     let st = Statement::Save { scene: Path(vec![n.to_string()]), file: None };
@@ -421,11 +462,17 @@ impl<'s> App<'s> {
                 Some(o) => self.mode = Mode::ConfirmRemove { kind: o.kind, name: o.name.clone() },
                 None => self.say("nothing to remove", true),
             },
-            "save_as" if self.pending.as_ref().is_some_and(|p| p.statement.clone().save_as_mut().is_some()) => {
-                // The pending statement waits for its name; the view keeps it.
+            "save_as"
+                if self
+                    .pending
+                    .as_ref()
+                    .and_then(|p| p.statements.last())
+                    .is_some_and(|st| st.clone().save_as_mut().is_some()) =>
+            {
+                // The pending statements wait for the name; the view keeps them.
                 let keep = self.pending.clone();
                 self.ask(Asked::SaveAs);
-                self.staged_save_as = keep.map(|p| p.statement);
+                self.staged_save_as = keep.map(|p| p.statements);
                 return;
             }
             "save_as" => self.say("nothing pending takes SAVE AS", true),
@@ -527,11 +574,12 @@ impl<'s> App<'s> {
             Asked::Import => return self.import(text),
             Asked::Weight => return self.weight(text),
             Asked::SaveAs if !text.is_empty() => {
-                let mut st = self.staged_save_as.take();
-                if let Some(slot) = st.as_mut().and_then(Statement::save_as_mut) {
+                let mut sts = self.staged_save_as.take().unwrap_or_default();
+                if let Some(slot) = sts.last_mut().and_then(Statement::save_as_mut) {
                     *slot = Some(name(text));
                 }
-                st
+                self.accept_all(sts);
+                return;
             }
             _ if text.is_empty() => return self.say(format!("{}: give a name", asked.label()), true),
             Asked::SaveFile => current.map(|scene| Statement::Save { scene, file: Some(text.to_string()) }),
@@ -600,16 +648,70 @@ impl<'s> App<'s> {
         }
     }
 
-    /// Works on scene `name` (a result of the session, else a stored scene) without a statement.
-    fn choose(&mut self, name: &str) {
-        let scene = match self.session.get(name) {
+    /// Scene `name`: a result of the session, else a stored scene.
+    fn scene_named(&self, name: &str) -> Option<Scene> {
+        match self.session.get(name) {
             Some(Value::Graph(g)) => Some(g.clone()),
             _ => {
                 let store = self.store.borrow();
                 let found = store.find(Some(animdb::db::Kind::Scene), name).ok().flatten();
                 found.and_then(|o| animdb::db::export::assemble(&*store, o.id).ok())
             }
+        }
+    }
+
+    /// The scenes a result can go into: the current one first, then the session's, then the stored.
+    fn scene_names(&self) -> Vec<String> {
+        let mut out: Vec<String> = self.current().map(|(n, _)| n.to_string()).into_iter().collect();
+        let session = self.session.results.iter().rev().filter(|(_, v)| matches!(**v, Value::Graph(_)));
+        out.extend(session.map(|(n, _)| n.clone()));
+        let stored = self.store.borrow().list(Some(animdb::db::Kind::Scene)).unwrap_or_default();
+        out.extend(stored.into_iter().map(|o| o.name));
+        let mut seen = std::collections::HashSet::new();
+        out.retain(|n| seen.insert(n.clone()));
+        out
+    }
+
+    /// Asks where the selected Query result goes: a scene, then its parent (or, for a motion, the
+    /// model it is used on).
+    fn pick_target(&mut self) {
+        let Some(hit) = self.query.selected() else {
+            return self.say("select a result first (j or ↓ to the results)", true);
         };
+        let title = format!("{} into scene", hit.object.name);
+        self.mode = Mode::Pick(Picker::new(title, self.scene_names(), Picked::Scene));
+    }
+
+    fn picked(&mut self, choice: String, then: Picked) {
+        match then {
+            Picked::Scene => {
+                let Some(scene) = self.scene_named(&choice) else {
+                    return self.say(format!("no scene named {choice}"), true);
+                };
+                let motion = self.query.selected().is_some_and(|h| h.object.kind == animdb::db::Kind::Motion);
+                self.mode = Mode::Pick(if motion {
+                    let models = animdb::scene::summary::models(&scene).into_iter().map(|m| m.name).collect();
+                    Picker::new(format!("use on a model of {choice}"), models, Picked::Model { scene: choice })
+                } else {
+                    let parents = animdb::scene::summary::parents(&scene);
+                    Picker::new(format!("under a node of {choice}"), parents, Picked::Parent { scene: choice })
+                });
+            }
+            Picked::Parent { scene } => {
+                self.query.target = Some(Target { scene, parent: Some(choice), model: None });
+                self.say("Enter accepts; a names the result", false);
+            }
+            Picked::Model { scene } => {
+                self.query.target = Some(Target { scene, parent: None, model: Some(choice) });
+                self.say("Enter accepts the GET and the USE; a names the result", false);
+            }
+        }
+        self.update_pending();
+    }
+
+    /// Works on scene `name` (a result of the session, else a stored scene) without a statement.
+    fn choose(&mut self, name: &str) {
+        let scene = self.scene_named(name);
         match scene {
             Some(s) => {
                 self.shown = Some((name.to_string(), s));

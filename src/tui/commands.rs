@@ -37,6 +37,7 @@ const fn view(tab: Tab, name: &'static str, keys: &'static [&'static str], help:
 
 pub const COMMANDS: &[Command] = &[
     view(Tab::Query, "edit_field", &["Enter"], "edit the field / use the result (INSERT, GET)"),
+    view(Tab::Query, "target", &["t"], "choose where the result goes: scene, parent or model"),
     view(Tab::Query, "kind", &["m"], "query models, motions or scenes"),
     view(Tab::Query, "clear_field", &["x"], "clear the field"),
     view(Tab::SceneGraph, "delete", &["d"], "DELETE the node"),

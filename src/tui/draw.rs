@@ -70,6 +70,7 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
             let text = format!("Remove {} {name}, every version, from the database? y / n", kind.as_str());
             popup(f, area, "Remove?", &text)
         }
+        Mode::Pick(p) => picker(f, area, p),
         Mode::ConfirmQuit => {
             popup(f, area, "Quit?", "The session has statements not saved (W: SAVE … TO DATABASE). Quit anyway? y / n")
         }
@@ -278,7 +279,7 @@ fn command_pane(f: &mut Frame, app: &App, area: Rect) {
             Err(e) => (format!("   error: {e}"), Style::default().fg(ERROR)),
         };
         lines.push(Line::from(vec![
-            Span::styled(format!("  ▸ {}", p.statement), Style::default().fg(PENDING)),
+            Span::styled(format!("  ▸ {}", p.text()), Style::default().fg(PENDING)),
             Span::styled(tail, style),
         ]));
     }
@@ -342,6 +343,29 @@ fn help(f: &mut Frame, app: &App, area: Rect) {
     let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
     f.render_widget(Clear, r);
     f.render_widget(Paragraph::new(lines).block(block("Keys (any key closes)")), r);
+}
+
+/// The picker: its filter on the first line, the items it keeps below.
+fn picker(f: &mut Frame, area: Rect, p: &super::picker::Picker) {
+    let shown = p.shown();
+    let w = area.width.min(50);
+    let h = (shown.len() as u16 + 4).clamp(5, area.height.saturating_sub(2).max(5)).min(area.height);
+    let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
+    f.render_widget(Clear, r);
+    let b = block(&p.title);
+    let inner = b.inner(r);
+    f.render_widget(b, r);
+    let filter =
+        Line::from(vec![Span::styled("filter: ", Style::default().fg(DIM)), Span::raw(format!("{}▏", p.filter))]);
+    f.render_widget(Paragraph::new(filter), Rect { height: 1, ..inner });
+    let list_area = Rect { y: inner.y + 1, height: inner.height.saturating_sub(1), ..inner };
+    let items: Vec<ListItem> = if shown.is_empty() {
+        vec![ListItem::new(Line::styled("nothing matches", Style::default().fg(DIM)))]
+    } else {
+        shown.iter().map(|s| ListItem::new(s.to_string())).collect()
+    };
+    let mut state = ListState::default().with_selected((!shown.is_empty()).then_some(p.cursor));
+    f.render_stateful_widget(List::new(items).highlight_style(selected_style()), list_area, &mut state);
 }
 
 fn popup(f: &mut Frame, area: Rect, title: &str, text: &str) {

@@ -8,6 +8,7 @@ pub mod app;
 pub mod commands;
 mod draw;
 mod graphics;
+mod picker;
 mod preview;
 mod views;
 

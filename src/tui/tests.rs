@@ -90,10 +90,7 @@ fn statements_made_by_keys_are_the_ones_typed() {
     keys(&mut by_keys, "d\u{1b}");
     assert!(by_keys.pending.is_none(), "Esc discards the pending DELETE");
     keys(&mut by_keys, "d");
-    assert_eq!(
-        by_keys.pending.as_ref().map(|p| p.statement.to_string()),
-        Some("DELETE sofa FROM Maggie_on_sofa".into())
-    );
+    assert_eq!(by_keys.pending.as_ref().map(|p| p.text()), Some("DELETE sofa FROM Maggie_on_sofa".into()));
     keys(&mut by_keys, "aMaggie\n");
     // Query: models whose category is furniture; the bed goes in at ROOT.
     keys(&mut by_keys, "1\nfurniture\n");
@@ -109,7 +106,7 @@ fn statements_made_by_keys_are_the_ones_typed() {
             by_keys.message
         )
     });
-    assert_eq!(p.statement.to_string(), "INSERT bed TO Maggie PARENT ROOT");
+    assert_eq!(p.text(), "INSERT bed TO Maggie PARENT ROOT");
     keys(&mut by_keys, "aMaggie_Bed\n");
     let texts: Vec<String> = by_keys.accepted.iter().map(|a| a.text.clone()).collect();
     let table3 =
@@ -214,4 +211,57 @@ fn quit_asks_when_there_are_unsaved_changes() {
     assert!(!app.quit);
     keys(&mut app, "qy");
     assert!(app.quit);
+}
+
+#[test]
+fn a_result_goes_where_the_picker_says_and_a_motion_is_got_and_used_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    // No scene yet: Enter on a result asks where it goes.
+    keys(&mut app, "\nfurniture\n");
+    let bed = app.query.hits.iter().position(|h| h.object.name == "bed").expect("the bed is found");
+    for _ in 0..(super::views::query::QueryView::fields() - 1 + bed) {
+        keys(&mut app, "j");
+    }
+    keys(&mut app, "\n");
+    assert!(matches!(&app.mode, super::app::Mode::Pick(p) if p.items.iter().any(|i| i == "Maggie_on_sofa")));
+    insta::assert_snapshot!("picker_scene_80x24", screen(&mut app, 80, 24));
+    // Typing filters; the parent is picked among the scene's nodes.
+    keys(&mut app, "sofa\n");
+    assert!(
+        matches!(&app.mode, super::app::Mode::Pick(p) if p.items[0] == "ROOT" && p.items.iter().any(|i| i == "dog_bed"))
+    );
+    keys(&mut app, "dog_bed\n");
+    assert_eq!(app.pending.as_ref().map(|p| p.text()), Some("INSERT bed TO Maggie_on_sofa PARENT dog_bed".into()));
+    assert!(app.pending.as_ref().is_some_and(|p| p.outcome.is_ok()), "{:?}", app.pending);
+    keys(&mut app, "\n");
+    assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some("INSERT bed TO Maggie_on_sofa PARENT dog_bed"));
+
+    // A motion: picked onto a model, it is a GET and a USE, named together, accepted together.
+    let mut app = App::new(&db, None);
+    keys(&mut app, "m\u{1b}");
+    app.query.set_field(2, "wiping");
+    app.refresh();
+    keys(&mut app, &"j".repeat(super::views::query::QueryView::fields() - 1));
+    keys(&mut app, "tMaggie_on_sofa\nMaggie\n");
+    let p = app.pending.clone().expect("a GET and a USE pending");
+    assert_eq!(p.text(), "GET wiping FROM Barmaid; USE wiping TO Maggie_on_sofa.Maggie");
+    assert!(p.outcome.is_ok(), "{p:?}");
+    keys(&mut app, "apetting\n");
+    let texts: Vec<&str> = app.accepted.iter().map(|a| a.text.as_str()).collect();
+    assert_eq!(texts, ["GET wiping FROM Barmaid", "USE wiping TO Maggie_on_sofa.Maggie SAVE AS petting"]);
+    assert_eq!(app.journal.done.len(), 2);
+
+    // When the second fails, the first is undone with it: nothing is half applied.
+    let mut app = App::new(&db, None);
+    app.accept_all(
+        animdb::ops::parse_script("GET wiping FROM Barmaid\nUSE wiping TO Maggie_on_sofa.nobody")
+            .unwrap()
+            .into_iter()
+            .map(|s| s.statement)
+            .collect(),
+    );
+    assert!(app.accepted.is_empty() && app.journal.done.is_empty() && app.journal.undone.is_empty());
+    assert!(app.message.as_ref().is_some_and(|(m, err)| *err && m.contains("nobody")), "{:?}", app.message);
 }

@@ -1,6 +1,7 @@
 //! The Query view (Table 1 tasks 2, 3, 10, 11): a form of metadata conditions whose QUERY statement is
 //! the pending command, the ranked results with their scores, and the use of a result: INSERT of a model
-//! or scene into the current scene, GET of a motion from its model.
+//! or scene into a scene (the current one, or one picked with its parent), GET of a motion from its
+//! model and its USE on a model picked.
 
 use animdb::db::query::parse_query;
 use animdb::db::{Hit, Kind, Store};
@@ -25,6 +26,17 @@ pub struct QueryView {
     pub cursor: usize,
     pub hits: Vec<Hit>,
     pub error: Option<String>,
+    /// Where a result goes, when picked: else the current scene, under ROOT.
+    pub target: Option<Target>,
+}
+
+/// Where a result goes: a scene, and the parent a model or scene goes under or the model a motion is
+/// used on.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Target {
+    pub scene: String,
+    pub parent: Option<String>,
+    pub model: Option<String>,
 }
 
 impl Default for QueryView {
@@ -35,6 +47,7 @@ impl Default for QueryView {
             cursor: 1,
             hits: Vec::new(),
             error: None,
+            target: None,
         }
     }
 }
@@ -97,25 +110,43 @@ impl QueryView {
         self.cursor.checked_sub(FIELDS.len()).and_then(|k| self.hits.get(k))
     }
 
-    /// The pending statement: the QUERY on a field; on a result, what using it does.
-    pub fn pending(&self, store: &dyn Store, current: Option<&str>) -> Option<Statement> {
+    /// The pending statements: the QUERY on a field; on a result, what using it does: INSERT of a
+    /// model or scene, GET of a motion (then its USE, when a model was picked).
+    pub fn pending(&self, store: &dyn Store, current: Option<&str>) -> Vec<Statement> {
         let Some(hit) = self.selected() else {
-            return parse_query(&self.text()).ok().map(Statement::Query);
+            return parse_query(&self.text()).ok().map(Statement::Query).into_iter().collect();
         };
         let o = &hit.object;
         let one = |s: &str| Path(vec![s.to_string()]);
+        let scene = self.target.as_ref().map(|t| t.scene.as_str()).or(current);
         match o.kind {
             Kind::Motion => {
-                let from = store.source(o.id).ok()?.parents.into_iter().find(|p| p.kind == Kind::Model)?;
-                Some(Statement::Get { motion: one(&o.name), from: one(&from.name), save_as: None })
+                let Some(from) =
+                    store.source(o.id).ok().and_then(|s| s.parents.into_iter().find(|p| p.kind == Kind::Model))
+                else {
+                    return Vec::new();
+                };
+                let get = Statement::Get { motion: one(&o.name), from: one(&from.name), save_as: None };
+                let on = self.target.as_ref().and_then(|t| Some(Path(vec![t.scene.clone(), t.model.clone()?])));
+                match on {
+                    Some(model) => vec![
+                        get,
+                        Statement::Use { motion: one(&o.name), to: model, map: Vec::new(), when: None, save_as: None },
+                    ],
+                    None => vec![get],
+                }
             }
-            _ => Some(Statement::Insert {
-                object: one(&o.name),
-                scene: one(current?),
-                parent: Some(one("ROOT")),
-                when: None,
-                save_as: None,
-            }),
+            _ => {
+                let Some(scene) = scene else { return Vec::new() };
+                let parent = self.target.as_ref().and_then(|t| t.parent.clone()).unwrap_or_else(|| "ROOT".into());
+                vec![Statement::Insert {
+                    object: one(&o.name),
+                    scene: one(scene),
+                    parent: Some(one(&parent)),
+                    when: None,
+                    save_as: None,
+                }]
+            }
         }
     }
 

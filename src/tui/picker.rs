@@ -1,0 +1,118 @@
+//! A small popup list to choose from (a scene, a parent node, a model): typing filters it, the arrows
+//! move, Enter chooses, Esc backs out.
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+/// What a choice is for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Picked {
+    /// The scene a Query result goes into.
+    Scene,
+    /// The node of `scene` a model or scene is inserted under.
+    Parent { scene: String },
+    /// The model of `scene` a motion is used on.
+    Model { scene: String },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Picker {
+    pub title: String,
+    pub items: Vec<String>,
+    pub filter: String,
+    /// Among the items the filter keeps.
+    pub cursor: usize,
+    pub then: Picked,
+}
+
+/// What a key did to the picker.
+pub enum Outcome {
+    Open(Picker),
+    Chosen(String, Picked),
+    Cancelled,
+}
+
+impl Picker {
+    pub fn new(title: impl Into<String>, items: Vec<String>, then: Picked) -> Picker {
+        Picker { title: title.into(), items, filter: String::new(), cursor: 0, then }
+    }
+
+    /// The items the filter keeps: those holding its letters in order (case-insensitive).
+    pub fn shown(&self) -> Vec<&str> {
+        let f: Vec<char> = self.filter.to_lowercase().chars().collect();
+        self.items
+            .iter()
+            .filter(|i| {
+                let mut want = f.iter().peekable();
+                for c in i.to_lowercase().chars() {
+                    if want.peek() == Some(&&c) {
+                        want.next();
+                    }
+                }
+                want.peek().is_none()
+            })
+            .map(String::as_str)
+            .collect()
+    }
+
+    pub fn key(mut self, ev: KeyEvent) -> Outcome {
+        let ctrl = ev.modifiers.contains(KeyModifiers::CONTROL);
+        let n = self.shown().len();
+        match ev.code {
+            KeyCode::Esc => return Outcome::Cancelled,
+            KeyCode::Enter => {
+                return match self.shown().get(self.cursor) {
+                    Some(s) => Outcome::Chosen(s.to_string(), self.then),
+                    None => Outcome::Open(self),
+                };
+            }
+            KeyCode::Up => self.cursor = self.cursor.saturating_sub(1),
+            KeyCode::Char('p') if ctrl => self.cursor = self.cursor.saturating_sub(1),
+            KeyCode::Down => self.cursor = (self.cursor + 1).min(n.saturating_sub(1)),
+            KeyCode::Char('n') if ctrl => self.cursor = (self.cursor + 1).min(n.saturating_sub(1)),
+            KeyCode::Backspace => {
+                self.filter.pop();
+                self.cursor = 0;
+            }
+            KeyCode::Char(c) if !ctrl => {
+                self.filter.push(c);
+                self.cursor = 0;
+            }
+            _ => {}
+        }
+        Outcome::Open(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(c: KeyCode) -> KeyEvent {
+        KeyEvent::new(c, KeyModifiers::NONE)
+    }
+
+    #[test]
+    fn typing_filters_and_enter_chooses_what_is_shown() {
+        let p = Picker::new("into", vec!["Maggie".into(), "Maggie_Bed".into(), "Croquet".into()], Picked::Scene);
+        let Outcome::Open(p) = p.key(key(KeyCode::Char('m'))).then_open().key(key(KeyCode::Char('b'))) else {
+            panic!("still open")
+        };
+        assert_eq!(p.shown(), vec!["Maggie_Bed"]);
+        assert!(matches!(p.key(key(KeyCode::Enter)), Outcome::Chosen(s, Picked::Scene) if s == "Maggie_Bed"));
+        let p = Picker::new("into", vec!["a".into()], Picked::Scene);
+        let Outcome::Open(p) = p.key(key(KeyCode::Char('z'))) else { panic!() };
+        assert!(p.shown().is_empty());
+        assert!(matches!(p.key(key(KeyCode::Enter)), Outcome::Open(_)), "nothing to choose stays open");
+        let p = Picker::new("into", vec!["a".into()], Picked::Scene);
+        assert!(matches!(p.key(key(KeyCode::Esc)), Outcome::Cancelled));
+    }
+
+    impl Outcome {
+        fn then_open(self) -> Picker {
+            match self {
+                Outcome::Open(p) => p,
+                _ => panic!("closed"),
+            }
+        }
+    }
+}
