@@ -171,3 +171,110 @@ fn in_a_sixel_terminal_the_preview_shows_plays_and_leaves_nothing_behind() {
     assert_eq!(preview_background(&resized, (0, 0, 600, 200)), 0, "no stale picture after the resize");
     assert!(preview_background(&resized, (0, 200, 600, 520)) > 100 * 100, "the picture drawn where it moved");
 }
+
+/// The first `n` statements of Table 3, as the paper prints them.
+fn table3(n: usize) -> Option<Vec<String>> {
+    let script = shared_script("table3.ops")?;
+    let lines =
+        script.lines().filter(|l| !l.trim().is_empty() && !l.starts_with("--")).take(n).map(str::to_string).collect();
+    Some(lines)
+}
+
+#[test]
+fn table3_by_keys_is_table3_typed_and_q_leaves_the_terminal_as_it_was() {
+    let (Some(_), Some(lines)) = (oracle("tmux"), table3(6)) else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bin = env!("CARGO_BIN_EXE_animdb");
+    let db = d.join("lib.db");
+    let t = Tmux { socket: d.join("tmux.sock") };
+    // The shell records the terminal's modes after animdb quits.
+    let cmd = format!("{bin} --db {}; stty -a > {}; sleep 60", db.display(), d.join("stty").display());
+    assert!(t.run(&["new-session", "-d", "-x", "200", "-y", "60", &cmd]).status.success());
+    t.wait_for("1 Query");
+    // 1: work on Maggie_on_sofa (no statement), find the sofa, DELETE it, SAVE AS Maggie.
+    t.keys(&["2", "c", "Maggie_on_sofa", "Enter", "/", "sofa", "Enter", "d"]);
+    t.wait_for("▸ DELETE sofa FROM Maggie_on_sofa");
+    t.keys(&["a", "Maggie", "Enter"]);
+    t.wait_for(&format!("1 {}", lines[0]));
+    // 2: the Query form, name ~ bed, the first result, SAVE AS Maggie_Bed.
+    t.keys(&["1", "j", "Enter", "bed", "Enter"]);
+    t.wait_for("name ~ 'bed'");
+    t.keys(&["j", "j", "j", "j", "j", "j"]);
+    let s = t.wait_for("▸ INSERT bed TO Maggie PARENT ROOT");
+    assert!(s.contains("▸ INSERT bed TO Maggie PARENT ROOT"), "{s}");
+    t.keys(&["a", "Maggie_Bed", "Enter"]);
+    t.wait_for(&format!("2 {}", lines[1]));
+    // 3: typed.
+    t.keys(&[":", &lines[2], "Enter"]);
+    t.wait_for("3 EDIT bed");
+    // 4: scenes named like Dog_Wagging: the first goes into the current scene, SAVE AS Maggie_on_Bed_dog.
+    t.keys(&["k", "k", "k", "k", "k", "k", "m", "m", "Enter", "BSpace", "BSpace", "BSpace", "Dog_Wagging", "Enter"]);
+    t.wait_for("name ~ 'Dog_Wagging'");
+    t.keys(&["j", "j", "j", "j", "j", "j"]);
+    let s = t.wait_for("▸ INSERT Dog_Wagging TO Maggie_on_Bed PARENT ROOT");
+    assert!(s.contains("▸ INSERT Dog_Wagging TO Maggie_on_Bed PARENT ROOT"), "{s}");
+    t.keys(&["a", "Maggie_on_Bed_dog", "Enter"]);
+    t.wait_for(&format!("4 {}", lines[3]));
+    // 5: typed.
+    t.keys(&[":", &lines[4], "Enter"]);
+    t.wait_for("5 EDIT Dog_Wagging");
+    // 6: work on Croquet, find ball1, EXTRACT it as green_ball.
+    t.keys(&["2", "c", "Croquet", "Enter", "/", "ball1", "Enter", "e", "green_ball", "Enter"]);
+    let s = t.wait_for(&format!("6 {}", lines[5]));
+    // The command pane holds exactly Table 3's lines 1 to 6, in order, and no other statement.
+    let pane: Vec<String> = s
+        .lines()
+        .skip_while(|l| !l.starts_with("┌Commands"))
+        .skip(1)
+        .take_while(|l| !l.starts_with('└'))
+        .filter_map(|l| {
+            let l = l.trim_start_matches(['│', ' ']).trim_end_matches(['│', ' ']);
+            let (n, rest) = l.split_once(' ')?;
+            n.parse::<usize>().ok().map(|_| rest.trim().to_string())
+        })
+        .collect();
+    assert_eq!(pane, lines, "{s}");
+    // The scene they make, saved from the VRML view.
+    let by_keys = d.join("by_keys.wrl");
+    t.keys(&["c", "Maggie_on_Bed_dog", "Enter", "8", "w", &by_keys.display().to_string(), "Enter"]);
+    t.wait_for("7 SAVE");
+
+    // The same six typed at the : line, in another run.
+    let typed_t = Tmux { socket: d.join("tmux2.sock") };
+    let cmd = format!("{bin} --db {}", d.join("lib2.db").display());
+    assert!(typed_t.run(&["new-session", "-d", "-x", "200", "-y", "60", &cmd]).status.success());
+    typed_t.wait_for("1 Query");
+    let typed = d.join("typed.wrl");
+    typed_t.keys(&[":", &lines.join("; "), "Enter"]);
+    typed_t.wait_for("6 EXTRACT");
+    typed_t.keys(&["2", "c", "Maggie_on_Bed_dog", "Enter", "8", "w", &typed.display().to_string(), "Enter"]);
+    typed_t.wait_for("7 SAVE");
+    let read = |p: &std::path::Path| {
+        let start = Instant::now();
+        while !p.exists() && start.elapsed() < Duration::from_secs(10) {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    };
+    let (a, b) = (read(&by_keys), read(&typed));
+    assert!(a.contains("DEF Dog_Wagging") || a.contains("dog"), "the dog is in the scene");
+    assert_eq!(a, b, "the scene made by keys writes the VRML the typed statements write");
+
+    // q asks (nothing is saved to the database), y quits; the terminal is as it was.
+    t.keys(&["q", "y"]);
+    let stty = d.join("stty");
+    let start = Instant::now();
+    while !stty.exists() && start.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::thread::sleep(Duration::from_millis(200));
+    let modes = std::fs::read_to_string(&stty).expect("animdb quit");
+    assert!(
+        modes.contains(" icanon") && modes.contains(" echo ") && !modes.contains("-icanon"),
+        "raw mode left: {modes}"
+    );
+    let state =
+        String::from_utf8_lossy(&t.run(&["display", "-p", "#{alternate_on} #{cursor_flag}"]).stdout).into_owned();
+    assert_eq!(state.trim(), "0 1", "the alternate screen left and the cursor shown");
+}

@@ -81,6 +81,8 @@ pub enum Asked {
     QueryField(usize),
     /// A search of the VRML text.
     Search,
+    /// A node of the Scene Graph, by name.
+    Find,
     /// The pending statement's SAVE AS name.
     SaveAs,
     /// The scene to work on.
@@ -101,6 +103,7 @@ impl Asked {
             Asked::Open => "open scene",
             Asked::QueryField(_) => "value",
             Asked::Search => "search",
+            Asked::Find => "find node",
             Asked::SaveAs => "save as",
             Asked::Choose => "work on scene",
             Asked::Import => "import file",
@@ -455,6 +458,7 @@ impl<'s> App<'s> {
             "new_scene" => self.ask(Asked::NewScene),
             "open" => self.ask(Asked::Open),
             "search" => self.ask(Asked::Search),
+            "find" => self.ask(Asked::Find),
             "choose" => self.ask(Asked::Choose),
             "import" => self.ask(Asked::Import),
             "weight" => self.ask(Asked::Weight),
@@ -570,6 +574,8 @@ impl<'s> App<'s> {
                 return;
             }
             Asked::Search => return self.text.search(text),
+            Asked::Find if !self.graph.find(text) => return self.say(format!("no node named like {text:?}"), true),
+            Asked::Find => return,
             Asked::Choose => return self.choose(text),
             Asked::Import => return self.import(text),
             Asked::Weight => return self.weight(text),

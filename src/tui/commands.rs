@@ -40,6 +40,7 @@ pub const COMMANDS: &[Command] = &[
     view(Tab::Query, "target", &["t"], "choose where the result goes: scene, parent or model"),
     view(Tab::Query, "kind", &["m"], "query models, motions or scenes"),
     view(Tab::Query, "clear_field", &["x"], "clear the field"),
+    view(Tab::SceneGraph, "find", &["/"], "find a node by name"),
     view(Tab::SceneGraph, "delete", &["d"], "DELETE the node"),
     view(Tab::SceneGraph, "extract", &["e"], "EXTRACT the node as a model (asks a name)"),
     view(Tab::SceneGraph, "get", &["g"], "GET the motion (asks a name)"),

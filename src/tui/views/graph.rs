@@ -159,6 +159,16 @@ impl GraphView {
         })
     }
 
+    /// Moves to the next row after the selection (round to the top) whose label holds `text`
+    /// (case-insensitive); false if none does.
+    pub fn find(&mut self, text: &str) -> bool {
+        let low = text.to_lowercase();
+        let n = self.rows.len();
+        let hit = (1..=n).map(|k| (self.cursor + k) % n).find(|&k| self.rows[k].label.to_lowercase().contains(&low));
+        self.staged = None;
+        hit.map(|k| self.cursor = k).is_some()
+    }
+
     pub fn command(&mut self, name: &str) {
         self.staged = None;
         match name {
