@@ -278,3 +278,16 @@ fn table3_by_keys_is_table3_typed_and_q_leaves_the_terminal_as_it_was() {
         String::from_utf8_lossy(&t.run(&["display", "-p", "#{alternate_on} #{cursor_flag}"]).stdout).into_owned();
     assert_eq!(state.trim(), "0 1", "the alternate screen left and the cursor shown");
 }
+
+#[test]
+fn a_keymap_with_a_mistake_is_said_before_the_terminal_is_taken() {
+    let dir = tempfile::tempdir().unwrap();
+    let keys = dir.path().join("keys.toml");
+    std::fs::write(&keys, "[global]\nundo = \"C-z\"\n[scene_graph]\ndelet = \"x\"\n").unwrap();
+    let db = dir.path().join("lib.db");
+    let o = animdb(&["--db", db.to_str().unwrap(), "tui", "--keys", keys.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains("keys.toml:4: no command delet in [scene_graph]; did you mean delete?"), "{err}");
+    assert!(!db.exists(), "nothing is made before the keymap is read");
+}

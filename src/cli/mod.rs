@@ -243,6 +243,10 @@ enum Command {
     Tui {
         /// A stored scene to open first.
         scene: Option<String>,
+        /// A keymap file (TOML) overriding the default keys; by default the config directory's
+        /// keys.toml (e.g. ~/.config/animdb/keys.toml) when there is one.
+        #[arg(long, value_name = "FILE")]
+        keys: Option<PathBuf>,
     },
     /// Write the sample library (VRML files and catalog) that the binary embeds.
     #[command(group(clap::ArgGroup::new("what").required(true).args(["write", "seed"])))]
@@ -260,12 +264,12 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         // On a terminal, animdb alone is the application; piped, it explains itself.
-        None if std::io::IsTerminal::is_terminal(&std::io::stdout()) => tui(&cli.db, None),
+        None if std::io::IsTerminal::is_terminal(&std::io::stdout()) => tui(&cli.db, None, None),
         None => {
             let _ = Cli::command().print_help();
             return ExitCode::SUCCESS;
         }
-        Some(Command::Tui { scene }) => tui(&cli.db, scene),
+        Some(Command::Tui { scene, keys }) => tui(&cli.db, scene, keys),
         Some(Command::Check { files, quiet }) => files::check(&files, quiet),
         Some(Command::Fmt { file }) => files::fmt(&file),
         Some(Command::Info { file, json }) => files::info(&file, json),
@@ -370,10 +374,20 @@ pub fn run() -> ExitCode {
     }
 }
 
-fn tui(args: &db::DbArgs, scene: Option<String>) -> Result<ExitCode, String> {
+fn tui(args: &db::DbArgs, scene: Option<String>, keys: Option<PathBuf>) -> Result<ExitCode, String> {
+    // A keymap with a mistake stops before the terminal is taken over, so its error can be read.
+    let default_keys = directories::ProjectDirs::from("", "", "animdb").map(|d| d.config_dir().join("keys.toml"));
+    let keys = keys.or(default_keys.filter(|p| p.exists()));
+    let keymap = match &keys {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("error: cannot read {}: {e}", p.display()))?;
+            crate::tui::keymap::Keymap::from_toml(&text, &p.display().to_string()).map_err(|e| format!("error: {e}"))?
+        }
+        None => Default::default(),
+    };
     let store = db::open(args)?;
     // The `:` line's history lives beside the database.
     let history = args.db.clone().unwrap_or_else(db::default_db_path).with_extension("history");
-    crate::tui::run(store, scene, Some(history))?;
+    crate::tui::run(store, scene, Some(history), keymap)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -194,6 +194,7 @@ pub struct App<'s> {
     pub dirty: bool,
     /// How the preview is drawn on this terminal.
     pub graphics: super::graphics::Graphics,
+    pub keymap: super::keymap::Keymap,
 }
 
 impl<'s> App<'s> {
@@ -228,6 +229,7 @@ impl<'s> App<'s> {
             shown: None,
             dirty: true,
             graphics: super::graphics::Graphics::Braille,
+            keymap: Default::default(),
         };
         app.refresh();
         app
@@ -400,7 +402,7 @@ impl<'s> App<'s> {
     }
 
     fn normal_key(&mut self, ev: KeyEvent) {
-        let Some(cmd) = commands::lookup(self.tab, &ev) else { return };
+        let Some(cmd) = self.keymap.lookup(self.tab, &ev) else { return };
         self.message = None;
         self.command(cmd);
     }
@@ -516,7 +518,11 @@ impl<'s> App<'s> {
             KeyCode::Enter => {
                 if !text.trim().is_empty() {
                     self.remember(&text);
-                    self.run_text(&text);
+                    // A command's name (undo, redo, help, quit …) runs it; anything else is statements.
+                    match commands::named(self.tab, text.trim()) {
+                        Some(cmd) => self.command(cmd),
+                        None => self.run_text(&text),
+                    }
                 }
                 return;
             }
@@ -744,6 +750,7 @@ impl<'s> App<'s> {
     /// scene's nodes and motions.
     pub fn names(&self) -> Vec<String> {
         let mut out: Vec<String> = animdb::ops::keywords().map(str::to_string).collect();
+        out.extend(commands::COMMANDS.iter().map(|c| c.name.to_string()));
         out.extend(self.store.borrow().list(None).unwrap_or_default().into_iter().map(|o| o.name));
         out.extend(self.session.results.iter().map(|(n, _)| n.clone()));
         if let Some((_, s)) = self.current() {

@@ -1,6 +1,6 @@
 //! The application's commands, each listed once: its name, default keys, where it applies and a line
-//! of help. The status bar, the `?` help and the key lookup all read this list, so nothing about a key
-//! is written twice (gitui's way).
+//! of help. The status bar, the `?` help, the keymap ([`super::keymap`], which a file may override)
+//! and the `:` line all read this list, so nothing about a key is written twice (gitui's way).
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
@@ -105,60 +105,22 @@ pub fn matches(key: &str, ev: &KeyEvent) -> bool {
         | ("Down", KeyCode::Down)
         | ("PageUp", KeyCode::PageUp)
         | ("PageDown", KeyCode::PageDown)
+        | ("Backspace", KeyCode::Backspace)
         | ("Space", KeyCode::Char(' ')) => true,
         (k, KeyCode::Char(c)) => k.chars().eq(std::iter::once(c)),
         _ => false,
     }
 }
 
-/// The command a key runs in `tab`: the view's own first, then the global ones.
-pub fn lookup(tab: Tab, ev: &KeyEvent) -> Option<&'static Command> {
-    let hit = |c: &&Command| c.keys.iter().any(|k| matches(k, ev));
-    COMMANDS
-        .iter()
-        .filter(|c| c.scope == Scope::View(tab))
-        .find(hit)
-        .or_else(|| COMMANDS.iter().filter(|c| c.scope == Scope::Global).find(hit))
+/// The command named `name` where `tab` is focused: the view's own, else a global one (the `:` line's
+/// `undo`, `redo`, `help` …).
+pub fn named(tab: Tab, name: &str) -> Option<&'static Command> {
+    let find = |scope: Scope| COMMANDS.iter().find(|c| c.scope == scope && c.name.eq_ignore_ascii_case(name));
+    find(Scope::View(tab)).or_else(|| find(Scope::Global))
 }
 
 /// The commands of the status bar in `tab`: the view's, then the global ones marked for it.
 pub fn status(tab: Tab) -> impl Iterator<Item = &'static Command> {
     let own = COMMANDS.iter().filter(move |c| c.scope == Scope::View(tab));
     own.chain(COMMANDS.iter().filter(|c| c.scope == Scope::Global && c.status))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn no_key_runs_two_commands_in_one_place() {
-        for tab in Tab::ALL {
-            let mut seen: Vec<(&str, &str)> = Vec::new();
-            for c in COMMANDS.iter().filter(|c| c.scope == Scope::View(tab)) {
-                for k in c.keys {
-                    assert!(!seen.iter().any(|(s, _)| s == k), "{k} is bound twice in {tab:?}");
-                    seen.push((k, c.name));
-                }
-            }
-        }
-        let globals: Vec<&str> =
-            COMMANDS.iter().filter(|c| c.scope == Scope::Global).flat_map(|c| c.keys.iter().copied()).collect();
-        let mut sorted = globals.clone();
-        sorted.sort();
-        sorted.dedup();
-        assert_eq!(sorted.len(), globals.len(), "a global key is bound twice");
-    }
-
-    #[test]
-    fn keys_are_found_by_view_then_globally() {
-        let key = |c| KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE);
-        assert_eq!(lookup(Tab::SceneGraph, &key('d')).unwrap().name, "delete");
-        assert_eq!(lookup(Tab::Query, &key('d')), None);
-        assert_eq!(lookup(Tab::Vrml, &key('n')).unwrap().name, "next_match");
-        assert_eq!(lookup(Tab::SceneGraph, &key('n')).unwrap().name, "new_scene");
-        assert_eq!(lookup(Tab::Query, &key('q')).unwrap().name, "quit");
-        let ctrl_r = KeyEvent::new(KeyCode::Char('r'), KeyModifiers::CONTROL);
-        assert_eq!(lookup(Tab::Query, &ctrl_r).unwrap().name, "redo");
-    }
 }

@@ -313,7 +313,7 @@ fn status(f: &mut Frame, app: &App, area: Rect) {
     let mut spans =
         vec![Span::styled(format!(" {scene} "), Style::default().fg(Color::Black).bg(ACCENT)), Span::raw(" ")];
     for c in commands::status(app.tab) {
-        spans.push(Span::styled(c.keys[0].to_string(), Style::default().fg(ACCENT)));
+        spans.push(Span::styled(app.keymap.keys(c).join(" "), Style::default().fg(ACCENT)));
         spans.push(Span::raw(format!(" {}  ", short(c.help))));
     }
     f.render_widget(Paragraph::new(Line::from(spans)), area);
@@ -329,7 +329,7 @@ fn help(f: &mut Frame, app: &App, area: Rect) {
     let show = |lines: &mut Vec<Line>, scope: Scope| {
         for c in COMMANDS.iter().filter(|c| c.scope == scope) {
             lines.push(Line::from(vec![
-                Span::styled(format!("{:>14}  ", c.keys.join(" ")), Style::default().fg(ACCENT)),
+                Span::styled(format!("{:>14}  ", app.keymap.keys(c).join(" ")), Style::default().fg(ACCENT)),
                 Span::raw(c.help),
             ]));
         }

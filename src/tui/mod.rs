@@ -8,6 +8,7 @@ pub mod app;
 pub mod commands;
 mod draw;
 mod graphics;
+pub mod keymap;
 mod picker;
 mod preview;
 mod views;
@@ -24,9 +25,15 @@ use animdb::db::SqliteStore;
 const FPS: f64 = 24.0;
 
 /// Runs the application on `store` until the user quits, opening `scene` first if given.
-pub fn run(store: SqliteStore, scene: Option<String>, history: Option<PathBuf>) -> Result<(), String> {
+pub fn run(
+    store: SqliteStore,
+    scene: Option<String>,
+    history: Option<PathBuf>,
+    keymap: keymap::Keymap,
+) -> Result<(), String> {
     let store = RefCell::new(store);
     let mut app = app::App::new(&store, history);
+    app.keymap = keymap;
     if let Some(s) = scene {
         app.run_text(&format!("OPEN {s}"));
         app.tab = app::Tab::SceneGraph;

@@ -265,3 +265,25 @@ fn a_result_goes_where_the_picker_says_and_a_motion_is_got_and_used_at_once() {
     assert!(app.accepted.is_empty() && app.journal.done.is_empty() && app.journal.undone.is_empty());
     assert!(app.message.as_ref().is_some_and(|(m, err)| *err && m.contains("nobody")), "{:?}", app.message);
 }
+
+#[test]
+fn the_command_line_runs_commands_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    keys(&mut app, ":NEW SCENE A; NEW SCENE B\n");
+    assert_eq!(app.accepted.len(), 2);
+    keys(&mut app, ":undo\n");
+    assert_eq!(app.accepted.len(), 1, ":undo takes the last statement back");
+    keys(&mut app, ":redo\n");
+    assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some("NEW SCENE B"));
+    keys(&mut app, ":help\n");
+    assert_eq!(app.mode, super::app::Mode::Help);
+    keys(&mut app, "x:re\t");
+    assert!(
+        matches!(&app.mode, super::app::Mode::Line { text, .. } if text.eq_ignore_ascii_case("re")),
+        "redo, RETARGET … share re"
+    );
+    keys(&mut app, "do\n");
+    assert_eq!(app.message.as_ref().map(|(m, _)| m.as_str()), Some("nothing to redo"));
+}

@@ -1,0 +1,210 @@
+//! The keys of the commands: the defaults of [`COMMANDS`], overridden command by command by a TOML
+//! file (yazi's and helix's way). A section a view (`[global]`, `[query]`, `[scene_graph]` …), a line a
+//! command, its key or keys:
+//!
+//! ```toml
+//! [global]
+//! undo = ["u", "C-z"]
+//! [scene_graph]
+//! delete = "x"
+//! ```
+//! A command not named keeps its keys. A mistake (an unknown section, command or key, a key given two
+//! commands of one view) is an error naming the line, with the closest name where there is one.
+
+use crossterm::event::KeyEvent;
+
+use super::app::Tab;
+use super::commands::{COMMANDS, Command, Scope, matches};
+
+/// Keys as [`Command::keys`] writes them besides a single character.
+const NAMED: &[&str] = &["Enter", "Esc", "Tab", "BackTab", "Space", "Up", "Down", "PageUp", "PageDown", "Backspace"];
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Keymap {
+    /// The keys of `COMMANDS[k]`.
+    keys: Vec<Vec<String>>,
+}
+
+impl Default for Keymap {
+    fn default() -> Keymap {
+        Keymap { keys: COMMANDS.iter().map(|c| c.keys.iter().map(|k| k.to_string()).collect()).collect() }
+    }
+}
+
+/// The section of a scope in a keymap file.
+pub fn section(scope: Scope) -> &'static str {
+    match scope {
+        Scope::Global => "global",
+        Scope::View(tab) => match tab {
+            Tab::Query => "query",
+            Tab::SceneGraph => "scene_graph",
+            Tab::Metadata => "metadata",
+            Tab::Adjust => "adjust",
+            Tab::Timeline => "timeline",
+            Tab::Retarget => "retarget",
+            Tab::Mapping => "mapping",
+            Tab::Vrml => "vrml",
+            Tab::Database => "database",
+        },
+    }
+}
+
+fn scopes() -> impl Iterator<Item = Scope> {
+    std::iter::once(Scope::Global).chain(Tab::ALL.into_iter().map(Scope::View))
+}
+
+fn valid(key: &str) -> bool {
+    let one = |s: &str| s.chars().count() == 1 && !s.starts_with(char::is_whitespace);
+    NAMED.contains(&key) || one(key) || key.strip_prefix("C-").is_some_and(one)
+}
+
+impl Keymap {
+    /// The keys of a command of the list.
+    pub fn keys(&self, cmd: &Command) -> &[String] {
+        let k = COMMANDS.iter().position(|c| c == cmd).unwrap_or(0);
+        &self.keys[k]
+    }
+
+    /// The command a key runs in `tab`: the view's own first, then the global ones.
+    pub fn lookup(&self, tab: Tab, ev: &KeyEvent) -> Option<&'static Command> {
+        let find = |scope: Scope| {
+            COMMANDS.iter().zip(&self.keys).find(|(c, keys)| c.scope == scope && keys.iter().any(|k| matches(k, ev)))
+        };
+        find(Scope::View(tab)).or_else(|| find(Scope::Global)).map(|(c, _)| c)
+    }
+
+    /// The defaults overridden by the file `text` (`origin` names it in errors).
+    pub fn from_toml(text: &str, origin: &str) -> Result<Keymap, String> {
+        let at = |line: usize, msg: String| format!("{origin}:{line}: {msg}");
+        let table: toml::Table = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| text[..s.start].lines().count().max(1)).unwrap_or(1);
+            at(line, e.message().to_string())
+        })?;
+        let mut map = Keymap::default();
+        let suggest = |name: &str, among: Vec<&'static str>| {
+            animdb::vrml::error::suggest(name, among).map(|s| format!("; did you mean {s}?")).unwrap_or_default()
+        };
+        for (sec, body) in &table {
+            let line = line_of(text, None, sec);
+            let Some(scope) = scopes().find(|s| section(*s) == sec) else {
+                let msg = format!("no view [{sec}]{}", suggest(sec, scopes().map(section).collect()));
+                return Err(at(line, msg));
+            };
+            let toml::Value::Table(body) = body else {
+                return Err(at(line, format!("{sec} must be a section: [{sec}]")));
+            };
+            for (name, keys) in body {
+                let line = line_of(text, Some(sec), name);
+                let Some(k) = COMMANDS.iter().position(|c| c.scope == scope && c.name == name) else {
+                    let here = COMMANDS.iter().filter(|c| c.scope == scope).map(|c| c.name).collect();
+                    return Err(at(line, format!("no command {name} in [{sec}]{}", suggest(name, here))));
+                };
+                let keys: Vec<String> = match keys {
+                    toml::Value::String(s) => vec![s.clone()],
+                    toml::Value::Array(a) if a.iter().all(toml::Value::is_str) => {
+                        a.iter().filter_map(|v| v.as_str().map(str::to_string)).collect()
+                    }
+                    _ => return Err(at(line, format!("{name}: a key (\"x\") or a list of keys ([\"x\", \"C-x\"])"))),
+                };
+                if let Some(bad) = keys.iter().find(|k| !valid(k)) {
+                    let msg = format!(
+                        "{bad:?} is not a key: one character, C-<character> (Ctrl), or one of {}",
+                        NAMED.join(", ")
+                    );
+                    return Err(at(line, msg));
+                }
+                map.keys[k] = keys;
+            }
+        }
+        map.check().map_err(|m| at(1, m))?;
+        Ok(map)
+    }
+
+    /// No key runs two commands of one view (a view's key may shadow a global one).
+    fn check(&self) -> Result<(), String> {
+        for scope in scopes() {
+            let mut seen: Vec<(&str, &str)> = Vec::new();
+            for (c, keys) in COMMANDS.iter().zip(&self.keys).filter(|(c, _)| c.scope == scope) {
+                for k in keys {
+                    if let Some((_, other)) = seen.iter().find(|(s, _)| s == k) {
+                        return Err(format!("{k} is bound to both {other} and {} in [{}]", c.name, section(scope)));
+                    }
+                    seen.push((k, c.name));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The line (1-based) where `name =` is written, under `[section]` when given, else `[name]`.
+fn line_of(text: &str, section: Option<&str>, name: &str) -> usize {
+    let mut inside = section.is_none();
+    for (k, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if let Some(h) = t.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
+            if section.is_none() && h.trim() == name {
+                return k + 1;
+            }
+            inside = section == Some(h.trim());
+        } else if inside && section.is_some() && t.split('=').next().map(str::trim) == Some(name) {
+            return k + 1;
+        }
+    }
+    1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crossterm::event::{KeyCode, KeyModifiers};
+
+    fn key(c: char) -> KeyEvent {
+        KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)
+    }
+
+    #[test]
+    fn the_defaults_bind_no_key_twice_in_one_view() {
+        assert_eq!(Keymap::default().check(), Ok(()));
+    }
+
+    #[test]
+    fn keys_are_found_by_view_then_globally() {
+        let m = Keymap::default();
+        assert_eq!(m.lookup(Tab::SceneGraph, &key('d')).unwrap().name, "delete");
+        assert_eq!(m.lookup(Tab::Query, &key('d')), None);
+        assert_eq!(m.lookup(Tab::Vrml, &key('n')).unwrap().name, "next_match");
+        assert_eq!(m.lookup(Tab::SceneGraph, &key('n')).unwrap().name, "new_scene");
+        assert_eq!(m.lookup(Tab::Query, &key('q')).unwrap().name, "quit");
+        let ctrl_r = KeyEvent::new(KeyCode::Char('r'), KeyModifiers::CONTROL);
+        assert_eq!(m.lookup(Tab::Query, &ctrl_r).unwrap().name, "redo");
+    }
+
+    #[test]
+    fn a_file_overrides_what_it_names_and_nothing_else() {
+        let m = Keymap::from_toml("[global]\nundo = [\"u\", \"C-z\"]\n[scene_graph]\ndelete = \"x\"\n", "keys.toml")
+            .unwrap();
+        let ctrl_z = KeyEvent::new(KeyCode::Char('z'), KeyModifiers::CONTROL);
+        assert_eq!(m.lookup(Tab::Query, &ctrl_z).unwrap().name, "undo");
+        assert_eq!(m.lookup(Tab::SceneGraph, &key('x')).unwrap().name, "delete");
+        assert_eq!(m.lookup(Tab::SceneGraph, &key('d')), None, "d no longer deletes");
+        assert_eq!(m.lookup(Tab::SceneGraph, &key('e')).unwrap().name, "extract", "the rest keep their keys");
+    }
+
+    #[test]
+    fn mistakes_name_their_line_and_the_closest_name() {
+        let err = |t: &str| Keymap::from_toml(t, "keys.toml").unwrap_err();
+        assert_eq!(
+            err("[global]\nundo = \"u\"\n\n[scene_grap]\n"),
+            "keys.toml:4: no view [scene_grap]; did you mean scene_graph?"
+        );
+        assert_eq!(
+            err("[scene_graph]\n# x\ndelet = \"x\"\n"),
+            "keys.toml:3: no command delet in [scene_graph]; did you mean delete?"
+        );
+        assert!(err("[global]\nundo = \"Ctrl-z\"\n").starts_with("keys.toml:2: \"Ctrl-z\" is not a key"));
+        assert!(err("[global]\nundo = 3\n").starts_with("keys.toml:2: undo: a key"));
+        assert_eq!(err("[global]\nundo = \"q\"\n"), "keys.toml:1: q is bound to both undo and quit in [global]");
+        assert!(err("[global\n").starts_with("keys.toml:1: "), "{}", err("[global\n"));
+    }
+}
