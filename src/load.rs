@@ -19,6 +19,32 @@ pub fn is_bvh(bytes: &[u8]) -> bool {
     b[start..].len() >= 9 && b[start..start + 9].eq_ignore_ascii_case(b"HIERARCHY")
 }
 
+/// The files under `dir` (every level down, in name order) that [`read_scene`] reads by their names:
+/// `.wrl`, `.wrz`, `.wrl.gz` and `.bvh`, in any case. Folders that cannot be read are left out.
+pub fn scene_files(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for e in entries.flatten() {
+            let p = e.path();
+            // A link to a folder is not followed: a link back up would never end.
+            match e.file_type() {
+                Ok(t) if t.is_dir() => stack.push(p),
+                Ok(_) if is_scene_name(&p) && p.is_file() => out.push(p),
+                _ => {}
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn is_scene_name(p: &Path) -> bool {
+    let n = p.file_name().and_then(|n| n.to_str()).unwrap_or("").to_lowercase();
+    [".wrl", ".wrz", ".wrl.gz", ".bvh"].iter().any(|e| n.ends_with(e))
+}
+
 /// The file's stem without `.wrl` / `.gz` / `.bvh`: the name an imported object gets by default.
 pub fn stem(path: &Path) -> String {
     let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
@@ -52,4 +78,20 @@ pub fn read_scene(path: &Path, opts: &LoadOptions) -> Result<Loaded, ReadError> 
         return Ok(Loaded { parsed: Parsed { scene: conv.scene, warnings: Vec::new() }, format });
     }
     Ok(Loaded { parsed: vrml::read_bytes_at(&bytes, path, &opts.vrml)?, format: Format::Vrml })
+}
+
+#[cfg(test)]
+mod scene_files_tests {
+    #[test]
+    fn scene_files_are_found_at_every_level_and_nothing_else() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::create_dir_all(d.join("a/b")).unwrap();
+        for f in ["x.wrl", "a/Y.WRL", "a/b/z.wrl.gz", "a/walk.bvh", "a/notes.txt", "a/b/w.wrz", "readme"] {
+            std::fs::write(d.join(f), "").unwrap();
+        }
+        let found: Vec<String> =
+            super::scene_files(d).iter().map(|p| p.strip_prefix(d).unwrap().display().to_string()).collect();
+        assert_eq!(found, ["a/Y.WRL", "a/b/w.wrz", "a/b/z.wrl.gz", "a/walk.bvh", "x.wrl"]);
+    }
 }

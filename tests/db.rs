@@ -345,3 +345,47 @@ fn bulk_metadata_is_found_by_the_next_query() {
     assert_eq!(hits[0].object.name, "dog");
     assert_eq!(hits[0].scene, None, "the scenes did not get the new rows");
 }
+
+#[test]
+fn an_attribute_set_in_place_is_carried_up_and_can_be_taken_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut store = sample_store(&dir);
+    let names = |store: &SqliteStore, q: &str| -> Vec<String> {
+        store
+            .query(&parse_query(q).unwrap())
+            .unwrap()
+            .into_iter()
+            .filter(|h| h.score > 0.99)
+            .map(|h| h.object.name)
+            .collect()
+    };
+    let bed = store.find(Some(Kind::Model), "bed").unwrap().unwrap();
+    let versions = store.history(Kind::Model, "bed").unwrap().len();
+    store.set_attribute(bed.id, "mood", Some("cosy")).unwrap();
+    assert_eq!(names(&store, "QUERY MODEL WHERE mood = 'cosy'"), ["bed"]);
+    // Every scene holding the bed carries the attribute up, as if the bed had been stored with it.
+    let holding: Vec<String> =
+        store.load(bed.id).unwrap().parents.into_iter().filter(|p| p.kind == Kind::Scene).map(|p| p.name).collect();
+    assert!(!holding.is_empty());
+    let mut found = names(&store, "QUERY SCENE WHERE mood = 'cosy'");
+    found.sort();
+    let mut want = holding.clone();
+    want.sort();
+    assert_eq!(found, want);
+    assert_eq!(store.history(Kind::Model, "bed").unwrap().len(), versions, "in place: no new version");
+    // A number is a number: ranges find it.
+    store.set_attribute(bed.id, "firmness", Some("7")).unwrap();
+    assert_eq!(names(&store, "QUERY MODEL WHERE firmness >= 5"), ["bed"]);
+    // Changed, then removed, everywhere.
+    store.set_attribute(bed.id, "mood", Some("stern")).unwrap();
+    assert!(names(&store, "QUERY SCENE WHERE mood = 'cosy'").is_empty());
+    store.set_attribute(bed.id, "mood", None).unwrap();
+    assert!(names(&store, "QUERY MODEL WHERE mood = 'stern'").is_empty());
+    assert!(names(&store, "QUERY SCENE WHERE mood = 'stern'").is_empty());
+    // What a user may not set is refused, and changes nothing.
+    let e = store.set_attribute(bed.id, "size", Some("3")).unwrap_err().to_string();
+    assert!(e.contains("size of bed is derived from its scene graph"), "{e}");
+    assert!(store.set_attribute(bed.id, "name", Some("cot")).is_err());
+    assert!(store.set_attribute(bed.id, "two words", Some("x")).is_err());
+    assert_eq!(names(&store, "QUERY MODEL WHERE firmness >= 5"), ["bed"]);
+}

@@ -198,6 +198,12 @@ pub trait Store {
 
     fn set_weight(&mut self, attribute: &str, weight: f64) -> Result<()>;
 
+    /// Sets (or, with `None`, removes) a user-given attribute of the stored object `id`, in place, and
+    /// carries the change up to every object that contains it, as storing would have. A value that
+    /// reads as a number is one. The name and what is derived from the scene graph are not attributes a
+    /// user sets: they change with the graph.
+    fn set_attribute(&mut self, id: ObjectId, key: &str, value: Option<&str>) -> Result<()>;
+
     /// Every metadata attribute a query may name: the standard ones and those stored.
     fn attributes(&self) -> Result<Vec<String>>;
 }

@@ -209,6 +209,29 @@ fn link_children(
     Ok(())
 }
 
+/// Every object that contains `id`, directly or not, each after all of its own children among them.
+fn containers_bottom_up(tx: &rusqlite::Transaction, id: ObjectId) -> Result<Vec<ObjectId>> {
+    let mut parents_of = tx.prepare_cached("SELECT parent FROM contains WHERE child = ?1")?;
+    // The longest way up from `id` to each container orders them: a container comes after every
+    // container below it.
+    let mut depth: HashMap<ObjectId, usize> = HashMap::new();
+    let mut frontier = vec![(id, 0usize)];
+    while let Some((at, d)) = frontier.pop() {
+        let ups: Vec<i64> = parents_of.query_map([at.0], |r| r.get(0))?.collect::<rusqlite::Result<_>>()?;
+        for p in ups.into_iter().map(ObjectId) {
+            // Containment has no cycles (an object cannot hold itself); the bound keeps a damaged
+            // file from looping.
+            if p != id && depth.get(&p).is_none_or(|old| *old < d + 1) && d < 64 {
+                depth.insert(p, d + 1);
+                frontier.push((p, d + 1));
+            }
+        }
+    }
+    let mut out: Vec<(usize, ObjectId)> = depth.into_iter().map(|(p, d)| (d, p)).collect();
+    out.sort();
+    Ok(out.into_iter().map(|(_, p)| p).collect())
+}
+
 /// A score in the ranking heap: higher first, then the older object (lower id), so the order is stable.
 #[derive(PartialEq)]
 struct Ranked(f64, std::cmp::Reverse<ObjectId>);
@@ -477,6 +500,60 @@ impl Store for SqliteStore {
         let mut st = self.conn.prepare_cached("SELECT attribute, weight FROM weight ORDER BY attribute")?;
         let rows = st.query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?;
         Ok(rows.collect::<rusqlite::Result<_>>()?)
+    }
+
+    fn set_attribute(&mut self, id: ObjectId, key: &str, value: Option<&str>) -> Result<()> {
+        let entry =
+            match value {
+                Some(v) => Some(MetaEntry::parse_pair(&format!("{key}={v}")).ok_or_else(|| {
+                    DbError::Invalid(format!("{key:?} is not an attribute name (letters, digits, _)"))
+                })?),
+                None => None,
+            };
+        let key = key.trim().to_lowercase();
+        if key == "name" {
+            return Err(DbError::Invalid(
+                "the name is not an attribute to set: store the object under another name".into(),
+            ));
+        }
+        let info =
+            self.infos(&[id])?.remove(&id).ok_or_else(|| DbError::Invalid(format!("no object with id {}", id.0)))?;
+        let derived: bool = self.conn.query_row(
+            "SELECT EXISTS (SELECT 1 FROM meta WHERE object = ?1 AND key = ?2 AND origin = 1)",
+            params![id.0, key],
+            |r| r.get(0),
+        )?;
+        if derived {
+            return Err(DbError::Invalid(format!(
+                "{key} of {} is derived from its scene graph; it changes when the graph does",
+                info.name
+            )));
+        }
+        self.changed();
+        let tx = self.conn.transaction()?;
+        tx.execute("DELETE FROM meta WHERE object = ?1 AND key = ?2 AND origin = 0", params![id.0, key])?;
+        if let Some(e) = &entry {
+            tx.execute(
+                "INSERT INTO meta (object, kind, live, key, text, num, origin) \
+                 SELECT id, kind, latest, ?2, ?3, ?4, 0 FROM object WHERE id = ?1",
+                params![id.0, key, e.text, e.num],
+            )?;
+            note_keys(&tx, [key.as_str()])?;
+        }
+        // Up through the containers, each after everything it contains, so that each takes the key
+        // anew from its children as linking them did.
+        for parent in containers_bottom_up(&tx, id)? {
+            tx.execute("DELETE FROM meta WHERE object = ?1 AND key = ?2 AND origin = 2", params![parent.0, key])?;
+            tx.execute(
+                "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
+                 SELECT c.parent, o.kind, o.latest, m.key, m.text, m.num, 2, c.child \
+                 FROM contains c JOIN meta m ON m.object = c.child JOIN object o ON o.id = c.parent \
+                 WHERE c.parent = ?1 AND m.key = ?2",
+                params![parent.0, key],
+            )?;
+        }
+        tx.commit()?;
+        Ok(())
     }
 
     fn set_weight(&mut self, attribute: &str, weight: f64) -> Result<()> {

@@ -91,6 +91,8 @@ pub enum Asked {
     Import,
     /// `attribute=weight` for the ranked query.
     Weight,
+    /// `key=value` for the selected stored object.
+    Attribute,
 }
 
 impl Asked {
@@ -108,6 +110,7 @@ impl Asked {
             Asked::Choose => "work on scene",
             Asked::Import => "import file",
             Asked::Weight => "weight (attribute=w)",
+            Asked::Attribute => "attribute (key=value; key= removes it)",
         }
     }
 }
@@ -153,6 +156,16 @@ impl Pending {
     }
 }
 
+/// An import of many files under way.
+pub struct Imports {
+    pub queue: std::collections::VecDeque<PathBuf>,
+    pub total: usize,
+    pub objects: usize,
+    pub warnings: usize,
+    /// Each failed file's error.
+    pub failed: Vec<String>,
+}
+
 /// A statement the session accepted, with what it made and had to say.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Accepted {
@@ -192,6 +205,8 @@ pub struct App<'s> {
     staged_save_as: Option<Vec<Statement>>,
     /// Something changed since the last draw.
     pub dirty: bool,
+    /// Files being imported, one a turn of the loop.
+    pub imports: Option<Imports>,
     /// How the preview is drawn on this terminal.
     pub graphics: super::graphics::Graphics,
     pub keymap: super::keymap::Keymap,
@@ -230,6 +245,7 @@ impl<'s> App<'s> {
             dirty: true,
             graphics: super::graphics::Graphics::Braille,
             keymap: Default::default(),
+            imports: None,
         };
         app.refresh();
         app
@@ -428,6 +444,8 @@ impl<'s> App<'s> {
             "step_forward" => self.time += 1.0 / 30.0,
             "orbit_left" => self.yaw -= 15f64.to_radians(),
             "orbit_right" => self.yaw += 15f64.to_radians(),
+            // Esc stops an import; what is stored stays stored (a transaction a file).
+            "back" if self.imports.is_some() => self.finish_imports(),
             "back" => {
                 // The view forgets what it staged, and the pending statement goes with it.
                 self.view_command("back");
@@ -464,6 +482,7 @@ impl<'s> App<'s> {
             "choose" => self.ask(Asked::Choose),
             "import" => self.ask(Asked::Import),
             "weight" => self.ask(Asked::Weight),
+            "attribute" => self.ask(Asked::Attribute),
             "remove" => match self.db.objects.get(self.db.cursor) {
                 Some(o) => self.mode = Mode::ConfirmRemove { kind: o.kind, name: o.name.clone() },
                 None => self.say("nothing to remove", true),
@@ -585,6 +604,7 @@ impl<'s> App<'s> {
             Asked::Choose => return self.choose(text),
             Asked::Import => return self.import(text),
             Asked::Weight => return self.weight(text),
+            Asked::Attribute => return self.set_attribute(text),
             Asked::SaveAs if !text.is_empty() => {
                 let mut sts = self.staged_save_as.take().unwrap_or_default();
                 if let Some(slot) = sts.last_mut().and_then(Statement::save_as_mut) {
@@ -609,25 +629,87 @@ impl<'s> App<'s> {
         }
     }
 
-    /// Stores what a file holds (VRML97 or BVH), in one transaction.
+    /// Imports a file, or every VRML97 and BVH file under a folder: one file a turn of the loop
+    /// ([`App::step`]), each in a transaction of its own, so the keys keep working and Esc stops it.
     fn import(&mut self, path: &str) {
-        let result = animdb::db::import::import_file(
-            &mut *self.store.borrow_mut(),
-            std::path::Path::new(path),
-            &Default::default(),
-        );
+        let p = std::path::Path::new(path);
+        let files = if p.is_dir() { animdb::load::scene_files(p) } else { vec![p.to_path_buf()] };
+        if files.is_empty() {
+            return self.say(format!("no VRML97 or BVH files under {path}"), true);
+        }
+        let total = files.len();
+        self.imports = Some(Imports { queue: files.into(), total, objects: 0, warnings: 0, failed: Vec::new() });
+        self.say(format!("importing {total} file{}", if total == 1 { "" } else { "s" }), false);
+    }
+
+    /// Whether work is waiting for the next turn of the loop.
+    pub fn busy(&self) -> bool {
+        self.imports.is_some()
+    }
+
+    /// One turn of the work waiting: the next file of an import.
+    pub fn step(&mut self) {
+        let Some(im) = self.imports.as_mut() else { return };
+        let Some(file) = im.queue.pop_front() else {
+            return self.finish_imports();
+        };
+        let result = animdb::db::import::import_file(&mut *self.store.borrow_mut(), &file, &Default::default());
         match result {
             Ok(done) => {
-                let warned = if done.warnings.is_empty() {
-                    String::new()
-                } else {
-                    format!(", {} warnings", done.warnings.len())
-                };
-                self.say(format!("imported {path}: {} objects{warned}", done.objects.len()), false);
-                self.refresh();
+                im.objects += done.objects.len();
+                im.warnings += done.warnings.len();
             }
-            Err(e) => self.say(format!("{path}: {e}"), true),
+            Err(e) => im.failed.push(e.to_string()),
         }
+        let done = im.total - im.queue.len();
+        if im.queue.is_empty() {
+            self.finish_imports();
+        } else {
+            let name = file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let text = format!("importing {done}/{}: {name} (Esc stops)", im.total);
+            self.say(text, false);
+        }
+        self.dirty = true;
+    }
+
+    fn finish_imports(&mut self) {
+        let Some(im) = self.imports.take() else { return };
+        let done = im.total - im.queue.len();
+        let mut text = format!(
+            "imported {} of {done} file{}: {} objects",
+            done - im.failed.len(),
+            if done == 1 { "" } else { "s" },
+            im.objects
+        );
+        if im.warnings > 0 {
+            text += &format!(", {} warnings", im.warnings);
+        }
+        if !im.queue.is_empty() {
+            text += &format!("; stopped, {} not imported", im.queue.len());
+        }
+        if let Some(first) = im.failed.first() {
+            text += &format!("; {} failed, the first: {first}", im.failed.len());
+        }
+        self.say(text, !im.failed.is_empty());
+        self.refresh();
+    }
+
+    /// Sets or removes an attribute of the selected stored object.
+    fn set_attribute(&mut self, text: &str) {
+        let Some(o) = self.db.objects.get(self.db.cursor).cloned() else {
+            return self.say("select a stored object first", true);
+        };
+        let Some((key, value)) = text.split_once('=').map(|(k, v)| (k.trim(), v.trim())) else {
+            return self
+                .say(format!("an attribute is key=value (mood=cosy), or key= to remove it, not {text:?}"), true);
+        };
+        let result = self.store.borrow_mut().set_attribute(o.id, key, (!value.is_empty()).then_some(value));
+        match result {
+            Ok(()) if value.is_empty() => self.say(format!("{key} removed from {} {}", o.kind, o.name), false),
+            Ok(()) => self.say(format!("{} {} now has {key} = {value}", o.kind, o.name), false),
+            Err(e) => return self.say(format!("{}: {e}", o.name), true),
+        }
+        self.refresh();
     }
 
     /// Sets the weight of a metadata attribute in the ranked query.

@@ -58,7 +58,14 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
             app.dirty = false;
         }
         // Idle, the loop sleeps until a key; playing, it wakes for the next frame.
-        let wait = if app.playing { frame.saturating_sub(last.elapsed()) } else { Duration::from_secs(3600) };
+        // Busy (an import), it only looks for a key before the next piece of work.
+        let wait = if app.busy() {
+            Duration::ZERO
+        } else if app.playing {
+            frame.saturating_sub(last.elapsed())
+        } else {
+            Duration::from_secs(3600)
+        };
         if event::poll(wait).map_err(|e| format!("error: reading the terminal: {e}"))? {
             match event::read().map_err(|e| format!("error: reading the terminal: {e}"))? {
                 Event::Key(k) if k.kind != KeyEventKind::Release => app.key(k),
@@ -66,6 +73,7 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
                 _ => {}
             }
         }
+        app.step();
         if app.playing && last.elapsed() >= frame {
             app.tick(last.elapsed().as_secs_f64());
             last = Instant::now();

@@ -150,6 +150,7 @@ fn the_database_view_imports_and_removes_after_asking() {
     let file = dir.path().join("crate.wrl");
     std::fs::write(&file, "#VRML V2.0 utf8\nDEF Crate Transform { children Shape { geometry Box {} } }\n").unwrap();
     keys(&mut app, &format!("9i{}\n", file.display()));
+    finish(&mut app);
     assert!(app.message.as_ref().is_some_and(|(m, e)| !e && m.contains("imported")), "{:?}", app.message);
     let k = app.db.objects.iter().position(|o| o.name == "Crate").expect("Crate is stored");
     for _ in 0..k {
@@ -161,9 +162,75 @@ fn the_database_view_imports_and_removes_after_asking() {
     assert!(app.message.as_ref().is_some_and(|(_, e)| *e));
     keys(&mut app, "rn");
     assert!(app.db.objects.iter().any(|o| o.name == "Crate"), "n keeps it");
+    // An attribute set on it is found by a query.
+    keys(&mut app, "emood=cosy\n");
+    assert!(app.message.as_ref().is_some_and(|(m, e)| !e && m.contains("mood = cosy")), "{:?}", app.message);
+    let q = animdb::db::query::parse_query("QUERY MODEL WHERE mood = 'cosy'").unwrap();
+    let hits = animdb::db::Store::query(&*db.borrow(), &q).unwrap();
+    assert_eq!(hits.first().map(|h| h.object.name.as_str()), Some("Crate"));
+    keys(&mut app, "esize=3\n");
+    assert!(app.message.as_ref().is_some_and(|(m, e)| *e && m.contains("derived")), "{:?}", app.message);
     keys(&mut app, "ry");
     assert!(!app.db.objects.iter().any(|o| o.name == "Crate"), "y removes it");
     assert!(animdb::db::Store::find(&*db.borrow(), Some(animdb::db::Kind::Model), "Crate").unwrap().is_none());
+}
+
+/// Runs the work waiting (an import) to its end, as the loop does between keys.
+fn finish(app: &mut App) {
+    for _ in 0..10_000 {
+        if !app.busy() {
+            return;
+        }
+        app.step();
+    }
+    panic!("the work never ends");
+}
+
+#[test]
+fn a_folder_imports_a_file_a_turn_and_esc_stops_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    let lib = dir.path().join("lib");
+    std::fs::create_dir_all(lib.join("more")).unwrap();
+    for k in 0..5 {
+        let body = format!("#VRML V2.0 utf8\nDEF Crate{k} Transform {{ children Shape {{ geometry Box {{}} }} }}\n");
+        std::fs::write(lib.join(if k < 3 { format!("c{k}.wrl") } else { format!("more/c{k}.wrl") }), body).unwrap();
+    }
+    std::fs::write(lib.join("broken.wrl"), "#VRML V2.0 utf8\nTransform { children [ \n").unwrap();
+    keys(&mut app, &format!("9i{}\n", lib.display()));
+    assert!(app.busy());
+    app.step();
+    app.step();
+    let (m, _) = app.message.clone().unwrap();
+    assert!(m.starts_with("importing 2/6: c0.wrl"), "{m}");
+    // A key between two files is answered: the view moves while the import goes on.
+    let before = app.db.cursor;
+    keys(&mut app, "j");
+    assert!(app.busy());
+    assert_eq!(app.db.cursor, before + 1);
+    finish(&mut app);
+    let (m, err) = app.message.clone().unwrap();
+    assert!(err && m.starts_with("imported 5 of 6 files") && m.contains("1 failed") && m.contains("broken.wrl"), "{m}");
+    let stored = |app: &App| app.db.objects.iter().filter(|o| o.name.starts_with("Crate")).count();
+    assert_eq!(stored(&app), 5);
+    // Esc stops the next one; what was stored stays.
+    let again = dir.path().join("again");
+    std::fs::create_dir_all(&again).unwrap();
+    for k in 0..4 {
+        std::fs::write(
+            again.join(format!("d{k}.wrl")),
+            format!("#VRML V2.0 utf8\nDEF Box{k} Shape {{ geometry Box {{}} }}\n"),
+        )
+        .unwrap();
+    }
+    keys(&mut app, &format!("i{}\n", again.display()));
+    app.step();
+    keys(&mut app, "\u{1b}");
+    assert!(!app.busy());
+    let (m, _) = app.message.clone().unwrap();
+    assert!(m.starts_with("imported 1 of 1 file") && m.contains("stopped, 3 not imported"), "{m}");
+    assert_eq!(app.db.objects.iter().filter(|o| o.name.starts_with("Box")).count(), 1);
 }
 
 #[test]
