@@ -20,6 +20,9 @@ use super::picker::{Picked, Picker};
 use super::views::query::Target;
 use super::views::{database::DbView, graph::GraphView, query::QueryView, text::TextView};
 
+/// The preview's turn about the vertical, as it opens and after a fit.
+const YAW: f64 = 35.0 * std::f64::consts::PI / 180.0;
+
 /// The views, in the order of their tabs: the paper's seven, then VRML text and the database.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Tab {
@@ -129,7 +132,8 @@ pub enum Mode {
         text: String,
         then: Asked,
     },
-    Help,
+    /// The keys, scrolled down this many lines.
+    Help(u16),
     /// A choice from a list (a scene, a parent, a model).
     Pick(super::picker::Picker),
     /// Quit although the session has changes not saved.
@@ -196,6 +200,8 @@ pub struct App<'s> {
     pub show_preview: bool,
     pub time: f64,
     pub yaw: f64,
+    /// Closer than the fitted view by this factor.
+    pub zoom: f64,
     pub quit: bool,
     /// A scene chosen to work on (`c`) that is not the session's current one: a stored scene, or an
     /// earlier result. Choosing is no statement (the statements the views build name their scene); the
@@ -238,7 +244,8 @@ impl<'s> App<'s> {
             playing: false,
             show_preview: true,
             time: 0.0,
-            yaw: 35f64.to_radians(),
+            yaw: YAW,
+            zoom: 1.0,
             quit: false,
             staged_save_as: None,
             shown: None,
@@ -396,7 +403,14 @@ impl<'s> App<'s> {
         self.dirty = true;
         match std::mem::replace(&mut self.mode, Mode::Normal) {
             Mode::Normal => self.normal_key(ev),
-            Mode::Help => {}
+            // The arrows and j / k scroll the help; any other key closes it.
+            Mode::Help(at) => match ev.code {
+                KeyCode::Down | KeyCode::Char('j') => self.mode = Mode::Help(at.saturating_add(1)),
+                KeyCode::PageDown => self.mode = Mode::Help(at.saturating_add(10)),
+                KeyCode::Up | KeyCode::Char('k') => self.mode = Mode::Help(at.saturating_sub(1)),
+                KeyCode::PageUp => self.mode = Mode::Help(at.saturating_sub(10)),
+                _ => {}
+            },
             Mode::Pick(p) => match p.key(ev) {
                 super::picker::Outcome::Open(p) => self.mode = Mode::Pick(p),
                 super::picker::Outcome::Chosen(choice, then) => self.picked(choice, then),
@@ -432,7 +446,7 @@ impl<'s> App<'s> {
         match name {
             "quit" if self.unsaved => self.mode = Mode::ConfirmQuit,
             "quit" => self.quit = true,
-            "help" => self.mode = Mode::Help,
+            "help" => self.mode = Mode::Help(0),
             "command_line" => self.mode = Mode::Line { text: String::new(), history_at: None },
             "next_view" => self.switch(Tab::ALL[(self.tab.index() + 1) % Tab::ALL.len()]),
             "previous_view" => self.switch(Tab::ALL[(self.tab.index() + Tab::ALL.len() - 1) % Tab::ALL.len()]),
@@ -444,6 +458,12 @@ impl<'s> App<'s> {
             "step_forward" => self.time += 1.0 / 30.0,
             "orbit_left" => self.yaw -= 15f64.to_radians(),
             "orbit_right" => self.yaw += 15f64.to_radians(),
+            "zoom_in" => self.zoom = (self.zoom * 1.25).min(50.0),
+            "zoom_out" => self.zoom = (self.zoom / 1.25).max(0.1),
+            "fit" => (self.yaw, self.zoom) = (YAW, 1.0),
+            "scrub_back" => self.time = (self.time - 1.0).max(0.0),
+            "scrub_forward" => self.time = (self.time + 1.0).min(self.end_time()),
+            "to_start" => self.time = 0.0,
             // Esc stops an import; what is stored stays stored (a transaction a file).
             "back" if self.imports.is_some() => self.finish_imports(),
             "back" => {
@@ -844,15 +864,19 @@ impl<'s> App<'s> {
         out
     }
 
+    /// When the current scene's animation ends.
+    fn end_time(&self) -> f64 {
+        self.current()
+            .and_then(|(_, s)| animdb::render::playback::span(s, &Default::default()))
+            .map(|(_, end)| end)
+            .unwrap_or(1.0)
+    }
+
     /// A frame of playback: the clock moves on.
     pub fn tick(&mut self, dt: f64) {
         if self.playing {
             self.time += dt;
-            let end = self
-                .current()
-                .and_then(|(_, s)| animdb::render::playback::span(s, &Default::default()))
-                .map(|(_, end)| end)
-                .unwrap_or(1.0);
+            let end = self.end_time();
             if self.time > end {
                 self.time = 0.0;
             }

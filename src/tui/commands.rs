@@ -84,6 +84,12 @@ pub const COMMANDS: &[Command] = &[
     global("preview", &["p"], "show or hide the preview", false),
     global("orbit_left", &["<"], "turn the camera left", false),
     global("orbit_right", &[">"], "turn the camera right", false),
+    global("zoom_in", &["+", "="], "zoom in", false),
+    global("zoom_out", &["-"], "zoom out", false),
+    global("fit", &["0"], "fit the view to the scene", false),
+    global("scrub_back", &["{"], "a second back", false),
+    global("scrub_forward", &["}"], "a second on", false),
+    global("to_start", &["Home"], "back to the start", false),
     global("help", &["?"], "all the keys", true),
     global("quit", &["q"], "quit (asks when there are unsaved changes)", true),
 ];
@@ -107,6 +113,8 @@ pub fn matches(key: &str, ev: &KeyEvent) -> bool {
         | ("PageUp", KeyCode::PageUp)
         | ("PageDown", KeyCode::PageDown)
         | ("Backspace", KeyCode::Backspace)
+        | ("Home", KeyCode::Home)
+        | ("End", KeyCode::End)
         | ("Space", KeyCode::Char(' ')) => true,
         (k, KeyCode::Char(c)) => k.chars().eq(std::iter::once(c)),
         _ => false,

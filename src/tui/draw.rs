@@ -65,7 +65,7 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
     command_pane(f, app, rows[2]);
     status(f, app, rows[3]);
     match &app.mode {
-        Mode::Help => help(f, app, area),
+        Mode::Help(at) => help(f, app, area, *at),
         Mode::ConfirmRemove { kind, name } => {
             let text = format!("Remove {} {name}, every version, from the database? y / n", kind.as_str());
             popup(f, area, "Remove?", &text)
@@ -324,7 +324,7 @@ fn short(help: &str) -> &str {
     help.split([' ', '(', ':']).next().unwrap_or(help)
 }
 
-fn help(f: &mut Frame, app: &App, area: Rect) {
+fn help(f: &mut Frame, app: &App, area: Rect, at: u16) {
     let mut lines: Vec<Line> = Vec::new();
     let show = |lines: &mut Vec<Line>, scope: Scope| {
         for c in COMMANDS.iter().filter(|c| c.scope == scope) {
@@ -341,8 +341,12 @@ fn help(f: &mut Frame, app: &App, area: Rect) {
     let w = area.width.min(72);
     let h = (lines.len() as u16 + 2).min(area.height);
     let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
+    // Scrolled no further than the last line at the bottom.
+    let at = at.min((lines.len() as u16 + 2).saturating_sub(h));
+    let title =
+        if h < lines.len() as u16 + 2 { "Keys (j k scroll, any other key closes)" } else { "Keys (any key closes)" };
     f.render_widget(Clear, r);
-    f.render_widget(Paragraph::new(lines).block(block("Keys (any key closes)")), r);
+    f.render_widget(Paragraph::new(lines).scroll((at, 0)).block(block(title)), r);
 }
 
 /// The picker: its filter on the first line, the items it keeps below.

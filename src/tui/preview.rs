@@ -28,7 +28,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
         return None;
     }
     // A popup over the pane would be drawn over by the picture: under one, braille.
-    let popup = matches!(app.mode, Mode::Help | Mode::Pick(_) | Mode::ConfirmQuit | Mode::ConfirmRemove { .. });
+    let popup = matches!(app.mode, Mode::Help(_) | Mode::Pick(_) | Mode::ConfirmQuit | Mode::ConfirmRemove { .. });
     if let (Some(_), false) = (app.graphics.pixels(inner), popup) {
         let buf = f.buffer_mut();
         for y in inner.top()..inner.bottom() {
@@ -68,6 +68,7 @@ pub fn picture(app: &App, w: u32, h: u32) -> Option<Indexed> {
     if let Some(b) = animdb::render::framing::framed(scene, &[app.time]) {
         camera.fit(&b);
     }
+    camera.zoom(app.zoom);
     Some(preview.indexed(app.time, &camera, &layers, w, h))
 }
 

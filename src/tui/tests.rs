@@ -345,7 +345,7 @@ fn the_command_line_runs_commands_by_name() {
     keys(&mut app, ":redo\n");
     assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some("NEW SCENE B"));
     keys(&mut app, ":help\n");
-    assert_eq!(app.mode, super::app::Mode::Help);
+    assert_eq!(app.mode, super::app::Mode::Help(0));
     keys(&mut app, "x:re\t");
     assert!(
         matches!(&app.mode, super::app::Mode::Line { text, .. } if text.eq_ignore_ascii_case("re")),
@@ -353,4 +353,41 @@ fn the_command_line_runs_commands_by_name() {
     );
     keys(&mut app, "do\n");
     assert_eq!(app.message.as_ref().map(|(m, _)| m.as_str()), Some("nothing to redo"));
+}
+
+#[test]
+fn the_preview_zooms_turns_scrubs_and_fits_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    app.run_text("OPEN Dog_kicking");
+    app.message = None;
+    let first = screen(&mut app, 160, 48);
+    keys(&mut app, "+");
+    let closer = screen(&mut app, 160, 48);
+    assert_ne!(first, closer, "zoomed in");
+    keys(&mut app, "<0");
+    assert_eq!(screen(&mut app, 160, 48), first, "0 fits the view as it opened");
+    keys(&mut app, "}");
+    assert!((app.time - 1.0).abs() < 1e-9 || app.time < 1.0, "a second on, at most to the end");
+    assert_ne!(screen(&mut app, 160, 48), first, "the picture is of another time");
+    keys(&mut app, "{");
+    assert_eq!(app.time, 0.0);
+}
+
+#[test]
+fn the_help_scrolls_to_its_last_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    keys(&mut app, "?");
+    let top = screen(&mut app, 80, 24);
+    assert!(top.contains("j k scroll") && !top.contains("quit (asks"), "{top}");
+    for _ in 0..80 {
+        keys(&mut app, "j");
+    }
+    let bottom = screen(&mut app, 80, 24);
+    assert!(bottom.contains("quit (asks when there are unsaved changes)"), "the last command shows:\n{bottom}");
+    keys(&mut app, "x");
+    assert_eq!(app.mode, super::app::Mode::Normal);
 }
