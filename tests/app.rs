@@ -291,3 +291,54 @@ fn a_keymap_with_a_mistake_is_said_before_the_terminal_is_taken() {
     assert!(err.contains("keys.toml:4: no command delet in [scene_graph]; did you mean delete?"), "{err}");
     assert!(!db.exists(), "nothing is made before the keymap is read");
 }
+
+#[test]
+fn at_80x24_and_200x60_every_view_is_reachable_and_the_keys_are_listed() {
+    let Some(_) = oracle("tmux") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let bin = env!("CARGO_BIN_EXE_animdb");
+    let views = [
+        "Query: conditions",
+        "Scene Graph: Dog_kicking",
+        "The Metadata view comes",
+        "The Adjust view comes",
+        "The Timeline view comes",
+        "The Retarget view comes",
+        "The Mapping view comes",
+        "VRML Text: line 1 of",
+        "Database: ",
+    ];
+    for (w, h) in [(80, 24), (200, 60)] {
+        let t = Tmux { socket: dir.path().join(format!("tmux{w}.sock")) };
+        let db = dir.path().join(format!("lib{w}.db"));
+        let cmd = format!("{bin} --db {} tui Dog_kicking", db.display());
+        assert!(t.run(&["new-session", "-d", "-x", &w.to_string(), "-y", &h.to_string(), &cmd]).status.success());
+        t.wait_for("Scene Graph: Dog_kicking");
+        // By number, then round again by Tab.
+        for (k, title) in views.iter().enumerate() {
+            t.keys(&[&(k + 1).to_string()]);
+            let s = t.wait_for(title);
+            assert!(s.contains(title), "{w}×{h}, view {}:\n{s}", k + 1);
+        }
+        // Tab after the last view comes round to the first; BackTab goes back.
+        t.keys(&["Tab"]);
+        let s = t.wait_for(views[0]);
+        assert!(s.contains(views[0]), "{w}×{h}: Tab from the last view:\n{s}");
+        t.keys(&["BTab"]);
+        let s = t.wait_for(views[8]);
+        assert!(s.contains(views[8]), "{w}×{h}: BackTab from the first view:\n{s}");
+        // The help lists the view's keys and the global ones, scrolled where it does not fit.
+        t.keys(&["2", "?"]);
+        let s = t.wait_for("Keys");
+        assert!(s.contains("DELETE the node") && s.contains("everywhere"), "{w}×{h}:\n{s}");
+        if h < 40 {
+            assert!(s.contains("j k scroll"), "{s}");
+        }
+        t.keys(&["Escape", "q"]);
+        let start = Instant::now();
+        while t.alive() && start.elapsed() < Duration::from_secs(10) {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        assert!(!t.alive(), "{w}×{h}: q quits (nothing unsaved)");
+    }
+}

@@ -533,7 +533,18 @@ impl<'s> App<'s> {
     fn view_command(&mut self, name: &str) {
         match self.tab {
             Tab::Query => self.query.command(name),
-            Tab::SceneGraph => self.graph.command(name),
+            Tab::SceneGraph => {
+                self.graph.command(name);
+                // A key that stages nothing on this row says why, rather than doing nothing.
+                let wants = match name {
+                    "delete" => Some("DELETE takes a node: select a model or a node, not a ▶ motion"),
+                    "disregard" => Some("DISREGARD takes a motion: select a ▶ row"),
+                    _ => None,
+                };
+                if let Some(why) = wants.filter(|_| self.graph.pending().is_none()) {
+                    self.say(why, true);
+                }
+            }
             Tab::Vrml => self.text.command(name),
             Tab::Database => {
                 self.db.command(name);

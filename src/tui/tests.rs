@@ -391,3 +391,87 @@ fn the_help_scrolls_to_its_last_key() {
     keys(&mut app, "x");
     assert_eq!(app.mode, super::app::Mode::Normal);
 }
+
+/// The whole drawn buffer, styles and all (a moved highlight changes it).
+fn frame(app: &mut App) -> ratatui::buffer::Buffer {
+    let mut t = Terminal::new(TestBackend::new(160, 48)).unwrap();
+    t.draw(|f| {
+        super::draw::draw(f, app);
+    })
+    .unwrap();
+    t.backend().buffer().clone()
+}
+
+/// A key as the command list writes it, as crossterm reports it.
+fn event_of(key: &str) -> KeyEvent {
+    let plain = |code| KeyEvent::new(code, KeyModifiers::NONE);
+    match key {
+        "Enter" => plain(KeyCode::Enter),
+        "Esc" => plain(KeyCode::Esc),
+        "Tab" => plain(KeyCode::Tab),
+        "BackTab" => KeyEvent::new(KeyCode::BackTab, KeyModifiers::SHIFT),
+        "Space" => plain(KeyCode::Char(' ')),
+        "Up" => plain(KeyCode::Up),
+        "Down" => plain(KeyCode::Down),
+        "PageUp" => plain(KeyCode::PageUp),
+        "PageDown" => plain(KeyCode::PageDown),
+        "Home" => plain(KeyCode::Home),
+        "End" => plain(KeyCode::End),
+        "Backspace" => plain(KeyCode::Backspace),
+        k if k.starts_with("C-") => KeyEvent::new(KeyCode::Char(k[2..].chars().next().unwrap()), KeyModifiers::CONTROL),
+        k => plain(KeyCode::Char(k.chars().next().unwrap())),
+    }
+}
+
+#[test]
+fn every_key_of_the_help_does_something_to_the_screen() {
+    use super::commands::{COMMANDS, Scope};
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    for cmd in COMMANDS {
+        let tab = match (cmd.scope, cmd.name) {
+            (Scope::View(t), _) => t,
+            (_, "back" | "accept" | "save_as" | "up" | "down" | "page_up" | "page_down" | "view_1") => Tab::SceneGraph,
+            _ => Tab::Query,
+        };
+        let mut app = App::new(&db, None);
+        app.run_text("OPEN Dog_kicking");
+        app.tab = tab;
+        app.update_pending();
+        // What the command needs to have something to act on.
+        let setup = match cmd.name {
+            "up" | "page_up" => "jjjjjjjjjjjj",
+            "back" | "accept" | "save_as" => "d",
+            "next_match" => "/Transform\n",
+            "undo" => ":NEW SCENE X\n",
+            "redo" => ":NEW SCENE X\nu",
+            "step_back" | "scrub_back" | "to_start" => "}",
+            "fit" => "+",
+            "get" | "disregard" => "/▶ kicking\n",
+            "clear_field" => "\nanimal\n",
+            "target" => "jjjjjjj",
+            _ => "",
+        };
+        keys(&mut app, setup);
+        app.message = None;
+        let before = frame(&mut app);
+        for key in app.keymap.keys(cmd).to_vec() {
+            let mut again = App::new(&db, None);
+            again.run_text("OPEN Dog_kicking");
+            again.tab = tab;
+            again.update_pending();
+            keys(&mut again, setup);
+            again.message = None;
+            assert_eq!(frame(&mut again), before, "the same start for every key of {}", cmd.name);
+            again.key(event_of(&key));
+            assert!(
+                again.quit || frame(&mut again) != before,
+                "{key} ({}: {}) changed nothing; row {:?}, message {:?}",
+                cmd.name,
+                cmd.help,
+                again.graph.rows.get(again.graph.cursor),
+                again.message
+            );
+        }
+    }
+}
