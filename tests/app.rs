@@ -342,3 +342,48 @@ fn at_80x24_and_200x60_every_view_is_reachable_and_the_keys_are_listed() {
         assert!(!t.alive(), "{w}×{h}: q quits (nothing unsaved)");
     }
 }
+
+/// User and system CPU time of a process so far, in clock ticks.
+fn cpu_ticks(pid: &str) -> u64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+    // After the command name in parentheses: state is field 3, utime 14 and stime 15.
+    let rest = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    f.get(11).and_then(|u| u.parse::<u64>().ok()).unwrap_or(0)
+        + f.get(12).and_then(|s| s.parse::<u64>().ok()).unwrap_or(0)
+}
+
+#[test]
+fn an_idle_application_draws_nothing_and_uses_no_cpu() {
+    let Some(_) = oracle("tmux") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let t = Tmux { socket: dir.path().join("tmux.sock") };
+    let out = dir.path().join("sent");
+    let cmd =
+        format!("exec {} --db {} tui Dog_kicking", env!("CARGO_BIN_EXE_animdb"), dir.path().join("lib.db").display());
+    assert!(t.run(&["new-session", "-d", "-x", "160", "-y", "48", &cmd]).status.success());
+    t.wait_for("Scene Graph: Dog_kicking");
+    // Everything the application sends to its terminal from now on.
+    assert!(t.run(&["pipe-pane", "-o", &format!("cat >> '{}'", out.display())]).status.success());
+    let pid = String::from_utf8_lossy(&t.run(&["display", "-p", "#{pane_pid}"]).stdout).trim().to_string();
+    std::thread::sleep(Duration::from_millis(500));
+    let sent = |p: &std::path::Path| std::fs::metadata(p).map(|m| m.len()).unwrap_or(0);
+    let (bytes, ticks) = (sent(&out), cpu_ticks(&pid));
+    std::thread::sleep(Duration::from_secs(2));
+    assert_eq!(sent(&out), bytes, "two idle seconds sent nothing");
+    assert!(cpu_ticks(&pid) <= ticks + 1, "two idle seconds used {} ticks of CPU", cpu_ticks(&pid) - ticks);
+    // A key draws (the check can fail): the frame it changes is sent.
+    t.keys(&["j"]);
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(sent(&out) > bytes, "a key is answered with a frame");
+    // Playing sends frames until paused.
+    t.keys(&["Space"]);
+    std::thread::sleep(Duration::from_millis(1000));
+    let playing = sent(&out);
+    t.keys(&["Space"]);
+    std::thread::sleep(Duration::from_millis(300));
+    let paused = sent(&out);
+    assert!(paused > bytes + 24 * 100, "a played second sends frames: {} bytes", paused - bytes);
+    std::thread::sleep(Duration::from_millis(1000));
+    assert_eq!(sent(&out), paused, "paused, it is idle again ({playing} while playing)");
+}

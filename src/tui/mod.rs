@@ -6,11 +6,11 @@
 
 pub mod app;
 pub mod commands;
-mod draw;
-mod graphics;
+pub mod draw;
+pub mod graphics;
 pub mod keymap;
 mod picker;
-mod preview;
+pub mod preview;
 mod views;
 
 use std::cell::RefCell;

@@ -1,0 +1,138 @@
+//! The application's frames with Table 3's final scene loaded, drawn through ratatui's crossterm
+//! backend into memory (what a terminal would be sent): a key press (the Scene Graph's cursor moved)
+//! to its redrawn frame, against a full redraw of the same frame as the peer; and one frame of braille
+//! playback. It also prints the bytes a played frame sends: ratatui's diff against a full redraw.
+
+// The application lives in the binary; its modules are taken in here as they are.
+#[allow(dead_code)]
+#[path = "../src/tty.rs"]
+mod tty;
+#[allow(dead_code, unused_imports)]
+#[path = "../src/tui/mod.rs"]
+mod tui;
+
+use std::cell::RefCell;
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::backend::CrosstermBackend;
+use ratatui::layout::Rect;
+use ratatui::{Terminal, TerminalOptions, Viewport};
+
+/// A terminal that counts the bytes it is sent.
+#[derive(Clone, Default)]
+struct Counted(std::rc::Rc<std::cell::Cell<usize>>);
+
+impl std::io::Write for Counted {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        self.0.set(self.0.get() + b.len());
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+type Screen = Terminal<CrosstermBackend<Counted>>;
+
+fn screen(w: u16, h: u16) -> (Screen, Counted) {
+    let options = TerminalOptions { viewport: Viewport::Fixed(Rect::new(0, 0, w, h)) };
+    let sent = Counted::default();
+    (Terminal::with_options(CrosstermBackend::new(sent.clone()), options).unwrap(), sent)
+}
+
+/// Draws a frame; returns the bytes it sent.
+fn draw((t, sent): &mut (Screen, Counted), app: &mut tui::app::App) -> usize {
+    sent.0.set(0);
+    t.draw(|f| {
+        tui::draw::draw(f, app);
+    })
+    .unwrap();
+    sent.0.get()
+}
+
+fn frames(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/table3.ops");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        eprintln!("skipped: {} is not there", path.display());
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mut store = animdb::db::SqliteStore::open(&dir.path().join("b.db"), true).unwrap();
+    animdb::sample::seed(&mut store).unwrap();
+    let store = RefCell::new(store);
+    let mut app = tui::app::App::new(&store, None);
+    app.run_text(&text);
+    assert_eq!(app.accepted.len(), 22, "Table 3 ran: {:?}", app.message);
+    app.tab = tui::app::Tab::SceneGraph;
+    app.update_pending();
+
+    let mut t = screen(160, 48);
+    draw(&mut t, &mut app);
+    let mut down = true;
+    let mut key = |app: &mut tui::app::App| {
+        let code = if down { KeyCode::Char('j') } else { KeyCode::Char('k') };
+        down = !down;
+        app.key(KeyEvent::new(code, KeyModifiers::NONE));
+    };
+    c.bench_function("tui/key_to_frame_160x48", |b| {
+        b.iter(|| {
+            key(&mut app);
+            black_box(draw(&mut t, &mut app))
+        })
+    });
+    // A terminal new to the frame gets every cell of it.
+    c.bench_function("tui/full_redraw_160x48 (peer)", |b| {
+        b.iter(|| {
+            let mut fresh = screen(160, 48);
+            black_box(draw(&mut fresh, &mut app))
+        })
+    });
+
+    // Playback: each frame the clock moves on by 1/24 s and the preview is drawn anew.
+    app.playing = true;
+    c.bench_function("tui/played_frame_160x48", |b| {
+        b.iter(|| {
+            app.tick(1.0 / 24.0);
+            black_box(draw(&mut t, &mut app))
+        })
+    });
+    let mut diff = 0;
+    let mut full = 0;
+    let n = 48;
+    for _ in 0..n {
+        app.tick(1.0 / 24.0);
+        diff += draw(&mut t, &mut app);
+        full += draw(&mut screen(160, 48), &mut app);
+    }
+    eprintln!("bytes a played frame sends at 160x48: {} with ratatui's diff, {} redrawn whole", diff / n, full / n);
+
+    // On a sixel terminal with 10 × 20 pixel cells the preview is a picture, sent whole each frame.
+    app.graphics = tui::graphics::Graphics::Sixel { cell: (10, 20) };
+    let mut at = None;
+    t.0.draw(|f| at = tui::draw::draw(f, &mut app)).unwrap();
+    let at = at.expect("the preview is a picture");
+    c.bench_function("tui/played_frame_sixel_160x48", |b| {
+        b.iter(|| {
+            app.tick(1.0 / 24.0);
+            let cells = draw(&mut t, &mut app);
+            black_box(cells + tui::preview::sixel(&app, at).map(|s| s.len()).unwrap_or(0))
+        })
+    });
+    let (w, h) = app.graphics.pixels(at).unwrap();
+    let bytes: usize = (0..n)
+        .map(|_| {
+            app.tick(1.0 / 24.0);
+            draw(&mut t, &mut app) + tui::preview::sixel(&app, at).map(|s| s.len()).unwrap_or(0)
+        })
+        .sum();
+    eprintln!("bytes a played sixel frame sends ({w} × {h} pixels): {}", bytes / n);
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(30);
+    targets = frames
+}
+criterion_main!(benches);
