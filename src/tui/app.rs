@@ -207,6 +207,8 @@ pub struct App<'s> {
     /// earlier result. Choosing is no statement (the statements the views build name their scene); the
     /// next accepted statement's scene takes over.
     pub shown: Option<(String, Scene)>,
+    /// The Query view's selected result as a scene (a motion on its model), by its stored id.
+    result: Option<(animdb::db::ObjectId, String, Scene)>,
     /// The statements a SAVE AS prompt is naming (the last one takes the name).
     staged_save_as: Option<Vec<Statement>>,
     /// Something changed since the last draw.
@@ -248,6 +250,7 @@ impl<'s> App<'s> {
             zoom: 1.0,
             quit: false,
             staged_save_as: None,
+            result: None,
             shown: None,
             dirty: true,
             graphics: super::graphics::Graphics::Braille,
@@ -270,6 +273,27 @@ impl<'s> App<'s> {
         }
     }
 
+    /// What the preview shows: in the Query view the selected result (a motion playing on its model),
+    /// elsewhere the scene worked on.
+    pub fn previewed(&self) -> Option<(&str, &Scene)> {
+        match (&self.result, self.tab) {
+            (Some((_, n, s)), Tab::Query) if self.query.selected().is_some() => Some((n, s)),
+            _ => self.current(),
+        }
+    }
+
+    /// Reads the Query view's selected result from the database when the selection moved to another.
+    fn load_result(&mut self) {
+        let Some(hit) = self.query.selected() else { return };
+        let (id, name) = (hit.object.id, hit.object.name.clone());
+        if self.result.as_ref().is_some_and(|(had, _, _)| *had == id) {
+            return;
+        }
+        let scene = animdb::db::export::assemble(&*self.store.borrow(), id).ok();
+        self.result = scene.map(|s| (id, name, s));
+        self.time = 0.0;
+    }
+
     /// Everything the views show that the session or the database decide: worked out after each change.
     pub fn refresh(&mut self) {
         self.query.refresh(&*self.store.borrow());
@@ -277,11 +301,16 @@ impl<'s> App<'s> {
         let current = self.current().map(|(n, s)| (n.to_string(), s.clone()));
         self.graph.refresh(current.as_ref().map(|(n, s)| (n.as_str(), s)));
         self.text.refresh(current.as_ref().map(|(_, s)| s));
+        // The database may have changed under the result shown.
+        self.result = None;
         self.update_pending();
     }
 
     /// The statement the focused view builds now, run on a copy of the session.
     pub fn update_pending(&mut self) {
+        if self.tab == Tab::Query {
+            self.load_result();
+        }
         let statements = match self.tab {
             Tab::Query => self.query.pending(&*self.store.borrow(), self.current().map(|(n, _)| n)),
             Tab::SceneGraph => self.graph.pending().into_iter().collect(),
@@ -877,7 +906,7 @@ impl<'s> App<'s> {
 
     /// When the current scene's animation ends.
     fn end_time(&self) -> f64 {
-        self.current()
+        self.previewed()
             .and_then(|(_, s)| animdb::render::playback::span(s, &Default::default()))
             .map(|(_, end)| end)
             .unwrap_or(1.0)

@@ -12,18 +12,18 @@ use animdb::render::camera::Camera;
 use animdb::render::raster::Indexed;
 use animdb::render::{Layers, Preview, cells};
 
-use super::app::{App, Mode};
+use super::app::{App, Mode, Tab};
 
 /// Draws the pane; returns where a sixel picture goes, if it is one.
 pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
-    let title = match app.current() {
+    let title = match app.previewed() {
         Some((n, _)) => format!("Preview: {n}  {} {:.2} s", if app.playing { "▶" } else { "⏸" }, app.time),
         None => "Preview".into(),
     };
     let block = Block::default().borders(Borders::ALL).title(title).border_style(Style::default().fg(Color::DarkGray));
     let inner = block.inner(area);
     f.render_widget(block, area);
-    app.current()?;
+    app.previewed()?;
     if inner.width < 2 || inner.height < 2 {
         return None;
     }
@@ -60,10 +60,14 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
 
 /// The current scene at the playhead, `w` × `h` pixels, framed on what it covers now.
 pub fn picture(app: &App, w: u32, h: u32) -> Option<Indexed> {
-    let (_, scene) = app.current()?;
+    let (_, scene) = app.previewed()?;
     let theme = animdb::theme::Theme::default();
     let preview = Preview::new(scene, &theme.preview);
-    let layers = Layers::standard();
+    let mut layers = Layers::standard();
+    // The Scene Graph's selection is drawn in the selection's ink.
+    if app.tab == Tab::SceneGraph {
+        layers.selected = app.graph.selected().and_then(|r| r.id);
+    }
     let mut camera = Camera { yaw: app.yaw, pitch: 20f64.to_radians(), ..Camera::default() };
     if let Some(b) = animdb::render::framing::framed(scene, &[app.time]) {
         camera.fit(&b);

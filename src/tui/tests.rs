@@ -475,3 +475,38 @@ fn every_key_of_the_help_does_something_to_the_screen() {
         }
     }
 }
+
+#[test]
+fn the_query_form_takes_any_attribute_and_previews_the_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    let other = super::views::query::QueryView::fields() - 1;
+    // A name with a quote is quoted right, and shows as typed when edited again.
+    app.query.set_field(2, "o'brien");
+    assert!(app.query.text().contains("name ~ 'o''brien'"), "{}", app.query.text());
+    assert_eq!(app.query.field(2).1, "o'brien");
+    app.query.set_field(2, "");
+    app.query.set_field(other, "category = 'animal' OR category = 'ball'");
+    app.refresh();
+    assert!(app.query.error.is_none(), "{:?}", app.query.error);
+    let names: Vec<&str> = app.query.hits.iter().map(|h| h.object.name.as_str()).collect();
+    assert!(names.contains(&"dog") && names.iter().any(|n| n.contains("ball")), "{names:?}");
+    app.query.set_field(other, "nosuch = 3");
+    app.refresh();
+    assert!(app.query.error.as_ref().is_some_and(|e| e.contains("nosuch")), "{:?}", app.query.error);
+    // The selected result is what the preview draws: a motion plays on its model.
+    app.query.set_field(other, "");
+    keys(&mut app, "m\u{1b}");
+    app.query.set_field(2, "kicking");
+    app.refresh();
+    keys(&mut app, &"j".repeat(other));
+    assert_eq!(app.query.selected().map(|h| h.object.name.as_str()), Some("kicking"));
+    assert_eq!(app.previewed().map(|(n, _)| n), Some("kicking"));
+    let s = screen(&mut app, 160, 48);
+    assert!(s.contains("Preview: kicking"), "{s}");
+    assert!(s.chars().filter(|c| ('\u{2801}'..='\u{28ff}').contains(c)).count() > 100, "the dog is drawn:\n{s}");
+    // Elsewhere the preview is the scene worked on.
+    keys(&mut app, "2");
+    assert_eq!(app.previewed().map(|(n, _)| n), None);
+}

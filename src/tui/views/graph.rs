@@ -14,6 +14,8 @@ pub struct Row {
     /// What the row names in a statement: a node's DEF (or H-Anim name), or a motion's name.
     pub name: Option<String>,
     pub what: What,
+    /// The node, for a node's row (the preview draws it in the selection's ink).
+    pub id: Option<NodeId>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,7 +73,7 @@ impl GraphView {
                     (None, Some(h)) => h.to_string(),
                     (None, None) => n.type_name.clone(),
                 };
-                self.rows.push(Row { depth, label, name: name_of(scene, id), what });
+                self.rows.push(Row { depth, label, name: name_of(scene, id), what, id: Some(id) });
                 self.models_of_motions.push(None);
             }
             let mut kids = Vec::new();
@@ -95,6 +97,7 @@ impl GraphView {
                 label: format!("▶ {}  {:.2} s, {when}", m.name, m.duration),
                 name: Some(m.name.clone()),
                 what: What::Motion,
+                id: None,
             });
             self.models_of_motions.push(model.and_then(|r| name_of(scene, r)));
         }

@@ -17,7 +17,12 @@ const FIELDS: &[(&str, Option<&str>)] = &[
     ("size at most", Some("size <= {}")),
     ("duration at least", Some("duration >= {}")),
     ("duration at most", Some("duration <= {}")),
+    // Any stored attribute, as the language writes a condition: `mood = 'cosy'`, `frame_time < 0.02`.
+    ("other condition", Some("{}")),
 ];
+
+/// The field whose value is a condition as written, quotes and all.
+const RAW: usize = FIELDS.len() - 1;
 
 pub struct QueryView {
     pub kind: Kind,
@@ -73,8 +78,7 @@ impl QueryView {
                 self.kind = kind;
             }
         } else {
-            // A quote would end the string early: doubled, it stands for itself.
-            self.values[k] = v.replace('\'', "''");
+            self.values[k] = v.to_string();
         }
     }
 
@@ -83,7 +87,13 @@ impl QueryView {
         let conds: Vec<String> = FIELDS
             .iter()
             .zip(&self.values)
-            .filter_map(|((_, f), v)| Some(f.as_ref()?.replace("{}", v.trim())).filter(|_| !v.trim().is_empty()))
+            .enumerate()
+            .filter(|(_, (_, v))| !v.trim().is_empty())
+            .filter_map(|(k, ((_, f), v))| {
+                // A quote would end the string early: doubled, it stands for itself.
+                let v = if k == RAW { v.trim().to_string() } else { v.trim().replace('\'', "''") };
+                Some(f.as_ref()?.replace("{}", &v))
+            })
             .collect();
         let kind = self.kind.as_str().to_uppercase();
         if conds.is_empty() {
