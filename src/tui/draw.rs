@@ -329,7 +329,9 @@ fn help(f: &mut Frame, app: &App, area: Rect, at: u16) {
     let show = |lines: &mut Vec<Line>, scope: Scope| {
         for c in COMMANDS.iter().filter(|c| c.scope == scope) {
             lines.push(Line::from(vec![
-                Span::styled(format!("{:>14}  ", app.keymap.keys(c).join(" ")), Style::default().fg(ACCENT)),
+                Span::styled(format!("{:>10}  ", app.keymap.keys(c).join(" ")), Style::default().fg(ACCENT)),
+                // The name a keymap file and the `:` line know it by.
+                Span::styled(format!("{:<15} ", c.name), Style::default().fg(DIM)),
                 Span::raw(c.help),
             ]));
         }
@@ -338,7 +340,7 @@ fn help(f: &mut Frame, app: &App, area: Rect, at: u16) {
     show(&mut lines, Scope::View(app.tab));
     lines.push(Line::styled("everywhere", Style::default().add_modifier(Modifier::BOLD)));
     show(&mut lines, Scope::Global);
-    let w = area.width.min(72);
+    let w = area.width.min(100);
     let h = (lines.len() as u16 + 2).min(area.height);
     let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
     // Scrolled no further than the last line at the bottom.
