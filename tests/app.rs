@@ -40,6 +40,18 @@ impl Tmux {
         }
     }
 
+    /// Presses `key` until the screen shows `what` (at most `n` times); the screen then.
+    fn press_until(&self, key: &str, what: &str, n: usize) -> String {
+        for _ in 0..n {
+            let s = self.screen();
+            if s.contains(what) {
+                return s;
+            }
+            self.keys(&[key]);
+        }
+        self.wait_for(what)
+    }
+
     fn alive(&self) -> bool {
         self.run(&["has-session"]).status.success()
     }
@@ -137,6 +149,7 @@ fn in_a_sixel_terminal_the_preview_shows_plays_and_leaves_nothing_behind() {
          xdotool key space; sleep 0.6; {b1}; sleep 0.7; {b2}; xdotool key space\n\
          xdotool key p; sleep 1; {c}\n\
          xdotool key p; sleep 0.5; xdotool key 8; sleep 1; {vrml}\n\
+         xdotool key question; sleep 1; {help}; xdotool key Escape; sleep 0.5\n\
          xdotool windowsize $W 600 520; sleep 2; {e}\n\
          xdotool key q; sleep 1; kill %1 2>/dev/null; true\n",
         a = shot("shown"),
@@ -144,6 +157,7 @@ fn in_a_sixel_terminal_the_preview_shows_plays_and_leaves_nothing_behind() {
         b2 = shot("playing2"),
         c = shot("hidden"),
         vrml = shot("vrml"),
+        help = shot("help"),
         e = shot("resized"),
     );
     let _one_at_a_time = common::one_x_server();
@@ -165,6 +179,7 @@ fn in_a_sixel_terminal_the_preview_shows_plays_and_leaves_nothing_behind() {
     assert!(changed(&p1, &p2, inside) > 20, "the picture changes while playing");
     assert_eq!(preview_background(&read("hidden"), whole), 0, "the preview hidden leaves no picture");
     assert!(preview_background(&read("vrml"), right) > 200 * 200, "another tab has the preview too");
+    assert_eq!(preview_background(&read("help"), whole), 0, "a popup over the preview leaves no picture");
     // 100 × 40 cells after the resize: narrower than 120 the preview goes below the view, so nothing
     // of the picture may be left at the top right where it was.
     let resized = read("resized");
@@ -200,8 +215,8 @@ fn table3_by_keys_is_table3_typed_and_q_leaves_the_terminal_as_it_was() {
     // 2: the Query form, name ~ bed, the first result, SAVE AS Maggie_Bed.
     t.keys(&["1", "j", "Enter", "bed", "Enter"]);
     t.wait_for("name ~ 'bed'");
-    t.keys(&["j", "j", "j", "j", "j", "j"]);
-    let s = t.wait_for("▸ INSERT bed TO Maggie PARENT ROOT");
+    // Down past the form's fields to the first result.
+    let s = t.press_until("j", "▸ INSERT bed TO Maggie PARENT ROOT", 20);
     assert!(s.contains("▸ INSERT bed TO Maggie PARENT ROOT"), "{s}");
     t.keys(&["a", "Maggie_Bed", "Enter"]);
     t.wait_for(&format!("2 {}", lines[1]));
@@ -209,10 +224,12 @@ fn table3_by_keys_is_table3_typed_and_q_leaves_the_terminal_as_it_was() {
     t.keys(&[":", &lines[2], "Enter"]);
     t.wait_for("3 EDIT bed");
     // 4: scenes named like Dog_Wagging: the first goes into the current scene, SAVE AS Maggie_on_Bed_dog.
-    t.keys(&["k", "k", "k", "k", "k", "k", "m", "m", "Enter", "BSpace", "BSpace", "BSpace", "Dog_Wagging", "Enter"]);
+    // Up to the top of the form (the kind), down to the name.
+    t.press_until("k", "▸ QUERY MODEL WHERE name ~ 'bed'", 20);
+    t.keys(&["k", "k", "k", "k", "k", "k", "k", "k", "k", "k", "j", "j"]);
+    t.keys(&["m", "m", "Enter", "BSpace", "BSpace", "BSpace", "Dog_Wagging", "Enter"]);
     t.wait_for("name ~ 'Dog_Wagging'");
-    t.keys(&["j", "j", "j", "j", "j", "j"]);
-    let s = t.wait_for("▸ INSERT Dog_Wagging TO Maggie_on_Bed PARENT ROOT");
+    let s = t.press_until("j", "▸ INSERT Dog_Wagging TO Maggie_on_Bed PARENT ROOT", 20);
     assert!(s.contains("▸ INSERT Dog_Wagging TO Maggie_on_Bed PARENT ROOT"), "{s}");
     t.keys(&["a", "Maggie_on_Bed_dog", "Enter"]);
     t.wait_for(&format!("4 {}", lines[3]));

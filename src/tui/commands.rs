@@ -39,6 +39,7 @@ pub const COMMANDS: &[Command] = &[
     view(Tab::Query, "edit_field", &["Enter"], "edit the field / use the result (INSERT, GET)"),
     view(Tab::Query, "target", &["t"], "choose where the result goes: scene, parent or model"),
     view(Tab::Query, "kind", &["m"], "query models, motions or scenes"),
+    view(Tab::Query, "weight", &["w"], "set how much an attribute weighs in the ranking (attribute=weight)"),
     view(Tab::Query, "clear_field", &["x"], "clear the field"),
     view(Tab::SceneGraph, "find", &["/"], "find a node by name"),
     view(Tab::SceneGraph, "delete", &["d"], "DELETE the node"),
