@@ -1,7 +1,8 @@
 //! The operation language: parsing 10,000 generated statements, and Table 3 end to end (parse, execute
 //! on the sample library, write the final scene as VRML97).
 
-use std::cell::RefCell;
+mod common;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -27,15 +28,11 @@ fn ops(c: &mut Criterion) {
     g.bench_function("10k_statements", |b| b.iter(|| animdb::ops::parse_script(black_box(&text)).unwrap()));
     g.finish();
 
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/table3.ops");
-    let Ok(table3) = std::fs::read_to_string(&path) else {
-        eprintln!("skipped: {} is not there", path.display());
+    let Some(table3) = common::table3_script() else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let mut store = animdb::db::SqliteStore::open(&dir.path().join("b.db"), true).unwrap();
-    animdb::sample::seed(&mut store).unwrap();
-    let store = RefCell::new(store);
+    let store = common::sample_store(&dir);
     let run = || {
         let stmts = animdb::ops::parse_script(&table3).unwrap();
         let mut s = animdb::ops::session::Session::new(&store);

@@ -2,7 +2,8 @@
 //! tiny-skia, encode. At 640 × 480 as sixel, at 160 × 48 cells as braille; and icy_sixel encoding the
 //! same picture, as the peer.
 
-use std::cell::RefCell;
+mod common;
+
 use std::hint::black_box;
 
 use animdb::render::camera::Camera;
@@ -12,15 +13,11 @@ use animdb::render::{Layers, Preview, cells};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn table3() -> Option<animdb::Scene> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/table3.ops");
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        eprintln!("skipped: {} is not there", path.display());
+    let Some(text) = common::table3_script() else {
         return None;
     };
     let dir = tempfile::tempdir().unwrap();
-    let mut store = animdb::db::SqliteStore::open(&dir.path().join("b.db"), true).unwrap();
-    animdb::sample::seed(&mut store).unwrap();
-    let store = RefCell::new(store);
+    let store = common::sample_store(&dir);
     let mut s = animdb::ops::session::Session::new(&store);
     for st in animdb::ops::parse_script(&text).unwrap() {
         s.execute(&st.statement).unwrap();

@@ -3,6 +3,8 @@
 //! to its redrawn frame, against a full redraw of the same frame as the peer; and one frame of braille
 //! playback. It also prints the bytes a played frame sends: ratatui's diff against a full redraw.
 
+mod common;
+
 // The application lives in the binary; its modules are taken in here as they are.
 #[allow(dead_code)]
 #[path = "../src/tty.rs"]
@@ -11,7 +13,6 @@ mod tty;
 #[path = "../src/tui/mod.rs"]
 mod tui;
 
-use std::cell::RefCell;
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -53,15 +54,11 @@ fn draw((t, sent): &mut (Screen, Counted), app: &mut tui::app::App) -> usize {
 }
 
 fn frames(c: &mut Criterion) {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/table3.ops");
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        eprintln!("skipped: {} is not there", path.display());
+    let Some(text) = common::table3_script() else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let mut store = animdb::db::SqliteStore::open(&dir.path().join("b.db"), true).unwrap();
-    animdb::sample::seed(&mut store).unwrap();
-    let store = RefCell::new(store);
+    let store = common::sample_store(&dir);
     let mut app = tui::app::App::new(&store, None);
     app.run_text(&text);
     assert_eq!(app.accepted.len(), 22, "Table 3 ran: {:?}", app.message);
