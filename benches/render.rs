@@ -13,9 +13,7 @@ use animdb::render::{Layers, Preview, cells};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn table3() -> Option<animdb::Scene> {
-    let Some(text) = common::table3_script() else {
-        return None;
-    };
+    let text = common::table3_script()?;
     let dir = tempfile::tempdir().unwrap();
     let store = common::sample_store(&dir);
     let mut s = animdb::ops::session::Session::new(&store);
