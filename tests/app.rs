@@ -404,3 +404,25 @@ fn an_idle_application_draws_nothing_and_uses_no_cpu() {
     std::thread::sleep(Duration::from_millis(1000));
     assert_eq!(sent(&out), paused, "paused, it is idle again ({playing} while playing)");
 }
+
+#[test]
+fn a_file_given_to_tui_is_opened_without_storing_it() {
+    let Some(_) = oracle("tmux") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("crates.wrl");
+    std::fs::write(&file, "#VRML V2.0 utf8\nDEF Crate Transform { children Shape { geometry Box {} } }\n").unwrap();
+    let t = Tmux { socket: dir.path().join("tmux.sock") };
+    let db = dir.path().join("lib.db");
+    let cmd = format!("{} --db {} tui {}", env!("CARGO_BIN_EXE_animdb"), db.display(), file.display());
+    assert!(t.run(&["new-session", "-d", "-x", "120", "-y", "40", &cmd]).status.success());
+    let s = t.wait_for("Scene Graph: crates");
+    assert!(s.contains("1 OPEN FILE '") && s.contains("Crate  Transform"), "{s}");
+    assert!(!s.contains("crates*"), "opening changes nothing to save:\n{s}");
+    t.keys(&["q"]);
+    let start = Instant::now();
+    while t.alive() && start.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let o = animdb(&["--db", db.to_str().unwrap(), "ls"]);
+    assert!(!stdout(&o).contains("Crate"), "nothing stored:\n{}", stdout(&o));
+}

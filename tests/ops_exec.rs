@@ -295,3 +295,41 @@ fn statements_previewed_together_see_each_other_and_change_nothing() {
     let wrong: Vec<_> = wrong.into_iter().map(|s| s.statement).collect();
     assert_eq!(s.preview_all(&wrong).err().map(|(k, _)| k), Some(1));
 }
+
+#[test]
+fn open_file_reads_a_file_into_the_session_and_stores_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = std::cell::RefCell::new(store(&dir));
+    let file = dir.path().join("it's a crate.wrl");
+    std::fs::write(&file, "#VRML V2.0 utf8\nDEF Crate Transform { children Shape { geometry Box {} } }\n").unwrap();
+    let before = db.borrow().list(None).unwrap().len();
+    let text =
+        format!("OPEN FILE '{}'\nDELETE Crate FROM it's a crate", file.display().to_string().replace('\'', "''"));
+    // The name is the file's stem: a name with spaces is no name for a statement; SAVE AS gives one.
+    assert!(parse_script(&text).is_err());
+    let mut s = Session::new(&db);
+    let st = parse_script(&format!("OPEN FILE '{}' SAVE AS Crates", file.display().to_string().replace('\'', "''")))
+        .unwrap()
+        .remove(0)
+        .statement;
+    assert_eq!(parse_script(&st.to_string()).unwrap()[0].statement, st, "printed, it reads back the same");
+    s.execute(&st).unwrap();
+    assert!(has(graph(&s, "Crates"), "Crate"));
+    assert_eq!(db.borrow().list(None).unwrap().len(), before, "read, not stored");
+    // Without SAVE AS the stem names it.
+    let plain = dir.path().join("boxes.wrl");
+    std::fs::copy(&file, &plain).unwrap();
+    s.execute(&parse_script(&format!("OPEN FILE '{}'", plain.display())).unwrap()[0].statement).unwrap();
+    assert_eq!(s.current.as_deref(), Some("boxes"));
+    // A file that is not there, or not VRML, says so, and the session is as it was.
+    let e = s.execute(&parse_script("OPEN FILE 'no/such.wrl'").unwrap()[0].statement).unwrap_err().to_string();
+    assert!(e.starts_with("no/such.wrl") && !e.contains("\n"), "{e}");
+    let bad = dir.path().join("bad.wrl");
+    std::fs::write(&bad, "#VRML V2.0 utf8\nTransform { children [ \n").unwrap();
+    let e = s
+        .execute(&parse_script(&format!("OPEN FILE '{}'", bad.display())).unwrap()[0].statement)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bad.wrl:3:1: error: unexpected end of file"), "located: {e}");
+    assert_eq!(s.current.as_deref(), Some("boxes"));
+}

@@ -239,6 +239,8 @@ fn statement() -> impl Strategy<Value = Statement> {
             }),
         path().prop_map(|name| Statement::NewScene { name }),
         path().prop_map(|scene| Statement::Open { scene }),
+        ("[a-z ./']{1,12}", proptest::option::of(path()))
+            .prop_map(|(file, save_as)| Statement::OpenFile { file, save_as }),
         (path(), proptest::option::of("[a-z ./']{1,12}")).prop_map(|(scene, file)| Statement::Save { scene, file }),
     ]
 }

@@ -241,7 +241,7 @@ enum Command {
     },
     /// Open the terminal application (what `animdb` alone does on a terminal), on a scene if named.
     Tui {
-        /// A stored scene to open first.
+        /// A stored scene, or a VRML97 or BVH file, to open first.
         scene: Option<String>,
         /// A keymap file (TOML) overriding the default keys; by default the config directory's
         /// keys.toml (e.g. ~/.config/animdb/keys.toml) when there is one.

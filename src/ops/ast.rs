@@ -143,6 +143,12 @@ pub enum Statement {
     Open {
         scene: Path,
     },
+    /// `OPEN FILE 'path.wrl' [SAVE AS name]`: a VRML97 or BVH file into the session, named by its file
+    /// (its stem) unless given a name.
+    OpenFile {
+        file: String,
+        save_as: Option<Path>,
+    },
     /// `SAVE scene TO DATABASE` or `SAVE scene TO FILE 'path.wrl'`.
     Save {
         scene: Path,
@@ -167,7 +173,8 @@ impl Statement {
             | Statement::Crop { save_as, .. }
             | Statement::Duplicate { save_as, .. }
             | Statement::ChangeSpeed { save_as, .. }
-            | Statement::Retarget { save_as, .. } => Some(save_as),
+            | Statement::Retarget { save_as, .. }
+            | Statement::OpenFile { save_as, .. } => Some(save_as),
             Statement::Query(_) | Statement::NewScene { .. } | Statement::Open { .. } | Statement::Save { .. } => None,
         }
     }
@@ -190,6 +197,7 @@ impl Statement {
             Statement::Query(_) => "QUERY",
             Statement::NewScene { .. } => "NEW SCENE",
             Statement::Open { .. } => "OPEN",
+            Statement::OpenFile { .. } => "OPEN FILE",
             Statement::Save { .. } => "SAVE",
         }
     }

@@ -404,6 +404,15 @@ impl<'a> P<'a> {
             return Ok(Statement::NewScene { name: self.path("the new scene's name")? });
         }
         if self.kw("OPEN") {
+            if self.kw("FILE") {
+                match tok::quoted(skip(self.rest)) {
+                    Ok((r, file)) => {
+                        self.rest = r;
+                        return Ok(Statement::OpenFile { file, save_as: self.save_as()? });
+                    }
+                    Err(_) => return self.fail("the file's name in quotes", None),
+                }
+            }
             return Ok(Statement::Open { scene: self.path("the scene to open")? });
         }
         if self.kw("SAVE") {

@@ -162,6 +162,10 @@ impl Display for Statement {
             Statement::Open { scene } => {
                 let _ = write!(o, "OPEN {scene}");
             }
+            Statement::OpenFile { file, save_as } => {
+                let _ = write!(o, "OPEN FILE {}", quoted(file));
+                save(&mut o, save_as);
+            }
             Statement::Save { scene, file } => {
                 let _ = match file {
                     Some(p) => write!(o, "SAVE {scene} TO FILE {}", quoted(p)),

@@ -759,6 +759,15 @@ impl<'s> Session<'s> {
                 self.put(scene.to_string(), Value::Graph(s));
                 Ok(scene.to_string())
             }
+            Statement::OpenFile { file, save_as } => {
+                let path = std::path::Path::new(file);
+                // Read, not stored: the database changes only by SAVE … TO DATABASE.
+                let loaded =
+                    crate::load::read_scene(path, &Default::default()).map_err(|e| ExecError::Other(e.to_string()))?;
+                let name = save_as.as_ref().map(|p| p.to_string()).unwrap_or_else(|| crate::load::stem(path));
+                self.put(name.clone(), Value::Graph(loaded.parsed.scene));
+                Ok(name)
+            }
             Statement::Save { scene, file: Some(f) } => {
                 let s = self.graph(&scene.to_string())?;
                 if !self.dry {

@@ -370,7 +370,7 @@ impl<'s> App<'s> {
     pub fn accept(&mut self, st: Statement) -> bool {
         let text = st.to_string();
         // What changes nothing to keep leaves the session as saved (or not) as it was.
-        let keeps = matches!(st, Statement::Open { .. } | Statement::Query(_));
+        let keeps = matches!(st, Statement::Open { .. } | Statement::OpenFile { .. } | Statement::Query(_));
         let saves = matches!(st, Statement::Save { .. });
         match self.journal.run(&mut self.session, st) {
             Ok(made) => {

@@ -35,7 +35,15 @@ pub fn run(
     let mut app = app::App::new(&store, history);
     app.keymap = keymap;
     if let Some(s) = scene {
-        app.run_text(&format!("OPEN {s}"));
+        // A file is read into the session; anything else names a stored scene.
+        let st = if std::path::Path::new(&s).is_file() {
+            animdb::ops::ast::Statement::OpenFile { file: s, save_as: None }
+        } else {
+            animdb::ops::ast::Statement::Open {
+                scene: animdb::ops::ast::Path(s.split('.').map(str::to_string).collect()),
+            }
+        };
+        app.accept(st);
         app.tab = app::Tab::SceneGraph;
     }
     // ratatui::init enters raw mode and the alternate screen, and restores the terminal on a panic
