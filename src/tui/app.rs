@@ -18,7 +18,9 @@ use animdb::scene::Scene;
 use super::commands::{self, Command};
 use super::picker::{Picked, Picker};
 use super::views::query::Target;
-use super::views::{database::DbView, graph::GraphView, query::QueryView, text::TextView};
+use super::views::{
+    adjust::AdjustView, database::DbView, graph::GraphView, metadata::MetadataView, query::QueryView, text::TextView,
+};
 
 /// The preview's turn about the vertical, as it opens and after a fit.
 const YAW: f64 = 35.0 * std::f64::consts::PI / 180.0;
@@ -96,6 +98,8 @@ pub enum Asked {
     Weight,
     /// `key=value` for the selected stored object.
     Attribute,
+    /// A value for the focused editing view's field.
+    FieldValue,
 }
 
 impl Asked {
@@ -114,6 +118,7 @@ impl Asked {
             Asked::Import => "import file",
             Asked::Weight => "weight (attribute=w)",
             Asked::Attribute => "attribute (key=value; key= removes it)",
+            Asked::FieldValue => "value",
         }
     }
 }
@@ -192,6 +197,10 @@ pub struct App<'s> {
     pub graph: GraphView,
     pub text: TextView,
     pub db: DbView,
+    pub metadata: MetadataView,
+    pub adjust: AdjustView,
+    /// What the pending statements make, when it is a scene: the preview shows it before it is accepted.
+    pub pending_scene: Option<(String, Scene)>,
     pub history: Vec<String>,
     history_file: Option<PathBuf>,
     /// Statements accepted since the last SAVE.
@@ -240,6 +249,9 @@ impl<'s> App<'s> {
             graph: GraphView::default(),
             text: TextView::default(),
             db: DbView::default(),
+            metadata: MetadataView::default(),
+            adjust: AdjustView::default(),
+            pending_scene: None,
             history,
             history_file,
             unsaved: false,
@@ -276,8 +288,9 @@ impl<'s> App<'s> {
     /// What the preview shows: in the Query view the selected result (a motion playing on its model),
     /// elsewhere the scene worked on.
     pub fn previewed(&self) -> Option<(&str, &Scene)> {
-        match (&self.result, self.tab) {
-            (Some((_, n, s)), Tab::Query) if self.query.selected().is_some() => Some((n, s)),
+        match (&self.result, &self.pending_scene, self.tab) {
+            (Some((_, n, s)), _, Tab::Query) if self.query.selected().is_some() => Some((n, s)),
+            (_, Some((n, s)), _) => Some((n, s)),
             _ => self.current(),
         }
     }
@@ -314,11 +327,22 @@ impl<'s> App<'s> {
         let statements = match self.tab {
             Tab::Query => self.query.pending(&*self.store.borrow(), self.current().map(|(n, _)| n)),
             Tab::SceneGraph => self.graph.pending().into_iter().collect(),
+            Tab::Metadata => self.metadata.pending().into_iter().collect(),
+            Tab::Adjust => self.adjust.pending(),
             _ => Vec::new(),
         };
+        self.pending_scene = None;
         self.pending = (!statements.is_empty()).then(|| {
             let outcome = match self.session.preview_all(&statements) {
-                Ok((_, made)) => Ok(made.last().cloned().unwrap_or_default()),
+                Ok((after, made)) => {
+                    let made = made.last().cloned().unwrap_or_default();
+                    // The scene the statements change, as it would be: what the preview draws.
+                    let scene = after.current.clone().filter(|_| !matches!(statements[0], Statement::Query(_)));
+                    if let Some((name, Value::Graph(g))) = scene.as_ref().and_then(|n| Some((n, after.get(n)?))) {
+                        self.pending_scene = Some((name.clone(), g.clone()));
+                    }
+                    Ok(made)
+                }
                 Err((k, e)) if statements.len() > 1 => Err(format!("{}: {e}", statements[k])),
                 Err((_, e)) => Err(e.to_string()),
             };
@@ -506,6 +530,12 @@ impl<'s> App<'s> {
             }
             // With no scene to go into yet, a result asks for one.
             "edit_field" if self.pending.is_none() && self.query.selected().is_some() => self.pick_target(),
+            // Enter on a Scene Graph row with nothing staged opens the view that edits it.
+            "accept" if self.pending.is_none() && self.tab == Tab::SceneGraph => match self.graph.selected() {
+                Some(r) if r.what == super::views::graph::What::Motion => self.switch(Tab::Adjust),
+                Some(r) if r.name.is_some() => self.switch(Tab::Metadata),
+                _ => self.say("nothing pending to accept", false),
+            },
             "accept" | "edit_field" => match self.pending.take() {
                 Some(p) => {
                     self.accept_all(p.statements);
@@ -513,6 +543,24 @@ impl<'s> App<'s> {
                 None => self.say("nothing pending to accept", false),
             },
             "target" => self.pick_target(),
+            "type_value" => {
+                let text = match self.tab {
+                    Tab::Metadata => self.metadata.fields.selected().map(|f| f.text()),
+                    _ => self.adjust.fields.selected().map(|f| f.text()),
+                };
+                self.mode = Mode::Prompt { text: text.unwrap_or_default(), then: Asked::FieldValue };
+            }
+            "pick_node" => match self.current().map(|(n, s)| (n.to_string(), animdb::scene::summary::parents(s))) {
+                Some((scene, mut nodes)) => {
+                    nodes.retain(|n| n != "ROOT");
+                    self.mode = Mode::Pick(Picker::new(format!("a node of {scene}"), nodes, Picked::Node { scene }));
+                }
+                None => self.say("no scene: OPEN one, or choose one (c) in the Scene Graph view", true),
+            },
+            "pick_motion" => {
+                let motions = self.motion_names();
+                self.mode = Mode::Pick(Picker::new("a motion", motions, Picked::Motion));
+            }
             "save_db" => {
                 if let Some((n, _)) = self.current() {
                     let st = Statement::Save { scene: Path(vec![n.to_string()]), file: None };
@@ -575,6 +623,20 @@ impl<'s> App<'s> {
                 }
             }
             Tab::Vrml => self.text.command(name),
+            Tab::Metadata | Tab::Adjust => {
+                let before = self.edited_fields().selected().cloned();
+                if self.tab == Tab::Metadata {
+                    self.metadata.command(name);
+                } else {
+                    self.adjust.command(name);
+                }
+                // A step that cannot go further says so, rather than doing nothing.
+                if let Some(f) =
+                    before.filter(|f| name.starts_with("nudge") && self.edited_fields().selected() == Some(f))
+                {
+                    self.say(format!("{} is as far as it goes ({})", f.label, f.shown()), true);
+                }
+            }
             Tab::Database => {
                 self.db.command(name);
                 self.db.refresh(&*self.store.borrow());
@@ -588,7 +650,67 @@ impl<'s> App<'s> {
 
     fn switch(&mut self, tab: Tab) {
         self.tab = tab;
+        // An editing view opens on the Scene Graph's selection, when it is something the view edits.
+        match tab {
+            Tab::Metadata => {
+                if let (Some(scene), Some(node)) = (self.graph.scene.clone(), self.graph.selected_node()) {
+                    let node = node.to_string();
+                    self.metadata.open(&scene, &node);
+                }
+                let now = self.current().map(|(_, s)| s.clone());
+                self.metadata.refresh(now.as_ref());
+            }
+            Tab::Adjust => {
+                if let Some(m) = self.graph.selected_motion() {
+                    self.adjust_motion(&m);
+                }
+            }
+            _ => {}
+        }
         self.update_pending();
+    }
+
+    /// The fields of the editing view in focus (Model Metadata or Motion Adjustment).
+    fn edited_fields(&self) -> &super::views::fields::Fields {
+        if self.tab == Tab::Metadata { &self.metadata.fields } else { &self.adjust.fields }
+    }
+
+    /// The motions a statement may name here: the session's, then those playing in the current scene
+    /// (`Scene.model.motion`).
+    fn motion_names(&self) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .session
+            .results
+            .iter()
+            .rev()
+            .filter(|(_, v)| matches!(**v, Value::Motion(_)))
+            .map(|(n, _)| n.clone())
+            .collect();
+        if let Some((name, scene)) = self.current() {
+            for m in animdb::scene::motion::motions(scene) {
+                let owner = m.target_nodes().first().and_then(|t| {
+                    scene.roots().into_iter().find(|r| animdb::scene::edit::subtree(scene, *r).contains(t))
+                });
+                let owner = owner.and_then(|r| scene.node(r).def.clone());
+                out.push(match owner {
+                    Some(o) => format!("{name}.{o}.{}", m.name),
+                    None => format!("{name}.{}", m.name),
+                });
+            }
+        }
+        out
+    }
+
+    /// Adjusts motion `path` in the Motion Adjustment view, knowing its duration.
+    fn adjust_motion(&mut self, path: &str) {
+        self.adjust.open(path);
+        let last = path.rsplit('.').next().unwrap_or(path);
+        self.adjust.duration = match self.session.get(path) {
+            Some(Value::Motion(m)) => animdb::scene::motion::motions(&m.scene).first().map(|m| m.duration),
+            _ => self.current().and_then(|(_, s)| {
+                animdb::scene::motion::motions(s).into_iter().find(|m| m.name == last).map(|m| m.duration)
+            }),
+        };
     }
 
     fn line_key(&mut self, ev: KeyEvent, mut text: String, mut history_at: Option<usize>) {
@@ -665,6 +787,17 @@ impl<'s> App<'s> {
             Asked::Import => return self.import(text),
             Asked::Weight => return self.weight(text),
             Asked::Attribute => return self.set_attribute(text),
+            Asked::FieldValue => {
+                let set = match self.tab {
+                    Tab::Metadata => self.metadata.fields.set_selected(text),
+                    Tab::Adjust => self.adjust.fields.set_selected(text),
+                    _ => Ok(()),
+                };
+                if let Err(e) = set {
+                    self.say(e, true);
+                }
+                return;
+            }
             Asked::SaveAs if !text.is_empty() => {
                 let mut sts = self.staged_save_as.take().unwrap_or_default();
                 if let Some(slot) = sts.last_mut().and_then(Statement::save_as_mut) {
@@ -855,6 +988,12 @@ impl<'s> App<'s> {
                 self.query.target = Some(Target { scene, parent: Some(choice), model: None });
                 self.say("Enter accepts; a names the result", false);
             }
+            Picked::Node { scene } => {
+                self.metadata.open(&scene, &choice);
+                let now = self.current().map(|(_, s)| s.clone());
+                self.metadata.refresh(now.as_ref());
+            }
+            Picked::Motion => self.adjust_motion(&choice),
             Picked::Model { scene } => {
                 self.query.target = Some(Target { scene, parent: None, model: Some(choice) });
                 self.say("Enter accepts the GET and the USE; a names the result", false);

@@ -49,6 +49,18 @@ pub const COMMANDS: &[Command] = &[
     view(Tab::SceneGraph, "new_scene", &["n"], "NEW SCENE (asks a name)"),
     view(Tab::SceneGraph, "open", &["o"], "OPEN a stored scene (asks its name)"),
     view(Tab::SceneGraph, "choose", &["c"], "work on another scene, without a statement (asks its name)"),
+    view(Tab::Metadata, "nudge_up", &["l", "Right"], "the field a step up"),
+    view(Tab::Metadata, "nudge_down", &["h", "Left"], "the field a step down"),
+    view(Tab::Metadata, "scale_all_up", &["L"], "all three scales a step up"),
+    view(Tab::Metadata, "scale_all_down", &["H"], "all three scales a step down"),
+    view(Tab::Metadata, "coarse", &["s"], "fine or coarse steps (1 cm / 10 cm, ×1.01 / ×1.1, 1° / 15°)"),
+    view(Tab::Metadata, "type_value", &["="], "type the field's value"),
+    view(Tab::Metadata, "pick_node", &["o"], "choose the node to edit"),
+    view(Tab::Adjust, "nudge_up", &["l", "Right"], "the field a step up"),
+    view(Tab::Adjust, "nudge_down", &["h", "Left"], "the field a step down"),
+    view(Tab::Adjust, "coarse", &["s"], "fine or coarse steps"),
+    view(Tab::Adjust, "type_value", &["="], "type the field's value"),
+    view(Tab::Adjust, "pick_motion", &["o"], "choose the motion to adjust"),
     view(Tab::Vrml, "search", &["/"], "search the text"),
     view(Tab::Vrml, "next_match", &["n"], "next match"),
     view(Tab::Vrml, "save_file", &["w"], "SAVE … TO FILE (asks a path)"),
@@ -111,6 +123,8 @@ pub fn matches(key: &str, ev: &KeyEvent) -> bool {
         | ("BackTab", KeyCode::BackTab)
         | ("Up", KeyCode::Up)
         | ("Down", KeyCode::Down)
+        | ("Left", KeyCode::Left)
+        | ("Right", KeyCode::Right)
         | ("PageUp", KeyCode::PageUp)
         | ("PageDown", KeyCode::PageDown)
         | ("Backspace", KeyCode::Backspace)

@@ -59,6 +59,8 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
         Tab::SceneGraph => graph(f, app, view_area),
         Tab::Vrml => vrml(f, app, view_area),
         Tab::Database => database(f, app, view_area),
+        Tab::Metadata => metadata(f, app, view_area),
+        Tab::Adjust => adjust(f, app, view_area),
         other => coming(f, other, view_area),
     }
     let picture = preview_area.and_then(|p| super::preview::draw(f, app, p));
@@ -248,6 +250,86 @@ fn database(f: &mut Frame, app: &App, area: Rect) {
 }
 
 /// At most `n` characters of `s`, an ellipsis marking the cut.
+/// An editing view's fields: label, value (the change), and what it stands at now where known; the
+/// cursor's row highlighted, the step's size in the title.
+fn fields_form(
+    f: &mut Frame,
+    area: Rect,
+    title: String,
+    fields: &super::views::fields::Fields,
+    now: &[String],
+    foot: Vec<Line>,
+) {
+    let items: Vec<ListItem> = fields
+        .fields
+        .iter()
+        .enumerate()
+        .map(|(k, fl)| {
+            let style = if fl.changed() { Style::default().fg(PENDING) } else { Style::default() };
+            ListItem::new(Line::from(vec![
+                Span::styled(format!("{:>16}  ", fl.label), Style::default().fg(DIM)),
+                Span::styled(format!("{:<14}", fl.shown()), style),
+                Span::styled(now.get(k).cloned().unwrap_or_default(), Style::default().fg(DIM)),
+            ]))
+        })
+        .collect();
+    let title = format!("{title}  ({} steps)", if fields.coarse { "coarse" } else { "fine" });
+    let parts = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([Constraint::Length(fields.fields.len() as u16 + 2), Constraint::Min(0)])
+        .split(area);
+    let mut state = ListState::default().with_selected(Some(fields.cursor));
+    f.render_stateful_widget(
+        List::new(items).block(block(&title)).highlight_style(selected_style()),
+        parts[0],
+        &mut state,
+    );
+    f.render_widget(Paragraph::new(foot).wrap(Wrap { trim: true }), parts[1]);
+}
+
+fn metadata(f: &mut Frame, app: &App, area: Rect) {
+    let m = &app.metadata;
+    let Some((scene, node)) = &m.target else {
+        let text = "Select a node in the Scene Graph view and press Enter (or 3), or choose one here with o.";
+        return f.render_widget(Paragraph::new(text).block(block("Model Metadata")).wrap(Wrap { trim: true }), area);
+    };
+    let now: Vec<String> = match m.now {
+        Some((t, s, r)) => vec![
+            format!("now at {:.3}", t[0]),
+            format!("now at {:.3}", t[1]),
+            format!("now at {:.3}", t[2]),
+            format!("now ×{:.3}", s[0]),
+            format!("now ×{:.3}", s[1]),
+            format!("now ×{:.3}", s[2]),
+            format!("now turned {:.1}° about", r[3]),
+            format!("({:.2}, {:.2}, {:.2})", r[0], r[1], r[2]),
+        ],
+        None => Vec::new(),
+    };
+    let foot = vec![Line::styled(
+        "j k field · h l (← →) a step · H L all scales · s step size · = type · Enter accept · Esc put back",
+        Style::default().fg(DIM),
+    )];
+    fields_form(f, area, format!("Model Metadata: {node} of {scene}"), &m.fields, &now, foot);
+}
+
+fn adjust(f: &mut Frame, app: &App, area: Rect) {
+    let a = &app.adjust;
+    let Some(motion) = &a.target else {
+        let text = "Select a motion (▶) in the Scene Graph view and press Enter (or 4), or choose one here with o.";
+        return f.render_widget(Paragraph::new(text).block(block("Motion Adjustment")).wrap(Wrap { trim: true }), area);
+    };
+    let mut foot = Vec::new();
+    if let (Some(d), Some(after)) = (a.duration, a.adjusted()) {
+        foot.push(Line::from(format!("lasts {d:.3} s; adjusted {after:.3} s")));
+    }
+    foot.push(Line::styled(
+        "j k field · h l (← →) a step · s step size · = type · Enter accept · Esc put back",
+        Style::default().fg(DIM),
+    ));
+    fields_form(f, area, format!("Motion Adjustment: {motion}"), &a.fields, &[], foot);
+}
+
 fn clip(s: &str, n: usize) -> String {
     if s.chars().count() <= n { s.to_string() } else { s.chars().take(n - 1).chain(['…']).collect() }
 }

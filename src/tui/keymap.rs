@@ -17,8 +17,22 @@ use super::app::Tab;
 use super::commands::{COMMANDS, Command, Scope, matches};
 
 /// Keys as [`Command::keys`] writes them besides a single character.
-const NAMED: &[&str] =
-    &["Enter", "Esc", "Tab", "BackTab", "Space", "Up", "Down", "PageUp", "PageDown", "Backspace", "Home", "End"];
+const NAMED: &[&str] = &[
+    "Enter",
+    "Esc",
+    "Tab",
+    "BackTab",
+    "Space",
+    "Up",
+    "Down",
+    "Left",
+    "Right",
+    "PageUp",
+    "PageDown",
+    "Backspace",
+    "Home",
+    "End",
+];
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Keymap {

@@ -12,6 +12,10 @@ pub enum Picked {
     Parent { scene: String },
     /// The model of `scene` a motion is used on.
     Model { scene: String },
+    /// The node of `scene` the Model Metadata view edits.
+    Node { scene: String },
+    /// The motion the Motion Adjustment view adjusts.
+    Motion,
 }
 
 #[derive(Debug, Clone, PartialEq)]

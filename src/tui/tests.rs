@@ -413,6 +413,8 @@ fn event_of(key: &str) -> KeyEvent {
         "Space" => plain(KeyCode::Char(' ')),
         "Up" => plain(KeyCode::Up),
         "Down" => plain(KeyCode::Down),
+        "Left" => plain(KeyCode::Left),
+        "Right" => plain(KeyCode::Right),
         "PageUp" => plain(KeyCode::PageUp),
         "PageDown" => plain(KeyCode::PageDown),
         "Home" => plain(KeyCode::Home),
@@ -450,6 +452,8 @@ fn every_key_of_the_help_does_something_to_the_screen() {
             "get" | "disregard" => "/▶ kicking\n",
             "clear_field" => "\nanimal\n",
             "target" => "jjjjjjj",
+            _ if cmd.scope == Scope::View(Tab::Metadata) => "2/dog\n3",
+            _ if cmd.scope == Scope::View(Tab::Adjust) => "2/▶ kicking\n4",
             _ => "",
         };
         keys(&mut app, setup);
@@ -509,4 +513,123 @@ fn the_query_form_takes_any_attribute_and_previews_the_result() {
     // Elsewhere the preview is the scene worked on.
     keys(&mut app, "2");
     assert_eq!(app.previewed().map(|(n, _)| n), None);
+}
+
+/// Table 3's first `n` statements.
+fn table3(n: usize) -> Vec<String> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/table3.ops");
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let stmts = animdb::ops::parse_script(&text).unwrap_or_default();
+    stmts.into_iter().take(n).map(|s| s.statement.to_string()).collect()
+}
+
+/// The world position of every named node at ten times over the first three seconds.
+fn poses(s: &animdb::scene::Scene) -> Vec<(String, [f64; 3])> {
+    let mut out = Vec::new();
+    for k in 0..10 {
+        let t = k as f64 * 0.3;
+        let ev = animdb::scene::eval::evaluate(s, t, &Default::default());
+        let names = s.def_index();
+        for p in ev.placements() {
+            if let Some((name, _)) = names.iter().find(|(_, id)| **id == p.node) {
+                let m = p.world;
+                out.push((format!("{name}@{t}"), [m[(0, 3)], m[(1, 3)], m[(2, 3)]]));
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+fn same_poses(a: &animdb::scene::Scene, b: &animdb::scene::Scene) {
+    let (pa, pb) = (poses(a), poses(b));
+    assert_eq!(pa.len(), pb.len());
+    for ((na, xa), (nb, xb)) in pa.iter().zip(&pb) {
+        assert_eq!(na, nb);
+        let d = (0..3).map(|k| (xa[k] - xb[k]).abs()).fold(0.0, f64::max);
+        assert!(d < 1e-6, "{na}: {xa:?} against {xb:?}");
+    }
+}
+
+#[test]
+fn the_metadata_view_nudges_previews_puts_back_and_accepts_one_edit() {
+    let lines = table3(3);
+    if lines.len() < 3 {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    app.run_text(&format!("{}; {}", lines[0], lines[1]));
+    // The bed in the Scene Graph, Enter: the Model Metadata view on it.
+    keys(&mut app, "2/bed\n\n");
+    assert_eq!(app.tab, Tab::Metadata);
+    assert_eq!(app.metadata.target, Some(("Maggie_Bed".into(), "bed".into())));
+    app.message = None;
+    let before = screen(&mut app, 160, 48);
+    // Down to the angle; one degree about x.
+    keys(&mut app, "jjjjjjjl");
+    assert_eq!(app.pending.as_ref().map(|p| p.text()), Some("EDIT bed ORIENTATION (1, 0, 0, 1) OF Maggie_Bed".into()));
+    // Ten degrees more make a turn the preview shows before anything is accepted.
+    keys(&mut app, "llllllllll");
+    let nudged = screen(&mut app, 160, 48);
+    let preview = |s: &str| s.lines().map(|l| l.chars().skip(88).collect::<String>()).collect::<Vec<_>>().join("\n");
+    assert_ne!(preview(&nudged), preview(&before), "the preview follows the nudge");
+    assert!(app.accepted.len() == 2, "nothing accepted yet");
+    // Esc puts it back exactly.
+    keys(&mut app, "\u{1b}");
+    assert!(app.pending.is_none());
+    app.message = None;
+    assert_eq!(preview(&screen(&mut app, 160, 48)), preview(&before));
+    // One degree again, named as Table 3 names it.
+    keys(&mut app, "laMaggie_on_Bed\n");
+    assert_eq!(
+        app.accepted.last().map(|a| a.text.as_str()),
+        Some("EDIT bed ORIENTATION (1, 0, 0, 1) OF Maggie_Bed SAVE AS Maggie_on_Bed")
+    );
+    // The paper's statement, with its unchanged POSITION and SIZE, puts everything in the same place.
+    let mut typed = App::new(&db, None);
+    typed.run_text(&lines.join("; "));
+    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
+}
+
+#[test]
+fn the_adjust_view_crops_a_motion_of_the_session_and_speeds_up_one_of_a_scene() {
+    let lines = table3(22);
+    if lines.len() < 22 {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    app.run_text(&lines[..9].join("; "));
+    // Line 10: CROP petting BY 10, the motion chosen in the view, the percentage typed.
+    keys(&mut app, "4o");
+    keys(&mut app, "petting\n");
+    assert_eq!(app.adjust.target.as_deref(), Some("petting"));
+    keys(&mut app, "=");
+    for _ in 0..3 {
+        app.key(KeyEvent::new(KeyCode::Backspace, KeyModifiers::NONE));
+    }
+    keys(&mut app, "10\n");
+    assert_eq!(app.pending.as_ref().map(|p| p.text()), Some("CROP petting BY 10".into()));
+    keys(&mut app, "\n");
+    assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some("CROP petting BY 10"));
+    // Lines 11 to 19 typed; then 20 and 21 by keys: twice as fast, twice over, accepted together.
+    app.run_text(&lines[10..20].join("; "));
+    keys(&mut app, "2/▶ rolling\n\n");
+    assert_eq!(app.tab, Tab::Adjust);
+    assert_eq!(app.adjust.target.as_deref(), Some("Maggie_kickingDog_rollingBall.green_ball.rolling"));
+    keys(&mut app, "jsljsl");
+    let p = app.pending.clone().unwrap();
+    assert_eq!(p.text(), format!("{}; {}", lines[20], lines[21]));
+    assert!(p.outcome.is_ok(), "{p:?}");
+    keys(&mut app, "\n");
+    let texts: Vec<&str> = app.accepted.iter().map(|a| a.text.as_str()).collect();
+    assert_eq!(&texts[texts.len() - 2..], &[lines[20].as_str(), lines[21].as_str()]);
+    let mut typed = App::new(&db, None);
+    typed.run_text(&lines.join("; "));
+    let a = animdb::ops::generate::vrml(app.current().unwrap().1);
+    let b = animdb::ops::generate::vrml(typed.current().unwrap().1);
+    assert_eq!(a, b, "the same scene as Table 3 typed");
 }

@@ -117,6 +117,17 @@ impl GraphView {
         self.scene.as_ref().map(|s| Path(vec![s.clone()]))
     }
 
+    /// The selected motion as statements name it: `Scene.model.motion`.
+    pub fn selected_motion(&self) -> Option<String> {
+        let row = self.selected().filter(|r| r.what == What::Motion)?;
+        Some(format!("{}.{}", self.motion_owner()?, row.name.as_ref()?))
+    }
+
+    /// The selected node's name, for a node row.
+    pub fn selected_node(&self) -> Option<&str> {
+        self.selected().filter(|r| r.what != What::Motion)?.name.as_deref()
+    }
+
     /// The motion's scene and model, `Scene.model`.
     fn motion_owner(&self) -> Option<Path> {
         let model = self.models_of_motions.get(self.cursor)?.clone()?;
@@ -162,12 +173,15 @@ impl GraphView {
         })
     }
 
-    /// Moves to the next row after the selection (round to the top) whose label holds `text`
-    /// (case-insensitive); false if none does.
+    /// Moves to the row named `text`, else to the next row after the selection (round to the top)
+    /// whose label holds it (case-insensitive); false if none does.
     pub fn find(&mut self, text: &str) -> bool {
         let low = text.to_lowercase();
         let n = self.rows.len();
-        let hit = (1..=n).map(|k| (self.cursor + k) % n).find(|&k| self.rows[k].label.to_lowercase().contains(&low));
+        let named = |k: &usize| self.rows[*k].name.as_deref().is_some_and(|m| m.eq_ignore_ascii_case(text));
+        let holds = |k: &usize| self.rows[*k].label.to_lowercase().contains(&low);
+        let order = || (1..=n).map(|k| (self.cursor + k) % n);
+        let hit = order().find(named).or_else(|| order().find(holds));
         self.staged = None;
         hit.map(|k| self.cursor = k).is_some()
     }

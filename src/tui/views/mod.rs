@@ -1,7 +1,10 @@
 //! One module a view: its own state, the statement it builds, and its draw function.
 
+pub mod adjust;
 pub mod database;
+pub mod fields;
 pub mod graph;
+pub mod metadata;
 pub mod query;
 pub mod text;
 
