@@ -557,6 +557,34 @@ impl<'s> App<'s> {
                 }
                 None => self.say("no scene: OPEN one, or choose one (c) in the Scene Graph view", true),
             },
+            "insert_into" => match self.graph.scene.clone() {
+                Some(object) => {
+                    let mut scenes = self.scene_names();
+                    scenes.retain(|s| *s != object);
+                    let title = format!("insert {object} into scene");
+                    self.mode = Mode::Pick(Picker::new(title, scenes, Picked::InsertInto { object }));
+                }
+                None => self.say("no scene shown to insert", true),
+            },
+            "use_motion" => match self.graph.selected_node_path() {
+                Some(node) => {
+                    let motions: Vec<String> = self
+                        .session
+                        .results
+                        .iter()
+                        .rev()
+                        .filter(|(_, v)| matches!(**v, Value::Motion(_)))
+                        .map(|(n, _)| n.clone())
+                        .collect();
+                    if motions.is_empty() {
+                        self.say("the session has no motion to use: GET one first (g on a ▶ row)", true);
+                    } else {
+                        let title = format!("use on {node}");
+                        self.mode = Mode::Pick(Picker::new(title, motions, Picked::UseOn { node: node.0 }));
+                    }
+                }
+                None => self.say("USE puts a motion on a node: select a model or a node, not a ▶ motion", true),
+            },
             "pick_motion" => {
                 let motions = self.motion_names();
                 self.mode = Mode::Pick(Picker::new("a motion", motions, Picked::Motion));
@@ -994,6 +1022,36 @@ impl<'s> App<'s> {
                 self.metadata.refresh(now.as_ref());
             }
             Picked::Motion => self.adjust_motion(&choice),
+            Picked::InsertInto { object } => match self.scene_named(&choice) {
+                Some(scene) => {
+                    let parents = animdb::scene::summary::parents(&scene);
+                    let title = format!("under a node of {choice}");
+                    self.mode = Mode::Pick(Picker::new(title, parents, Picked::InsertUnder { object, scene: choice }));
+                }
+                None => self.say(format!("no scene named {choice}"), true),
+            },
+            Picked::InsertUnder { object, scene } => {
+                let one = |s: String| Path(vec![s]);
+                self.graph.stage(Statement::Insert {
+                    object: one(object),
+                    scene: one(scene),
+                    parent: Some(one(choice)),
+                    when: None,
+                    save_as: None,
+                });
+                self.say("Enter accepts; a names the result", false);
+            }
+            Picked::UseOn { node } => {
+                let st = Statement::Use {
+                    motion: Path(vec![choice]),
+                    to: Path(node),
+                    map: Vec::new(),
+                    when: None,
+                    save_as: None,
+                };
+                self.graph.stage(st);
+                self.say("Enter accepts; a names the result", false);
+            }
             Picked::Model { scene } => {
                 self.query.target = Some(Target { scene, parent: None, model: Some(choice) });
                 self.say("Enter accepts the GET and the USE; a names the result", false);

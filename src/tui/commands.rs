@@ -45,6 +45,8 @@ pub const COMMANDS: &[Command] = &[
     view(Tab::SceneGraph, "delete", &["d"], "DELETE the node"),
     view(Tab::SceneGraph, "extract", &["e"], "EXTRACT the node as a model (asks a name)"),
     view(Tab::SceneGraph, "get", &["g"], "GET the motion (asks a name)"),
+    view(Tab::SceneGraph, "insert_into", &["i"], "INSERT this scene or model into another (asks where)"),
+    view(Tab::SceneGraph, "use_motion", &["U"], "USE a motion of the session on the node (asks which)"),
     view(Tab::SceneGraph, "disregard", &["D"], "DISREGARD the motion"),
     view(Tab::SceneGraph, "new_scene", &["n"], "NEW SCENE (asks a name)"),
     view(Tab::SceneGraph, "open", &["o"], "OPEN a stored scene (asks its name)"),

@@ -9,13 +9,31 @@ pub enum Picked {
     /// The scene a Query result goes into.
     Scene,
     /// The node of `scene` a model or scene is inserted under.
-    Parent { scene: String },
+    Parent {
+        scene: String,
+    },
     /// The model of `scene` a motion is used on.
-    Model { scene: String },
+    Model {
+        scene: String,
+    },
     /// The node of `scene` the Model Metadata view edits.
-    Node { scene: String },
+    Node {
+        scene: String,
+    },
     /// The motion the Motion Adjustment view adjusts.
     Motion,
+    /// The scene the Scene Graph's scene is inserted into, then its parent there.
+    InsertInto {
+        object: String,
+    },
+    InsertUnder {
+        object: String,
+        scene: String,
+    },
+    /// The motion used on the Scene Graph's selected node.
+    UseOn {
+        node: Vec<String>,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -615,21 +615,62 @@ fn the_adjust_view_crops_a_motion_of_the_session_and_speeds_up_one_of_a_scene() 
     assert_eq!(app.pending.as_ref().map(|p| p.text()), Some("CROP petting BY 10".into()));
     keys(&mut app, "\n");
     assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some("CROP petting BY 10"));
-    // Lines 11 to 19 typed; then 20 and 21 by keys: twice as fast, twice over, accepted together.
-    app.run_text(&lines[10..20].join("; "));
+    // Lines 11 to 18 typed; then 19 to 21 by keys: 0.6 m further along x and 0.4 up, twice as fast,
+    // twice over, accepted together.
+    app.run_text(&lines[10..19].join("; "));
     keys(&mut app, "2/▶ rolling\n\n");
     assert_eq!(app.tab, Tab::Adjust);
     assert_eq!(app.adjust.target.as_deref(), Some("Maggie_kickingDog_rollingBall.green_ball.rolling"));
-    keys(&mut app, "jsljsl");
+    let backspace = |app: &mut App| app.key(KeyEvent::new(KeyCode::Backspace, KeyModifiers::NONE));
+    keys(&mut app, "j=");
+    backspace(&mut app);
+    keys(&mut app, "0.6\nj=");
+    backspace(&mut app);
+    keys(&mut app, "0.4\njjsljsl");
     let p = app.pending.clone().unwrap();
-    assert_eq!(p.text(), format!("{}; {}", lines[20], lines[21]));
+    assert_eq!(p.text(), format!("{}; {}; {}", lines[19], lines[20], lines[21]));
     assert!(p.outcome.is_ok(), "{p:?}");
     keys(&mut app, "\n");
     let texts: Vec<&str> = app.accepted.iter().map(|a| a.text.as_str()).collect();
-    assert_eq!(&texts[texts.len() - 2..], &[lines[20].as_str(), lines[21].as_str()]);
+    assert_eq!(&texts[texts.len() - 3..], &[lines[19].as_str(), lines[20].as_str(), lines[21].as_str()]);
     let mut typed = App::new(&db, None);
     typed.run_text(&lines.join("; "));
     let a = animdb::ops::generate::vrml(app.current().unwrap().1);
     let b = animdb::ops::generate::vrml(typed.current().unwrap().1);
     assert_eq!(a, b, "the same scene as Table 3 typed");
+}
+
+#[test]
+fn the_scene_graph_inserts_its_scene_elsewhere_and_uses_a_motion_on_a_node() {
+    let lines = table3(22);
+    if lines.len() < 22 {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    // Line 7: the green ball just extracted goes into the scene with the dog.
+    app.run_text(&lines[..6].join("; "));
+    keys(&mut app, "2iMaggie_on_Bed_dog\n");
+    assert!(matches!(&app.mode, super::app::Mode::Pick(p) if p.items[0] == "ROOT"));
+    keys(&mut app, "\n");
+    assert_eq!(
+        app.pending.as_ref().map(|p| p.text()),
+        Some("INSERT green_ball TO Maggie_on_Bed_dog PARENT ROOT".into())
+    );
+    keys(&mut app, "aMaggie_on_Bed_with_dog_ball\n");
+    assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some(lines[6].as_str()));
+    // Line 13's second statement: the falling motion on the green ball.
+    app.run_text(&lines[7..13].join("; "));
+    keys(&mut app, "2/green_ball\nU");
+    assert!(matches!(&app.mode, super::app::Mode::Pick(p) if p.items.contains(&"falling".to_string())));
+    keys(&mut app, "falling\n");
+    assert_eq!(app.pending.as_ref().map(|p| p.text()), Some("USE falling TO Maggie_pettingDog.green_ball".into()));
+    keys(&mut app, "aMaggie_pettingDog_fallingBall\n");
+    assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some(lines[13].as_str()));
+    // With no motion in the session, U says how to get one.
+    let mut fresh = App::new(&db, None);
+    fresh.run_text("OPEN Dog_kicking");
+    keys(&mut fresh, "2/dog\nU");
+    assert!(fresh.message.as_ref().is_some_and(|(m, e)| *e && m.contains("GET one first")), "{:?}", fresh.message);
 }

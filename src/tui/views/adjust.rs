@@ -1,14 +1,16 @@
-//! The Motion Adjustment view (Table 1 tasks 17–19): a motion's crop, speed and repeat count, nudged or
-//! typed. What changed becomes CROP, CHANGE SPEED and DUPLICATE, in that order, previewed on every key
-//! and accepted together with Enter; Esc puts them back.
+//! The Motion Adjustment view (Table 1 tasks 17–19): a motion's crop, the distance it travels besides
+//! its own, its speed and repeat count, nudged or typed. What changed becomes CROP, JOIN … WITH
+//! translation, CHANGE SPEED and DUPLICATE, in that order, previewed on every key and accepted together
+//! with Enter; Esc puts them back.
 
-use animdb::ops::ast::{Path, Statement};
+use animdb::ops::ast::{JoinWith, Path, Statement};
 
 use super::fields::{Field, Fields, Step};
 
 const CROP: usize = 0;
-const SPEED: usize = 1;
-const TIMES: usize = 2;
+const TRAVEL: usize = 1;
+const SPEED: usize = 4;
+const TIMES: usize = 5;
 
 pub struct AdjustView {
     /// The motion, as statements name it: `petting`, `Scene.model.motion`.
@@ -18,12 +20,19 @@ pub struct AdjustView {
     pub duration: Option<f64>,
 }
 
+fn travel(label: &'static str) -> Field {
+    Field::new(label, 0.0, Step::Add { fine: 0.01, coarse: 0.1 }, (-1000.0, 1000.0), " m")
+}
+
 impl Default for AdjustView {
     fn default() -> Self {
         AdjustView {
             target: None,
             fields: Fields::new(vec![
                 Field::new("keep the first", 100.0, Step::Add { fine: 1.0, coarse: 10.0 }, (1.0, 100.0), " %"),
+                travel("travel x"),
+                travel("travel y"),
+                travel("travel z"),
                 Field::new("speed", 1.0, Step::Times { fine: 0.1, coarse: 1.0 }, (0.01, 100.0), "×"),
                 Field::new("play it", 1.0, Step::Whole { coarse: 5.0 }, (1.0, 1000.0), " times"),
             ]),
@@ -55,6 +64,10 @@ impl AdjustView {
         if f.fields[CROP].changed() {
             out.push(Statement::Crop { motion: motion(), percent: f.value(CROP), save_as: None });
         }
+        if (TRAVEL..TRAVEL + 3).any(|k| f.fields[k].changed()) {
+            let t = [f.value(TRAVEL), f.value(TRAVEL + 1), f.value(TRAVEL + 2)];
+            out.push(Statement::Join { motion: motion(), with: JoinWith::Translation(t), when: None, save_as: None });
+        }
         if f.fields[SPEED].changed() {
             out.push(Statement::ChangeSpeed { motion: motion(), factor: f.value(SPEED), save_as: None });
         }
@@ -83,7 +96,7 @@ mod tests {
         a.open("Maggie_kickingDog_rollingBall.green_ball.rolling");
         a.duration = Some(1.0);
         assert!(a.pending().is_empty());
-        a.command("down");
+        a.fields.cursor = SPEED;
         a.command("coarse");
         a.command("nudge_up");
         a.command("down");
@@ -101,6 +114,13 @@ mod tests {
         a.fields.cursor = CROP;
         a.fields.set_selected("10").unwrap();
         assert_eq!(a.pending()[0].to_string(), "CROP Maggie_kickingDog_rollingBall.green_ball.rolling BY 10");
+        a.fields.cursor = TRAVEL;
+        a.fields.set_selected("0.6").unwrap();
+        a.command("down");
+        a.fields.set_selected("0.4").unwrap();
+        let texts: Vec<String> = a.pending().iter().map(|s| s.to_string()).collect();
+        assert_eq!(texts[1], "JOIN Maggie_kickingDog_rollingBall.green_ball.rolling WITH translation (0.6, 0.4, 0)");
+        assert_eq!(texts.len(), 4, "crop, travel, speed, repeat");
         a.command("back");
         assert!(a.pending().is_empty());
     }

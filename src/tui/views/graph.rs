@@ -134,9 +134,20 @@ impl GraphView {
         Some(Path(vec![self.scene.clone()?, model]))
     }
 
-    /// The statement staged on the selection (DELETE, DISREGARD), until accepted or moved off.
+    /// The statement staged on the selection (DELETE, DISREGARD, INSERT, USE), until accepted or
+    /// moved off.
     pub fn pending(&self) -> Option<Statement> {
         self.staged.clone()
+    }
+
+    /// Stages a statement a picker finished (INSERT of this scene into another, USE of a motion).
+    pub fn stage(&mut self, st: Statement) {
+        self.staged = Some(st);
+    }
+
+    /// The selected node as a path from its scene: `Scene.node`.
+    pub fn selected_node_path(&self) -> Option<Path> {
+        Some(Path(vec![self.scene.clone()?, self.selected_node()?.to_string()]))
     }
 
     pub fn delete(&self) -> Option<Statement> {
