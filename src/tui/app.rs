@@ -20,6 +20,7 @@ use super::picker::{Picked, Picker};
 use super::views::query::Target;
 use super::views::{
     adjust::AdjustView, database::DbView, graph::GraphView, metadata::MetadataView, query::QueryView, text::TextView,
+    timeline::TimelineView,
 };
 
 /// The preview's turn about the vertical, as it opens and after a fit.
@@ -100,6 +101,8 @@ pub enum Asked {
     Attribute,
     /// A value for the focused editing view's field.
     FieldValue,
+    /// The Timeline's window: two frame numbers.
+    Window,
 }
 
 impl Asked {
@@ -119,6 +122,7 @@ impl Asked {
             Asked::Weight => "weight (attribute=w)",
             Asked::Attribute => "attribute (key=value; key= removes it)",
             Asked::FieldValue => "value",
+            Asked::Window => "window (from to, in frames)",
         }
     }
 }
@@ -199,6 +203,7 @@ pub struct App<'s> {
     pub db: DbView,
     pub metadata: MetadataView,
     pub adjust: AdjustView,
+    pub timeline: TimelineView,
     /// What the pending statements make, when it is a scene: the preview shows it before it is accepted.
     pub pending_scene: Option<(String, Scene)>,
     pub history: Vec<String>,
@@ -251,6 +256,7 @@ impl<'s> App<'s> {
             db: DbView::default(),
             metadata: MetadataView::default(),
             adjust: AdjustView::default(),
+            timeline: TimelineView::default(),
             pending_scene: None,
             history,
             history_file,
@@ -314,6 +320,7 @@ impl<'s> App<'s> {
         let current = self.current().map(|(n, s)| (n.to_string(), s.clone()));
         self.graph.refresh(current.as_ref().map(|(n, s)| (n.as_str(), s)));
         self.text.refresh(current.as_ref().map(|(_, s)| s));
+        self.timeline.refresh(current.as_ref().map(|(n, s)| (n.as_str(), s)));
         // The database may have changed under the result shown.
         self.result = None;
         self.update_pending();
@@ -329,6 +336,7 @@ impl<'s> App<'s> {
             Tab::SceneGraph => self.graph.pending().into_iter().collect(),
             Tab::Metadata => self.metadata.pending().into_iter().collect(),
             Tab::Adjust => self.adjust.pending(),
+            Tab::Timeline => self.timeline.pending().into_iter().collect(),
             _ => Vec::new(),
         };
         self.pending_scene = None;
@@ -543,6 +551,18 @@ impl<'s> App<'s> {
                 None => self.say("nothing pending to accept", false),
             },
             "target" => self.pick_target(),
+            "type_window" => {
+                let (a, b) = self.timeline.window;
+                self.mode = Mode::Prompt { text: format!("{a} {b}"), then: Asked::Window };
+            }
+            "pick_session_motion" => {
+                let motions = self.session_motions();
+                if motions.is_empty() {
+                    self.say("the session has no motion: GET one first (g on a ▶ row of the Scene Graph)", true);
+                } else {
+                    self.mode = Mode::Pick(Picker::new("a motion of the session", motions, Picked::TimelineMotion));
+                }
+            }
             "type_value" => {
                 let text = match self.tab {
                     Tab::Metadata => self.metadata.fields.selected().map(|f| f.text()),
@@ -568,14 +588,7 @@ impl<'s> App<'s> {
             },
             "use_motion" => match self.graph.selected_node_path() {
                 Some(node) => {
-                    let motions: Vec<String> = self
-                        .session
-                        .results
-                        .iter()
-                        .rev()
-                        .filter(|(_, v)| matches!(**v, Value::Motion(_)))
-                        .map(|(n, _)| n.clone())
-                        .collect();
+                    let motions = self.session_motions();
                     if motions.is_empty() {
                         self.say("the session has no motion to use: GET one first (g on a ▶ row)", true);
                     } else {
@@ -651,6 +664,11 @@ impl<'s> App<'s> {
                 }
             }
             Tab::Vrml => self.text.command(name),
+            Tab::Timeline => {
+                if let Err(e) = self.timeline.command(name) {
+                    self.say(e, true);
+                }
+            }
             Tab::Metadata | Tab::Adjust => {
                 let before = self.edited_fields().selected().cloned();
                 if self.tab == Tab::Metadata {
@@ -703,17 +721,16 @@ impl<'s> App<'s> {
         if self.tab == Tab::Metadata { &self.metadata.fields } else { &self.adjust.fields }
     }
 
+    /// The session's motions, newest first.
+    fn session_motions(&self) -> Vec<String> {
+        let motions = self.session.results.iter().rev().filter(|(_, v)| matches!(**v, Value::Motion(_)));
+        motions.map(|(n, _)| n.clone()).collect()
+    }
+
     /// The motions a statement may name here: the session's, then those playing in the current scene
     /// (`Scene.model.motion`).
     fn motion_names(&self) -> Vec<String> {
-        let mut out: Vec<String> = self
-            .session
-            .results
-            .iter()
-            .rev()
-            .filter(|(_, v)| matches!(**v, Value::Motion(_)))
-            .map(|(n, _)| n.clone())
-            .collect();
+        let mut out = self.session_motions();
         if let Some((name, scene)) = self.current() {
             for m in animdb::scene::motion::motions(scene) {
                 let owner = m.target_nodes().first().and_then(|t| {
@@ -815,6 +832,12 @@ impl<'s> App<'s> {
             Asked::Import => return self.import(text),
             Asked::Weight => return self.weight(text),
             Asked::Attribute => return self.set_attribute(text),
+            Asked::Window => {
+                if let Err(e) = self.timeline.set_window(text) {
+                    self.say(e, true);
+                }
+                return;
+            }
             Asked::FieldValue => {
                 let set = match self.tab {
                     Tab::Metadata => self.metadata.fields.set_selected(text),
@@ -1022,6 +1045,7 @@ impl<'s> App<'s> {
                 self.metadata.refresh(now.as_ref());
             }
             Picked::Motion => self.adjust_motion(&choice),
+            Picked::TimelineMotion => self.timeline.chosen = Some(choice),
             Picked::InsertInto { object } => match self.scene_named(&choice) {
                 Some(scene) => {
                     let parents = animdb::scene::summary::parents(&scene);

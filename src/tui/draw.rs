@@ -61,6 +61,7 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
         Tab::Database => database(f, app, view_area),
         Tab::Metadata => metadata(f, app, view_area),
         Tab::Adjust => adjust(f, app, view_area),
+        Tab::Timeline => timeline(f, app, view_area),
         other => coming(f, other, view_area),
     }
     let picture = preview_area.and_then(|p| super::preview::draw(f, app, p));
@@ -328,6 +329,102 @@ fn adjust(f: &mut Frame, app: &App, area: Rect) {
         Style::default().fg(DIM),
     ));
     fields_form(f, area, format!("Motion Adjustment: {motion}"), &a.fields, &[], foot);
+}
+
+/// The tracks on a ruler: a bar a motion (dashed on where a loop goes on), the window shaded across
+/// every row, the playhead a line.
+fn timeline(f: &mut Frame, app: &App, area: Rect) {
+    use super::views::timeline::{FPS, Item};
+    let t = &app.timeline;
+    let (a, b) = t.window;
+    let chosen = t.chosen.as_deref().map(|m| format!("  putting in {m}")).unwrap_or_default();
+    let title = format!(
+        "Timeline: {}  window {a}–{b} ({:.2}–{:.2} s){chosen}",
+        t.scene.as_deref().unwrap_or("no scene"),
+        a as f64 / FPS,
+        b as f64 / FPS
+    );
+    let outer = block(&title);
+    let inner = outer.inner(area);
+    f.render_widget(outer, area);
+    if inner.width < 30 || inner.height < 3 {
+        return;
+    }
+    const LABEL: u16 = 20;
+    let width = (inner.width - LABEL) as usize;
+    let span = t.span();
+    let col = |secs: f64| ((secs / span) * width as f64).floor().clamp(0.0, width as f64 - 1.0) as usize;
+    let (w0, w1) = (col(a as f64 / FPS), col(b as f64 / FPS));
+    let play = col(app.time);
+    let shade =
+        |k: usize| if (w0..=w1).contains(&k) { Style::default().bg(Color::Rgb(40, 48, 60)) } else { Style::default() };
+    let mark = |k: usize, c: char, style: Style| {
+        let style = if k == play { style.fg(PENDING) } else { style };
+        Span::styled(if k == play && c == ' ' { '│' } else { c }.to_string(), style.patch(shade(k)))
+    };
+    let mut lines = Vec::new();
+    // The ruler: a tick and the seconds at each whole second.
+    let mut ruler = vec![Span::styled(format!("{:<w$}", "seconds", w = LABEL as usize), Style::default().fg(DIM))];
+    let mut k = 0;
+    while k < width {
+        let secs = k as f64 / width as f64 * span;
+        let next = (k + 1) as f64 / width as f64 * span;
+        if secs.floor() != next.floor() || k == 0 {
+            let label = format!("{}", next.floor() as i64);
+            ruler.push(Span::styled(format!("┊{label}"), Style::default().fg(DIM)));
+            k += 1 + label.len();
+        } else {
+            ruler.push(mark(k, ' ', Style::default()));
+            k += 1;
+        }
+    }
+    lines.push(Line::from(ruler));
+    let items = t.items();
+    for (n, item) in items.iter().enumerate() {
+        let selected = n == t.cursor;
+        let label_style = if selected { selected_style() } else { Style::default() };
+        let mut spans = Vec::new();
+        match *item {
+            Item::Track(k) => {
+                spans.push(Span::styled(
+                    format!("{:<w$}", clip(&t.tracks[k].model, 19), w = LABEL as usize),
+                    label_style,
+                ));
+                spans.extend((0..width).map(|c| mark(c, ' ', Style::default())));
+            }
+            Item::Bar(k, j) => {
+                let bar = &t.tracks[k].bars[j];
+                spans.push(Span::styled(
+                    format!("  {:<w$}", clip(&bar.motion, 17), w = LABEL as usize - 2),
+                    label_style,
+                ));
+                let (s, once) = (col(bar.start), if bar.end.is_finite() { bar.end } else { bar.start + bar.cycle });
+                let e = col(once);
+                for c in 0..width {
+                    let ch = if (s..=e).contains(&c) {
+                        '━'
+                    } else if !bar.end.is_finite() && c > e {
+                        '┅'
+                    } else {
+                        ' '
+                    };
+                    spans.push(mark(c, ch, Style::default().fg(ACCENT)));
+                }
+            }
+        }
+        lines.push(Line::from(spans));
+    }
+    if items.is_empty() {
+        lines.push(Line::styled("no model in this scene", Style::default().fg(DIM)));
+    }
+    lines.push(Line::styled(
+        "j k row · h l window start · H L end · s step · = type it · o motion · U USE · J JOIN · P PROJECT · Enter accept",
+        Style::default().fg(DIM),
+    ));
+    let skip = t.cursor.saturating_sub(inner.height.saturating_sub(3) as usize);
+    let shown: Vec<Line> =
+        lines.iter().take(1).cloned().chain(lines.iter().skip(1 + skip).cloned()).take(inner.height as usize).collect();
+    f.render_widget(Paragraph::new(shown), inner);
 }
 
 fn clip(s: &str, n: usize) -> String {

@@ -30,6 +30,8 @@ pub enum Picked {
         object: String,
         scene: String,
     },
+    /// The motion of the session the Timeline's window puts in.
+    TimelineMotion,
     /// The motion used on the Scene Graph's selected node.
     UseOn {
         node: Vec<String>,

@@ -674,3 +674,66 @@ fn the_scene_graph_inserts_its_scene_elsewhere_and_uses_a_motion_on_a_node() {
     keys(&mut fresh, "2/dog\nU");
     assert!(fresh.message.as_ref().is_some_and(|(m, e)| *e && m.contains("GET one first")), "{:?}", fresh.message);
 }
+
+#[test]
+fn the_timeline_joins_and_uses_over_a_window_as_table3_does() {
+    let lines = table3(22);
+    if lines.len() < 22 {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    let backspaces = |app: &mut App, n: usize| {
+        for _ in 0..n {
+            app.key(KeyEvent::new(KeyCode::Backspace, KeyModifiers::NONE));
+        }
+    };
+    let select = |app: &mut App, what: &dyn Fn(&App, super::views::timeline::Item) -> bool| {
+        keys(app, &"k".repeat(40));
+        for _ in 0..40 {
+            let item = app.timeline.items()[app.timeline.cursor];
+            if what(app, item) {
+                return;
+            }
+            keys(app, "j");
+        }
+        panic!("not in the timeline: {:?}", app.timeline.tracks);
+    };
+    use super::views::timeline::Item;
+    // Line 15: kicking blended into the dog's wagging from frame 50 to 60.
+    app.run_text(&lines[..15].join("; "));
+    keys(&mut app, "5okicking\n");
+    select(&mut app, &|a, i| matches!(i, Item::Bar(t, b) if a.timeline.tracks[t].bars[b].motion == "wagging"));
+    keys(&mut app, "=");
+    backspaces(&mut app, 12);
+    keys(&mut app, "50 60\nJ");
+    let p = app.pending.clone().expect("a JOIN pending");
+    assert!(
+        p.text().starts_with("JOIN kicking WITH Maggie_pettingDog_fallingBall.")
+            && p.text().ends_with(".wagging WHEN (50, 60)"),
+        "{}",
+        p.text()
+    );
+    assert!(p.outcome.is_ok(), "{p:?}");
+    keys(&mut app, "aMaggie_kickingDog.kicking_wagging\n");
+    assert!(app.accepted.last().unwrap().text.ends_with("WHEN (50, 60) SAVE AS Maggie_kickingDog.kicking_wagging"));
+    // Line 18: rolling on the green ball from frame 60 to 90.
+    app.run_text(&lines[16..18].join("; "));
+    keys(&mut app, "5orolling\n");
+    select(&mut app, &|a, i| matches!(i, Item::Track(t) if a.timeline.tracks[t].model == "green_ball"));
+    keys(&mut app, "=");
+    backspaces(&mut app, 12);
+    keys(&mut app, "60 90\nU");
+    assert_eq!(
+        app.pending.as_ref().map(|p| p.text()),
+        Some("USE rolling TO Maggie_kickingDog.green_ball WHEN (60, 90)".into())
+    );
+    keys(&mut app, "aMaggie_kickingDog_rollingBall\n");
+    assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some(lines[18].as_str()));
+    app.run_text(&lines[19..].join("; "));
+    let mut typed = App::new(&db, None);
+    typed.run_text(&lines.join("; "));
+    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
+    insta::assert_snapshot!("timeline_160x48", screen(&mut app, 160, 48));
+}

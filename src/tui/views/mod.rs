@@ -7,6 +7,7 @@ pub mod graph;
 pub mod metadata;
 pub mod query;
 pub mod text;
+pub mod timeline;
 
 /// Where a list's cursor goes on a moving command (`up`, `down`, `page_up`, `page_down`), among
 /// `len` rows, a page being `page` rows; `None` for any other command.
