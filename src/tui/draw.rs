@@ -339,10 +339,11 @@ fn timeline(f: &mut Frame, app: &App, area: Rect) {
     let (a, b) = t.window;
     let chosen = t.chosen.as_deref().map(|m| format!("  putting in {m}")).unwrap_or_default();
     let title = format!(
-        "Timeline: {}  window {a}–{b} ({:.2}–{:.2} s){chosen}",
+        "Timeline: {}  window {a}–{b} ({:.2}–{:.2} s, {} a step){chosen}",
         t.scene.as_deref().unwrap_or("no scene"),
         a as f64 / FPS,
-        b as f64 / FPS
+        b as f64 / FPS,
+        if t.coarse { "ten frames" } else { "a frame" }
     );
     let outer = block(&title);
     let inner = outer.inner(area);

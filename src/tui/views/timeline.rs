@@ -164,10 +164,21 @@ impl TimelineView {
         let step = if self.coarse { 10 } else { 1 };
         let (a, b) = self.window;
         match name {
-            "window_start_down" => self.window.0 = (a - step).max(0),
-            "window_start_up" => self.window.0 = (a + step).min(b - 1),
-            "window_end_down" => self.window.1 = (b - step).max(a + 1),
-            "window_end_up" => self.window.1 = b + step,
+            "window_start_down" | "window_start_up" | "window_end_down" | "window_end_up" => {
+                self.window = match name {
+                    "window_start_down" => ((a - step).max(0), b),
+                    "window_start_up" => ((a + step).min(b - 1), b),
+                    "window_end_down" => (a, (b - step).max(a + 1)),
+                    _ => (a, b + step),
+                };
+                if self.window == (a, b) {
+                    return Err(if a == 0 && name == "window_start_down" {
+                        "the window starts at frame 0".into()
+                    } else {
+                        "the window's start stays before its end".into()
+                    });
+                }
+            }
             "coarse" => self.coarse = !self.coarse,
             "back" => self.action = None,
             "use_window" => {
