@@ -126,3 +126,56 @@ pub fn find_motion<'m>(motions: &'m [Motion], scene: &Scene, name: &str) -> Opti
             || scene.node(m.sensor).def.as_deref().is_some_and(|d| d.eq_ignore_ascii_case(name))
     })
 }
+
+/// The model a motion moves, as a path names it (`Scene.model.motion`): for a motion of joints, the
+/// named node its skeleton hangs from (a Humanoid, or the Transform the root joint sits in: the dog,
+/// not the Group the dog was inserted in); for a motion of one rigid object, that object (or the
+/// nearest named node above it).
+pub fn owner(scene: &Scene, m: &Motion) -> Option<NodeId> {
+    use super::hanim::HAnim;
+    let first = *m.target_nodes().first()?;
+    let mut parent = std::collections::HashMap::new();
+    let mut stack = scene.roots();
+    let mut seen = HashSet::new();
+    while let Some(id) = stack.pop() {
+        if seen.insert(id) {
+            for c in scene.children_of(id) {
+                parent.entry(c).or_insert(id);
+                stack.push(c);
+            }
+        }
+    }
+    let is_joint = |id: NodeId| matches!(scene.node(id).hanim(), Some(HAnim::Joint | HAnim::Segment | HAnim::Site));
+    let mut at = first;
+    if is_joint(at) {
+        // Up to the skeleton's root, then to the first named node that is no part of a skeleton.
+        while is_joint(at) {
+            at = *parent.get(&at)?;
+        }
+    }
+    loop {
+        if scene.node(at).label().is_some() {
+            return Some(at);
+        }
+        at = *parent.get(&at)?;
+    }
+}
+
+#[cfg(test)]
+mod owner_tests {
+    use super::*;
+
+    #[test]
+    fn a_motion_is_owned_by_the_model_it_moves() {
+        let name = |s: &Scene, m: &Motion| owner(s, m).and_then(|id| s.node(id).label().map(str::to_string));
+        let (_, maggie) = crate::sample::scenes::maggie_on_sofa();
+        let sitting = motions(&maggie).into_iter().find(|m| m.name == "sitting").unwrap();
+        assert_eq!(name(&maggie, &sitting).as_deref(), Some("Maggie"), "a humanoid");
+        let (_, dog) = crate::sample::scenes::dog_wagging();
+        let wagging = motions(&dog).into_iter().find(|m| m.name == "wagging").unwrap();
+        assert_eq!(name(&dog, &wagging).as_deref(), Some("dog"), "the Transform the dog's skeleton hangs from");
+        let (_, tennis) = crate::sample::scenes::tennis();
+        let falling = motions(&tennis).into_iter().find(|m| m.name == "falling").unwrap();
+        assert_eq!(name(&tennis, &falling).as_deref(), Some("ball"), "a rigid object itself");
+    }
+}

@@ -19,8 +19,8 @@ use super::commands::{self, Command};
 use super::picker::{Picked, Picker};
 use super::views::query::Target;
 use super::views::{
-    adjust::AdjustView, database::DbView, graph::GraphView, metadata::MetadataView, query::QueryView, text::TextView,
-    timeline::TimelineView,
+    adjust::AdjustView, database::DbView, graph::GraphView, metadata::MetadataView, query::QueryView,
+    retarget::RetargetView, text::TextView, timeline::TimelineView,
 };
 
 /// The preview's turn about the vertical, as it opens and after a fit.
@@ -160,6 +160,8 @@ pub enum Mode {
 pub struct Pending {
     pub statements: Vec<Statement>,
     pub outcome: Result<String, String>,
+    /// What the session would say of the result (a RETARGET's reach, measured on it).
+    pub notes: Vec<String>,
 }
 
 impl Pending {
@@ -204,6 +206,7 @@ pub struct App<'s> {
     pub metadata: MetadataView,
     pub adjust: AdjustView,
     pub timeline: TimelineView,
+    pub retarget: RetargetView,
     /// What the pending statements make, when it is a scene: the preview shows it before it is accepted.
     pub pending_scene: Option<(String, Scene)>,
     pub history: Vec<String>,
@@ -257,6 +260,7 @@ impl<'s> App<'s> {
             metadata: MetadataView::default(),
             adjust: AdjustView::default(),
             timeline: TimelineView::default(),
+            retarget: RetargetView::default(),
             pending_scene: None,
             history,
             history_file,
@@ -337,12 +341,15 @@ impl<'s> App<'s> {
             Tab::Metadata => self.metadata.pending().into_iter().collect(),
             Tab::Adjust => self.adjust.pending(),
             Tab::Timeline => self.timeline.pending().into_iter().collect(),
+            Tab::Retarget => self.retarget.pending().into_iter().collect(),
             _ => Vec::new(),
         };
         self.pending_scene = None;
         self.pending = (!statements.is_empty()).then(|| {
+            let mut notes = Vec::new();
             let outcome = match self.session.preview_all(&statements) {
                 Ok((after, made)) => {
+                    notes = after.notes.clone();
                     let made = made.last().cloned().unwrap_or_default();
                     // The scene the statements change, as it would be: what the preview draws.
                     let scene = after.current.clone().filter(|_| !matches!(statements[0], Statement::Query(_)));
@@ -354,7 +361,7 @@ impl<'s> App<'s> {
                 Err((k, e)) if statements.len() > 1 => Err(format!("{}: {e}", statements[k])),
                 Err((_, e)) => Err(e.to_string()),
             };
-            Pending { statements, outcome }
+            Pending { statements, outcome, notes }
         });
     }
 
@@ -566,6 +573,7 @@ impl<'s> App<'s> {
             "type_value" => {
                 let text = match self.tab {
                     Tab::Metadata => self.metadata.fields.selected().map(|f| f.text()),
+                    Tab::Retarget => self.retarget.fields.selected().map(|f| f.text()),
                     _ => self.adjust.fields.selected().map(|f| f.text()),
                 };
                 self.mode = Mode::Prompt { text: text.unwrap_or_default(), then: Asked::FieldValue };
@@ -598,6 +606,33 @@ impl<'s> App<'s> {
                 }
                 None => self.say("USE puts a motion on a node: select a model or a node, not a ▶ motion", true),
             },
+            "pick_retarget_motion" => {
+                let motions = self.motion_names();
+                self.mode = Mode::Pick(Picker::new("the motion to retarget", motions, Picked::RetargetMotion));
+            }
+            "pick_retarget_target" => {
+                let mut nodes = self.current().map(|(_, s)| animdb::scene::summary::parents(s)).unwrap_or_default();
+                nodes.retain(|n| n != "ROOT");
+                nodes.insert(0, "nothing".into());
+                self.mode =
+                    Mode::Pick(Picker::new("what it reaches for (nothing: the origin)", nodes, Picked::RetargetTarget));
+            }
+            "pick_effector" => {
+                let joints: Vec<String> = self
+                    .current()
+                    .map(|(_, s)| {
+                        let mut j: Vec<String> = s
+                            .def_index()
+                            .into_iter()
+                            .filter(|(_, id)| s.node(*id).hanim() == Some(animdb::scene::hanim::HAnim::Joint))
+                            .map(|(n, _)| n.to_string())
+                            .collect();
+                        j.sort();
+                        j
+                    })
+                    .unwrap_or_default();
+                self.mode = Mode::Pick(Picker::new("the end effector", joints, Picked::Effector));
+            }
             "pick_motion" => {
                 let motions = self.motion_names();
                 self.mode = Mode::Pick(Picker::new("a motion", motions, Picked::Motion));
@@ -669,6 +704,17 @@ impl<'s> App<'s> {
                     self.say(e, true);
                 }
             }
+            Tab::Retarget => {
+                let before = self.retarget.fields.selected().cloned();
+                if let Err(e) = self.retarget.command(name, self.time) {
+                    self.say(e, true);
+                }
+                if let Some(f) =
+                    before.filter(|f| name.starts_with("nudge") && self.retarget.fields.selected() == Some(f))
+                {
+                    self.say(format!("{} is as far as it goes ({})", f.label, f.shown()), true);
+                }
+            }
             Tab::Metadata | Tab::Adjust => {
                 let before = self.edited_fields().selected().cloned();
                 if self.tab == Tab::Metadata {
@@ -711,6 +757,11 @@ impl<'s> App<'s> {
                     self.adjust_motion(&m);
                 }
             }
+            Tab::Retarget => {
+                if let Some(m) = self.graph.selected_motion() {
+                    self.retarget.open(&m);
+                }
+            }
             _ => {}
         }
         self.update_pending();
@@ -733,10 +784,8 @@ impl<'s> App<'s> {
         let mut out = self.session_motions();
         if let Some((name, scene)) = self.current() {
             for m in animdb::scene::motion::motions(scene) {
-                let owner = m.target_nodes().first().and_then(|t| {
-                    scene.roots().into_iter().find(|r| animdb::scene::edit::subtree(scene, *r).contains(t))
-                });
-                let owner = owner.and_then(|r| scene.node(r).def.clone());
+                let owner =
+                    animdb::scene::motion::owner(scene, &m).and_then(|r| scene.node(r).label().map(str::to_string));
                 out.push(match owner {
                     Some(o) => format!("{name}.{o}.{}", m.name),
                     None => format!("{name}.{}", m.name),
@@ -841,6 +890,7 @@ impl<'s> App<'s> {
             Asked::FieldValue => {
                 let set = match self.tab {
                     Tab::Metadata => self.metadata.fields.set_selected(text),
+                    Tab::Retarget => self.retarget.fields.set_selected(text),
                     Tab::Adjust => self.adjust.fields.set_selected(text),
                     _ => Ok(()),
                 };
@@ -1046,6 +1096,9 @@ impl<'s> App<'s> {
             }
             Picked::Motion => self.adjust_motion(&choice),
             Picked::TimelineMotion => self.timeline.chosen = Some(choice),
+            Picked::RetargetMotion => self.retarget.open(&choice),
+            Picked::RetargetTarget => self.retarget.target = Some(choice),
+            Picked::Effector => self.retarget.effector = Some(choice),
             Picked::InsertInto { object } => match self.scene_named(&choice) {
                 Some(scene) => {
                     let parents = animdb::scene::summary::parents(&scene);

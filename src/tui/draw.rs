@@ -62,6 +62,7 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
         Tab::Metadata => metadata(f, app, view_area),
         Tab::Adjust => adjust(f, app, view_area),
         Tab::Timeline => timeline(f, app, view_area),
+        Tab::Retarget => retarget(f, app, view_area),
         other => coming(f, other, view_area),
     }
     let picture = preview_area.and_then(|p| super::preview::draw(f, app, p));
@@ -286,6 +287,38 @@ fn fields_form(
         &mut state,
     );
     f.render_widget(Paragraph::new(foot).wrap(Wrap { trim: true }), parts[1]);
+}
+
+fn retarget(f: &mut Frame, app: &App, area: Rect) {
+    let r = &app.retarget;
+    let Some(motion) = &r.motion else {
+        let text = "Select a motion (▶) in the Scene Graph view and press 6, or choose one here with o.";
+        return f.render_widget(Paragraph::new(text).block(block("Retarget")).wrap(Wrap { trim: true }), area);
+    };
+    let dim = Style::default().fg(DIM);
+    let row =
+        |label: &str, value: String| Line::from(vec![Span::styled(format!("{label:>16}  "), dim), Span::raw(value)]);
+    let mut foot = vec![
+        row("reaches for", r.target.clone().unwrap_or_else(|| "? (t chooses)".into())),
+        row("end effector", r.effector.clone().unwrap_or_else(|| "inferred (e chooses)".into())),
+        row(
+            "contact",
+            r.contact.map(|c| format!("{c:.3} s")).unwrap_or_else(|| "found from the motion (c: the playhead)".into()),
+        ),
+        row("after it", if r.hold { "HOLD: the correction stays".into() } else { "the correction eases out".into() }),
+    ];
+    // What the result measures, from the preview: how close the end effector comes, and when.
+    if let Some(p) = &app.pending {
+        match &p.outcome {
+            Ok(_) => foot.extend(p.notes.iter().map(|n| Line::styled(format!("  {n}"), Style::default().fg(PENDING)))),
+            Err(e) => foot.push(Line::styled(format!("  {e}"), Style::default().fg(ERROR))),
+        }
+    }
+    foot.push(Line::styled(
+        "o motion · t target · e effector · j k h l offset, chain · c contact here · x hold · Enter accept",
+        dim,
+    ));
+    fields_form(f, area, format!("Retarget: {motion}"), &r.fields, &[], foot);
 }
 
 fn metadata(f: &mut Frame, app: &App, area: Rect) {

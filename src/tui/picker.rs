@@ -30,6 +30,10 @@ pub enum Picked {
         object: String,
         scene: String,
     },
+    /// The Retarget view's motion, target object and end effector.
+    RetargetMotion,
+    RetargetTarget,
+    Effector,
     /// The motion of the session the Timeline's window puts in.
     TimelineMotion,
     /// The motion used on the Scene Graph's selected node.
@@ -60,10 +64,13 @@ impl Picker {
         Picker { title: title.into(), items, filter: String::new(), cursor: 0, then }
     }
 
-    /// The items the filter keeps: those holding its letters in order (case-insensitive).
+    /// The items the filter keeps: those holding its letters in order (case-insensitive); the one
+    /// it names exactly first, then those it starts.
     pub fn shown(&self) -> Vec<&str> {
         let f: Vec<char> = self.filter.to_lowercase().chars().collect();
-        self.items
+        let low = self.filter.to_lowercase();
+        let mut kept: Vec<&str> = self
+            .items
             .iter()
             .filter(|i| {
                 let mut want = f.iter().peekable();
@@ -75,7 +82,21 @@ impl Picker {
                 want.peek().is_none()
             })
             .map(String::as_str)
-            .collect()
+            .collect();
+        if !low.is_empty() {
+            // A stable sort: within each rank the list keeps its own order.
+            kept.sort_by_key(|i| {
+                let i = i.to_lowercase();
+                if i == low {
+                    0
+                } else if i.starts_with(&low) {
+                    1
+                } else {
+                    2
+                }
+            });
+        }
+        kept
     }
 
     pub fn key(mut self, ev: KeyEvent) -> Outcome {

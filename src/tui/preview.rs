@@ -65,8 +65,13 @@ pub fn picture(app: &App, w: u32, h: u32) -> Option<Indexed> {
     let preview = Preview::new(scene, &theme.preview);
     let mut layers = Layers::standard();
     // The Scene Graph's selection is drawn in the selection's ink.
-    if app.tab == Tab::SceneGraph {
+    if app.tab == Tab::SceneGraph && app.pending_scene.is_none() {
         layers.selected = app.graph.selected().and_then(|r| r.id);
+    }
+    // Retargeting, the motion as it was is drawn under the result in the ghost's ink.
+    let original = (app.tab == Tab::Retarget && app.pending_scene.is_some()).then(|| app.current()).flatten();
+    if let Some((_, before)) = original {
+        layers.ghost = Some(Preview::new(before, &theme.preview).wire(app.time, &Layers::default()));
     }
     let mut camera = Camera { yaw: app.yaw, pitch: 20f64.to_radians(), ..Camera::default() };
     if let Some(b) = animdb::render::framing::framed(scene, &[app.time]) {

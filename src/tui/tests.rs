@@ -454,6 +454,9 @@ fn every_key_of_the_help_does_something_to_the_screen() {
             "target" => "jjjjjjj",
             _ if cmd.scope == Scope::View(Tab::Metadata) => "2/dog\n3",
             _ if cmd.scope == Scope::View(Tab::Adjust) => "2/▶ kicking\n4",
+            "effector_found" => "2/▶ kicking\n6e\n",
+            "contact_found" => "2/▶ kicking\n6c",
+            _ if cmd.scope == Scope::View(Tab::Retarget) => "2/▶ kicking\n6",
             _ => "",
         };
         keys(&mut app, setup);
@@ -717,7 +720,7 @@ fn the_timeline_joins_and_uses_over_a_window_as_table3_does() {
     );
     assert!(p.outcome.is_ok(), "{p:?}");
     keys(&mut app, "aMaggie_kickingDog.kicking_wagging\n");
-    assert!(app.accepted.last().unwrap().text.ends_with("WHEN (50, 60) SAVE AS Maggie_kickingDog.kicking_wagging"));
+    assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some(lines[15].as_str()));
     // Line 18: rolling on the green ball from frame 60 to 90.
     app.run_text(&lines[16..18].join("; "));
     keys(&mut app, "5orolling\n");
@@ -736,4 +739,37 @@ fn the_timeline_joins_and_uses_over_a_window_as_table3_does() {
     typed.run_text(&lines.join("; "));
     same_poses(app.current().unwrap().1, typed.current().unwrap().1);
     insta::assert_snapshot!("timeline_160x48", screen(&mut app, 160, 48));
+}
+
+#[test]
+fn the_retarget_view_makes_table3s_two_retargets_and_shows_what_they_reach() {
+    let lines = table3(22);
+    if lines.len() < 22 {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    // Line 12: the petting hand to the dog's back, 10 cm along x and 30 cm up from its origin.
+    app.run_text(&lines[..11].join("; "));
+    keys(&mut app, "6oMaggie_pettingDog.Maggie.petting\ntdog\nsljlll");
+    let p = app.pending.clone().expect("a RETARGET pending");
+    assert_eq!(p.text(), "RETARGET Maggie_pettingDog.Maggie.petting TO dog (0.1, 0.3, 0)");
+    assert!(p.outcome.is_ok(), "{p:?}");
+    assert!(p.notes.iter().any(|n| n.contains("reaches") || n.contains("short")), "what it reaches: {:?}", p.notes);
+    let s = screen(&mut app, 160, 48);
+    assert!(s.contains("Retarget: Maggie_pettingDog.Maggie.petting") && s.contains("reaches for"), "{s}");
+    keys(&mut app, "aMaggie_pettingDog.petting\n");
+    assert_eq!(
+        app.accepted.last().map(|a| a.text.as_str()),
+        Some("RETARGET Maggie_pettingDog.Maggie.petting TO dog (0.1, 0.3, 0) SAVE AS Maggie_pettingDog.petting")
+    );
+    // Line 16: the kick to the top of the green ball.
+    app.run_text(&lines[12..16].join("; "));
+    keys(&mut app, "6oMaggie_kickingDog.dog.kicking_wagging\ntgreen_ball\nsljlll\n");
+    assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some(lines[16].as_str()));
+    app.run_text(&lines[17..].join("; "));
+    let mut typed = App::new(&db, None);
+    typed.run_text(&lines.join("; "));
+    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
 }

@@ -25,6 +25,8 @@ pub struct Field {
     pub min: f64,
     pub max: f64,
     pub unit: &'static str,
+    /// Shown for the value that means no change, where words say it better than the number.
+    pub none: Option<&'static str>,
 }
 
 /// Numbers as a statement prints them: a step's sums without binary noise (0.3, not 0.30000000000000004).
@@ -35,7 +37,7 @@ fn clean(x: f64) -> f64 {
 
 impl Field {
     pub fn new(label: &'static str, identity: f64, step: Step, (min, max): (f64, f64), unit: &'static str) -> Field {
-        Field { label, value: identity, identity, step, min, max, unit }
+        Field { label, value: identity, identity, step, min, max, unit, none: None }
     }
 
     pub fn changed(&self) -> bool {
@@ -84,6 +86,9 @@ impl Field {
     }
 
     pub fn shown(&self) -> String {
+        if let (Some(words), false) = (self.none, self.changed()) {
+            return words.to_string();
+        }
         match self.step {
             Step::Choice(names) => names.get(self.value as usize).copied().unwrap_or("?").to_string(),
             _ => format!("{}{}", self.value, self.unit),

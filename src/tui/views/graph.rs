@@ -88,10 +88,7 @@ impl GraphView {
                 Some(r) => format!("from {:.2} s, looping", r.start.max(0.0)),
                 None => "waits to be started".into(),
             };
-            let model = m
-                .target_nodes()
-                .first()
-                .and_then(|t| scene.roots().into_iter().find(|r| animdb::scene::edit::subtree(scene, *r).contains(t)));
+            let model = animdb::scene::motion::owner(scene, &m);
             self.rows.push(Row {
                 depth: 0,
                 label: format!("▶ {}  {:.2} s, {when}", m.name, m.duration),

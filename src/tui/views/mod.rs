@@ -6,6 +6,7 @@ pub mod fields;
 pub mod graph;
 pub mod metadata;
 pub mod query;
+pub mod retarget;
 pub mod text;
 pub mod timeline;
 

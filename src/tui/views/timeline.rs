@@ -77,22 +77,30 @@ impl TimelineView {
         self.scene = scene_name;
         self.tracks.clear();
         let Some((_, scene)) = current else { return };
-        // A track a top-level model, in the file's order; its bars the motions that move it.
-        for root in scene.roots() {
-            let n = scene.node(root);
-            let Some(name) = n.def.clone() else { continue };
-            let inside = animdb::scene::edit::subtree(scene, root);
-            let bars: Vec<Bar> = animdb::scene::motion::motions(scene)
-                .into_iter()
-                .filter(|m| m.target_nodes().first().is_some_and(|t| inside.contains(t)))
-                .filter_map(|m| {
-                    let run = animdb::scene::clock::Run::of(scene, m.sensor, &Default::default())?;
-                    Some(Bar { motion: m.name.clone(), start: run.start.max(0.0), end: run.end, cycle: run.cycle })
-                })
-                .collect();
-            let model = !animdb::scene::summary::models(scene).iter().all(|m| m.name != name);
-            if model || !bars.is_empty() {
-                self.tracks.push(Track { model: name, bars });
+        // A track a model a motion moves (the dog, not the Group it was inserted in), with its bars;
+        // then the models nothing moves, in the file's order.
+        for m in animdb::scene::motion::motions(scene) {
+            let Some(name) = animdb::scene::motion::owner(scene, &m).and_then(|o| scene.node(o).label()) else {
+                continue;
+            };
+            let Some(run) = animdb::scene::clock::Run::of(scene, m.sensor, &Default::default()) else { continue };
+            let bar = Bar { motion: m.name.clone(), start: run.start.max(0.0), end: run.end, cycle: run.cycle };
+            match self.tracks.iter_mut().find(|t| t.model == name) {
+                Some(t) => t.bars.push(bar),
+                None => self.tracks.push(Track { model: name.to_string(), bars: vec![bar] }),
+            }
+        }
+        for m in animdb::scene::summary::models(scene) {
+            let moved = |t: &Track| {
+                t.model == m.name
+                    || scene.find_def(&t.model).is_some_and(|id| {
+                        scene
+                            .find_def(&m.name)
+                            .is_some_and(|root| animdb::scene::edit::subtree(scene, root).contains(&id))
+                    })
+            };
+            if !self.tracks.iter().any(moved) {
+                self.tracks.push(Track { model: m.name, bars: Vec::new() });
             }
         }
         self.cursor = self.cursor.min(self.items().len().saturating_sub(1));
