@@ -317,11 +317,11 @@ fn at_80x24_and_200x60_every_view_is_reachable_and_the_keys_are_listed() {
     let views = [
         "Query: conditions",
         "Scene Graph: Dog_kicking",
-        "The Metadata view comes",
-        "The Adjust view comes",
-        "The Timeline view comes",
-        "The Retarget view comes",
-        "The Mapping view comes",
+        "Model Metadata",
+        "Motion Adjustment",
+        "Timeline: Dog_kicking",
+        "Retarget",
+        "Motion Mapping",
         "VRML Text: line 1 of",
         "Database: ",
     ];

@@ -19,8 +19,8 @@ use super::commands::{self, Command};
 use super::picker::{Picked, Picker};
 use super::views::query::Target;
 use super::views::{
-    adjust::AdjustView, database::DbView, graph::GraphView, metadata::MetadataView, query::QueryView,
-    retarget::RetargetView, text::TextView, timeline::TimelineView,
+    adjust::AdjustView, database::DbView, graph::GraphView, mapping::MappingView, metadata::MetadataView,
+    query::QueryView, retarget::RetargetView, text::TextView, timeline::TimelineView,
 };
 
 /// The preview's turn about the vertical, as it opens and after a fit.
@@ -207,6 +207,7 @@ pub struct App<'s> {
     pub adjust: AdjustView,
     pub timeline: TimelineView,
     pub retarget: RetargetView,
+    pub mapping: MappingView,
     /// What the pending statements make, when it is a scene: the preview shows it before it is accepted.
     pub pending_scene: Option<(String, Scene)>,
     pub history: Vec<String>,
@@ -261,6 +262,7 @@ impl<'s> App<'s> {
             adjust: AdjustView::default(),
             timeline: TimelineView::default(),
             retarget: RetargetView::default(),
+            mapping: MappingView::default(),
             pending_scene: None,
             history,
             history_file,
@@ -342,6 +344,10 @@ impl<'s> App<'s> {
             Tab::Adjust => self.adjust.pending(),
             Tab::Timeline => self.timeline.pending().into_iter().collect(),
             Tab::Retarget => self.retarget.pending().into_iter().collect(),
+            Tab::Mapping => {
+                self.refresh_mapping();
+                self.mapping.pending().into_iter().collect()
+            }
             _ => Vec::new(),
         };
         self.pending_scene = None;
@@ -633,6 +639,38 @@ impl<'s> App<'s> {
                     .unwrap_or_default();
                 self.mode = Mode::Pick(Picker::new("the end effector", joints, Picked::Effector));
             }
+            "pick_map_motion" => {
+                let motions = self.session_motions();
+                if motions.is_empty() {
+                    self.say("the session has no motion: GET one first (g on a ▶ row of the Scene Graph)", true);
+                } else {
+                    self.mode = Mode::Pick(Picker::new("the motion to map", motions, Picked::MapMotion));
+                }
+            }
+            "pick_map_model" => match self.current() {
+                Some((name, scene)) => {
+                    let models =
+                        animdb::scene::summary::models(scene).into_iter().map(|m| format!("{name}.{}", m.name));
+                    let mut items: Vec<String> = models.collect();
+                    // What a motion moves is a model too (the dog inside the Group it was inserted as).
+                    for m in animdb::scene::motion::motions(scene) {
+                        if let Some(l) = animdb::scene::motion::owner(scene, &m).and_then(|o| scene.node(o).label()) {
+                            items.insert(0, format!("{name}.{l}"));
+                        }
+                    }
+                    let mut seen = std::collections::HashSet::new();
+                    items.retain(|i| seen.insert(i.clone()));
+                    self.mode = Mode::Pick(Picker::new("the model it goes on", items, Picked::MapModel));
+                }
+                None => self.say("no scene: OPEN one, or choose one (c) in the Scene Graph view", true),
+            },
+            "pair_joint" => match self.mapping.selected() {
+                Some(r) => {
+                    let title = format!("{} ({}) goes to", r.interpolator, r.source);
+                    self.mode = Mode::Pick(Picker::new(title, self.mapping.joints.clone(), Picked::MapJoint));
+                }
+                None => self.say("choose the motion (o) and the model (t) first", true),
+            },
             "pick_motion" => {
                 let motions = self.motion_names();
                 self.mode = Mode::Pick(Picker::new("a motion", motions, Picked::Motion));
@@ -699,6 +737,7 @@ impl<'s> App<'s> {
                 }
             }
             Tab::Vrml => self.text.command(name),
+            Tab::Mapping => self.mapping.command(name),
             Tab::Timeline => {
                 if let Err(e) = self.timeline.command(name) {
                     self.say(e, true);
@@ -733,7 +772,6 @@ impl<'s> App<'s> {
                 self.db.command(name);
                 self.db.refresh(&*self.store.borrow());
             }
-            _ => {}
         }
         if self.tab == Tab::Query && matches!(name, "kind" | "clear_field") {
             self.query.refresh(&*self.store.borrow());
@@ -770,6 +808,26 @@ impl<'s> App<'s> {
     /// The fields of the editing view in focus (Model Metadata or Motion Adjustment).
     fn edited_fields(&self) -> &super::views::fields::Fields {
         if self.tab == Tab::Metadata { &self.metadata.fields } else { &self.adjust.fields }
+    }
+
+    /// The Motion Mapping view's channels paired anew with the model's joints.
+    fn refresh_mapping(&mut self) {
+        let motion = self.mapping.motion.as_deref().and_then(|m| match self.session.get(m) {
+            Some(Value::Motion(mv)) => Some(mv.clone()),
+            _ => None,
+        });
+        let joints = self
+            .mapping
+            .model
+            .as_deref()
+            .and_then(|path| {
+                let (scene, node) = path.split_once('.')?;
+                let s = self.scene_named(scene)?;
+                let id = s.find_def(node)?;
+                Some(animdb::scene::hanim::joints_under(&s, id).into_iter().map(|j| j.name).collect())
+            })
+            .unwrap_or_default();
+        self.mapping.refresh(motion.as_ref(), joints);
     }
 
     /// The session's motions, newest first.
@@ -1097,6 +1155,9 @@ impl<'s> App<'s> {
             Picked::Motion => self.adjust_motion(&choice),
             Picked::TimelineMotion => self.timeline.chosen = Some(choice),
             Picked::RetargetMotion => self.retarget.open(&choice),
+            Picked::MapMotion => self.mapping.motion = Some(choice),
+            Picked::MapModel => self.mapping.model = Some(choice),
+            Picked::MapJoint => self.mapping.pair(&choice),
             Picked::RetargetTarget => self.retarget.target = Some(choice),
             Picked::Effector => self.retarget.effector = Some(choice),
             Picked::InsertInto { object } => match self.scene_named(&choice) {

@@ -63,7 +63,7 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
         Tab::Adjust => adjust(f, app, view_area),
         Tab::Timeline => timeline(f, app, view_area),
         Tab::Retarget => retarget(f, app, view_area),
-        other => coming(f, other, view_area),
+        Tab::Mapping => mapping(f, app, view_area),
     }
     let picture = preview_area.and_then(|p| super::preview::draw(f, app, p));
     command_pane(f, app, rows[2]);
@@ -289,6 +289,57 @@ fn fields_form(
     f.render_widget(Paragraph::new(foot).wrap(Wrap { trim: true }), parts[1]);
 }
 
+fn mapping(f: &mut Frame, app: &App, area: Rect) {
+    let m = &app.mapping;
+    let (Some(motion), Some(model)) = (&m.motion, &m.model) else {
+        let text = format!(
+            "Choose the session's motion (o: {}) and the model it goes on (t: {}).",
+            m.motion.as_deref().unwrap_or("none yet"),
+            m.model.as_deref().unwrap_or("none yet")
+        );
+        return f.render_widget(Paragraph::new(text).block(block("Motion Mapping")).wrap(Wrap { trim: true }), area);
+    };
+    let dim = Style::default().fg(DIM);
+    let items: Vec<ListItem> = m
+        .rows
+        .iter()
+        .map(|r| {
+            let (to, style) = match &r.target {
+                Some((j, how)) => (format!("{j}  ({})", format!("{how:?}").to_lowercase()), Style::default()),
+                None => ("— nothing of the model: left out".into(), Style::default().fg(ERROR)),
+            };
+            ListItem::new(Line::from(vec![
+                Span::styled(format!("{:<22}", clip(&r.interpolator, 21)), dim),
+                Span::raw(format!("{:<16} → ", clip(&r.source, 15))),
+                Span::styled(to, style),
+            ]))
+        })
+        .collect();
+    let matched = m.rows.iter().filter(|r| r.target.is_some()).count();
+    let title = format!(
+        "Motion Mapping: {motion} on {model}  {matched} of {} channels{}",
+        m.rows.len(),
+        if m.mirror { ", mirrored" } else { "" }
+    );
+    let parts = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([Constraint::Min(3), Constraint::Length(1)])
+        .split(area);
+    let mut state = ListState::default().with_selected((!m.rows.is_empty()).then_some(m.cursor));
+    f.render_stateful_widget(
+        List::new(items).block(block(&title)).highlight_style(selected_style()),
+        parts[0],
+        &mut state,
+    );
+    f.render_widget(
+        Paragraph::new(Line::styled(
+            "o motion · t model · p pair the channel · M mirror · Esc the pairs back · Enter accept",
+            dim,
+        )),
+        parts[1],
+    );
+}
+
 fn retarget(f: &mut Frame, app: &App, area: Rect) {
     let r = &app.retarget;
     let Some(motion) = &r.motion else {
@@ -463,12 +514,6 @@ fn timeline(f: &mut Frame, app: &App, area: Rect) {
 
 fn clip(s: &str, n: usize) -> String {
     if s.chars().count() <= n { s.to_string() } else { s.chars().take(n - 1).chain(['…']).collect() }
-}
-
-fn coming(f: &mut Frame, tab: Tab, area: Rect) {
-    let text =
-        format!("The {} view comes in the next release; its statements can be typed at the : line now.", tab.title());
-    f.render_widget(Paragraph::new(text).block(block(tab.title())).wrap(Wrap { trim: true }), area);
 }
 
 /// The paper's Operation Generator made visible: the accepted statements, numbered as the journal has

@@ -30,6 +30,10 @@ pub enum Picked {
         object: String,
         scene: String,
     },
+    /// The Motion Mapping view's motion, model, and the joint a channel goes to.
+    MapMotion,
+    MapModel,
+    MapJoint,
     /// The Retarget view's motion, target object and end effector.
     RetargetMotion,
     RetargetTarget,

@@ -457,6 +457,7 @@ fn every_key_of_the_help_does_something_to_the_screen() {
             "effector_found" => "2/▶ kicking\n6e\n",
             "contact_found" => "2/▶ kicking\n6c",
             _ if cmd.scope == Scope::View(Tab::Retarget) => "2/▶ kicking\n6",
+            "pair_joint" | "mirror" => "2/▶ kicking\ngkick\n7okick\ntDog_kicking.dog\n",
             _ => "",
         };
         keys(&mut app, setup);
@@ -771,5 +772,52 @@ fn the_retarget_view_makes_table3s_two_retargets_and_shows_what_they_reach() {
     app.run_text(&lines[17..].join("; "));
     let mut typed = App::new(&db, None);
     typed.run_text(&lines.join("; "));
+    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
+}
+
+#[test]
+fn the_mapping_view_pairs_channels_and_uses_the_motion_through_the_map() {
+    let lines = table3(22);
+    if lines.len() < 22 {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    // Line 11: petting on Maggie, who sits on the bed beside the dog.
+    app.run_text(&lines[..10].join("; "));
+    keys(&mut app, "7opetting\ntMaggie_on_Bed_with_dog_ball.Maggie\n");
+    assert!(!app.mapping.rows.is_empty());
+    assert!(
+        app.mapping.rows.iter().all(|r| r.target.as_ref().is_some_and(|(j, _)| *j == r.source)),
+        "H-Anim to H-Anim: the same names"
+    );
+    assert_eq!(
+        app.pending.as_ref().map(|p| p.text()),
+        Some("USE petting TO Maggie_on_Bed_with_dog_ball.Maggie".into())
+    );
+    // Mirrored, every channel goes to the other side, and the statement says so in its MAP.
+    keys(&mut app, "M");
+    let shoulder = app.mapping.rows.iter().find(|r| r.source == "r_shoulder").unwrap();
+    assert_eq!(shoulder.target.as_ref().map(|(j, _)| j.as_str()), Some("l_shoulder"));
+    let p = app.pending.clone().unwrap();
+    assert!(
+        p.text().contains(
+            "MAP petting.r_shoulderXOI.OrientationInterpolator TO Maggie.l_shoulderXOI.OrientationInterpolator"
+        ),
+        "{}",
+        p.text()
+    );
+    assert!(p.outcome.is_ok(), "{p:?}");
+    insta::assert_snapshot!("mapping_mirrored_160x48", screen(&mut app, 160, 48));
+    // Esc puts the pairs back; one channel paired by hand.
+    keys(&mut app, "\u{1b}");
+    assert_eq!(
+        app.pending.as_ref().map(|p| p.text()),
+        Some("USE petting TO Maggie_on_Bed_with_dog_ball.Maggie".into())
+    );
+    keys(&mut app, "aMaggie_pettingDog\n");
+    let mut typed = App::new(&db, None);
+    typed.run_text(&lines[..11].join("; "));
     same_poses(app.current().unwrap().1, typed.current().unwrap().1);
 }

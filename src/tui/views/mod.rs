@@ -4,6 +4,7 @@ pub mod adjust;
 pub mod database;
 pub mod fields;
 pub mod graph;
+pub mod mapping;
 pub mod metadata;
 pub mod query;
 pub mod retarget;
