@@ -933,7 +933,12 @@ impl<'s> App<'s> {
                 return;
             }
             Asked::Search => return self.text.search(text),
-            Asked::Find if !self.graph.find(text) => return self.say(format!("no node named like {text:?}"), true),
+            Asked::Find if self.tab == Tab::Timeline && !self.timeline.find(text) => {
+                return self.say(format!("no motion or model named {text} in the timeline"), true);
+            }
+            Asked::Find if self.tab == Tab::SceneGraph && !self.graph.find(text) => {
+                return self.say(format!("no node named like {text:?}"), true);
+            }
             Asked::Find => return,
             Asked::Choose => return self.choose(text),
             Asked::Import => return self.import(text),

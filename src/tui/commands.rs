@@ -63,6 +63,7 @@ pub const COMMANDS: &[Command] = &[
     view(Tab::Adjust, "coarse", &["s"], "fine or coarse steps"),
     view(Tab::Adjust, "type_value", &["="], "type the field's value"),
     view(Tab::Adjust, "pick_motion", &["o"], "choose the motion to adjust"),
+    view(Tab::Timeline, "find", &["/"], "go to a motion's bar or a model's track, by name"),
     view(Tab::Timeline, "pick_session_motion", &["o"], "choose the session's motion the window puts in"),
     view(Tab::Timeline, "window_start_down", &["h", "Left"], "the window starts earlier"),
     view(Tab::Timeline, "window_start_up", &["l", "Right"], "the window starts later"),

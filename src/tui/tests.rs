@@ -821,3 +821,50 @@ fn the_mapping_view_pairs_channels_and_uses_the_motion_through_the_map() {
     typed.run_text(&lines[..11].join("; "));
     same_poses(app.current().unwrap().1, typed.current().unwrap().1);
 }
+
+#[path = "../../tests/common/keys.rs"]
+mod keyscript;
+
+/// Types a keystroke script.
+fn type_script(app: &mut App, script: &str) {
+    use keyscript::Key;
+    for k in keyscript::parse(script) {
+        let code = match k {
+            Key::Char(c) => KeyCode::Char(c),
+            Key::Enter => KeyCode::Enter,
+            Key::Esc => KeyCode::Esc,
+            Key::Tab => KeyCode::Tab,
+            Key::Backspace => KeyCode::Backspace,
+        };
+        app.key(KeyEvent::new(code, KeyModifiers::NONE));
+    }
+}
+
+#[test]
+fn all_of_table3_by_keys_makes_table3s_scene() {
+    let lines = table3(22);
+    if lines.len() < 22 {
+        return;
+    }
+    let script = include_str!("../../tests/keys/table3.keys");
+    assert_eq!(keyscript::meant(script), 22);
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    type_script(&mut app, script);
+    let made: Vec<&str> = app.accepted.iter().map(|a| a.text.as_str()).collect();
+    assert_eq!(made.len(), 22, "{made:#?}\n{:?}", app.message);
+    // Three are written as the views write them, each meaning what the paper's does: the EDIT without
+    // its unchanged POSITION and SIZE, the USE without the MAP that pairs a joint with itself, the
+    // RETARGET naming the motion by the model it moves.
+    let differs = [2, 10, 11];
+    for (k, (m, l)) in made.iter().zip(&lines).enumerate() {
+        if !differs.contains(&k) {
+            assert_eq!(m, l, "statement {}", k + 1);
+        }
+    }
+    assert_eq!(made[2], "EDIT bed ORIENTATION (1, 0, 0, 1) OF Maggie_Bed SAVE AS Maggie_on_Bed");
+    let mut typed = App::new(&db, None);
+    typed.run_text(&lines.join("; "));
+    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
+}

@@ -46,7 +46,7 @@ impl AdjustView {
     pub fn open(&mut self, path: &str) {
         if self.target.as_deref() != Some(path) {
             self.target = Some(path.to_string());
-            self.fields.reset();
+            self.fields.start_over();
         }
     }
 

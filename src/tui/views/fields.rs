@@ -137,6 +137,13 @@ impl Fields {
         self.fields[k].value
     }
 
+    /// A form for something else: no change, the first field, fine steps.
+    pub fn start_over(&mut self) {
+        self.reset();
+        self.cursor = 0;
+        self.coarse = false;
+    }
+
     /// Every field back to no change.
     pub fn reset(&mut self) {
         for f in &mut self.fields {

@@ -52,7 +52,7 @@ impl MetadataView {
         let target = Some((scene.to_string(), node.to_string()));
         if self.target != target {
             self.target = target;
-            self.fields.reset();
+            self.fields.start_over();
         }
     }
 

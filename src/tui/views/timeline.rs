@@ -150,6 +150,22 @@ impl TimelineView {
         })
     }
 
+    /// Moves to the bar of motion `name`, else the track of model `name`; false if there is neither.
+    pub fn find(&mut self, name: &str) -> bool {
+        let items = self.items();
+        let bar = items.iter().position(|i| matches!(*i, Item::Bar(t, b) if self.tracks[t].bars[b].motion == name));
+        let track = || items.iter().position(|i| matches!(*i, Item::Track(t) if self.tracks[t].model == name));
+        match bar.or_else(track) {
+            Some(k) => {
+                // Arrived at as a move is, so that a bar puts the window on itself.
+                self.cursor = k.saturating_sub(1);
+                let _ = self.command(if k == 0 { "up" } else { "down" });
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Sets the window from text: two frame numbers, `50 60` or `50, 60`.
     pub fn set_window(&mut self, text: &str) -> Result<(), String> {
         let n: Vec<i64> = text
