@@ -103,6 +103,8 @@ pub enum Asked {
     FieldValue,
     /// The Timeline's window: two frame numbers.
     Window,
+    /// The window of what the Query view uses.
+    QueryWindow,
 }
 
 impl Asked {
@@ -122,7 +124,7 @@ impl Asked {
             Asked::Weight => "weight (attribute=w)",
             Asked::Attribute => "attribute (key=value; key= removes it)",
             Asked::FieldValue => "value",
-            Asked::Window => "window (from to, in frames)",
+            Asked::Window | Asked::QueryWindow => "window (from to, in frames)",
         }
     }
 }
@@ -428,8 +430,9 @@ impl<'s> App<'s> {
                 self.say(said, false);
                 self.accepted.push(Accepted { text, made, notes });
                 self.shown = None;
-                // A picked target was for that statement; the next goes into its result.
+                // A picked target and window were for that statement; the next goes into its result.
                 self.query.target = None;
+                self.query.when = None;
                 self.unsaved = if saves { false } else { self.unsaved || !keeps };
                 self.refresh();
                 true
@@ -559,11 +562,17 @@ impl<'s> App<'s> {
             },
             "accept" | "edit_field" => match self.pending.take() {
                 Some(p) => {
-                    self.accept_all(p.statements);
+                    if self.accept_all(p.statements) {
+                        self.accepted_from_view();
+                    }
                 }
                 None => self.say("nothing pending to accept", false),
             },
             "target" => self.pick_target(),
+            "query_window" => {
+                let text = self.query.when.map(|(a, b)| format!("{a} {b}")).unwrap_or_default();
+                self.mode = Mode::Prompt { text, then: Asked::QueryWindow };
+            }
             "type_window" => {
                 let (a, b) = self.timeline.window;
                 self.mode = Mode::Prompt { text: format!("{a} {b}"), then: Asked::Window };
@@ -805,6 +814,25 @@ impl<'s> App<'s> {
         self.update_pending();
     }
 
+    /// An editing view's change, accepted, is done: the view starts again from what it made (else its
+    /// pending statement would be the same change made twice).
+    fn accepted_from_view(&mut self) {
+        match self.tab {
+            Tab::Metadata => self.metadata.fields.reset(),
+            Tab::Adjust => self.adjust.fields.reset(),
+            Tab::Timeline => {
+                let _ = self.timeline.command("back");
+            }
+            Tab::Retarget => self.retarget.target = None,
+            Tab::Mapping => {
+                self.mapping.command("back");
+                self.mapping.motion = None;
+            }
+            _ => {}
+        }
+        self.update_pending();
+    }
+
     /// The fields of the editing view in focus (Model Metadata or Motion Adjustment).
     fn edited_fields(&self) -> &super::views::fields::Fields {
         if self.tab == Tab::Metadata { &self.metadata.fields } else { &self.adjust.fields }
@@ -944,6 +972,12 @@ impl<'s> App<'s> {
             Asked::Import => return self.import(text),
             Asked::Weight => return self.weight(text),
             Asked::Attribute => return self.set_attribute(text),
+            Asked::QueryWindow => {
+                if let Err(e) = self.query.set_window(text) {
+                    self.say(e, true);
+                }
+                return;
+            }
             Asked::Window => {
                 if let Err(e) = self.timeline.set_window(text) {
                     self.say(e, true);
@@ -967,7 +1001,9 @@ impl<'s> App<'s> {
                 if let Some(slot) = sts.last_mut().and_then(Statement::save_as_mut) {
                     *slot = Some(name(text));
                 }
-                self.accept_all(sts);
+                if self.accept_all(sts) {
+                    self.accepted_from_view();
+                }
                 return;
             }
             _ if text.is_empty() => return self.say(format!("{}: give a name", asked.label()), true),
@@ -1099,14 +1135,18 @@ impl<'s> App<'s> {
         }
     }
 
-    /// Scene `name`: a result of the session, else a stored scene.
+    /// Scene `name`: a result of the session, else a stored scene, else a stored model (with its
+    /// motions), as statements read a first name.
     fn scene_named(&self, name: &str) -> Option<Scene> {
         match self.session.get(name) {
             Some(Value::Graph(g)) => Some(g.clone()),
             _ => {
                 let store = self.store.borrow();
-                let found = store.find(Some(animdb::db::Kind::Scene), name).ok().flatten();
-                found.and_then(|o| animdb::db::export::assemble(&*store, o.id).ok())
+                if let Some(o) = store.find(Some(animdb::db::Kind::Scene), name).ok().flatten() {
+                    return animdb::db::export::assemble(&*store, o.id).ok();
+                }
+                let model = store.find(Some(animdb::db::Kind::Model), name).ok().flatten()?;
+                animdb::db::export::model_with_motions(&*store, model.id).ok()
             }
         }
     }
@@ -1211,7 +1251,7 @@ impl<'s> App<'s> {
                 self.shown = Some((name.to_string(), s));
                 self.refresh();
             }
-            None => self.say(format!("no scene named {name} in the session or the database"), true),
+            None => self.say(format!("no scene or model named {name} in the session or the database"), true),
         }
     }
 

@@ -38,6 +38,7 @@ const fn view(tab: Tab, name: &'static str, keys: &'static [&'static str], help:
 pub const COMMANDS: &[Command] = &[
     view(Tab::Query, "edit_field", &["Enter"], "edit the field / use the result (INSERT, GET)"),
     view(Tab::Query, "target", &["t"], "choose where the result goes: scene, parent or model"),
+    view(Tab::Query, "query_window", &["T"], "when the result shows or plays (frames; empty: always)"),
     view(Tab::Query, "kind", &["m"], "query models, motions or scenes"),
     view(Tab::Query, "weight", &["w"], "set how much an attribute weighs in the ranking (attribute=weight)"),
     view(Tab::Query, "clear_field", &["x"], "clear the field"),

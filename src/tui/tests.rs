@@ -868,3 +868,29 @@ fn all_of_table3_by_keys_makes_table3s_scene() {
     typed.run_text(&lines.join("; "));
     same_poses(app.current().unwrap().1, typed.current().unwrap().1);
 }
+
+#[test]
+fn section2_by_keys_makes_section2s_scenes() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/section2.ops");
+    let Ok(text) = std::fs::read_to_string(path) else { return };
+    let script = include_str!("../../tests/keys/section2.keys");
+    assert_eq!(keyscript::meant(script), 5);
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    type_script(&mut app, script);
+    let made: Vec<&str> = app.accepted.iter().map(|a| a.text.as_str()).collect();
+    assert_eq!(made.len(), 5, "{made:#?}\n{:?}", app.message);
+    let mut typed = App::new(&db, None);
+    typed.run_text(&text);
+    assert_eq!(typed.accepted.len(), 5, "{:?}", typed.message);
+    let lines: Vec<&str> = typed.accepted.iter().map(|a| a.text.as_str()).collect();
+    assert_eq!(&made[..3], &lines[..3]);
+    for name in ["Andy_in_room", "Nancy"] {
+        let scene = |a: &App| match a.session.get(name) {
+            Some(animdb::ops::session::Value::Graph(g)) => g.clone(),
+            _ => panic!("no {name}"),
+        };
+        same_poses(&scene(&app), &scene(&typed));
+    }
+}

@@ -33,6 +33,8 @@ pub struct QueryView {
     pub error: Option<String>,
     /// Where a result goes, when picked: else the current scene, under ROOT.
     pub target: Option<Target>,
+    /// When what is used shows (INSERT) or plays (USE), in frames: else always.
+    pub when: Option<(i64, i64)>,
 }
 
 /// Where a result goes: a scene, and the parent a model or scene goes under or the model a motion is
@@ -53,6 +55,7 @@ impl Default for QueryView {
             hits: Vec::new(),
             error: None,
             target: None,
+            when: None,
         }
     }
 }
@@ -141,7 +144,13 @@ impl QueryView {
                 match on {
                     Some(model) => vec![
                         get,
-                        Statement::Use { motion: one(&o.name), to: model, map: Vec::new(), when: None, save_as: None },
+                        Statement::Use {
+                            motion: one(&o.name),
+                            to: model,
+                            map: Vec::new(),
+                            when: self.window(),
+                            save_as: None,
+                        },
                     ],
                     None => vec![get],
                 }
@@ -153,10 +162,31 @@ impl QueryView {
                     object: one(&o.name),
                     scene: one(scene),
                     parent: Some(one(&parent)),
-                    when: None,
+                    when: self.window(),
                     save_as: None,
                 }]
             }
+        }
+    }
+
+    fn window(&self) -> Option<animdb::ops::ast::Window> {
+        use animdb::ops::ast::{Time, Window};
+        self.when.map(|(a, b)| Window { start: Time::Frames(a as f64), end: Time::Frames(b as f64) })
+    }
+
+    /// Sets the window from text (`6 12`), or clears it (empty).
+    pub fn set_window(&mut self, text: &str) -> Result<(), String> {
+        if text.trim().is_empty() {
+            self.when = None;
+            return Ok(());
+        }
+        let n: Result<Vec<i64>, _> = text.split([' ', ',']).filter(|s| !s.is_empty()).map(str::parse).collect();
+        match n.as_deref() {
+            Ok([a, b]) if 0 <= *a && a < b => {
+                self.when = Some((*a, *b));
+                Ok(())
+            }
+            _ => Err(format!("a window is two frame numbers, the first smaller (6 12), not {text:?}")),
         }
     }
 
