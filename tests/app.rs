@@ -23,10 +23,15 @@ impl Tmux {
 
     /// The screen once it shows `what` (or what it shows after 10 s).
     fn wait_for(&self, what: &str) -> String {
+        self.wait_within(what, 10)
+    }
+
+    /// The same, waiting up to `secs` seconds (a long script's keys, worked through one by one).
+    fn wait_within(&self, what: &str, secs: u64) -> String {
         let start = Instant::now();
         loop {
             let s = self.screen();
-            if s.contains(what) || start.elapsed() > Duration::from_secs(10) {
+            if s.contains(what) || start.elapsed() > Duration::from_secs(secs) {
                 return s;
             }
             std::thread::sleep(Duration::from_millis(100));
@@ -187,12 +192,11 @@ fn in_a_sixel_terminal_the_preview_shows_plays_and_leaves_nothing_behind() {
     assert!(preview_background(&resized, (0, 200, 600, 520)) > 100 * 100, "the picture drawn where it moved");
 }
 
-/// The first `n` statements of Table 3, as the paper prints them.
+/// The first `n` statements of Table 3, in their canonical text (line 13 holds two).
 fn table3(n: usize) -> Option<Vec<String>> {
     let script = shared_script("table3.ops")?;
-    let lines =
-        script.lines().filter(|l| !l.trim().is_empty() && !l.starts_with("--")).take(n).map(str::to_string).collect();
-    Some(lines)
+    let stmts = animdb::ops::parse_script(&script).expect("Table 3 parses");
+    Some(stmts.into_iter().take(n).map(|s| s.statement.to_string()).collect())
 }
 
 #[test]
@@ -425,4 +429,117 @@ fn a_file_given_to_tui_is_opened_without_storing_it() {
     }
     let o = animdb(&["--db", db.to_str().unwrap(), "ls"]);
     assert!(!stdout(&o).contains("Crate"), "nothing stored:\n{}", stdout(&o));
+}
+
+impl Tmux {
+    /// Types a keystroke script (tests/keys): text as it stands, the named keys by tmux's names.
+    fn type_script(&self, script: &str) {
+        use common::keys::{Key, parse};
+        let mut text = String::new();
+        let flush = |text: &mut String| {
+            if !text.is_empty() {
+                assert!(self.run(&["send-keys", "-l", text.as_str()]).status.success());
+                text.clear();
+                std::thread::sleep(Duration::from_millis(40));
+            }
+        };
+        for k in parse(script) {
+            let name = match k {
+                Key::Char(c) => {
+                    text.push(c);
+                    continue;
+                }
+                Key::Enter => "Enter",
+                Key::Esc => "Escape",
+                Key::Tab => "Tab",
+                Key::Backspace => "BSpace",
+            };
+            flush(&mut text);
+            assert!(self.run(&["send-keys", name]).status.success());
+            // A statement accepted may take the engine a moment (a retarget): the keys wait in the
+            // terminal meanwhile, as a user's would.
+            std::thread::sleep(Duration::from_millis(if name == "Enter" { 120 } else { 20 }));
+        }
+        flush(&mut text);
+    }
+}
+
+/// The world positions `animdb pose` reports for a file at time `t`, by DEF name.
+fn poses_of(file: &std::path::Path, t: f64) -> Vec<(String, Vec<f64>)> {
+    let o = animdb(&["pose", file.to_str().unwrap(), "--time", &t.to_string(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut out: Vec<(String, Vec<f64>)> = v
+        .as_object()
+        .unwrap()
+        .values()
+        .filter_map(|x| x.as_array())
+        .flatten()
+        .filter_map(|n| {
+            let name = n.get("def").and_then(|d| d.as_str()).or_else(|| n.get("name")?.as_str())?.to_string();
+            let p = n.get("position")?.as_array()?.iter().filter_map(|x| x.as_f64()).collect();
+            Some((name, p))
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+#[test]
+fn all_of_table3_by_keystrokes_in_a_terminal_makes_what_animdb_run_makes() {
+    let (Some(_), Some(lines)) = (oracle("tmux"), table3(22)) else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let t = Tmux { socket: d.join("tmux.sock") };
+    let cmd = format!("{} --db {}", env!("CARGO_BIN_EXE_animdb"), d.join("lib.db").display());
+    assert!(t.run(&["new-session", "-d", "-x", "200", "-y", "60", &cmd]).status.success());
+    t.wait_for("1 Query");
+    let script =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/keys/table3.keys"))
+            .unwrap();
+    t.type_script(&script);
+    let s = t.wait_within(&format!("22 {}", lines[21]), 300);
+    assert!(s.contains(&format!("22 {}", lines[21])), "the 22nd statement in the pane:\n{s}");
+    // The session's statements, as the pane numbers them, and the scene as the VRML view saves it.
+    let (ops, wrl) = (d.join("by_keys.ops"), d.join("by_keys.wrl"));
+    t.type_script(&format!("X{}<Enter>8w{}<Enter>", ops.display(), wrl.display()));
+    let s = t.wait_within("23 SAVE", 60);
+    assert!(s.contains("23 SAVE"), "{s}");
+    let made: Vec<String> = std::fs::read_to_string(&ops).unwrap().lines().map(str::to_string).collect();
+    assert_eq!(made.len(), 22);
+    for (k, (m, l)) in made.iter().zip(&lines).enumerate() {
+        // The three the views write their own way (see the in-process test): equivalent, checked below.
+        if ![2, 10, 11].contains(&k) {
+            assert_eq!(m, l, "statement {}", k + 1);
+        }
+    }
+    // What `animdb run table3.ops` writes, played: the same poses at ten times.
+    let reference = d.join("ref.wrl");
+    let table3_ops = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/table3.ops");
+    let db2 = d.join("lib2.db");
+    let o = animdb(&[
+        "--db",
+        db2.to_str().unwrap(),
+        "run",
+        table3_ops.to_str().unwrap(),
+        "-o",
+        reference.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for k in 0..10 {
+        let time = k as f64 * 0.3;
+        let (a, b) = (poses_of(&wrl, time), poses_of(&reference, time));
+        assert_eq!(a.len(), b.len(), "at {time} s");
+        for ((na, pa), (nb, pb)) in a.iter().zip(&b) {
+            assert_eq!(na, nb);
+            let dist = pa.iter().zip(pb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(dist < 1e-6, "{na} at {time} s: {pa:?} against {pb:?}");
+        }
+    }
+    // And the script the keys made replays to the same scene.
+    let replayed = d.join("replayed.wrl");
+    let db3 = d.join("lib3.db");
+    let o = animdb(&["--db", db3.to_str().unwrap(), "run", ops.to_str().unwrap(), "-o", replayed.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(poses_of(&replayed, 1.5), poses_of(&wrl, 1.5));
 }

@@ -105,6 +105,8 @@ pub enum Asked {
     Window,
     /// The window of what the Query view uses.
     QueryWindow,
+    /// A file for the session's statements.
+    Script,
 }
 
 impl Asked {
@@ -125,6 +127,7 @@ impl Asked {
             Asked::Attribute => "attribute (key=value; key= removes it)",
             Asked::FieldValue => "value",
             Asked::Window | Asked::QueryWindow => "window (from to, in frames)",
+            Asked::Script => "write the statements to (.ops)",
         }
     }
 }
@@ -693,6 +696,7 @@ impl<'s> App<'s> {
                 }
             }
             "save_file" => self.ask(Asked::SaveFile),
+            "write_script" => self.ask(Asked::Script),
             "extract" => self.ask(Asked::Extract),
             "get" => self.ask(Asked::Get),
             "new_scene" => self.ask(Asked::NewScene),
@@ -939,7 +943,7 @@ impl<'s> App<'s> {
             KeyCode::Backspace => {
                 text.pop();
             }
-            KeyCode::Tab if matches!(then, Asked::Import | Asked::SaveFile) => {
+            KeyCode::Tab if matches!(then, Asked::Import | Asked::SaveFile | Asked::Script) => {
                 text = super::views::complete_path(&text)
             }
             KeyCode::Tab if matches!(then, Asked::Choose | Asked::Open) => {
@@ -972,6 +976,15 @@ impl<'s> App<'s> {
             Asked::Import => return self.import(text),
             Asked::Weight => return self.weight(text),
             Asked::Attribute => return self.set_attribute(text),
+            Asked::Script if !text.is_empty() => {
+                // What `animdb run` replays: the statements accepted, one a line, as the pane shows them.
+                let script: String = self.accepted.iter().map(|a| format!("{}\n", a.text)).collect();
+                match std::fs::write(text, script) {
+                    Ok(()) => self.say(format!("wrote {} statements to {text}", self.accepted.len()), false),
+                    Err(e) => self.say(format!("cannot write {text}: {e}"), true),
+                }
+                return;
+            }
             Asked::QueryWindow => {
                 if let Err(e) = self.query.set_window(text) {
                     self.say(e, true);
@@ -1011,7 +1024,7 @@ impl<'s> App<'s> {
             Asked::Extract => self.graph.extract(text),
             Asked::Get => self.graph.get(text),
             Asked::NewScene => Some(Statement::NewScene { name: name(text) }),
-            Asked::SaveAs => None,
+            Asked::SaveAs | Asked::Script => None,
             Asked::Open => Some(Statement::Open { scene: name(text) }),
         };
         match st {

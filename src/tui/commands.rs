@@ -118,6 +118,7 @@ pub const COMMANDS: &[Command] = &[
     global("view_9", &["9"], "Database", false),
     global("save_as", &["a"], "SAVE AS: give the pending statement a result name", true),
     global("command_line", &[":"], "type statements of the language", true),
+    global("write_script", &["X"], "write the session's statements to a script animdb run replays", false),
     global("undo", &["u"], "undo the last statement", true),
     global("redo", &["C-r"], "redo", false),
     global("play", &["Space"], "play / pause the preview", true),
