@@ -87,6 +87,25 @@ fn frames(c: &mut Criterion) {
         })
     });
 
+    // The Retarget view with the dog's kick pending: a nudge of the offset is a new RETARGET,
+    // previewed (solved and measured) before the frame is drawn.
+    let mut rt = tui::app::App::new(&store, None);
+    rt.run_text(&text);
+    for k in "6oMaggie_kickingDog_rollingBall.dog.kicking_wagging\ntgreen_ball\nsl".chars() {
+        let code = if k == '\n' { KeyCode::Enter } else { KeyCode::Char(k) };
+        rt.key(KeyEvent::new(code, KeyModifiers::NONE));
+    }
+    assert!(rt.pending.as_ref().is_some_and(|p| p.outcome.is_ok()), "a retarget previews: {:?}", rt.pending);
+    let mut up = true;
+    c.bench_function("tui/retarget_key_to_frame_160x48", |b| {
+        b.iter(|| {
+            let code = if up { KeyCode::Char('l') } else { KeyCode::Char('h') };
+            up = !up;
+            rt.key(KeyEvent::new(code, KeyModifiers::NONE));
+            black_box(draw(&mut t, &mut rt))
+        })
+    });
+
     // Playback: each frame the clock moves on by 1/24 s and the preview is drawn anew.
     app.playing = true;
     c.bench_function("tui/played_frame_160x48", |b| {

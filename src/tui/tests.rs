@@ -894,3 +894,76 @@ fn section2_by_keys_makes_section2s_scenes() {
         same_poses(&scene(&app), &scene(&typed));
     }
 }
+
+/// The preview pane's part of a 160 × 48 screen.
+fn preview_of(app: &mut App) -> String {
+    let s = screen(app, 160, 48);
+    s.lines().take(38).map(|l| l.chars().skip(88).collect::<String>()).collect::<Vec<_>>().join("\n")
+}
+
+#[test]
+fn every_editing_view_previews_a_change_before_enter_and_esc_puts_it_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    // Each: the keys that open the view on something, and a change to it.
+    let cases: [(&str, &str, &str, &str); 5] = [
+        ("Model Metadata", "Dog_kicking", "2/dog\n\n", "jsll"),
+        ("Motion Adjustment", "Dog_kicking", "2/kicking\n\n", "jsll"),
+        ("Timeline", "Dog_kicking", "5/kicking\n", "slllP"),
+        ("Retarget", "Dog_kicking", "2/kicking\n6tnothing\n", "jsllll"),
+        // Her sitting mirrored: her left leg does what her right did.
+        ("Motion Mapping", "Maggie_on_sofa", "2/sitting\ngsit\n7osit\ntMaggie_on_sofa.Maggie\n", "M"),
+    ];
+    for (view, scene, open, change) in cases {
+        let mut app = App::new(&db, None);
+        app.run_text(&format!("OPEN {scene}"));
+        app.time = 0.5;
+        keys(&mut app, open);
+        app.message = None;
+        let before = preview_of(&mut app);
+        let pending_before = app.pending.as_ref().map(|p| p.text());
+        keys(&mut app, change);
+        let p = app.pending.clone().unwrap_or_else(|| panic!("{view}: nothing pending"));
+        assert!(p.outcome.is_ok(), "{view}: {p:?}");
+        assert_ne!(Some(p.text()), pending_before, "{view}: the change is a statement");
+        assert_ne!(preview_of(&mut app), before, "{view}: the preview shows the change before Enter");
+        keys(&mut app, "\u{1b}");
+        app.message = None;
+        assert_eq!(preview_of(&mut app), before, "{view}: Esc puts it back exactly");
+        assert_eq!(app.pending.as_ref().map(|p| p.text()), pending_before, "{view}");
+    }
+}
+
+#[test]
+fn each_editing_view_with_a_failing_statement() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    // What each view is asked that cannot be: the error is shown where the statement is pending.
+    let cases: [(&str, &str); 4] = [
+        // A dog's kick on the bed, which has no joints to move.
+        ("timeline", "2/kicking\ngkick\n5okick\n/sofa\nU"),
+        // A ball's fall retargeted: the ball has no limb to reach with.
+        ("retarget", "2cTennis\n/falling\n6tcourt\nl"),
+        // A kick mapped onto a model without a skeleton.
+        ("mapping", "2/kicking\ngkick\n7okick\ntMaggie_on_sofa.sofa\n"),
+        // A motion cropped to nothing: the value is refused, the field kept.
+        ("adjust", "2/kicking\n\n=\u{8}\u{8}\u{8}0\n"),
+    ];
+    for (view, keys_) in cases {
+        let mut app = App::new(&db, None);
+        app.run_text("OPEN Maggie_on_sofa; INSERT Dog_kicking TO Maggie_on_sofa PARENT ROOT");
+        for c in keys_.chars() {
+            let code = match c {
+                '\n' => KeyCode::Enter,
+                '\u{8}' => KeyCode::Backspace,
+                c => KeyCode::Char(c),
+            };
+            app.key(KeyEvent::new(code, KeyModifiers::NONE));
+        }
+        let failing =
+            app.pending.as_ref().is_some_and(|p| p.outcome.is_err()) || app.message.as_ref().is_some_and(|(_, e)| *e);
+        let s = screen(&mut app, 160, 48);
+        assert!(failing || s.contains("error"), "{view}: nothing failed:\n{s}");
+        insta::assert_snapshot!(format!("failing_{view}_160x48"), s);
+    }
+}
