@@ -87,21 +87,49 @@ fn frames(c: &mut Criterion) {
         })
     });
 
-    // The Retarget view with the dog's kick pending: a nudge of the offset is a new RETARGET,
-    // previewed (solved and measured) before the frame is drawn.
+    // The Retarget view with the dog's kick pending: a nudge of the offset is a new RETARGET. The key
+    // is answered with a frame at once; the worker thread solves and measures it, and the frame that
+    // shows the result follows.
     let mut rt = tui::app::App::new(&store, None);
     rt.run_text(&text);
+    rt.worker = Some(tui::worker::Worker::start(store.borrow().path().to_path_buf()));
+    let settle = |app: &mut tui::app::App| {
+        while app.pending.as_ref().is_some_and(|p| p.previewing) {
+            app.step();
+            std::thread::sleep(std::time::Duration::from_micros(200));
+        }
+    };
     for k in "6oMaggie_kickingDog_rollingBall.dog.kicking_wagging\ntgreen_ball\nsl".chars() {
         let code = if k == '\n' { KeyCode::Enter } else { KeyCode::Char(k) };
         rt.key(KeyEvent::new(code, KeyModifiers::NONE));
+        settle(&mut rt);
     }
     assert!(rt.pending.as_ref().is_some_and(|p| p.outcome.is_ok()), "a retarget previews: {:?}", rt.pending);
     let mut up = true;
+    let mut nudge = move |app: &mut tui::app::App| {
+        let code = if up { KeyCode::Char('l') } else { KeyCode::Char('h') };
+        up = !up;
+        app.key(KeyEvent::new(code, KeyModifiers::NONE));
+    };
+    // Timed: the key and its frame; not timed: the wait for the worker before the next key.
     c.bench_function("tui/retarget_key_to_frame_160x48", |b| {
+        b.iter_custom(|iters| {
+            let mut timed = std::time::Duration::ZERO;
+            for _ in 0..iters {
+                let start = std::time::Instant::now();
+                nudge(&mut rt);
+                black_box(draw(&mut t, &mut rt));
+                timed += start.elapsed();
+                settle(&mut rt);
+            }
+            timed
+        })
+    });
+    // The same nudge to the frame that shows the retarget's result (the worker's solve included).
+    c.bench_function("tui/retarget_key_to_result_160x48", |b| {
         b.iter(|| {
-            let code = if up { KeyCode::Char('l') } else { KeyCode::Char('h') };
-            up = !up;
-            rt.key(KeyEvent::new(code, KeyModifiers::NONE));
+            nudge(&mut rt);
+            settle(&mut rt);
             black_box(draw(&mut t, &mut rt))
         })
     });

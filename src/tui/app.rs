@@ -167,6 +167,8 @@ pub struct Pending {
     pub outcome: Result<String, String>,
     /// What the session would say of the result (a RETARGET's reach, measured on it).
     pub notes: Vec<String>,
+    /// The preview is being worked out off the key loop; `outcome` is not known yet.
+    pub previewing: bool,
 }
 
 impl Pending {
@@ -241,6 +243,8 @@ pub struct App<'s> {
     /// How the preview is drawn on this terminal.
     pub graphics: super::graphics::Graphics,
     pub keymap: super::keymap::Keymap,
+    /// Where previews are worked out off the key loop (the application has one; tests preview in line).
+    pub worker: Option<super::worker::Worker>,
 }
 
 impl<'s> App<'s> {
@@ -284,6 +288,7 @@ impl<'s> App<'s> {
             dirty: true,
             graphics: super::graphics::Graphics::Braille,
             keymap: Default::default(),
+            worker: None,
             imports: None,
         };
         app.refresh();
@@ -355,25 +360,27 @@ impl<'s> App<'s> {
             }
             _ => Vec::new(),
         };
-        self.pending_scene = None;
-        self.pending = (!statements.is_empty()).then(|| {
-            let mut notes = Vec::new();
-            let outcome = match self.session.preview_all(&statements) {
-                Ok((after, made)) => {
-                    notes = after.notes.clone();
-                    let made = made.last().cloned().unwrap_or_default();
-                    // The scene the statements change, as it would be: what the preview draws.
-                    let scene = after.current.clone().filter(|_| !matches!(statements[0], Statement::Query(_)));
-                    if let Some((name, Value::Graph(g))) = scene.as_ref().and_then(|n| Some((n, after.get(n)?))) {
-                        self.pending_scene = Some((name.clone(), g.clone()));
-                    }
-                    Ok(made)
-                }
-                Err((k, e)) if statements.len() > 1 => Err(format!("{}: {e}", statements[k])),
-                Err((_, e)) => Err(e.to_string()),
-            };
-            Pending { statements, outcome, notes }
-        });
+        if statements.is_empty() {
+            self.pending = None;
+            self.pending_scene = None;
+            return;
+        }
+        // A query reads the database's index, which only this connection keeps up to date: it is
+        // previewed here. The rest go to the worker where there is one, and the frame is drawn meanwhile.
+        if let Some(w) = self.worker.as_mut().filter(|_| !matches!(statements[0], Statement::Query(_))) {
+            w.ask(&self.journal.done, &statements);
+            let outcome = Ok(String::new());
+            self.pending = Some(Pending { statements, outcome, notes: Vec::new(), previewing: true });
+            return;
+        }
+        let o = super::worker::preview(&self.session, &statements);
+        self.show_preview_of(statements, o);
+    }
+
+    /// The pending statements with what they would do; the preview draws the scene they make.
+    fn show_preview_of(&mut self, statements: Vec<Statement>, o: super::worker::Outcome) {
+        self.pending_scene = o.scene;
+        self.pending = Some(Pending { statements, outcome: o.made, notes: o.notes, previewing: false });
     }
 
     fn say(&mut self, text: impl Into<String>, error: bool) {
@@ -1048,13 +1055,26 @@ impl<'s> App<'s> {
         self.say(format!("importing {total} file{}", if total == 1 { "" } else { "s" }), false);
     }
 
-    /// Whether work is waiting for the next turn of the loop.
-    pub fn busy(&self) -> bool {
-        self.imports.is_some()
+    /// How long the loop may wait for a key before the next piece of work: none for an import's next
+    /// file, a little while a preview is being worked out (its answer is looked for then).
+    pub fn wait_for_work(&self) -> Option<std::time::Duration> {
+        if self.imports.is_some() {
+            Some(std::time::Duration::ZERO)
+        } else if self.worker.as_ref().is_some_and(|w| w.waiting.is_some()) {
+            Some(std::time::Duration::from_millis(4))
+        } else {
+            None
+        }
     }
 
-    /// One turn of the work waiting: the next file of an import.
+    /// One turn of the work waiting: a preview's answer taken in, the next file of an import.
     pub fn step(&mut self) {
+        if let Some(a) = self.worker.as_mut().and_then(|w| w.answer())
+            && let Some(p) = self.pending.take_if(|p| p.previewing)
+        {
+            self.show_preview_of(p.statements, a.outcome);
+            self.dirty = true;
+        }
         let Some(im) = self.imports.as_mut() else { return };
         let Some(file) = im.queue.pop_front() else {
             return self.finish_imports();

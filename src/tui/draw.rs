@@ -531,6 +531,7 @@ fn command_pane(f: &mut Frame, app: &App, area: Rect) {
     }
     if let Some(p) = &app.pending {
         let (tail, style) = match &p.outcome {
+            _ if p.previewing => ("   (previewing…)".to_string(), Style::default().fg(DIM)),
             Ok(made) => {
                 (format!("   (Enter: accept → {})", made.lines().next().unwrap_or("")), Style::default().fg(DIM))
             }

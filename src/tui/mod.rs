@@ -12,6 +12,7 @@ pub mod keymap;
 mod picker;
 pub mod preview;
 mod views;
+pub mod worker;
 
 use std::cell::RefCell;
 use std::path::PathBuf;
@@ -34,6 +35,7 @@ pub fn run(
     let store = RefCell::new(store);
     let mut app = app::App::new(&store, history);
     app.keymap = keymap;
+    app.worker = Some(worker::Worker::start(store.borrow().path().to_path_buf()));
     if let Some(s) = scene {
         // A file is read into the session; anything else names a stored scene.
         let st = if std::path::Path::new(&s).is_file() {
@@ -66,9 +68,9 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
             app.dirty = false;
         }
         // Idle, the loop sleeps until a key; playing, it wakes for the next frame.
-        // Busy (an import), it only looks for a key before the next piece of work.
-        let wait = if app.busy() {
-            Duration::ZERO
+        // Busy (an import, a preview), it looks for a key before the next piece of work.
+        let wait = if let Some(w) = app.wait_for_work() {
+            w
         } else if app.playing {
             frame.saturating_sub(last.elapsed())
         } else {

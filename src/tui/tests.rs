@@ -178,7 +178,7 @@ fn the_database_view_imports_and_removes_after_asking() {
 /// Runs the work waiting (an import) to its end, as the loop does between keys.
 fn finish(app: &mut App) {
     for _ in 0..10_000 {
-        if !app.busy() {
+        if !app.wait_for_work().is_some() {
             return;
         }
         app.step();
@@ -199,7 +199,7 @@ fn a_folder_imports_a_file_a_turn_and_esc_stops_it() {
     }
     std::fs::write(lib.join("broken.wrl"), "#VRML V2.0 utf8\nTransform { children [ \n").unwrap();
     keys(&mut app, &format!("9i{}\n", lib.display()));
-    assert!(app.busy());
+    assert!(app.wait_for_work().is_some());
     app.step();
     app.step();
     let (m, _) = app.message.clone().unwrap();
@@ -207,7 +207,7 @@ fn a_folder_imports_a_file_a_turn_and_esc_stops_it() {
     // A key between two files is answered: the view moves while the import goes on.
     let before = app.db.cursor;
     keys(&mut app, "j");
-    assert!(app.busy());
+    assert!(app.wait_for_work().is_some());
     assert_eq!(app.db.cursor, before + 1);
     finish(&mut app);
     let (m, err) = app.message.clone().unwrap();
@@ -227,7 +227,7 @@ fn a_folder_imports_a_file_a_turn_and_esc_stops_it() {
     keys(&mut app, &format!("i{}\n", again.display()));
     app.step();
     keys(&mut app, "\u{1b}");
-    assert!(!app.busy());
+    assert!(!app.wait_for_work().is_some());
     let (m, _) = app.message.clone().unwrap();
     assert!(m.starts_with("imported 1 of 1 file") && m.contains("stopped, 3 not imported"), "{m}");
     assert_eq!(app.db.objects.iter().filter(|o| o.name.starts_with("Box")).count(), 1);
