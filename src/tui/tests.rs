@@ -178,7 +178,7 @@ fn the_database_view_imports_and_removes_after_asking() {
 /// Runs the work waiting (an import) to its end, as the loop does between keys.
 fn finish(app: &mut App) {
     for _ in 0..10_000 {
-        if !app.wait_for_work().is_some() {
+        if app.wait_for_work().is_none() {
             return;
         }
         app.step();
@@ -227,7 +227,7 @@ fn a_folder_imports_a_file_a_turn_and_esc_stops_it() {
     keys(&mut app, &format!("i{}\n", again.display()));
     app.step();
     keys(&mut app, "\u{1b}");
-    assert!(!app.wait_for_work().is_some());
+    assert!(app.wait_for_work().is_none());
     let (m, _) = app.message.clone().unwrap();
     assert!(m.starts_with("imported 1 of 1 file") && m.contains("stopped, 3 not imported"), "{m}");
     assert_eq!(app.db.objects.iter().filter(|o| o.name.starts_with("Box")).count(), 1);
