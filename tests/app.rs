@@ -485,46 +485,43 @@ fn poses_of(file: &std::path::Path, t: f64) -> Vec<(String, Vec<f64>)> {
     out
 }
 
-#[test]
-fn all_of_table3_by_keystrokes_in_a_terminal_makes_what_animdb_run_makes() {
-    let (Some(_), Some(lines)) = (oracle("tmux"), table3(22)) else { return };
+/// Types `keys` (tests/keys) into the real binary in tmux, writes the session's statements and the
+/// current scene, and checks them against `animdb run` of the paper's `script`: the same statements but
+/// for `own_way` (those a view writes its own way), and the same poses within 1e-6 m at ten times.
+fn by_keys_in_a_terminal(keys: &str, script: &str, own_way: &[usize]) {
+    let Some(_) = oracle("tmux") else { return };
+    let Some(text) = shared_script(script) else { return };
+    let lines: Vec<String> = animdb::ops::parse_script(&text).unwrap().into_iter().map(|s| s.statement.to_string()).collect();
+    let n = lines.len();
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let t = Tmux { socket: d.join("tmux.sock") };
     let cmd = format!("{} --db {}", env!("CARGO_BIN_EXE_animdb"), d.join("lib.db").display());
     assert!(t.run(&["new-session", "-d", "-x", "200", "-y", "60", &cmd]).status.success());
     t.wait_for("1 Query");
-    let script =
-        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/keys/table3.keys"))
-            .unwrap();
-    t.type_script(&script);
-    let s = t.wait_within(&format!("22 {}", lines[21]), 300);
-    assert!(s.contains(&format!("22 {}", lines[21])), "the 22nd statement in the pane:\n{s}");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    t.type_script(&std::fs::read_to_string(root.join("tests/keys").join(keys)).unwrap());
+    let last = format!("{n:>3} ");
+    let s = t.wait_within(&format!("{last}{}", lines[n - 1].split(' ').next().unwrap()), 300);
+    assert!(s.contains(&last), "the last statement in the pane:\n{s}");
     // The session's statements, as the pane numbers them, and the scene as the VRML view saves it.
     let (ops, wrl) = (d.join("by_keys.ops"), d.join("by_keys.wrl"));
     t.type_script(&format!("X{}<Enter>8w{}<Enter>", ops.display(), wrl.display()));
-    let s = t.wait_within("23 SAVE", 60);
-    assert!(s.contains("23 SAVE"), "{s}");
+    let saved = format!("{:>3} SAVE", n + 1);
+    let s = t.wait_within(&saved, 60);
+    assert!(s.contains(&saved), "{s}");
     let made: Vec<String> = std::fs::read_to_string(&ops).unwrap().lines().map(str::to_string).collect();
-    assert_eq!(made.len(), 22);
+    assert_eq!(made.len(), n, "{made:#?}");
     for (k, (m, l)) in made.iter().zip(&lines).enumerate() {
-        // The three the views write their own way (see the in-process test): equivalent, checked below.
-        if ![2, 10, 11].contains(&k) {
+        if !own_way.contains(&k) {
             assert_eq!(m, l, "statement {}", k + 1);
         }
     }
-    // What `animdb run table3.ops` writes, played: the same poses at ten times.
+    // What `animdb run` writes of the paper's script, played: the same poses at ten times.
     let reference = d.join("ref.wrl");
-    let table3_ops = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scripts/table3.ops");
     let db2 = d.join("lib2.db");
-    let o = animdb(&[
-        "--db",
-        db2.to_str().unwrap(),
-        "run",
-        table3_ops.to_str().unwrap(),
-        "-o",
-        reference.to_str().unwrap(),
-    ]);
+    let paper = root.join("../shared/scripts").join(script);
+    let o = animdb(&["--db", db2.to_str().unwrap(), "run", paper.to_str().unwrap(), "-o", reference.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     for k in 0..10 {
         let time = k as f64 * 0.3;
@@ -542,4 +539,18 @@ fn all_of_table3_by_keystrokes_in_a_terminal_makes_what_animdb_run_makes() {
     let o = animdb(&["--db", db3.to_str().unwrap(), "run", ops.to_str().unwrap(), "-o", replayed.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(poses_of(&replayed, 1.5), poses_of(&wrl, 1.5));
+}
+
+#[test]
+fn all_of_table3_by_keystrokes_in_a_terminal_makes_what_animdb_run_makes() {
+    // The EDIT without its unchanged POSITION and SIZE, the USE without the MAP that pairs a joint with
+    // itself, the RETARGET naming the motion by the model it moves.
+    by_keys_in_a_terminal("table3.keys", "table3.ops", &[2, 10, 11]);
+}
+
+#[test]
+fn section2_by_keystrokes_in_a_terminal_makes_what_animdb_run_makes() {
+    // The CROP and the JOIN name their motion from its scene (Andy_in_room.Andy.walking1,
+    // Nancy.Nancy.walking) where the paper leaves the scene to the current one.
+    by_keys_in_a_terminal("section2.keys", "section2.ops", &[3, 4]);
 }
