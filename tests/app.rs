@@ -491,7 +491,8 @@ fn poses_of(file: &std::path::Path, t: f64) -> Vec<(String, Vec<f64>)> {
 fn by_keys_in_a_terminal(keys: &str, script: &str, own_way: &[usize]) {
     let Some(_) = oracle("tmux") else { return };
     let Some(text) = shared_script(script) else { return };
-    let lines: Vec<String> = animdb::ops::parse_script(&text).unwrap().into_iter().map(|s| s.statement.to_string()).collect();
+    let lines: Vec<String> =
+        animdb::ops::parse_script(&text).unwrap().into_iter().map(|s| s.statement.to_string()).collect();
     let n = lines.len();
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

@@ -217,6 +217,10 @@ pub struct App<'s> {
     pub mapping: MappingView,
     /// What the pending statements make, when it is a scene: the preview shows it before it is accepted.
     pub pending_scene: Option<(String, Scene)>,
+    /// Retargeting: the end effector's path before (the ghost's ink) and after (the target's), and
+    /// the point it is sent to, drawn over the preview.
+    pub trails: Vec<(Vec<animdb::scene::math::Vec3>, animdb::render::wire::Ink)>,
+    pub marker: Option<animdb::scene::math::Vec3>,
     pub history: Vec<String>,
     history_file: Option<PathBuf>,
     /// Statements accepted since the last SAVE.
@@ -273,6 +277,8 @@ impl<'s> App<'s> {
             retarget: RetargetView::default(),
             mapping: MappingView::default(),
             pending_scene: None,
+            trails: Vec::new(),
+            marker: None,
             history,
             history_file,
             unsaved: false,
@@ -381,6 +387,50 @@ impl<'s> App<'s> {
     fn show_preview_of(&mut self, statements: Vec<Statement>, o: super::worker::Outcome) {
         self.pending_scene = o.scene;
         self.pending = Some(Pending { statements, outcome: o.made, notes: o.notes, previewing: false });
+        (self.trails, self.marker) = self.retarget_overlay().unwrap_or_default();
+    }
+
+    /// In the Retarget view, where the end effector goes over the motion before and after the pending
+    /// RETARGET, and the point asked for (the target's origin where it is at the contact, plus the
+    /// offset, before it is brought onto the target's surface).
+    fn retarget_overlay(
+        &self,
+    ) -> Option<(Vec<(Vec<animdb::scene::math::Vec3>, animdb::render::wire::Ink)>, Option<animdb::scene::math::Vec3>)>
+    {
+        use animdb::render::wire::Ink;
+        if self.tab != Tab::Retarget {
+            return None;
+        }
+        let (_, before) = self.current()?;
+        let name = self.retarget.motion.as_deref()?.rsplit('.').next()?;
+        let m = animdb::scene::motion::motions(before).into_iter().find(|m| m.name == name)?;
+        let effector = match &self.retarget.effector {
+            Some(e) => before.find_def(e),
+            None => animdb::ik::retarget::infer_end_effector(before, &m),
+        }?;
+        let end = animdb::render::playback::span(before, &Default::default()).map(|(_, e)| e).unwrap_or(m.duration);
+        let times = animdb::render::playback::spread(0.0, end.min(60.0), 60);
+        let colors = animdb::theme::Theme::default().preview;
+        let mut trails = vec![(
+            animdb::render::Preview::new(before, &colors).path_of(effector, &times, &Default::default()),
+            Ink::Ghost,
+        )];
+        if let Some((_, after)) = &self.pending_scene
+            && let Some(e) = before.node(effector).def.as_deref().and_then(|d| after.find_def(d))
+        {
+            trails.push((
+                animdb::render::Preview::new(after, &colors).path_of(e, &times, &Default::default()),
+                Ink::Target,
+            ));
+        }
+        let marker = self.retarget.target.as_deref().filter(|t| *t != "nothing").and_then(|t| {
+            let id = before.find_def(t)?;
+            let at = self.retarget.contact.unwrap_or(self.time);
+            let origin = animdb::render::Preview::new(before, &colors).path_of(id, &[at], &Default::default());
+            let f = &self.retarget.fields;
+            Some(origin[0] + animdb::scene::math::Vec3::new(f.value(0), f.value(1), f.value(2)))
+        });
+        Some((trails, marker))
     }
 
     fn say(&mut self, text: impl Into<String>, error: bool) {

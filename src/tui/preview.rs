@@ -68,6 +68,11 @@ pub fn picture(app: &App, w: u32, h: u32) -> Option<Indexed> {
     if app.tab == Tab::SceneGraph && app.pending_scene.is_none() {
         layers.selected = app.graph.selected().and_then(|r| r.id);
     }
+    // Retargeting: the end effector's path before and after, and the point it is sent to.
+    if app.tab == Tab::Retarget {
+        layers.trails = app.trails.clone();
+        layers.targets = app.marker.into_iter().collect();
+    }
     // Retargeting, the motion as it was is drawn under the result in the ghost's ink.
     let original = (app.tab == Tab::Retarget && app.pending_scene.is_some()).then(|| app.current()).flatten();
     if let Some((_, before)) = original {

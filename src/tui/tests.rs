@@ -758,6 +758,16 @@ fn the_retarget_view_makes_table3s_two_retargets_and_shows_what_they_reach() {
     assert_eq!(p.text(), "RETARGET Maggie_pettingDog.Maggie.petting TO dog (0.1, 0.3, 0)");
     assert!(p.outcome.is_ok(), "{p:?}");
     assert!(p.notes.iter().any(|n| n.contains("reaches") || n.contains("short")), "what it reaches: {:?}", p.notes);
+    // The hand's path before and after, and the point on the dog's back it is sent to.
+    assert_eq!(app.trails.len(), 2);
+    assert_ne!(app.trails[0].0, app.trails[1].0, "the path changes");
+    let dog = app.current().unwrap().1.find_def("dog").unwrap();
+    let theme = animdb::theme::Theme::default().preview;
+    let at =
+        animdb::render::Preview::new(app.current().unwrap().1, &theme).path_of(dog, &[app.time], &Default::default())
+            [0];
+    let marker = app.marker.expect("a marker");
+    assert!((marker - at - animdb::scene::math::Vec3::new(0.1, 0.3, 0.0)).norm() < 1e-9);
     let s = screen(&mut app, 160, 48);
     assert!(s.contains("Retarget: Maggie_pettingDog.Maggie.petting") && s.contains("reaches for"), "{s}");
     keys(&mut app, "aMaggie_pettingDog.petting\n");
