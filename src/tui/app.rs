@@ -178,6 +178,9 @@ impl Pending {
     }
 }
 
+/// A path drawn over the preview, in an ink.
+pub type Trail = (Vec<animdb::scene::math::Vec3>, animdb::render::wire::Ink);
+
 /// An import of many files under way.
 pub struct Imports {
     pub queue: std::collections::VecDeque<PathBuf>,
@@ -219,7 +222,7 @@ pub struct App<'s> {
     pub pending_scene: Option<(String, Scene)>,
     /// Retargeting: the end effector's path before (the ghost's ink) and after (the target's), and
     /// the point it is sent to, drawn over the preview.
-    pub trails: Vec<(Vec<animdb::scene::math::Vec3>, animdb::render::wire::Ink)>,
+    pub trails: Vec<Trail>,
     pub marker: Option<animdb::scene::math::Vec3>,
     pub history: Vec<String>,
     history_file: Option<PathBuf>,
@@ -393,10 +396,7 @@ impl<'s> App<'s> {
     /// In the Retarget view, where the end effector goes over the motion before and after the pending
     /// RETARGET, and the point asked for (the target's origin where it is at the contact, plus the
     /// offset, before it is brought onto the target's surface).
-    fn retarget_overlay(
-        &self,
-    ) -> Option<(Vec<(Vec<animdb::scene::math::Vec3>, animdb::render::wire::Ink)>, Option<animdb::scene::math::Vec3>)>
-    {
+    fn retarget_overlay(&self) -> Option<(Vec<Trail>, Option<animdb::scene::math::Vec3>)> {
         use animdb::render::wire::Ink;
         if self.tab != Tab::Retarget {
             return None;
