@@ -692,7 +692,7 @@ impl<'s> App<'s> {
                 self.mode =
                     Mode::Pick(Picker::new("what it reaches for (nothing: the origin)", nodes, Picked::RetargetTarget));
             }
-            "pick_effector" => {
+            "pick_effector" | "pick_keep" => {
                 let joints: Vec<String> = self
                     .current()
                     .map(|(_, s)| {
@@ -706,7 +706,12 @@ impl<'s> App<'s> {
                         j
                     })
                     .unwrap_or_default();
-                self.mode = Mode::Pick(Picker::new("the end effector", joints, Picked::Effector));
+                self.mode = Mode::Pick(if name == "pick_keep" {
+                    let items = std::iter::once("none".to_string()).chain(joints).collect();
+                    Picker::new("the joint KEEP holds (none: no KEEP)", items, Picked::KeepJoint)
+                } else {
+                    Picker::new("the end effector", joints, Picked::Effector)
+                });
             }
             "pick_map_motion" => {
                 let motions = self.session_motions();
@@ -858,7 +863,7 @@ impl<'s> App<'s> {
                     self.metadata.open(&scene, &node);
                 }
                 let now = self.current().map(|(_, s)| s.clone());
-                self.metadata.refresh(now.as_ref());
+                self.metadata.refresh(now.as_ref(), &*self.store.borrow());
             }
             Tab::Adjust => {
                 if let Some(m) = self.graph.selected_motion() {
@@ -1278,7 +1283,7 @@ impl<'s> App<'s> {
             Picked::Node { scene } => {
                 self.metadata.open(&scene, &choice);
                 let now = self.current().map(|(_, s)| s.clone());
-                self.metadata.refresh(now.as_ref());
+                self.metadata.refresh(now.as_ref(), &*self.store.borrow());
             }
             Picked::Motion => self.adjust_motion(&choice),
             Picked::TimelineMotion => self.timeline.chosen = Some(choice),
@@ -1288,6 +1293,7 @@ impl<'s> App<'s> {
             Picked::MapJoint => self.mapping.pair(&choice),
             Picked::RetargetTarget => self.retarget.target = Some(choice),
             Picked::Effector => self.retarget.effector = Some(choice),
+            Picked::KeepJoint => self.retarget.keep = (choice != "none").then_some(choice),
             Picked::InsertInto { object } => match self.scene_named(&choice) {
                 Some(scene) => {
                     let parents = animdb::scene::summary::parents(&scene);

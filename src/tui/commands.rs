@@ -86,6 +86,7 @@ pub const COMMANDS: &[Command] = &[
     view(Tab::Retarget, "contact_here", &["c"], "the contact is the playhead's time ([ ] { } scrub)"),
     view(Tab::Retarget, "contact_found", &["C"], "find the contact from the motion again"),
     view(Tab::Retarget, "hold", &["x"], "HOLD: keep the correction after the contact"),
+    view(Tab::Retarget, "pick_keep", &["K"], "KEEP a joint below or above a height (choose it; none: no KEEP)"),
     view(Tab::Mapping, "pick_map_motion", &["o"], "choose the session's motion to map"),
     view(Tab::Mapping, "pick_map_model", &["t"], "choose the model it goes on"),
     view(Tab::Mapping, "pair_joint", &["p"], "choose the joint the channel goes to"),

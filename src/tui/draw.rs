@@ -357,6 +357,10 @@ fn retarget(f: &mut Frame, app: &App, area: Rect) {
             r.contact.map(|c| format!("{c:.3} s")).unwrap_or_else(|| "found from the motion (c: the playhead)".into()),
         ),
         row("after it", if r.hold { "HOLD: the correction stays".into() } else { "the correction eases out".into() }),
+        row(
+            "keeps",
+            r.keep.clone().map(|j| format!("{j} (K: another)")).unwrap_or_else(|| "nothing (K: a joint)".into()),
+        ),
     ];
     // What the result measures, from the preview: how close the end effector comes, and when.
     if let Some(p) = &app.pending {
@@ -391,10 +395,20 @@ fn metadata(f: &mut Frame, app: &App, area: Rect) {
         ],
         None => Vec::new(),
     };
-    let foot = vec![Line::styled(
+    let mut foot = vec![Line::styled(
         "j k field · h l (← →) a step · H L all scales · s step size · = type · Enter accept · Esc put back",
         Style::default().fg(DIM),
     )];
+    if !m.stored.is_empty() {
+        foot.push(Line::styled(format!("stored model {node}:"), Style::default().add_modifier(Modifier::BOLD)));
+        for (k, v, origin) in &m.stored {
+            foot.push(Line::from(vec![
+                Span::styled(format!("{k:>16}  "), Style::default().fg(DIM)),
+                Span::raw(clip(v, 40)),
+                Span::styled(format!("  {origin}"), Style::default().fg(DIM)),
+            ]));
+        }
+    }
     fields_form(f, area, format!("Model Metadata: {node} of {scene}"), &m.fields, &now, foot);
 }
 

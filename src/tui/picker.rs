@@ -38,6 +38,7 @@ pub enum Picked {
     RetargetMotion,
     RetargetTarget,
     Effector,
+    KeepJoint,
     /// The motion of the session the Timeline's window puts in.
     TimelineMotion,
     /// The motion used on the Scene Graph's selected node.

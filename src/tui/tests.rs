@@ -569,6 +569,13 @@ fn the_metadata_view_nudges_previews_puts_back_and_accepts_one_edit() {
     keys(&mut app, "2/bed\n\n");
     assert_eq!(app.tab, Tab::Metadata);
     assert_eq!(app.metadata.target, Some(("Maggie_Bed".into(), "bed".into())));
+    // The stored model of that name, with its metadata, is shown beside the form.
+    assert!(
+        app.metadata.stored.iter().any(|(k, v, o)| k == "category" && v == "furniture" && *o == "own"),
+        "{:?}",
+        app.metadata.stored
+    );
+    assert!(screen(&mut app, 160, 48).contains("stored model bed:"));
     app.message = None;
     let before = screen(&mut app, 160, 48);
     // Down to the angle; one degree about x.

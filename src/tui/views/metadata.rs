@@ -21,6 +21,8 @@ pub struct MetadataView {
     pub fields: Fields,
     /// What the node holds now: translation, scale, rotation (axis, degrees), as the scene has them.
     pub now: Option<([f64; 3], [f64; 3], [f64; 4])>,
+    /// The metadata of the stored model of the node's name, where there is one: key, value, origin.
+    pub stored: Vec<(String, String, &'static str)>,
 }
 
 fn form() -> Fields {
@@ -42,7 +44,7 @@ fn form() -> Fields {
 
 impl Default for MetadataView {
     fn default() -> Self {
-        MetadataView { target: None, fields: form(), now: None }
+        MetadataView { target: None, fields: form(), now: None, stored: Vec::new() }
     }
 }
 
@@ -56,8 +58,27 @@ impl MetadataView {
         }
     }
 
-    /// What the node holds now in `scene`, for the form's "from" column.
-    pub fn refresh(&mut self, scene: Option<&Scene>) {
+    /// What the node holds now in `scene`, for the form's "from" column, and what the database says of
+    /// the model of its name.
+    pub fn refresh(&mut self, scene: Option<&Scene>, store: &dyn animdb::db::Store) {
+        self.stored = self
+            .target
+            .as_ref()
+            .and_then(|(_, node)| store.find(Some(animdb::db::Kind::Model), node).ok().flatten())
+            .and_then(|o| store.load(o.id).ok())
+            .map(|o| {
+                let origin = |m: &animdb::db::MetaEntry| match m.origin {
+                    animdb::db::Origin::Own => "own",
+                    animdb::db::Origin::Derived => "derived",
+                    animdb::db::Origin::Propagated => "carried up",
+                };
+                o.meta
+                    .iter()
+                    .filter(|m| m.origin != animdb::db::Origin::Propagated)
+                    .map(|m| (m.key.clone(), m.text.clone(), origin(m)))
+                    .collect()
+            })
+            .unwrap_or_default();
         self.now = (|| {
             let scene = scene?;
             let (_, node) = self.target.as_ref()?;

@@ -3,7 +3,7 @@
 //! (the playhead, when set), the chain's length and HOLD. The RETARGET they make is pending and
 //! previewed on every key, with what the result measures; Enter accepts it.
 
-use animdb::ops::ast::{Path, Statement, Time};
+use animdb::ops::ast::{Keep, Path, Statement, Time};
 
 use super::fields::{Field, Fields, Step};
 
@@ -16,11 +16,16 @@ pub struct RetargetView {
     /// Seconds; None: found from the motion.
     pub contact: Option<f64>,
     pub hold: bool,
-    /// Offset x, y, z from the target's origin, then the chain's length (0: as long as it takes).
+    /// The joint KEEP holds below or above a height, if any.
+    pub keep: Option<String>,
+    /// Offset x, y, z from the target's origin, the chain's length (0: as long as it takes), and
+    /// KEEP's side and height.
     pub fields: Fields,
 }
 
 const CHAIN: usize = 3;
+const KEEP_SIDE: usize = 4;
+const KEEP_HEIGHT: usize = 5;
 
 impl Default for RetargetView {
     fn default() -> Self {
@@ -33,7 +38,15 @@ impl Default for RetargetView {
             effector: None,
             contact: None,
             hold: false,
-            fields: Fields::new(vec![offset("offset x"), offset("offset y"), offset("offset z"), chain]),
+            keep: None,
+            fields: Fields::new(vec![
+                offset("offset x"),
+                offset("offset y"),
+                offset("offset z"),
+                chain,
+                Field::new("keep it", 0.0, Step::Choice(&["below", "above"]), (0.0, 1.0), ""),
+                Field::new("keep at height", 1.0, Step::Add { fine: 0.01, coarse: 0.1 }, (-100.0, 100.0), " m"),
+            ]),
         }
     }
 }
@@ -58,7 +71,11 @@ impl RetargetView {
             target,
             point,
             effector: self.effector.clone(),
-            keep: Vec::new(),
+            keep: self
+                .keep
+                .iter()
+                .map(|j| Keep { joint: j.clone(), below: f.value(KEEP_SIDE) == 0.0, height: f.value(KEEP_HEIGHT) })
+                .collect(),
             contact: self.contact.map(Time::Seconds),
             chain,
             hold: self.hold,
@@ -116,6 +133,10 @@ mod tests {
         r.fields.command("nudge_up");
         let s = r.pending().unwrap().to_string();
         assert!(s.ends_with("TO dog (0.1, 0.3, 0) CONTACT 0.4s CHAIN 3 HOLD"), "{s}");
+        r.keep = Some("r_elbow".into());
+        r.fields.cursor = KEEP_HEIGHT;
+        r.fields.set_selected("1.1").unwrap();
+        assert!(r.pending().unwrap().to_string().contains("KEEP r_elbow BELOW 1.1"), "{}", r.pending().unwrap());
         r.command("back", 0.0).unwrap();
         assert!(r.command("effector_found", 0.0).is_err());
         assert_eq!(r.pending().unwrap().to_string(), "RETARGET Maggie_pettingDog.Maggie.petting TO dog (0, 0, 0)");
