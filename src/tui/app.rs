@@ -813,11 +813,14 @@ impl<'s> App<'s> {
             }
             Tab::Vrml => self.text.command(name),
             Tab::Mapping => self.mapping.command(name),
-            Tab::Timeline => {
-                if let Err(e) = self.timeline.command(name) {
-                    self.say(e, true);
+            Tab::Timeline => match self.timeline.command(name) {
+                Err(e) => self.say(e, true),
+                Ok(()) => {
+                    if let Some(h) = self.timeline.hint.take() {
+                        self.say(h, false);
+                    }
                 }
-            }
+            },
             Tab::Retarget => {
                 let before = self.retarget.fields.selected().cloned();
                 if let Err(e) = self.retarget.command(name, self.time) {

@@ -956,7 +956,9 @@ fn each_editing_view_with_a_failing_statement() {
     let dir = tempfile::tempdir().unwrap();
     let db = store(&dir);
     // What each view is asked that cannot be: the error is shown where the statement is pending.
-    let cases: [(&str, &str); 4] = [
+    let cases: [(&str, &str); 5] = [
+        // The bed of a scene that two undos take away, moved all the same.
+        ("metadata", ":NEW SCENE Room; INSERT bed TO Room PARENT ROOT\n2/bed\n\njluu"),
         // A dog's kick on the bed, which has no joints to move.
         ("timeline", "2/kicking\ngkick\n5okick\n/sofa\nU"),
         // A ball's fall retargeted: the ball has no limb to reach with.

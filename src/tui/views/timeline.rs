@@ -45,6 +45,8 @@ pub struct TimelineView {
     /// The session's motion the window puts in (USE, JOIN).
     pub chosen: Option<String>,
     action: Option<Action>,
+    /// What the last command has to suggest (a USE over another motion of the model: JOIN them).
+    pub hint: Option<String>,
 }
 
 impl Default for TimelineView {
@@ -57,6 +59,7 @@ impl Default for TimelineView {
             coarse: false,
             chosen: None,
             action: None,
+            hint: None,
         }
     }
 }
@@ -185,6 +188,7 @@ impl TimelineView {
 
     /// Runs a command; an error says why it could not.
     pub fn command(&mut self, name: &str) -> Result<(), String> {
+        self.hint = None;
         let step = if self.coarse { 10 } else { 1 };
         let (a, b) = self.window;
         match name {
@@ -209,6 +213,12 @@ impl TimelineView {
                 let motion = self.chosen.clone().ok_or("choose the motion to use first (o)")?;
                 let (track, _) = self.selected().ok_or("select a model")?;
                 let to = self.model_path(track).ok_or("no scene")?;
+                // A motion put over another of the same model: the two are better blended (task 16).
+                let (a, b) = (self.window.0 as f64 / FPS, self.window.1 as f64 / FPS);
+                let over = track.bars.iter().find(|bar| bar.start < b && a < bar.end).map(|bar| bar.motion.clone());
+                self.hint = over.map(|o| {
+                    format!("{motion} plays over {o} here: on the {o} bar, J JOINs them, blended over the window")
+                });
                 self.action = Some(Action::Use { motion, to });
             }
             "join_window" => {
@@ -280,6 +290,9 @@ mod tests {
         assert!(t.pending().unwrap().to_string().ends_with("WHEN (69, 70)"), "the start stays before the end");
         t.command("project_window").unwrap();
         assert!(t.pending().unwrap().to_string().starts_with("PROJECT Dog_Wagging."));
+        // USE over the wagging on the same model suggests the JOIN.
+        t.command("use_window").unwrap();
+        assert!(t.hint.as_deref().is_some_and(|h| h.contains("kicking plays over wagging")), "{:?}", t.hint);
         t.command("back").unwrap();
         assert_eq!(t.pending(), None);
         assert!(t.set_window("60 50").is_err() && t.set_window("x").is_err());
