@@ -555,3 +555,61 @@ fn section2_by_keystrokes_in_a_terminal_makes_what_animdb_run_makes() {
     // Nancy.Nancy.walking) where the paper leaves the scene to the current one.
     by_keys_in_a_terminal("section2.keys", "section2.ops", &[3, 4]);
 }
+
+/// The pid of the program a tmux pane runs.
+fn pane_pid(t: &Tmux) -> String {
+    String::from_utf8_lossy(&t.run(&["display", "-p", "#{pane_pid}"]).stdout).trim().to_string()
+}
+
+#[test]
+fn a_killed_or_hung_up_session_is_offered_back_whole() {
+    let Some(_) = oracle("tmux") else { return };
+    for signal in ["KILL", "HUP"] {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let t = Tmux { socket: d.join("tmux.sock") };
+        let cmd = format!(
+            "XDG_DATA_HOME={} {} --db {}",
+            d.join("data").display(),
+            env!("CARGO_BIN_EXE_animdb"),
+            d.join("lib.db").display()
+        );
+        // A shell that stays when animdb goes, to start it again in.
+        assert!(t.run(&["new-session", "-d", "-x", "160", "-y", "48", "sh"]).status.success());
+        t.keys(&[&cmd, "Enter"]);
+        t.wait_for("1 Query");
+        t.keys(&[":", "OPEN Maggie_on_sofa; DELETE sofa FROM Maggie_on_sofa SAVE AS Maggie; NEW SCENE Other", "Enter"]);
+        t.wait_for("3 NEW SCENE Other");
+        let pid = pane_pid(&t);
+        let animdb_pid = String::from_utf8_lossy(&Command::new("pgrep").args(["-P", &pid]).output().unwrap().stdout)
+            .trim()
+            .to_string();
+        let victim = if animdb_pid.is_empty() { pid.clone() } else { animdb_pid };
+        assert!(Command::new("kill").args([&format!("-{signal}"), &victim]).status().unwrap().success());
+        std::thread::sleep(Duration::from_millis(500));
+        // Started again on the same library: the offer, and everything back. (The killed program left
+        // the terminal raw: Enter's return is no newline to the shell until `stty sane`.)
+        t.keys(&["stty sane", "C-j"]);
+        std::thread::sleep(Duration::from_millis(300));
+        t.keys(&[&cmd, "C-j"]);
+        let s = t.wait_for("Restore?");
+        assert!(s.contains("did not end") && s.contains("(3 steps"), "{signal}: {s}");
+        t.keys(&["y"]);
+        let s = t.wait_for("restored 3 statements");
+        for line in ["1 OPEN Maggie_on_sofa", "2 DELETE sofa FROM Maggie_on_sofa SAVE AS Maggie", "3 NEW SCENE Other"] {
+            assert!(s.contains(line), "{signal}: {line}:\n{s}");
+        }
+        assert!(s.contains("Other*"), "{signal}: the current scene, unsaved:\n{s}");
+        // The undo history too: u takes the third back, and the log knows it.
+        t.keys(&["u"]);
+        let s = t.wait_for("undone: NEW SCENE Other");
+        assert!(s.contains("Maggie*"), "{s}");
+        // A clean quit ends the session: no offer the next time.
+        t.keys(&["q", "y"]);
+        std::thread::sleep(Duration::from_millis(500));
+        t.keys(&[&cmd, "C-j"]);
+        let s = t.wait_for("1 Query");
+        assert!(!s.contains("Restore?"), "{signal}: {s}");
+        t.keys(&["q"]);
+    }
+}

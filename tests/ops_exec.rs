@@ -333,3 +333,75 @@ fn open_file_reads_a_file_into_the_session_and_stores_nothing() {
     assert!(e.contains("bad.wrl:3:1: error: unexpected end of file"), "located: {e}");
     assert_eq!(s.current.as_deref(), Some("boxes"));
 }
+
+#[test]
+fn a_session_log_gives_back_the_same_workspace_and_survives_a_cut_last_line() {
+    use animdb::ops::journal::{Entry, Journal, Log};
+    let dir = tempfile::tempdir().unwrap();
+    let db = std::cell::RefCell::new(store(&dir));
+    let path = dir.path().join("s.log");
+    let mut log = Log::create(&path).unwrap();
+    let mut session = Session::new(&db);
+    let mut journal = Journal::default();
+    let st = |t: &str| parse_script(t).unwrap().remove(0).statement;
+    for t in ["OPEN Maggie_on_sofa", "DELETE sofa FROM Maggie_on_sofa SAVE AS Maggie", "SAVE Maggie TO FILE 'a\nb.wrl'"]
+    {
+        let s = st(t);
+        if t.starts_with("SAVE") {
+            // A file name with a newline: the log keeps it on one line and gives it back.
+            log.append(&Entry::Run(s)).unwrap();
+            continue;
+        }
+        journal.run(&mut session, s.clone()).unwrap();
+        log.append(&Entry::Run(s)).unwrap();
+    }
+    session = journal.undo(&db).unwrap().unwrap();
+    log.append(&Entry::Undo).unwrap();
+    let steps = Log::read(&path).unwrap();
+    assert_eq!(steps.len(), 4);
+    assert!(
+        matches!(&steps[2], Entry::Run(animdb::ops::ast::Statement::Save { file: Some(f), .. }) if f == "a\nb.wrl")
+    );
+    // Restored without the SAVE (it writes a file): the same statements, undone one, current scene.
+    let steps: Vec<Entry> =
+        steps.into_iter().filter(|e| !matches!(e, Entry::Run(animdb::ops::ast::Statement::Save { .. }))).collect();
+    let (restored, rj) = Journal::restore(&db, &steps).unwrap();
+    assert_eq!(rj.done, journal.done);
+    assert_eq!(rj.undone, journal.undone);
+    assert_eq!(restored.current, session.current);
+    // A last line cut short by a crash is left out; a bad line before the last is an error with its line.
+    std::fs::write(&path, "run OPEN Maggie_on_sofa\nrun DELETE sofa FR").unwrap();
+    assert_eq!(Log::read(&path).unwrap().len(), 1);
+    std::fs::write(&path, "run OPEN Maggie_on_sofa\nrun DELETE\nundo\n").unwrap();
+    let e = Log::read(&path).unwrap_err();
+    assert!(e.contains("s.log:2:"), "{e}");
+}
+
+#[test]
+fn files_are_written_whole_or_not_at_all() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("out.wrl");
+    std::fs::write(&p, "old").unwrap();
+    animdb::ops::journal::write_atomically(&p, b"new").unwrap();
+    assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+    // Into a folder that is not there: an error, and nothing left behind.
+    assert!(animdb::ops::journal::write_atomically(&dir.path().join("no/such/out.wrl"), b"x").is_err());
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}
+
+#[test]
+fn undo_after_a_save_does_not_save_again() {
+    use animdb::ops::journal::Journal;
+    let dir = tempfile::tempdir().unwrap();
+    let db = std::cell::RefCell::new(store(&dir));
+    let mut s = Session::new(&db);
+    let mut j = Journal::default();
+    for t in ["DELETE sofa FROM Maggie_on_sofa SAVE AS Mine", "SAVE Mine TO DATABASE", "NEW SCENE X"] {
+        j.run(&mut s, parse_script(t).unwrap().remove(0).statement).unwrap();
+    }
+    let versions = || db.borrow().history(animdb::db::Kind::Scene, "Mine").unwrap().len();
+    assert_eq!(versions(), 1);
+    let _ = j.undo(&db).unwrap().unwrap();
+    assert_eq!(versions(), 1, "the undo replays the DELETE, not the SAVE");
+}

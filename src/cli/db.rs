@@ -210,7 +210,8 @@ pub fn export_cmd(args: &DbArgs, name: &str, kind: &Option<String>, out: &Path) 
     if out == Path::new("-") {
         std::io::stdout().write_all(text.as_bytes()).map_err(err)?;
     } else {
-        std::fs::write(out, text).map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
+        animdb::ops::journal::write_atomically(out, text.as_bytes())
+            .map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
         eprintln!("wrote {} {} to {}", info.kind, info.name, out.display());
     }
     Ok(ExitCode::SUCCESS)

@@ -69,7 +69,7 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
         ..Default::default()
     };
     let r = retarget(&scene, m, &opts).map_err(|e| format!("error: {e}"))?;
-    std::fs::write(a.output, vrml::write(&r.scene))
+    animdb::ops::journal::write_atomically(a.output, vrml::write(&r.scene).as_bytes())
         .map_err(|e| format!("error: cannot write {}: {e}", a.output.display()))?;
     // What the file does, read back: not what the solver aimed at.
     let back = read(a.output)?;

@@ -126,7 +126,8 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
             return Err(format!("error: the session has no scene named {name}"));
         };
         let text = if a.keep_clocks { animdb::vrml::write(g) } else { animdb::ops::generate::vrml(g) };
-        std::fs::write(out, text).map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
+        animdb::ops::journal::write_atomically(out, text.as_bytes())
+            .map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
         eprintln!("wrote scene {name} to {}", out.display());
     }
     Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })

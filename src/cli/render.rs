@@ -237,7 +237,8 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             if path == Path::new("-") {
                 return write(&mut out, &bytes).map(|_| ExitCode::SUCCESS);
             }
-            std::fs::write(path, bytes).map_err(|e| format!("error: cannot write {}: {e}", path.display()))?;
+            animdb::ops::journal::write_atomically(path, &bytes)
+                .map_err(|e| format!("error: cannot write {}: {e}", path.display()))?;
             let what = if times.len() > 1 { format!("{} frames", times.len()) } else { format!("t = {} s", times[0]) };
             eprintln!("wrote {} ({w}x{h}, {what})", path.display());
         }

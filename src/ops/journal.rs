@@ -20,10 +20,11 @@ impl Journal {
         Ok(made)
     }
 
-    /// The session that `statements` make from nothing.
+    /// The session that `statements` make from nothing. A SAVE is not done again: what it wrote is
+    /// written, and the session it leaves is the one before it.
     pub fn replay<'s>(store: SharedStore<'s>, statements: &[Statement]) -> Result<Session<'s>, ExecError> {
         let mut s = Session::new(store);
-        for st in statements {
+        for st in statements.iter().filter(|st| !matches!(st, Statement::Save { .. })) {
             s.execute(st)?;
         }
         Ok(s)
@@ -58,4 +59,153 @@ impl Journal {
             }
         }
     }
+}
+
+/// One step of a session as its log on disk keeps it: enough to make the same workspace again (the
+/// statements, the current scene, what undo and redo would do).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Entry {
+    Run(Statement),
+    Undo,
+    Redo,
+}
+
+/// A session's log, appended to and flushed to the disk before a step shows as done: after a killed
+/// process or a dropped connection, [`Log::read`] and [`Journal::restore`] give the session back.
+///
+/// A line a step: `run <statement>`, `undo`, `redo`. The statement is in its canonical text, which
+/// parses back to the same value (a property test of the language).
+pub struct Log {
+    file: std::fs::File,
+    pub path: std::path::PathBuf,
+}
+
+impl Log {
+    /// Goes on with the log at `path`, appending to it (a restored session's).
+    pub fn resume(path: &std::path::Path) -> std::io::Result<Log> {
+        let file = std::fs::OpenOptions::new().append(true).open(path)?;
+        Ok(Log { file, path: path.to_path_buf() })
+    }
+
+    /// Starts a log at `path`, empty (a log there before is replaced).
+    pub fn create(path: &std::path::Path) -> std::io::Result<Log> {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        let file = std::fs::File::create(path)?;
+        Ok(Log { file, path: path.to_path_buf() })
+    }
+
+    /// Appends a step and waits for the disk to have it.
+    pub fn append(&mut self, e: &Entry) -> std::io::Result<()> {
+        use std::io::Write;
+        let line = match e {
+            // A statement's text may hold newlines (a quoted path); the log keeps one line a step.
+            Entry::Run(st) => format!("run {}\n", st.to_string().replace('\\', "\\\\").replace('\n', "\\n")),
+            Entry::Undo => "undo\n".into(),
+            Entry::Redo => "redo\n".into(),
+        };
+        self.file.write_all(line.as_bytes())?;
+        self.file.sync_data()
+    }
+
+    /// The steps of the log at `path`. A last line cut short by a crash is left out; any other line
+    /// that does not read is an error naming it.
+    pub fn read(path: &std::path::Path) -> Result<Vec<Entry>, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let complete = text.ends_with('\n');
+        let lines: Vec<&str> = text.lines().collect();
+        let mut out = Vec::new();
+        for (k, line) in lines.iter().enumerate() {
+            let last = k + 1 == lines.len();
+            let entry = match *line {
+                "undo" => Ok(Entry::Undo),
+                "redo" => Ok(Entry::Redo),
+                l => match l.strip_prefix("run ") {
+                    Some(st) => {
+                        let st = unescape(st);
+                        super::parse_script(&st).map_err(|e| e.to_string()).and_then(|mut v| {
+                            if v.len() == 1 {
+                                Ok(Entry::Run(v.remove(0).statement))
+                            } else {
+                                Err("not one statement".into())
+                            }
+                        })
+                    }
+                    None => Err("not a step".into()),
+                },
+            };
+            match entry {
+                Ok(e) => out.push(e),
+                Err(_) if last && !complete => break,
+                Err(e) => return Err(format!("{}:{}: {e}", path.display(), k + 1)),
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn unescape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    let mut chars = s.chars();
+    while let Some(c) = chars.next() {
+        match (c, c == '\\') {
+            (_, true) => match chars.next() {
+                Some('n') => out.push('\n'),
+                Some(o) => out.push(o),
+                None => {}
+            },
+            (c, false) => out.push(c),
+        }
+    }
+    out
+}
+
+impl Journal {
+    /// The session and journal a log's steps make: each statement run, each undo and redo done again,
+    /// in order. A step that fails now (the database changed) stops the restore, saying which.
+    pub fn restore<'s>(store: SharedStore<'s>, steps: &[Entry]) -> Result<(Session<'s>, Journal), String> {
+        let mut session = Session::new(store);
+        let mut journal = Journal::default();
+        for (k, e) in steps.iter().enumerate() {
+            let step = k + 1;
+            match e {
+                Entry::Run(st) => {
+                    // What a SAVE wrote is there already: restored, it is recorded, not done again.
+                    session.dry = matches!(st, Statement::Save { .. });
+                    let ran = journal.run(&mut session, st.clone());
+                    session.dry = false;
+                    ran.map_err(|err| format!("step {step}, {st}: {err}"))?;
+                }
+                Entry::Undo => {
+                    if let Some(s) = journal.undo(store).map_err(|err| format!("step {step}, undo: {err}"))? {
+                        session = s;
+                    }
+                }
+                Entry::Redo => {
+                    journal.redo(&mut session).map_err(|err| format!("step {step}, redo: {err}"))?;
+                }
+            }
+        }
+        Ok((session, journal))
+    }
+}
+
+/// Writes a file whole or not at all: to a temporary name beside it, flushed, then renamed over it, so
+/// that a crash or a full disk never leaves half a file where the old one was.
+pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }

@@ -771,7 +771,7 @@ impl<'s> Session<'s> {
             Statement::Save { scene, file: Some(f) } => {
                 let s = self.graph(&scene.to_string())?;
                 if !self.dry {
-                    std::fs::write(f, super::generate::vrml(&s))
+                    super::journal::write_atomically(std::path::Path::new(f), super::generate::vrml(&s).as_bytes())
                         .map_err(|e| ExecError::Other(format!("cannot write {f}: {e}")))?;
                 }
                 Ok(f.clone())

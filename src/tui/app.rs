@@ -10,7 +10,7 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use animdb::db::{SqliteStore, Store};
 use animdb::ops::ast::{Path, Statement};
-use animdb::ops::journal::Journal;
+use animdb::ops::journal::{Entry, Journal, Log};
 use animdb::ops::parse_script;
 use animdb::ops::session::{Session, Value};
 use animdb::scene::Scene;
@@ -152,6 +152,12 @@ pub enum Mode {
     Pick(super::picker::Picker),
     /// Quit although the session has changes not saved.
     ConfirmQuit,
+    /// Restore the session a log kept, which did not end.
+    ConfirmRestore {
+        path: PathBuf,
+        steps: Vec<Entry>,
+        when: Option<std::time::SystemTime>,
+    },
     /// Remove every version of a stored object.
     ConfirmRemove {
         kind: animdb::db::Kind,
@@ -250,6 +256,8 @@ pub struct App<'s> {
     /// How the preview is drawn on this terminal.
     pub graphics: super::graphics::Graphics,
     pub keymap: super::keymap::Keymap,
+    /// The session's log on disk, appended to at every step.
+    pub log: Option<Log>,
     /// Where previews are worked out off the key loop (the application has one; tests preview in line).
     pub worker: Option<super::worker::Worker>,
 }
@@ -298,6 +306,7 @@ impl<'s> App<'s> {
             graphics: super::graphics::Graphics::Braille,
             keymap: Default::default(),
             worker: None,
+            log: None,
             imports: None,
         };
         app.refresh();
@@ -479,8 +488,11 @@ impl<'s> App<'s> {
         // What changes nothing to keep leaves the session as saved (or not) as it was.
         let keeps = matches!(st, Statement::Open { .. } | Statement::OpenFile { .. } | Statement::Query(_));
         let saves = matches!(st, Statement::Save { .. });
+        let logged = st.clone();
         match self.journal.run(&mut self.session, st) {
             Ok(made) => {
+                // On the disk before it shows as accepted: a dropped connection loses nothing.
+                self.persist(Entry::Run(logged));
                 let notes = self.session.notes.clone();
                 let said = if matches!(self.journal.done.last(), Some(Statement::Query(_))) {
                     format!("{} results", made.lines().count())
@@ -509,6 +521,7 @@ impl<'s> App<'s> {
         match self.journal.undo(self.store) {
             Ok(Some(s)) => {
                 self.session = s;
+                self.persist(Entry::Undo);
                 if let Some(a) = self.accepted.pop() {
                     self.say(format!("undone: {}", a.text), false);
                 }
@@ -523,6 +536,7 @@ impl<'s> App<'s> {
     fn redo(&mut self) {
         match self.journal.redo(&mut self.session) {
             Ok(Some(made)) => {
+                self.persist(Entry::Redo);
                 let text = self.journal.done.last().map(|s| s.to_string()).unwrap_or_default();
                 let notes = self.session.notes.clone();
                 self.say(format!("redone: {text}"), false);
@@ -532,6 +546,69 @@ impl<'s> App<'s> {
             }
             Ok(None) => self.say("nothing to redo", false),
             Err(e) => self.say(format!("redo: {e}"), true),
+        }
+    }
+
+    /// Appends a step to the session's log on disk; a log that cannot be written is said, once.
+    fn persist(&mut self, e: Entry) {
+        if let Some(log) = self.log.as_mut()
+            && let Err(err) = log.append(&e)
+        {
+            let path = log.path.display().to_string();
+            self.log = None;
+            self.say(format!("the session can no longer be kept in {path}: {err}; a crash now would lose it"), true);
+        }
+    }
+
+    /// Starts keeping the session in a log at `path`, or, when a session there did not end, asks
+    /// whether to restore it.
+    pub fn keep_session_in(&mut self, path: &std::path::Path) {
+        match Log::read(path) {
+            Ok(steps) if !steps.is_empty() => {
+                let when = std::fs::metadata(path).and_then(|m| m.modified()).ok();
+                self.mode = Mode::ConfirmRestore { path: path.to_path_buf(), steps, when };
+            }
+            _ => self.log = Log::create(path).ok(),
+        }
+    }
+
+    /// Restores the session a log kept (y), or sets it aside and starts afresh (n).
+    fn answer_restore(&mut self, yes: bool, path: std::path::PathBuf, steps: Vec<Entry>) {
+        if !yes {
+            let aside = path.with_extension("log.set-aside");
+            let _ = std::fs::rename(&path, &aside);
+            self.say(format!("the earlier session is set aside in {}", aside.display()), false);
+            self.log = Log::create(&path).ok();
+            return;
+        }
+        match Journal::restore(self.store, &steps) {
+            Ok((session, journal)) => {
+                self.accepted = journal
+                    .done
+                    .iter()
+                    .map(|st| Accepted { text: st.to_string(), made: String::new(), notes: Vec::new() })
+                    .collect();
+                self.session = session;
+                self.journal = journal;
+                self.unsaved =
+                    self.journal.done.iter().any(|st| {
+                        !matches!(st, Statement::Open { .. } | Statement::OpenFile { .. } | Statement::Query(_))
+                    });
+                self.say(format!("restored {} statements", self.accepted.len()), false);
+                self.log = Log::resume(&path).ok();
+                self.refresh();
+            }
+            Err(e) => {
+                // Nothing is lost: the log stays where it is for another try, or for reading.
+                self.say(format!("could not restore the session ({e}); its log is kept in {}", path.display()), true);
+            }
+        }
+    }
+
+    /// A clean end: the session's log is no longer needed.
+    pub fn end_session(&mut self) {
+        if let Some(log) = self.log.take() {
+            let _ = std::fs::remove_file(&log.path);
         }
     }
 
@@ -553,6 +630,7 @@ impl<'s> App<'s> {
                 super::picker::Outcome::Chosen(choice, then) => self.picked(choice, then),
                 super::picker::Outcome::Cancelled => {}
             },
+            Mode::ConfirmRestore { path, steps, .. } => self.answer_restore(ev.code == KeyCode::Char('y'), path, steps),
             Mode::ConfirmQuit => {
                 if matches!(ev.code, KeyCode::Char('y') | KeyCode::Char('q')) {
                     self.quit = true;
@@ -1044,7 +1122,7 @@ impl<'s> App<'s> {
             Asked::Script if !text.is_empty() => {
                 // What `animdb run` replays: the statements accepted, one a line, as the pane shows them.
                 let script: String = self.accepted.iter().map(|a| format!("{}\n", a.text)).collect();
-                match std::fs::write(text, script) {
+                match animdb::ops::journal::write_atomically(std::path::Path::new(text), script.as_bytes()) {
                     Ok(()) => self.say(format!("wrote {} statements to {text}", self.accepted.len()), false),
                     Err(e) => self.say(format!("cannot write {text}: {e}"), true),
                 }
@@ -1356,7 +1434,7 @@ impl<'s> App<'s> {
             if let Some(dir) = p.parent() {
                 let _ = std::fs::create_dir_all(dir);
             }
-            let _ = std::fs::write(p, keep.join("\n") + "\n");
+            let _ = animdb::ops::journal::write_atomically(p, (keep.join("\n") + "\n").as_bytes());
         }
     }
 

@@ -75,6 +75,17 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
             popup(f, area, "Remove?", &text)
         }
         Mode::Pick(p) => picker(f, area, p),
+        Mode::ConfirmRestore { steps, when, .. } => {
+            let ago = when
+                .and_then(|w| w.elapsed().ok())
+                .map(|d| format!(", the last {} ago", animdb_age(d)))
+                .unwrap_or_default();
+            let text = format!(
+                "A session on this library did not end ({} steps{ago}: a closed terminal, a dropped connection?). Restore it? y / n (n sets it aside)",
+                steps.len()
+            );
+            popup(f, area, "Restore?", &text)
+        }
         Mode::ConfirmQuit => {
             popup(f, area, "Quit?", "The session has statements not saved (W: SAVE … TO DATABASE). Quit anyway? y / n")
         }
@@ -645,6 +656,17 @@ fn picker(f: &mut Frame, area: Rect, p: &super::picker::Picker) {
     };
     let mut state = ListState::default().with_selected((!shown.is_empty()).then_some(p.cursor));
     f.render_stateful_widget(List::new(items).highlight_style(selected_style()), list_area, &mut state);
+}
+
+/// A duration as a person says it: 40 s, 12 min, 3 h, 2 days.
+fn animdb_age(d: std::time::Duration) -> String {
+    let s = d.as_secs();
+    match s {
+        0..120 => format!("{s} s"),
+        120..7200 => format!("{} min", s / 60),
+        7200..172800 => format!("{} h", s / 3600),
+        _ => format!("{} days", s / 86400),
+    }
 }
 
 fn popup(f: &mut Frame, area: Rect, title: &str, text: &str) {

@@ -35,8 +35,10 @@ pub fn run(
     let store = RefCell::new(store);
     let mut app = app::App::new(&store, history);
     app.keymap = keymap;
-    app.worker = Some(worker::Worker::start(store.borrow().path().to_path_buf()));
-    if let Some(s) = scene {
+    let db_path = store.borrow().path().to_path_buf();
+    app.worker = Some(worker::Worker::start(db_path.clone()));
+    app.keep_session_in(&session_log(&db_path));
+    if let Some(s) = scene.filter(|_| app.mode == app::Mode::Normal) {
         // A file is read into the session; anything else names a stored scene.
         let st = if std::path::Path::new(&s).is_file() {
             animdb::ops::ast::Statement::OpenFile { file: s, save_as: None }
@@ -51,11 +53,30 @@ pub fn run(
     // ratatui::init enters raw mode and the alternate screen, and restores the terminal on a panic
     // before the panic is printed.
     let mut terminal = ratatui::init();
+    // A program killed before it could leave the alternate screen leaves its last frame there; the diff
+    // of the first frame would take it for blank.
+    let _ = terminal.clear();
     // Asked once, in raw mode, before the loop reads keys: the answer must not be taken for keys.
     app.graphics = graphics::Graphics::detect();
     let result = event_loop(&mut terminal, &mut app);
     ratatui::restore();
+    if result.is_ok() {
+        app.end_session();
+    }
     result
+}
+
+/// Where the session on the database at `db` is kept while it runs: the user's own data directory
+/// (each user of a shared library has their own), a file named after the database's path.
+fn session_log(db: &std::path::Path) -> PathBuf {
+    let db = std::fs::canonicalize(db).unwrap_or_else(|_| db.to_path_buf());
+    let name: String = db
+        .to_string_lossy()
+        .chars()
+        .map(|c| if c.is_alphanumeric() || c == '.' || c == '_' { c } else { '%' })
+        .collect();
+    let dir = directories::ProjectDirs::from("", "", "animdb").map(|d| d.data_dir().join("sessions"));
+    dir.unwrap_or_else(|| PathBuf::from(".")).join(format!("{name}.log"))
 }
 
 fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Result<(), String> {

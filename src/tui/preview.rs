@@ -28,7 +28,10 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
         return None;
     }
     // A popup over the pane would be drawn over by the picture: under one, braille.
-    let popup = matches!(app.mode, Mode::Help(_) | Mode::Pick(_) | Mode::ConfirmQuit | Mode::ConfirmRemove { .. });
+    let popup = matches!(
+        app.mode,
+        Mode::Help(_) | Mode::Pick(_) | Mode::ConfirmQuit | Mode::ConfirmRemove { .. } | Mode::ConfirmRestore { .. }
+    );
     if let (Some(_), false) = (app.graphics.pixels(inner), popup) {
         let buf = f.buffer_mut();
         for y in inner.top()..inner.bottom() {
