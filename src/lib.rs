@@ -17,6 +17,7 @@ pub mod ops;
 pub mod render;
 pub mod sample;
 pub mod scene;
+pub mod text;
 pub mod theme;
 pub mod vrml;
 

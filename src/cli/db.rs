@@ -1,6 +1,6 @@
 //! `import`, `ls`, `query`, `show`, `export`, `rm`, `weights`: commands on the animation database.
 
-use std::io::Write;
+use super::out::{say, tell};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -73,16 +73,14 @@ pub fn import(
     let opts = ImportOptions { name, meta, load: animdb::load::LoadOptions { bvh_scale: scale, ..Default::default() } };
     let mut failed = 0;
     let n = files.len();
-    let mut err_out = std::io::stderr().lock();
     for (k, f) in files.iter().enumerate() {
         match import_file(&mut store, f, &opts) {
             Ok(imp) => {
                 for w in &imp.warnings {
-                    let _ = writeln!(err_out, "{w}");
+                    tell!("{w}");
                 }
                 let scene = imp.objects.iter().find(|o| o.0 == Kind::Scene).map(|o| o.1.clone()).unwrap_or_default();
-                let _ = writeln!(
-                    err_out,
+                tell!(
                     "[{}/{n}] {}: scene {scene}, {} models, {} motions",
                     k + 1,
                     f.display(),
@@ -92,12 +90,12 @@ pub fn import(
             }
             Err(e) => {
                 failed += 1;
-                let _ = writeln!(err_out, "[{}/{n}] {e}", k + 1);
+                tell!("[{}/{n}] {e}", k + 1);
             }
         }
     }
     if failed > 0 {
-        let _ = writeln!(err_out, "{failed} of {n} files not imported");
+        tell!("{failed} of {n} files not imported");
         return Ok(ExitCode::FAILURE);
     }
     Ok(ExitCode::SUCCESS)
@@ -117,12 +115,12 @@ pub fn ls(args: &DbArgs, kind: &Option<String>, json: bool) -> Result<ExitCode, 
     let store = open(args)?;
     let list = store.list(kind_arg(kind)?).map_err(err)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&list).map_err(err)?);
+        say!("{}", serde_json::to_string_pretty(&list).map_err(err)?);
         return Ok(ExitCode::SUCCESS);
     }
     for o in &list {
         let extra = meta_value(&store, o.id, &["category", "type", "size", "duration", "joints"]);
-        println!("{:<7} {:<32} v{:<3} {extra}", o.kind.as_str(), o.name, o.version);
+        say!("{:<7} {:<32} v{:<3} {extra}", o.kind.as_str(), o.name, o.version);
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -135,16 +133,16 @@ pub fn run_query(args: &DbArgs, text: &str, json: bool) -> Result<ExitCode, Stri
     let store = open(args)?;
     let hits = store.query(&q).map_err(err)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&hits).map_err(err)?);
+        say!("{}", serde_json::to_string_pretty(&hits).map_err(err)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("{q}");
+    say!("{q}");
     for (k, h) in hits.iter().enumerate() {
         let via = h.scene.as_ref().map(|s| format!("  (in scene {s})")).unwrap_or_default();
-        println!("{:>3}. {:.3}  {:<7} {}{via}", k + 1, h.score, h.object.kind.as_str(), h.object.name);
+        say!("{:>3}. {:.3}  {:<7} {}{via}", k + 1, h.score, h.object.kind.as_str(), h.object.name);
     }
     if hits.is_empty() {
-        println!("no matches");
+        say!("no matches");
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -168,37 +166,37 @@ pub fn show(args: &DbArgs, name: &str, kind: &Option<String>, json: bool) -> Res
         }
         let mut shown = o.clone();
         shown.vrml = String::new();
-        println!("{}", serde_json::to_string_pretty(&Shown { object: &shown, history: &history }).map_err(err)?);
+        say!("{}", serde_json::to_string_pretty(&Shown { object: &shown, history: &history }).map_err(err)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("{} {} (version {} of {})", o.info.kind, o.info.name, o.info.version, history.len());
-    println!("metadata:");
+    say!("{} {} (version {} of {})", o.info.kind, o.info.name, o.info.version, history.len());
+    say!("metadata:");
     for m in o.meta.iter().filter(|m| m.origin != db::Origin::Propagated) {
-        println!("  {:<14} {:<28} ({:?})", m.key, m.text, m.origin);
+        say!("  {:<14} {:<28} ({:?})", m.key, m.text, m.origin);
     }
     let carried = o.meta.iter().filter(|m| m.origin == db::Origin::Propagated).count();
     if carried > 0 {
-        println!("  … and {carried} values carried up from what it contains");
+        say!("  … and {carried} values carried up from what it contains");
     }
     if !o.children.is_empty() {
-        println!("contains:");
+        say!("contains:");
         for c in &o.children {
-            println!("  {} {} v{}", c.kind, c.name, c.version);
+            say!("  {} {} v{}", c.kind, c.name, c.version);
         }
     }
     if !o.parents.is_empty() {
-        println!("in:");
+        say!("in:");
         for p in &o.parents {
-            println!("  {} {} v{}", p.kind, p.name, p.version);
+            say!("  {} {} v{}", p.kind, p.name, p.version);
         }
     }
     if !o.channels.is_empty() {
-        println!("channels ({}):", o.channels.len());
+        say!("channels ({}):", o.channels.len());
         for c in &o.channels {
-            println!("  {} -> {}.{} ({} keys)", c.interpolator, c.target, c.field, c.keys);
+            say!("  {} -> {}.{} ({} keys)", c.interpolator, c.target, c.field, c.keys);
         }
     }
-    println!("scene graph: {} nodes", o.nodes.len());
+    say!("scene graph: {} nodes", o.nodes.len());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -208,11 +206,11 @@ pub fn export_cmd(args: &DbArgs, name: &str, kind: &Option<String>, out: &Path) 
     let scene = export::assemble(&store, info.id).map_err(err)?;
     let text = vrml::write(&scene);
     if out == Path::new("-") {
-        std::io::stdout().write_all(text.as_bytes()).map_err(err)?;
+        super::out::data(&text);
     } else {
         animdb::ops::journal::write_atomically(out, text.as_bytes())
             .map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
-        eprintln!("wrote {} {} to {}", info.kind, info.name, out.display());
+        tell!("wrote {} {} to {}", info.kind, info.name, out.display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -221,7 +219,7 @@ pub fn seed(args: &DbArgs) -> Result<ExitCode, String> {
     // Opened as --empty: a database made now would otherwise be seeded twice.
     let mut store = open(&DbArgs { db: args.db.clone(), empty: true })?;
     animdb::sample::seed(&mut store).map_err(err)?;
-    eprintln!("stored the sample library in {}", store.path().display());
+    tell!("stored the sample library in {}", store.path().display());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -241,7 +239,7 @@ pub fn rm(args: &DbArgs, name: &str, kind: &Option<String>) -> Result<ExitCode, 
     }
     let info = find(&store, kind, name)?;
     let n = store.remove(Some(kind.unwrap_or(info.kind)), &info.name).map_err(err)?;
-    eprintln!("removed {} {} ({n} version{})", info.kind, info.name, if n == 1 { "" } else { "s" });
+    tell!("removed {} {} ({n} version{})", info.kind, info.name, if n == 1 { "" } else { "s" });
     Ok(ExitCode::SUCCESS)
 }
 
@@ -255,7 +253,7 @@ pub fn weights(args: &DbArgs, set: &[String]) -> Result<ExitCode, String> {
     let ws = store.weights().map_err(err)?;
     for (a, desc) in ATTRIBUTES {
         let w = ws.iter().find(|(k, _)| k == a).map(|(_, w)| *w).unwrap_or(1.0);
-        println!("{a:<14} {w:<5} {desc}");
+        say!("{a:<14} {w:<5} {desc}");
     }
     Ok(ExitCode::SUCCESS)
 }

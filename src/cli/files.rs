@@ -1,6 +1,6 @@
 //! `check`, `fmt`, `info` and `pose`: commands on VRML97 files.
 
-use std::io::Write;
+use super::out::{say, tell};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -13,7 +13,7 @@ fn read(path: &Path) -> Result<Parsed, String> {
 
 fn print_warnings(p: &Parsed) {
     for w in &p.warnings {
-        eprintln!("{w}");
+        tell!("{w}");
     }
 }
 
@@ -33,7 +33,7 @@ pub fn check(files: &[std::path::PathBuf], quiet: bool) -> Result<ExitCode, Stri
                     1 => ", 1 warning".into(),
                     n => format!(", {n} warnings"),
                 };
-                println!(
+                say!(
                     "{}: ok: {} nodes, {} routes, {} protos, {joints} joints, {motions} motions{warn}",
                     f.display(),
                     s.reachable().len(),
@@ -43,7 +43,7 @@ pub fn check(files: &[std::path::PathBuf], quiet: bool) -> Result<ExitCode, Stri
             }
             Err(e) => {
                 failed = true;
-                eprintln!("{e}");
+                tell!("{e}");
             }
         }
     }
@@ -54,12 +54,12 @@ pub fn fmt(file: &Path) -> Result<ExitCode, String> {
     let p = read(file)?;
     print_warnings(&p);
     let text = vrml::write(&p.scene);
-    std::io::stdout().write_all(text.as_bytes()).map_err(|e| e.to_string())?;
+    super::out::data(&text);
     Ok(ExitCode::SUCCESS)
 }
 
 fn json<T: serde::Serialize>(v: &T) -> Result<ExitCode, String> {
-    println!("{}", serde_json::to_string_pretty(v).map_err(|e| e.to_string())?);
+    say!("{}", serde_json::to_string_pretty(v).map_err(|e| e.to_string())?);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -70,30 +70,30 @@ pub fn info(file: &Path, as_json: bool) -> Result<ExitCode, String> {
         return json(&info);
     }
     print_warnings(&p);
-    println!("{}: {} nodes, {} routes", file.display(), info.nodes, info.routes);
+    say!("{}: {} nodes, {} routes", file.display(), info.nodes, info.routes);
     if !info.protos.is_empty() {
-        println!("protos: {}", info.protos.join(", "));
+        say!("protos: {}", info.protos.join(", "));
     }
-    println!("models ({}):", info.models.len());
+    say!("models ({}):", info.models.len());
     for m in &info.models {
-        println!("  {} ({}, {} shapes)", m.name, m.node_type, m.shapes);
+        say!("  {} ({}, {} shapes)", m.name, m.node_type, m.shapes);
     }
-    println!("humanoids ({}):", info.humanoids.len());
+    say!("humanoids ({}):", info.humanoids.len());
     for h in &info.humanoids {
-        println!("  {} ({} joints)", h.name, h.joints.len());
+        say!("  {} ({} joints)", h.name, h.joints.len());
         for j in &h.joints {
             let def = j.def.as_deref().map(|d| format!(" [{d}]")).unwrap_or_default();
-            println!("    {}{}{def}", "  ".repeat(j.depth), j.name);
+            say!("    {}{}{def}", "  ".repeat(j.depth), j.name);
         }
     }
-    println!("motions ({}):", info.motions.len());
+    say!("motions ({}):", info.motions.len());
     for m in &info.motions {
         let plays = match (m.starts, m.ends) {
             (Some(a), Some(b)) => format!("plays {a}-{b} s"),
             (Some(a), None) => format!("plays from {a} s on"),
             _ => "waits to be started".to_string(),
         };
-        println!(
+        say!(
             "  {}: {}s{}, {plays}, {} keys, {} interpolators -> {}",
             m.name,
             m.duration,
@@ -132,17 +132,17 @@ pub fn pose(file: &Path, motion_name: Option<&str>, time: f64, as_json: bool) ->
     }
     print_warnings(&p);
     let fmt3 = |p: [f64; 3]| format!("{:>10.5} {:>10.5} {:>10.5}", p[0], p[1], p[2]);
-    println!("t = {time}{}", report.motion.as_deref().map(|m| format!(" (motion {m})")).unwrap_or_default());
+    say!("t = {time}{}", report.motion.as_deref().map(|m| format!(" (motion {m})")).unwrap_or_default());
     if !report.joints.is_empty() {
-        println!("joints:");
+        say!("joints:");
         for j in &report.joints {
-            println!("  {:<16} {}", j.name, fmt3(j.position));
+            say!("  {:<16} {}", j.name, fmt3(j.position));
         }
     }
     if !report.nodes.is_empty() {
-        println!("nodes:");
+        say!("nodes:");
         for n in &report.nodes {
-            println!("  {:<24} {}", n.name, fmt3(n.position));
+            say!("  {:<24} {}", n.name, fmt3(n.position));
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -1,9 +1,11 @@
 //! Command-line interface: argument parsing and printing; the work is done by the library.
 
+use out::tell;
 mod db;
 mod files;
 mod motion;
 mod ops;
+mod out;
 mod render;
 
 use std::path::PathBuf;
@@ -358,7 +360,7 @@ pub fn run() -> ExitCode {
         }
         Some(Command::SampleDb { write: Some(write), .. }) => match animdb::sample::write_dir(&write) {
             Ok(names) => {
-                eprintln!("wrote {} files to {}", names.len(), write.display());
+                tell!("wrote {} files to {}", names.len(), write.display());
                 Ok(ExitCode::SUCCESS)
             }
             Err(e) => Err(format!("error: cannot write {}: {e}", write.display())),
@@ -368,7 +370,7 @@ pub fn run() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(msg) => {
-            eprintln!("{msg}");
+            tell!("{msg}");
             ExitCode::FAILURE
         }
     }

@@ -1,5 +1,6 @@
 //! `retarget` and `map`: commands on motions.
 
+use super::out::{say, tell};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -86,7 +87,7 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
     )
     .ok_or_else(|| format!("error: {} does not read back with motion {}", a.output.display(), m.name))?;
     let when = if !m.looping && r.contact >= 1.0 - 1e-9 { "at the end" } else { "at the contact" };
-    eprintln!(
+    tell!(
         "retargeted {} ({} frames): end effector {}, chain {}; {when} ({contact:.3} s) {:.2} mm from the target",
         m.name,
         r.frames.len(),
@@ -95,14 +96,14 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
         measured.miss * 1000.0
     );
     for line in animdb::ik::retarget::shortfalls(&measured, 20) {
-        eprintln!("warning: {line}");
+        tell!("warning: {line}");
     }
     if measured.miss > 1e-3 {
         let hint = match animdb::ik::retarget::longer_chain_reaching(&scene, m, &opts, r.contact) {
             Some((n, added)) => format!("; with --chain {n} (adding {}) it reaches", added.join(", ")),
             None => "; no longer chain reaches it either".into(),
         };
-        eprintln!("warning: the target is out of reach of this chain{hint}");
+        tell!("warning: the target is out of reach of this chain{hint}");
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -124,10 +125,10 @@ pub fn map_cmd(source: &Path, target: &Path, pairs: &[String], mirror: bool, jso
     })?;
     let mapping = auto_map(&sj, &tj, &explicit, mirror);
     if json {
-        println!("{}", serde_json::to_string_pretty(&mapping).map_err(|e| e.to_string())?);
+        say!("{}", serde_json::to_string_pretty(&mapping).map_err(|e| e.to_string())?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    say!(
         "{} ({:?}) -> {} ({:?})",
         source.display(),
         mapping.source_convention,
@@ -135,13 +136,13 @@ pub fn map_cmd(source: &Path, target: &Path, pairs: &[String], mirror: bool, jso
         mapping.target_convention
     );
     for p in &mapping.pairs {
-        println!("  {} -> {}  ({:?})", p.source, p.target, p.how);
+        say!("  {} -> {}  ({:?})", p.source, p.target, p.how);
     }
     if !mapping.unmatched_source.is_empty() {
-        println!("unmatched in the source: {}", mapping.unmatched_source.join(", "));
+        say!("unmatched in the source: {}", mapping.unmatched_source.join(", "));
     }
     if !mapping.unmatched_target.is_empty() {
-        println!("unmatched in the target: {}", mapping.unmatched_target.join(", "));
+        say!("unmatched in the target: {}", mapping.unmatched_target.join(", "));
     }
     Ok(ExitCode::SUCCESS)
 }

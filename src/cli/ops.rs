@@ -1,5 +1,6 @@
 //! `run`: statements of the operation language, from files or standard input.
 
+use super::out::{say, tell};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -59,7 +60,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
     }
     if a.check {
         for (_, s) in &parsed {
-            println!("{}", s.statement);
+            say!("{}", s.statement);
         }
         return Ok(ExitCode::SUCCESS);
     }
@@ -76,9 +77,9 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
                 last_scene = Some(ran.result.clone());
             }
             if !a.json {
-                println!("{}\n  -> {}", ran.statement, ran.result);
+                say!("{}\n  -> {}", ran.statement, ran.result);
                 for n in &ran.notes {
-                    println!("     {n}");
+                    say!("     {n}");
                 }
             }
             log.push(Logged {
@@ -96,7 +97,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
             if !a.json {
                 let source = text.lines().nth(l.saturating_sub(1)).unwrap_or("");
                 let pad = " ".repeat(c.saturating_sub(1));
-                eprintln!(
+                tell!(
                     "{file}:{l}:{c}: error: {}\n  | {source}\n  | {pad}{}\n  = in: {}",
                     e.error,
                     "^".repeat(n.max(1)),
@@ -117,7 +118,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&log).map_err(|e| e.to_string())?);
+        say!("{}", serde_json::to_string_pretty(&log).map_err(|e| e.to_string())?);
     }
     if let Some(out) = a.output {
         let name =
@@ -126,9 +127,13 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
             return Err(format!("error: the session has no scene named {name}"));
         };
         let text = if a.keep_clocks { animdb::vrml::write(g) } else { animdb::ops::generate::vrml(g) };
-        animdb::ops::journal::write_atomically(out, text.as_bytes())
-            .map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
-        eprintln!("wrote scene {name} to {}", out.display());
+        if out == std::path::Path::new("-") {
+            super::out::data(&text);
+        } else {
+            animdb::ops::journal::write_atomically(out, text.as_bytes())
+                .map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
+            tell!("wrote scene {name} to {}", out.display());
+        }
     }
     Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })
 }

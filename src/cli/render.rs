@@ -1,5 +1,6 @@
 //! `render`: the wireframe preview of a file or a database object, as PNG, sixel, braille or half blocks.
 
+use super::out::tell;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -227,7 +228,10 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     let stdout = std::io::stdout();
     let live = stdout.is_terminal();
     let mut out = stdout.lock();
-    let write = |out: &mut std::io::StdoutLock, bytes: &[u8]| out.write_all(bytes).map_err(|e| format!("error: {e}"));
+    let write = |out: &mut std::io::StdoutLock, bytes: &[u8]| -> Result<(), String> {
+        out.write_all(bytes).unwrap_or_else(|e| super::out::fail("standard output", e));
+        Ok(())
+    };
     match output {
         Output::Png => {
             let path = a.file.ok_or("error: -o needs a file name")?;
@@ -240,7 +244,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             animdb::ops::journal::write_atomically(path, &bytes)
                 .map_err(|e| format!("error: cannot write {}: {e}", path.display()))?;
             let what = if times.len() > 1 { format!("{} frames", times.len()) } else { format!("t = {} s", times[0]) };
-            eprintln!("wrote {} ({w}x{h}, {what})", path.display());
+            tell!("wrote {} ({w}x{h}, {what})", path.display());
         }
         Output::Sixel => {
             let opts = SixelOptions { transparent: a.transparent, tmux: std::env::var_os("TMUX").is_some() };

@@ -91,7 +91,29 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
         }
         _ => {}
     }
+    make_inert(f.buffer_mut());
     picture
+}
+
+/// Nothing from a file reaches the terminal raw: a cell holding a control character (a DEF name with
+/// an escape sequence, a C1 control, a bidirectional override) shows a visible stand-in for it. Every
+/// string the views draw passes here, the one place they all meet.
+fn make_inert(buf: &mut ratatui::buffer::Buffer) {
+    for cell in buf.content.iter_mut() {
+        if cell.symbol().chars().any(animdb::text::is_active) {
+            let shown: String = cell
+                .symbol()
+                .chars()
+                .map(|c| match c {
+                    '\u{0}'..='\u{1f}' => char::from_u32(0x2400 + c as u32).unwrap_or('�'),
+                    '\u{7f}' => '␡',
+                    c if animdb::text::is_active(c) => '�',
+                    c => c,
+                })
+                .collect();
+            cell.set_symbol(&shown);
+        }
+    }
 }
 
 fn tabs(f: &mut Frame, app: &App, area: Rect) {

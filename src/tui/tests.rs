@@ -986,3 +986,34 @@ fn each_editing_view_with_a_failing_statement() {
         insta::assert_snapshot!(format!("failing_{view}_160x48"), s);
     }
 }
+
+#[test]
+fn names_that_would_act_on_the_terminal_are_drawn_inert() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let file = dir.path().join("evil.wrl");
+    std::fs::write(
+        &file,
+        "#VRML V2.0 utf8\nWorldInfo { title \"t\u{1b}]0;owned\u{7}\" }\nDEF A\u{9b}2Jred Transform { children [ DEF B\u{202e}gnp Shape { geometry Box {} } ] }\n",
+    )
+    .unwrap();
+    let mut app = App::new(&db, None);
+    app.run_text(&format!("OPEN FILE '{}' SAVE AS evil", file.display()));
+    for tab in [Tab::SceneGraph, Tab::Vrml, Tab::Metadata] {
+        app.tab = tab;
+        app.update_pending();
+        let mut t = Terminal::new(TestBackend::new(160, 48)).unwrap();
+        t.draw(|f| {
+            super::draw::draw(f, &mut app);
+        })
+        .unwrap();
+        let buf = t.backend().buffer();
+        let raw: Vec<&str> =
+            buf.content.iter().map(|c| c.symbol()).filter(|s| s.chars().any(animdb::text::is_active)).collect();
+        assert!(raw.is_empty(), "{tab:?}: {raw:?}");
+    }
+    app.tab = Tab::Vrml;
+    assert!(screen(&mut app, 160, 48).contains("t\\u{1b}]0;owned\\u{7}"), "shown, visibly");
+    app.tab = Tab::SceneGraph;
+    assert!(screen(&mut app, 160, 48).contains("A\\u{9b}2Jred"), "a DEF name too");
+}

@@ -73,6 +73,7 @@ impl GraphView {
                     (None, Some(h)) => h.to_string(),
                     (None, None) => n.type_name.clone(),
                 };
+                let label = animdb::text::inert_line(&label).into_owned();
                 self.rows.push(Row { depth, label, name: name_of(scene, id), what, id: Some(id) });
                 self.models_of_motions.push(None);
             }

@@ -15,7 +15,10 @@ pub struct TextView {
 impl TextView {
     pub fn refresh(&mut self, scene: Option<&Scene>) {
         self.lines = match scene {
-            Some(s) => animdb::ops::generate::vrml(s).lines().map(str::to_string).collect(),
+            // What the file holds is shown, not done: a control character in a string shows as \u{..}.
+            Some(s) => {
+                animdb::ops::generate::vrml(s).lines().map(|l| animdb::text::inert_line(l).into_owned()).collect()
+            }
             None => Vec::new(),
         };
         self.top = self.top.min(self.lines.len().saturating_sub(1));

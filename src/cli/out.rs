@@ -1,0 +1,56 @@
+//! Everything the command line prints goes through here: made inert ([`animdb::text::inert`]) so that
+//! nothing from a file reaches the terminal raw, and written so that a closed pipe (`animdb ls | head
+//! -1`) ends the program quietly with the status a pipe's end gives (141, as SIGPIPE would), and a
+//! full disk or `> /dev/full` ends it with a message instead of a panic.
+
+use std::io::Write;
+
+/// The status of a program ended by a closed pipe, as shells report it (128 + SIGPIPE).
+const CLOSED_PIPE: i32 = 141;
+
+/// Ends the program on a failed write to `stream`: quietly for a closed pipe, else with a message.
+pub fn fail(stream: &str, e: std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(CLOSED_PIPE);
+    }
+    // Standard error may be what failed; there is nowhere else to say it then.
+    let _ = writeln!(std::io::stderr(), "error: cannot write to {stream}: {e}");
+    std::process::exit(1);
+}
+
+/// A line on standard output, made inert.
+pub fn line(args: std::fmt::Arguments) {
+    let text = args.to_string();
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = writeln!(out, "{}", animdb::text::inert(&text)) {
+        fail("standard output", e);
+    }
+}
+
+/// A line on standard error, made inert.
+pub fn note(args: std::fmt::Arguments) {
+    let text = args.to_string();
+    if let Err(e) = writeln!(std::io::stderr().lock(), "{}", animdb::text::inert(&text)) {
+        fail("standard error", e);
+    }
+}
+
+/// A file's content on standard output (`fmt`, `export -o -`, `run -o -`): as it is into a pipe or a
+/// file, where it is data; made inert on a terminal, where it would act.
+pub fn data(text: &str) {
+    let mut out = std::io::stdout().lock();
+    let shown = if std::io::IsTerminal::is_terminal(&out) { animdb::text::inert(text) } else { text.into() };
+    if let Err(e) = out.write_all(shown.as_bytes()).and_then(|_| out.flush()) {
+        fail("standard output", e);
+    }
+}
+
+macro_rules! say {
+    ($($t:tt)*) => { $crate::cli::out::line(format_args!($($t)*)) };
+}
+
+macro_rules! tell {
+    ($($t:tt)*) => { $crate::cli::out::note(format_args!($($t)*)) };
+}
+
+pub(crate) use {say, tell};
