@@ -545,6 +545,13 @@ fn poses(s: &animdb::scene::Scene) -> Vec<(String, [f64; 3])> {
     out
 }
 
+/// The scene `app` works on is the one `lines` typed at the `:` line make: the same poses.
+fn same_as_typed(app: &App, db: &RefCell<animdb::db::SqliteStore>, lines: &[String]) {
+    let mut typed = App::new(db, None);
+    typed.run_text(&lines.join("; "));
+    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
+}
+
 fn same_poses(a: &animdb::scene::Scene, b: &animdb::scene::Scene) {
     let (pa, pb) = (poses(a), poses(b));
     assert_eq!(pa.len(), pb.len());
@@ -599,9 +606,7 @@ fn the_metadata_view_nudges_previews_puts_back_and_accepts_one_edit() {
         Some("EDIT bed ORIENTATION (1, 0, 0, 1) OF Maggie_Bed SAVE AS Maggie_on_Bed")
     );
     // The paper's statement, with its unchanged POSITION and SIZE, puts everything in the same place.
-    let mut typed = App::new(&db, None);
-    typed.run_text(&lines.join("; "));
-    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
+    same_as_typed(&app, &db, &lines);
 }
 
 #[test]
@@ -743,9 +748,7 @@ fn the_timeline_joins_and_uses_over_a_window_as_table3_does() {
     keys(&mut app, "aMaggie_kickingDog_rollingBall\n");
     assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some(lines[18].as_str()));
     app.run_text(&lines[19..].join("; "));
-    let mut typed = App::new(&db, None);
-    typed.run_text(&lines.join("; "));
-    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
+    same_as_typed(&app, &db, &lines);
     insta::assert_snapshot!("timeline_160x48", screen(&mut app, 160, 48));
 }
 
@@ -787,9 +790,7 @@ fn the_retarget_view_makes_table3s_two_retargets_and_shows_what_they_reach() {
     keys(&mut app, "6oMaggie_kickingDog.dog.kicking_wagging\ntgreen_ball\nsljlll\n");
     assert_eq!(app.accepted.last().map(|a| a.text.as_str()), Some(lines[16].as_str()));
     app.run_text(&lines[17..].join("; "));
-    let mut typed = App::new(&db, None);
-    typed.run_text(&lines.join("; "));
-    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
+    same_as_typed(&app, &db, &lines);
 }
 
 #[test]
@@ -881,9 +882,7 @@ fn all_of_table3_by_keys_makes_table3s_scene() {
         }
     }
     assert_eq!(made[2], "EDIT bed ORIENTATION (1, 0, 0, 1) OF Maggie_Bed SAVE AS Maggie_on_Bed");
-    let mut typed = App::new(&db, None);
-    typed.run_text(&lines.join("; "));
-    same_poses(app.current().unwrap().1, typed.current().unwrap().1);
+    same_as_typed(&app, &db, &lines);
 }
 
 #[test]
