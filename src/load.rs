@@ -71,6 +71,13 @@ pub enum Format {
 /// A scene from a VRML97 or BVH file.
 pub fn read_scene(path: &Path, opts: &LoadOptions) -> Result<Loaded, ReadError> {
     let bytes = std::fs::read(path).map_err(|source| ReadError::Io { path: path.to_path_buf(), source })?;
+    read_scene_bytes(&bytes, path, opts)
+}
+
+/// The same, of bytes read elsewhere (standard input); `path` names them in messages and is where
+/// relative urls are read from.
+pub fn read_scene_bytes(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loaded, ReadError> {
+    let bytes = bytes.to_vec();
     if is_bvh(&bytes) {
         let data = bvh::read_bytes(&bytes, Some(path))?;
         let conv = bvh::to_scene(&data, &bvh::ToScene { name: stem(path), scale: opts.bvh_scale });

@@ -90,3 +90,36 @@ fn a_closed_pipe_ends_quietly_and_a_full_disk_says_so() {
         );
     }
 }
+
+#[test]
+fn a_dash_is_standard_input_and_output() {
+    use std::io::Write;
+    let text = "#VRML V2.0 utf8\nDEF X Transform { children Shape { geometry Box {} } }\n";
+    for cmd in ["fmt", "check", "info"] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_animdb"))
+            .args([cmd, "-"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        child.stdin.take().unwrap().write_all(text.as_bytes()).unwrap();
+        let o = child.wait_with_output().unwrap();
+        assert!(o.status.success(), "{cmd} -: {}", stderr(&o));
+        let out = stdout(&o);
+        assert!(out.contains('X') || out.contains("3 nodes"), "{cmd}: {out}");
+    }
+    // run -o - writes the scene to standard output, not to a file named -.
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("s.ops");
+    std::fs::write(&script, "OPEN Dog_kicking\n").unwrap();
+    let db = dir.path().join("lib.db");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_animdb"))
+        .current_dir(dir.path())
+        .args(["--db", db.to_str().unwrap(), "run", script.to_str().unwrap(), "-o", "-"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).starts_with("#VRML V2.0 utf8"));
+    assert!(!dir.path().join("-").exists());
+}

@@ -7,7 +7,17 @@ use std::process::ExitCode;
 use animdb::scene::{hanim, motion, summary};
 use animdb::vrml::{self, Parsed};
 
+/// A file, or standard input for `-`.
 fn read(path: &Path) -> Result<Parsed, String> {
+    if path == Path::new("-") {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes)
+            .map_err(|e| format!("error: cannot read standard input: {e}"))?;
+        let named = Path::new("<stdin>");
+        return animdb::load::read_scene_bytes(&bytes, named, &Default::default())
+            .map(|l| l.parsed)
+            .map_err(|e| e.to_string());
+    }
     animdb::load::read_scene(path, &Default::default()).map(|l| l.parsed).map_err(|e| e.to_string())
 }
 

@@ -76,10 +76,17 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
             if matches!(session.get(&ran.result), Some(Value::Graph(_))) {
                 last_scene = Some(ran.result.clone());
             }
+            // With the scene going to standard output, what each statement did goes to standard error.
+            let to_stdout = a.output.as_deref() != Some(std::path::Path::new("-"));
             if !a.json {
-                say!("{}\n  -> {}", ran.statement, ran.result);
-                for n in &ran.notes {
-                    say!("     {n}");
+                let text = std::iter::once(format!("{}\n  -> {}", ran.statement, ran.result))
+                    .chain(ran.notes.iter().map(|n| format!("     {n}")));
+                for line in text {
+                    if to_stdout {
+                        say!("{line}");
+                    } else {
+                        tell!("{line}");
+                    }
                 }
             }
             log.push(Logged {
