@@ -77,7 +77,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
                 last_scene = Some(ran.result.clone());
             }
             // With the scene going to standard output, what each statement did goes to standard error.
-            let to_stdout = a.output.as_deref() != Some(std::path::Path::new("-"));
+            let to_stdout = a.output != Some(std::path::Path::new("-"));
             if !a.json {
                 let text = std::iter::once(format!("{}\n  -> {}", ran.statement, ran.result))
                     .chain(ran.notes.iter().map(|n| format!("     {n}")));
