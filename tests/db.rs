@@ -389,3 +389,43 @@ fn an_attribute_set_in_place_is_carried_up_and_can_be_taken_back() {
     assert!(store.set_attribute(bed.id, "two words", Some("x")).is_err());
     assert_eq!(names(&store, "QUERY MODEL WHERE firmness >= 5"), ["bed"]);
 }
+
+#[test]
+fn another_programs_sqlite_file_is_refused_and_left_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("places.sqlite");
+    {
+        let c = rusqlite::Connection::open(&path).unwrap();
+        c.execute_batch(
+            "CREATE TABLE moz_places (id INTEGER PRIMARY KEY, url TEXT); INSERT INTO moz_places (url) VALUES ('x');",
+        )
+        .unwrap();
+    }
+    let before = std::fs::read(&path).unwrap();
+    let o = animdb(&["--db", path.to_str().unwrap(), "ls"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("another program's SQLite database (tables moz_places)"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&path).unwrap(), before, "not a byte changed");
+    assert!(!dir.path().join("places.sqlite-wal").exists(), "not switched to WAL");
+}
+
+#[test]
+fn a_process_killed_while_it_makes_the_library_leaves_none_or_a_whole_one() {
+    let dir = tempfile::tempdir().unwrap();
+    for k in 0..12u64 {
+        let db = dir.path().join(format!("lib{k}.db"));
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_animdb"))
+            .args(["--db", db.to_str().unwrap(), "ls"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(5 + k * 15));
+        let _ = child.kill();
+        let _ = child.wait();
+        // Whatever the moment of the kill, the next run finds the whole sample library.
+        let o = animdb(&["--db", db.to_str().unwrap(), "ls", "--kind", "scene"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(stdout(&o).lines().count(), 12, "kill after {} ms:\n{}", 5 + k * 15, stdout(&o));
+    }
+}

@@ -33,12 +33,27 @@ pub fn open(args: &DbArgs) -> Result<SqliteStore, String> {
     if fresh && let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("error: cannot create {}: {e}", dir.display()))?;
     }
-    let mut store = SqliteStore::open(&path, true).map_err(|e| format!("error: {e}"))?;
     if fresh && !args.empty {
-        animdb::sample::seed(&mut store)
-            .map_err(|e| format!("error: seeding {} with the sample library: {e}", path.display()))?;
+        // Made and seeded under another name, then renamed: a process killed meanwhile leaves no
+        // database at all (the next run makes it again), never one that is there but empty.
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let making = path.with_file_name(format!(".{name}.{}.making", std::process::id()));
+        let made = (|| {
+            let mut store = SqliteStore::open(&making, true).map_err(|e| format!("error: {e}"))?;
+            animdb::sample::seed(&mut store)
+                .map_err(|e| format!("error: seeding {} with the sample library: {e}", path.display()))?;
+            // Closing checkpoints the write-ahead log into the file, so that the file alone is whole.
+            drop(store);
+            std::fs::rename(&making, &path).map_err(|e| format!("error: cannot create {}: {e}", path.display()))
+        })();
+        if made.is_err() {
+            for suffix in ["", "-wal", "-shm"] {
+                let _ = std::fs::remove_file(format!("{}{suffix}", making.display()));
+            }
+        }
+        made?;
     }
-    Ok(store)
+    SqliteStore::open(&path, true).map_err(|e| format!("error: {e}"))
 }
 
 fn err(e: impl std::fmt::Display) -> String {

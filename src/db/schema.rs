@@ -129,6 +129,22 @@ pub fn open(path: &Path, create: bool) -> Result<Connection> {
     if found > latest_version() {
         return Err(DbError::TooNew { path: shown, found, supported: latest_version() });
     }
+    // Version 0 with tables of its own is another program's database (a browser's history, say): it
+    // is not made animdb's by adding tables and switching it to WAL behind its owner's back.
+    if found == 0 {
+        let mut st = conn.prepare(
+            "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' ORDER BY name",
+        )?;
+        let tables: Vec<String> = st.query_map([], |r| r.get(0))?.collect::<rusqlite::Result<_>>()?;
+        drop(st);
+        if !tables.is_empty() {
+            let some = tables.iter().take(3).cloned().collect::<Vec<_>>().join(", ");
+            return Err(DbError::Invalid(format!(
+                "{shown} is another program's SQLite database (tables {some}{}), not animdb's: it is left as it is; give --db a new file for a library",
+                if tables.len() > 3 { ", …" } else { "" }
+            )));
+        }
+    }
     conn.pragma_update(None, "foreign_keys", true)?;
     migrations().to_latest(&mut conn)?;
     // WAL is set outside the migrations: it is a property of the file, not of the schema.
