@@ -429,3 +429,43 @@ fn a_process_killed_while_it_makes_the_library_leaves_none_or_a_whole_one() {
         assert_eq!(stdout(&o).lines().count(), 12, "kill after {} ms:\n{}", 5 + k * 15, stdout(&o));
     }
 }
+
+#[test]
+fn six_imports_at_once_into_one_library_all_succeed() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("lib.db");
+    // Made first, then six writers at once; and six more at once on a library none of them has made.
+    for (k, fresh) in [(0, false), (1, true)] {
+        let db = if fresh { dir.path().join("fresh.db") } else { db.clone() };
+        if !fresh {
+            assert!(animdb(&["--db", db.to_str().unwrap(), "ls"]).status.success());
+        }
+        let children: Vec<_> = (0..6)
+            .map(|i| {
+                let f = dir.path().join(format!("crate{k}_{i}.wrl"));
+                let body = format!(
+                    "#VRML V2.0 utf8\nDEF Crate{k}_{i} Transform {{ children Shape {{ geometry Box {{}} }} }}\n"
+                );
+                std::fs::write(&f, body).unwrap();
+                std::process::Command::new(env!("CARGO_BIN_EXE_animdb"))
+                    .args(["--db", db.to_str().unwrap(), "import", f.to_str().unwrap()])
+                    .stdout(std::process::Stdio::piped())
+                    .stderr(std::process::Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        for (i, c) in children.into_iter().enumerate() {
+            let o = c.wait_with_output().unwrap();
+            assert!(o.status.success(), "import {i} of 6: {}", stderr(&o));
+        }
+        let o = animdb(&["--db", db.to_str().unwrap(), "ls", "--kind", "model"]);
+        let listed = stdout(&o);
+        for i in 0..6 {
+            assert!(listed.contains(&format!("Crate{k}_{i}")), "Crate{k}_{i} is stored:\n{listed}");
+        }
+        let c = rusqlite::Connection::open(&db).unwrap();
+        let ok: String = c.query_row("PRAGMA integrity_check", [], |r| r.get(0)).unwrap();
+        assert_eq!(ok, "ok");
+    }
+}

@@ -34,7 +34,7 @@ pub fn open(args: &DbArgs) -> Result<SqliteStore, String> {
         std::fs::create_dir_all(dir).map_err(|e| format!("error: cannot create {}: {e}", dir.display()))?;
     }
     if fresh && !args.empty {
-        // Made and seeded under another name, then renamed: a process killed meanwhile leaves no
+        // Made and seeded under another name, then put in place: a process killed meanwhile leaves no
         // database at all (the next run makes it again), never one that is there but empty.
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let making = path.with_file_name(format!(".{name}.{}.making", std::process::id()));
@@ -44,12 +44,16 @@ pub fn open(args: &DbArgs) -> Result<SqliteStore, String> {
                 .map_err(|e| format!("error: seeding {} with the sample library: {e}", path.display()))?;
             // Closing checkpoints the write-ahead log into the file, so that the file alone is whole.
             drop(store);
-            std::fs::rename(&making, &path).map_err(|e| format!("error: cannot create {}: {e}", path.display()))
-        })();
-        if made.is_err() {
-            for suffix in ["", "-wal", "-shm"] {
-                let _ = std::fs::remove_file(format!("{}{suffix}", making.display()));
+            // A link, not a rename: it fails where another process made the library first, and that
+            // one (which may hold its imports already) is kept.
+            match std::fs::hard_link(&making, &path) {
+                Ok(()) => Ok(()),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(()),
+                Err(e) => Err(format!("error: cannot create {}: {e}", path.display())),
             }
+        })();
+        for suffix in ["", "-wal", "-shm"] {
+            let _ = std::fs::remove_file(format!("{}{suffix}", making.display()));
         }
         made?;
     }

@@ -119,7 +119,7 @@ pub fn open(path: &Path, create: bool) -> Result<Connection> {
     } | OpenFlags::SQLITE_OPEN_NO_MUTEX;
     let mut conn =
         Connection::open_with_flags(path, flags).map_err(|source| DbError::Open { path: shown.clone(), source })?;
-    conn.busy_timeout(std::time::Duration::from_secs(5))?;
+    conn.busy_timeout(super::sqlite::BUSY)?;
     let found: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0)).map_err(|e| match e {
         rusqlite::Error::SqliteFailure(f, _) if f.code == rusqlite::ErrorCode::NotADatabase => {
             DbError::NotSqlite { path: shown.clone(), head: "(corrupt header)".into() }

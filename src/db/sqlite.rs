@@ -59,7 +59,7 @@ impl SqliteStore {
         // Many rows to a statement: the per-statement work is most of an insert's cost.
         const CHUNK: usize = 64;
         self.changed();
-        let tx = self.conn.transaction()?;
+        let tx = self.write()?;
         {
             let mut kinds: HashMap<ObjectId, (&'static str, i64)> = HashMap::new();
             let mut look = tx.prepare_cached("SELECT kind, latest FROM object WHERE id = ?1")?;
@@ -250,10 +250,29 @@ impl Ord for Ranked {
     }
 }
 
+impl SqliteStore {
+    /// A write transaction, taken at once (BEGIN IMMEDIATE): writers queue for the lock behind the
+    /// busy timeout instead of failing when a read inside a deferred transaction turns into a write.
+    /// A lock still held when the timeout ends is said with the file and what to do.
+    fn write(&mut self) -> Result<rusqlite::Transaction<'_>> {
+        let path = self.path.display().to_string();
+        self.conn.transaction_with_behavior(rusqlite::TransactionBehavior::Immediate).map_err(|e| match e {
+            rusqlite::Error::SqliteFailure(f, _) if f.code == rusqlite::ErrorCode::DatabaseBusy => DbError::Invalid(format!(
+                "{path} is being written by another process and stayed locked for {} s: try again when it has finished",
+                BUSY.as_secs()
+            )),
+            e => DbError::Sqlite(e),
+        })
+    }
+}
+
+/// How long a writer waits for another's lock.
+pub const BUSY: std::time::Duration = std::time::Duration::from_secs(30);
+
 impl Store for SqliteStore {
     fn put_batch(&mut self, batch: Vec<NewObject>) -> Result<Vec<ObjectId>> {
         self.changed();
-        let tx = self.conn.transaction()?;
+        let tx = self.write()?;
         let mut ids: Vec<ObjectId> = Vec::with_capacity(batch.len());
         for obj in &batch {
             // The same model in another scene is the same object: an identical newest version is reused.
@@ -413,7 +432,7 @@ impl Store for SqliteStore {
 
     fn remove(&mut self, kind: Option<Kind>, name: &str) -> Result<usize> {
         self.changed();
-        let tx = self.conn.transaction()?;
+        let tx = self.write()?;
         let n = tx.execute(
             "DELETE FROM object WHERE name = ?1 AND (?2 IS NULL OR kind = ?2)",
             params![name, kind.map(|k| k.as_str())],
@@ -530,7 +549,7 @@ impl Store for SqliteStore {
             )));
         }
         self.changed();
-        let tx = self.conn.transaction()?;
+        let tx = self.write()?;
         tx.execute("DELETE FROM meta WHERE object = ?1 AND key = ?2 AND origin = 0", params![id.0, key])?;
         if let Some(e) = &entry {
             tx.execute(
