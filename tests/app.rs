@@ -150,8 +150,8 @@ fn in_a_sixel_terminal_the_preview_shows_plays_and_leaves_nothing_behind() {
     let script = format!(
         "xterm -ti vt340 -fn 6x13 -geometry 120x40+0+0 -e {app} &\n\
          W=$(xdotool search --sync --class xterm | head -1); xdotool windowfocus --sync $W; sleep 3\n\
-         xdotool type --delay 40 ':OPEN Tennis'; xdotool key Return; sleep 1.5; {a}\n\
-         xdotool key space; sleep 0.6; {b1}; sleep 0.7; {b2}; xdotool key space\n\
+         xdotool type --delay 40 ':OPEN Dog_kicking'; xdotool key Return; sleep 1.5; {a}\n\
+         xdotool key space; sleep 0.5; {b1}; sleep 0.4; {b2}; sleep 0.4; {b3}; xdotool key space\n\
          xdotool key p; sleep 1; {c}\n\
          xdotool key p; sleep 0.5; xdotool key 8; sleep 1; {vrml}\n\
          xdotool key question; sleep 1; {help}; xdotool key Escape; sleep 0.5\n\
@@ -160,6 +160,7 @@ fn in_a_sixel_terminal_the_preview_shows_plays_and_leaves_nothing_behind() {
         a = shot("shown"),
         b1 = shot("playing1"),
         b2 = shot("playing2"),
+        b3 = shot("playing3"),
         c = shot("hidden"),
         vrml = shot("vrml"),
         help = shot("help"),
@@ -178,10 +179,12 @@ fn in_a_sixel_terminal_the_preview_shows_plays_and_leaves_nothing_behind() {
     let shown = read("shown");
     let whole = (0, 0, 720, 520);
     assert!(preview_background(&shown, right) > 200 * 200, "the sixel preview shows the scene");
-    let (p1, p2) = (read("playing1"), read("playing2"));
+    let (p1, p2, p3) = (read("playing1"), read("playing2"), read("playing3"));
     assert!(preview_background(&p2, right) > 200 * 200, "the picture stays while playing");
     let inside = (410, 30, 710, 450);
-    assert!(changed(&p1, &p2, inside) > 20, "the picture changes while playing");
+    // The kick moves the dog from shot to shot (a loaded machine may draw fewer frames: any two differ).
+    let most = [changed(&p1, &p2, inside), changed(&p2, &p3, inside), changed(&p1, &p3, inside)].into_iter().max();
+    assert!(most > Some(100), "the picture changes while playing: {most:?}");
     assert_eq!(preview_background(&read("hidden"), whole), 0, "the preview hidden leaves no picture");
     assert!(preview_background(&read("vrml"), right) > 200 * 200, "another tab has the preview too");
     assert_eq!(preview_background(&read("help"), whole), 0, "a popup over the preview leaves no picture");
