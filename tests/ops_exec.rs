@@ -405,3 +405,47 @@ fn undo_after_a_save_does_not_save_again() {
     let _ = j.undo(&db).unwrap().unwrap();
     assert_eq!(versions(), 1, "the undo replays the DELETE, not the SAVE");
 }
+
+#[test]
+fn of_two_users_saving_the_same_scene_from_the_same_version_one_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("lib.db");
+    {
+        let mut s = SqliteStore::open(&path, true).unwrap();
+        animdb::sample::seed(&mut s).unwrap();
+    }
+    // Two people, each with a connection of their own to the one library.
+    let (a, b) = (
+        std::cell::RefCell::new(SqliteStore::open(&path, false).unwrap()),
+        std::cell::RefCell::new(SqliteStore::open(&path, false).unwrap()),
+    );
+    let (mut sa, mut sb) = (Session::new(&a), Session::new(&b));
+    let run = |s: &mut Session, t: &str| s.execute(&parse_script(t).unwrap().remove(0).statement);
+    for s in [&mut sa, &mut sb] {
+        run(s, "OPEN Maggie_on_sofa").unwrap();
+    }
+    run(&mut sa, "EDIT sofa POSITION (1, 0, 0) OF Maggie_on_sofa").unwrap();
+    run(&mut sb, "EDIT dog_bed POSITION (0, 0, 1) OF Maggie_on_sofa").unwrap();
+    run(&mut sa, "SAVE Maggie_on_sofa TO DATABASE").unwrap();
+    let e = run(&mut sb, "SAVE Maggie_on_sofa TO DATABASE").unwrap_err().to_string();
+    assert!(
+        e.contains("was stored again since this session read it (version 2") && e.contains("over the version 1"),
+        "{e}"
+    );
+    assert_eq!(
+        a.borrow().history(animdb::db::Kind::Scene, "Maggie_on_sofa").unwrap().len(),
+        2,
+        "nothing lost, nothing over"
+    );
+    // The first goes on saving its own versions; the second, having opened again, saves on the newest.
+    run(&mut sa, "EDIT sofa POSITION (1, 0, 0) OF Maggie_on_sofa").unwrap();
+    run(&mut sa, "SAVE Maggie_on_sofa TO DATABASE").unwrap();
+    let mut sb = Session::new(&b);
+    run(&mut sb, "OPEN Maggie_on_sofa").unwrap();
+    run(&mut sb, "EDIT dog_bed POSITION (0, 0, 1) OF Maggie_on_sofa").unwrap();
+    run(&mut sb, "SAVE Maggie_on_sofa TO DATABASE").unwrap();
+    assert_eq!(a.borrow().history(animdb::db::Kind::Scene, "Maggie_on_sofa").unwrap().len(), 4);
+    let c = rusqlite::Connection::open(&path).unwrap();
+    let ok: String = c.query_row("PRAGMA integrity_check", [], |r| r.get(0)).unwrap();
+    assert_eq!(ok, "ok");
+}

@@ -208,6 +208,19 @@ pub trait Store {
     fn attributes(&self) -> Result<Vec<String>>;
 }
 
+/// How long ago a time in seconds since 1970 was, as a person says it ("3 min ago").
+pub fn age(secs: f64) -> String {
+    let now =
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(secs);
+    let s = (now - secs).max(0.0) as u64;
+    match s {
+        0..120 => format!("{s} s ago"),
+        120..7200 => format!("{} min ago", s / 60),
+        7200..172800 => format!("{} h ago", s / 3600),
+        _ => format!("{} days ago", s / 86400),
+    }
+}
+
 /// The closest stored name to `name`, for "did you mean".
 pub fn suggest_name(store: &dyn Store, kind: Option<Kind>, name: &str) -> Option<String> {
     let names = store.list(kind).ok()?;

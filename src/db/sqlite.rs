@@ -107,6 +107,12 @@ impl SqliteStore {
         Ok(self.weights()?.into_iter().collect())
     }
 
+    /// A number that changes when another connection (another process, another user) commits to the
+    /// database (SQLite's `PRAGMA data_version`): what the application watches to show their changes.
+    pub fn data_version(&self) -> Result<i64> {
+        Ok(self.conn.query_row("PRAGMA data_version", [], |r| r.get(0))?)
+    }
+
     /// The in-memory index, read again if the database changed since it was built.
     fn index(&self) -> Result<std::cell::Ref<'_, MetaIndex>> {
         let version: i64 = self.conn.query_row("PRAGMA data_version", [], |r| r.get(0))?;

@@ -98,11 +98,22 @@ pub struct Session<'s> {
     /// What the last statement has to say besides its result: which joint a RETARGET moved, targets out
     /// of reach.
     pub notes: Vec<String>,
+    /// The version of each stored scene this session read, by name: a SAVE over a newer one (another
+    /// user's) would lose it, and is refused.
+    pub read_versions: std::cell::RefCell<std::collections::HashMap<String, u32>>,
 }
 
 impl<'s> Session<'s> {
     pub fn new(store: SharedStore<'s>) -> Self {
-        Session { store, dry: false, results: Vec::new(), fps: 30.0, current: None, notes: Vec::new() }
+        Session {
+            store,
+            dry: false,
+            results: Vec::new(),
+            fps: 30.0,
+            current: None,
+            notes: Vec::new(),
+            read_versions: Default::default(),
+        }
     }
 
     /// What `st` would do, on a copy of the session that writes nothing: the preview of a pending
@@ -167,6 +178,7 @@ impl<'s> Session<'s> {
             None => {}
         }
         if let Ok(Some(o)) = self.store.borrow().find(Some(Kind::Scene), name) {
+            self.read_versions.borrow_mut().entry(o.name.clone()).or_insert(o.version);
             return export::assemble(&*self.store.borrow(), o.id).map_err(|e| ExecError::Other(e.to_string()));
         }
         if let Ok(Some(o)) = self.store.borrow().find(Some(Kind::Model), name) {
@@ -780,12 +792,28 @@ impl<'s> Session<'s> {
                 // The scene becomes the next version of the stored scene of its name, with its models and
                 // motions, in one transaction.
                 let s = self.graph(&scene.to_string())?;
+                let name = scene.to_string();
+                // No lost update: the stored scene must still be the version this session read.
+                let read = self.read_versions.borrow().get(&name).copied();
+                let latest = self.store.borrow().find(Some(Kind::Scene), &name).ok().flatten();
+                if let (Some(read), Some(latest)) = (read, &latest)
+                    && latest.version > read
+                {
+                    let ago = crate::db::age(latest.created);
+                    return Err(ExecError::Other(format!(
+                        "{name} was stored again since this session read it (version {} of {ago}, over the version {read} read here): saving would lose that change. Keep yours under another name (a statement … SAVE AS {name}_2, then SAVE {name}_2 TO DATABASE), or OPEN {name} again and redo the change on it",
+                        latest.version
+                    )));
+                }
                 if !self.dry {
                     let mut store = self.store.borrow_mut();
-                    crate::db::import::save_scene(&mut *store, &scene.to_string(), &s, Some("animdb session"))
+                    crate::db::import::save_scene(&mut *store, &name, &s, Some("animdb session"))
                         .map_err(|e| ExecError::Other(e.to_string()))?;
+                    if let Ok(Some(now)) = store.find(Some(Kind::Scene), &name) {
+                        self.read_versions.borrow_mut().insert(name.clone(), now.version);
+                    }
                 }
-                Ok(scene.to_string())
+                Ok(name)
             }
         }
     }

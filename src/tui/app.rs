@@ -258,6 +258,8 @@ pub struct App<'s> {
     pub keymap: super::keymap::Keymap,
     /// The session's log on disk, appended to at every step.
     pub log: Option<Log>,
+    /// The database's data version when the views last read it: another process's commit changes it.
+    seen_version: Option<i64>,
     /// Where previews are worked out off the key loop (the application has one; tests preview in line).
     pub worker: Option<super::worker::Worker>,
 }
@@ -307,6 +309,7 @@ impl<'s> App<'s> {
             keymap: Default::default(),
             worker: None,
             log: None,
+            seen_version: None,
             imports: None,
         };
         app.refresh();
@@ -603,6 +606,20 @@ impl<'s> App<'s> {
                 self.say(format!("could not restore the session ({e}); its log is kept in {}", path.display()), true);
             }
         }
+    }
+
+    /// Looks whether another process changed the database, and if so shows it: the views that read
+    /// the database read it again. Returns whether they did.
+    pub fn watch_database(&mut self) -> bool {
+        let now = self.store.borrow().data_version().ok();
+        let changed = self.seen_version.is_some() && now != self.seen_version;
+        self.seen_version = now;
+        if changed {
+            self.refresh();
+            self.say("the library changed (another animdb wrote to it): the views show it now", false);
+            self.dirty = true;
+        }
+        changed
     }
 
     /// A clean end: the session's log is no longer needed.

@@ -22,6 +22,9 @@ use crossterm::event::{self, Event, KeyEventKind};
 
 use animdb::db::SqliteStore;
 
+/// How often an idle application looks whether another process changed the library.
+const WATCH: Duration = Duration::from_secs(2);
+
 /// Frames a second while playing.
 const FPS: f64 = 24.0;
 
@@ -83,6 +86,8 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
     let frame = Duration::from_secs_f64(1.0 / FPS);
     let mut last = Instant::now();
     let mut overlay = graphics::Overlay::default();
+    let mut last_watch = Instant::now();
+    app.watch_database();
     while !app.quit {
         if app.dirty {
             frame_out(terminal, app, &mut overlay).map_err(|e| format!("error: drawing: {e}"))?;
@@ -95,7 +100,8 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
         } else if app.playing {
             frame.saturating_sub(last.elapsed())
         } else {
-            Duration::from_secs(3600)
+            // Idle, it wakes now and then only to look whether another process changed the library.
+            WATCH
         };
         if event::poll(wait).map_err(|e| format!("error: reading the terminal: {e}"))? {
             match event::read().map_err(|e| format!("error: reading the terminal: {e}"))? {
@@ -105,6 +111,10 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
             }
         }
         app.step();
+        if last_watch.elapsed() >= WATCH {
+            app.watch_database();
+            last_watch = Instant::now();
+        }
         if app.playing && last.elapsed() >= frame {
             app.tick(last.elapsed().as_secs_f64());
             last = Instant::now();

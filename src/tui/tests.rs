@@ -1016,3 +1016,23 @@ fn names_that_would_act_on_the_terminal_are_drawn_inert() {
     app.tab = Tab::SceneGraph;
     assert!(screen(&mut app, 160, 48).contains("A\\u{9b}2Jred"), "a DEF name too");
 }
+
+#[test]
+fn a_change_another_process_makes_shows_in_the_views() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    assert!(!app.watch_database(), "the first look sees nothing new");
+    assert!(!app.watch_database());
+    // Another connection, as another animdb would have, stores a model.
+    let mut other = animdb::db::SqliteStore::open(&dir.path().join("t.db"), false).unwrap();
+    let file = dir.path().join("crate.wrl");
+    std::fs::write(&file, "#VRML V2.0 utf8\nDEF Crate Transform { children Shape { geometry Box {} } }\n").unwrap();
+    animdb::db::import::import_file(&mut other, &file, &Default::default()).unwrap();
+    assert!(app.watch_database(), "the commit is seen");
+    assert!(app.db.objects.iter().any(|o| o.name == "Crate"), "the Database view shows it");
+    assert!(app.query.hits.iter().any(|h| h.object.name == "Crate"), "so does the Query view");
+    // The application's own writes are its own: nothing to notice.
+    keys(&mut app, "9emood=cosy\n");
+    assert!(!app.watch_database());
+}
