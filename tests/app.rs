@@ -616,3 +616,38 @@ fn a_killed_or_hung_up_session_is_offered_back_whole() {
         t.keys(&["q"]);
     }
 }
+
+#[test]
+fn doctor_says_what_it_finds_and_what_it_will_use() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("lib.db");
+    assert!(animdb(&["--db", db.to_str().unwrap(), "ls"]).status.success());
+    let o = animdb(&["--db", db.to_str().unwrap(), "doctor"]);
+    let text = stdout(&o);
+    assert!(o.status.success());
+    for want in [
+        "TERM",
+        "NO_COLOR",
+        "tmux",
+        "ssh",
+        "not a terminal",
+        "schema           version 1",
+        "integrity        ok",
+        "objects          37",
+        "keymap",
+    ] {
+        assert!(text.contains(want), "{want}:\n{text}");
+    }
+    // On a terminal it asks, and says what the preview will be.
+    let Some(_) = oracle("tmux") else { return };
+    let t = Tmux { socket: dir.path().join("tmux.sock") };
+    let cmd = format!("{} --db {} doctor; sleep 30", env!("CARGO_BIN_EXE_animdb"), db.display());
+    assert!(t.run(&["new-session", "-d", "-x", "120", "-y", "40", &cmd]).status.success());
+    let s = t.wait_for("configuration");
+    assert!(
+        s.contains("tmux             yes")
+            && s.contains("preview          braille")
+            && s.contains("sixel            no"),
+        "{s}"
+    );
+}

@@ -2,6 +2,7 @@
 
 use out::tell;
 mod db;
+mod doctor;
 mod files;
 mod motion;
 mod ops;
@@ -241,6 +242,8 @@ enum Command {
         #[arg(long)]
         trail: Option<String>,
     },
+    /// What animdb finds about this terminal, the database and the configuration, and what it will use.
+    Doctor,
     /// Open the terminal application (what `animdb` alone does on a terminal), on a scene if named.
     Tui {
         /// A stored scene, or a VRML97 or BVH file, to open first.
@@ -272,6 +275,7 @@ pub fn run() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Some(Command::Tui { scene, keys }) => tui(&cli.db, scene, keys),
+        Some(Command::Doctor) => doctor::doctor(&cli.db),
         Some(Command::Check { files, quiet }) => files::check(&files, quiet),
         Some(Command::Fmt { file }) => files::fmt(&file),
         Some(Command::Info { file, json }) => files::info(&file, json),

@@ -1,0 +1,117 @@
+//! `animdb doctor`: what animdb finds about the terminal, the database and the configuration, and what
+//! it will do with them; for a user whose preview looks wrong, or a bug report.
+
+use std::io::IsTerminal;
+use std::process::ExitCode;
+
+use super::db::DbArgs;
+use super::out::say;
+
+fn env(name: &str) -> String {
+    match std::env::var(name) {
+        Ok(v) if !v.is_empty() => v,
+        Ok(_) => "(empty)".into(),
+        Err(_) => "(not set)".into(),
+    }
+}
+
+pub fn doctor(args: &DbArgs) -> Result<ExitCode, String> {
+    say!("terminal");
+    for v in ["TERM", "COLORTERM", "NO_COLOR", "ANIMDB_PREVIEW"] {
+        say!("  {v:<16} {}", env(v));
+    }
+    let tmux = std::env::var_os("TMUX").is_some();
+    let passthrough = tmux
+        .then(|| std::process::Command::new("tmux").args(["show", "-gv", "allow-passthrough"]).output().ok())
+        .flatten()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    say!(
+        "  tmux             {}",
+        match (tmux, passthrough) {
+            (false, _) => "no".to_string(),
+            (true, Some(p)) if !p.is_empty() => format!("yes (allow-passthrough {p})"),
+            (true, _) => "yes".to_string(),
+        }
+    );
+    let ssh = std::env::var("SSH_CONNECTION").ok().map(|c| format!("yes ({c})")).unwrap_or_else(|| "no".into());
+    say!("  ssh              {ssh}");
+    if std::io::stdout().is_terminal() {
+        use animdb::render::terminal as t;
+        let answer = crate::tty::ask(&[t::ASK_CELL_SIZE, t::ASK_ATTRIBUTES].concat(), t::attributes_complete);
+        say!(
+            "  answer           {}",
+            if answer.is_empty() {
+                "none within half a second".into()
+            } else {
+                String::from_utf8_lossy(&answer).into_owned()
+            }
+        );
+        say!("  sixel            {}", if t::has_sixel(&answer) { "yes" } else { "no" });
+        let size = crossterm::terminal::window_size().ok();
+        let from_window = size
+            .as_ref()
+            .filter(|w| w.columns > 0 && w.width > 0)
+            .map(|w| (w.width / w.columns, w.height / w.rows.max(1)));
+        match t::cell_size(&answer).or(from_window) {
+            Some((w, h)) => say!("  cell             {w} × {h} pixels"),
+            None => say!("  cell             size not told"),
+        }
+        if let Some(w) = size {
+            say!("  size             {} × {} cells", w.columns, w.rows);
+        }
+        let preview = match crate::tui::graphics::Graphics::detect() {
+            crate::tui::graphics::Graphics::Sixel { .. } => "sixel",
+            crate::tui::graphics::Graphics::Braille => "braille",
+        };
+        say!("  preview          {preview}");
+    } else {
+        say!("  (standard output is not a terminal: no probe; the application's preview would be braille)");
+    }
+    say!("database");
+    let path = args.db.clone().unwrap_or_else(super::db::default_db_path);
+    say!("  path             {}", path.display());
+    match std::fs::metadata(&path) {
+        Ok(m) => {
+            say!("  size             {} bytes", m.len());
+            match rusqlite::Connection::open_with_flags(&path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY) {
+                Ok(c) => {
+                    let version: i64 = c.query_row("PRAGMA user_version", [], |r| r.get(0)).unwrap_or(-1);
+                    say!(
+                        "  schema           version {version} (this animdb knows up to {})",
+                        animdb::db::schema::latest_version()
+                    );
+                    let check: String =
+                        c.query_row("PRAGMA quick_check", [], |r| r.get(0)).unwrap_or_else(|e| e.to_string());
+                    say!("  integrity        {check}");
+                    let objects: i64 =
+                        c.query_row("SELECT count(*) FROM object WHERE latest = 1", [], |r| r.get(0)).unwrap_or(-1);
+                    say!("  objects          {objects}");
+                }
+                Err(e) => say!("  cannot be read: {e}"),
+            }
+        }
+        Err(_) => say!("  (not made yet: the first run makes it and stores the sample library)"),
+    }
+    say!("configuration");
+    let config = directories::ProjectDirs::from("", "", "animdb").map(|d| d.config_dir().to_path_buf());
+    match config {
+        Some(dir) => {
+            say!("  directory        {}", dir.display());
+            let keys = dir.join("keys.toml");
+            let read = std::fs::read_to_string(&keys).ok();
+            say!(
+                "  keymap           {}",
+                match read {
+                    None => "the default keys (no keys.toml)".to_string(),
+                    Some(text) => match crate::tui::keymap::Keymap::from_toml(&text, &keys.display().to_string()) {
+                        Ok(_) => format!("{} (read)", keys.display()),
+                        Err(e) => format!("{e}"),
+                    },
+                }
+            );
+        }
+        None => say!("  (no configuration directory on this system)"),
+    }
+    say!("  theme            {} (the preview's colours)", animdb::theme::Theme::default().name);
+    Ok(ExitCode::SUCCESS)
+}
