@@ -277,10 +277,11 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             };
             for (k, t) in times.iter().enumerate() {
                 let img = preview.indexed(*t, &camera, &layers_at(*t, bounds), w, h);
-                let c = if output == Output::Braille {
-                    cells::braille(&img, !a.transparent)
-                } else {
-                    cells::halfblocks(&img, !a.transparent)
+                let c = match output {
+                    Output::Braille => cells::braille(&img, !a.transparent),
+                    // Without colour a half block tells nothing by its colours: drawn by ink.
+                    _ if depth == ColorDepth::None => cells::halfblocks_mono(&img),
+                    _ => cells::halfblocks(&img, !a.transparent),
                 };
                 write(&mut out, c.ansi_in(depth).as_bytes())?;
                 let last = k + 1 == times.len();

@@ -185,10 +185,43 @@ pub fn halfblocks(img: &Indexed, solid: bool) -> Cells {
     Cells { width: w as u16, height: rows as u16, cells }
 }
 
+/// The picture in half blocks without colour (`NO_COLOR`): a half is drawn where its pixel has ink,
+/// so the lines show by their shape (`█` both, `▀` the upper, `▄` the lower), not as a field of `▀`.
+pub fn halfblocks_mono(img: &Indexed) -> Cells {
+    let (w, h) = (img.width as usize, img.height as usize);
+    let rows = h.div_ceil(2);
+    let mut cells = Vec::with_capacity(w * rows);
+    for r in 0..rows {
+        for x in 0..w {
+            let top = img.pixels[2 * r * w + x] != 0;
+            let bottom = 2 * r + 1 < h && img.pixels[(2 * r + 1) * w + x] != 0;
+            let ch = match (top, bottom) {
+                (true, true) => '█',
+                (true, false) => '▀',
+                (false, true) => '▄',
+                (false, false) => ' ',
+            };
+            cells.push(Cell { ch, fg: None, bg: None });
+        }
+    }
+    Cells { width: w as u16, height: rows as u16, cells }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::render::raster::Palette;
+
+    #[test]
+    fn half_blocks_without_colour_draw_the_ink_only() {
+        // Ink on the top row at x 0, on both rows at x 1, on the bottom row at x 2, none at x 3.
+        let img = image(4, 2, |x, y| match (x, y) {
+            (0, 0) | (1, _) | (2, 1) => 5,
+            _ => 0,
+        });
+        assert_eq!(halfblocks_mono(&img).text(), "▀█▄ \n");
+        assert_eq!(halfblocks(&img, true).text(), "▀▀▀▀\n", "in colour every cell is ▀, its colours telling");
+    }
     use crate::theme::Theme;
 
     fn image(w: u32, h: u32, f: impl Fn(u32, u32) -> u8) -> Indexed {
