@@ -651,3 +651,18 @@ fn doctor_says_what_it_finds_and_what_it_will_use() {
         "{s}"
     );
 }
+
+#[test]
+fn a_theme_that_is_not_there_is_said_before_the_terminal_is_taken() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("lib.db");
+    let o = animdb(&["--db", db.to_str().unwrap(), "tui", "--theme", "lihgt"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("no theme named lihgt; did you mean light?"), "{}", stderr(&o));
+    let file = dir.path().join("mine.toml");
+    std::fs::write(&file, "base = \"light\"\n[preview]\nbackground = \"#zz0000\"\n").unwrap();
+    let o = animdb(&["--db", db.to_str().unwrap(), "tui", "--theme", file.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("mine.toml") && stderr(&o).contains("#zz0000"), "{}", stderr(&o));
+    assert!(!db.exists(), "nothing is made before the theme is read");
+}

@@ -252,6 +252,10 @@ enum Command {
         /// keys.toml (e.g. ~/.config/animdb/keys.toml) when there is one.
         #[arg(long, value_name = "FILE")]
         keys: Option<PathBuf>,
+        /// The preview's colours: a built-in theme (dark, light, high-contrast) or a theme file; by
+        /// default the config directory's theme.toml when there is one.
+        #[arg(long, value_name = "NAME|FILE")]
+        theme: Option<String>,
     },
     /// Write the sample library (VRML files and catalog) that the binary embeds.
     #[command(group(clap::ArgGroup::new("what").required(true).args(["write", "seed"])))]
@@ -269,12 +273,12 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         // On a terminal, animdb alone is the application; piped, it explains itself.
-        None if std::io::IsTerminal::is_terminal(&std::io::stdout()) => tui(&cli.db, None, None),
+        None if std::io::IsTerminal::is_terminal(&std::io::stdout()) => tui(&cli.db, None, None, None),
         None => {
             let _ = Cli::command().print_help();
             return ExitCode::SUCCESS;
         }
-        Some(Command::Tui { scene, keys }) => tui(&cli.db, scene, keys),
+        Some(Command::Tui { scene, keys, theme }) => tui(&cli.db, scene, keys, theme),
         Some(Command::Doctor) => doctor::doctor(&cli.db),
         Some(Command::Check { files, quiet }) => files::check(&files, quiet),
         Some(Command::Fmt { file }) => files::fmt(&file),
@@ -380,9 +384,18 @@ pub fn run() -> ExitCode {
     }
 }
 
-fn tui(args: &db::DbArgs, scene: Option<String>, keys: Option<PathBuf>) -> Result<ExitCode, String> {
-    // A keymap with a mistake stops before the terminal is taken over, so its error can be read.
-    let default_keys = directories::ProjectDirs::from("", "", "animdb").map(|d| d.config_dir().join("keys.toml"));
+fn tui(
+    args: &db::DbArgs,
+    scene: Option<String>,
+    keys: Option<PathBuf>,
+    theme: Option<String>,
+) -> Result<ExitCode, String> {
+    // A keymap or theme with a mistake stops before the terminal is taken over, so its error can be read.
+    let config = directories::ProjectDirs::from("", "", "animdb").map(|d| d.config_dir().to_path_buf());
+    let user_theme = config.as_ref().map(|d| d.join("theme.toml")).filter(|p| p.exists());
+    let theme = theme.or(user_theme.map(|p| p.display().to_string()));
+    let theme = render::theme(theme.as_deref())?;
+    let default_keys = config.map(|d| d.join("keys.toml"));
     let keys = keys.or(default_keys.filter(|p| p.exists()));
     let keymap = match &keys {
         Some(p) => {
@@ -394,6 +407,6 @@ fn tui(args: &db::DbArgs, scene: Option<String>, keys: Option<PathBuf>) -> Resul
     let store = db::open(args)?;
     // The `:` line's history lives beside the database.
     let history = args.db.clone().unwrap_or_else(db::default_db_path).with_extension("history");
-    crate::tui::run(store, scene, Some(history), keymap)?;
+    crate::tui::run(store, scene, Some(history), keymap, theme)?;
     Ok(ExitCode::SUCCESS)
 }

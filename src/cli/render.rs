@@ -85,7 +85,8 @@ fn unique_node(scene: &Scene, name: &str, option: &str) -> Result<NodeId, String
     }
 }
 
-fn theme(arg: Option<&str>) -> Result<Theme, String> {
+/// A built-in theme by name, or a theme file (partial: it names the keys it changes).
+pub fn theme(arg: Option<&str>) -> Result<Theme, String> {
     match arg {
         None => Ok(Theme::default()),
         Some(t) if t.ends_with(".toml") || Path::new(t).is_file() => {

@@ -256,6 +256,8 @@ pub struct App<'s> {
     /// How the preview is drawn on this terminal.
     pub graphics: super::graphics::Graphics,
     pub keymap: super::keymap::Keymap,
+    /// The preview's colours.
+    pub theme: animdb::theme::Theme,
     /// The session's log on disk, appended to at every step.
     pub log: Option<Log>,
     /// The database's data version when the views last read it: another process's commit changes it.
@@ -307,6 +309,7 @@ impl<'s> App<'s> {
             dirty: true,
             graphics: super::graphics::Graphics::Braille,
             keymap: Default::default(),
+            theme: Default::default(),
             worker: None,
             log: None,
             seen_version: None,
@@ -422,7 +425,7 @@ impl<'s> App<'s> {
         }?;
         let end = animdb::render::playback::span(before, &Default::default()).map(|(_, e)| e).unwrap_or(m.duration);
         let times = animdb::render::playback::spread(0.0, end.min(60.0), 60);
-        let colors = animdb::theme::Theme::default().preview;
+        let colors = self.theme.preview.clone();
         let mut trails = vec![(
             animdb::render::Preview::new(before, &colors).path_of(effector, &times, &Default::default()),
             Ink::Ghost,

@@ -34,10 +34,12 @@ pub fn run(
     scene: Option<String>,
     history: Option<PathBuf>,
     keymap: keymap::Keymap,
+    theme: animdb::theme::Theme,
 ) -> Result<(), String> {
     let store = RefCell::new(store);
     let mut app = app::App::new(&store, history);
     app.keymap = keymap;
+    app.theme = theme;
     let db_path = store.borrow().path().to_path_buf();
     app.worker = Some(worker::Worker::start(db_path.clone()));
     app.keep_session_in(&session_log(&db_path));

@@ -64,7 +64,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
 /// The current scene at the playhead, `w` × `h` pixels, framed on what it covers now.
 pub fn picture(app: &App, w: u32, h: u32) -> Option<Indexed> {
     let (_, scene) = app.previewed()?;
-    let theme = animdb::theme::Theme::default();
+    let theme = &app.theme;
     let preview = Preview::new(scene, &theme.preview);
     let mut layers = Layers::standard();
     // The Scene Graph's selection is drawn in the selection's ink.

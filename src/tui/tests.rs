@@ -1036,3 +1036,15 @@ fn a_change_another_process_makes_shows_in_the_views() {
     keys(&mut app, "9emood=cosy\n");
     assert!(!app.watch_database());
 }
+
+#[test]
+fn the_theme_colours_the_preview() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    app.run_text("OPEN Dog_kicking");
+    let dark = frame(&mut app);
+    app.theme = animdb::theme::Theme::builtin("light").unwrap();
+    let light = frame(&mut app);
+    assert_ne!(dark, light, "the same picture in the other theme's inks");
+}
