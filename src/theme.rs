@@ -80,11 +80,42 @@ pub struct PreviewColors {
     pub target: Rgb,
 }
 
+/// The terminal application's colours around the preview: what each colour means, not where it goes.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UiColors {
+    /// Keys, keywords, the current tab and scene.
+    pub accent: Rgb,
+    /// A change shown but not yet accepted, the playhead.
+    pub pending: Rgb,
+    pub error: Rgb,
+    /// Labels, borders, notes: what is there to be read second.
+    pub dim: Rgb,
+    /// The background of a time window (the Timeline's), under text in the terminal's own colour.
+    pub window: Rgb,
+    /// Text on a ground of `accent` or `pending`.
+    pub on_accent: Rgb,
+}
+
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Theme {
     pub name: String,
+    pub ui: UiColors,
     pub preview: PreviewColors,
+}
+
+/// WCAG's contrast ratio of two colours (1 to 21), from their relative luminances.
+pub fn contrast(a: Rgb, b: Rgb) -> f64 {
+    let luminance = |c: Rgb| {
+        let lin = |v: u8| {
+            let v = v as f64 / 255.0;
+            if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
+        };
+        0.2126 * lin(c.0[0]) + 0.7152 * lin(c.0[1]) + 0.0722 * lin(c.0[2])
+    };
+    let (x, y) = (luminance(a), luminance(b));
+    (x.max(y) + 0.05) / (x.min(y) + 0.05)
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -179,6 +210,32 @@ mod tests {
             let t = Theme::builtin(name).unwrap();
             assert_eq!(t.name, name);
         }
+    }
+
+    /// The default theme is read on terminals of either background: every colour of its text reads
+    /// at WCAG's 4.5:1 on black and on white alike, and the terminal's own text (white or black) on
+    /// its window ground; the preview draws its own ground.
+    #[test]
+    fn the_default_theme_reads_on_light_and_dark_backgrounds() {
+        let ui = Theme::default().ui;
+        let (black, white) = (Rgb([0, 0, 0]), Rgb([255, 255, 255]));
+        for (role, c) in [
+            ("accent", ui.accent),
+            ("pending", ui.pending),
+            ("error", ui.error),
+            ("dim", ui.dim),
+            ("window", ui.window),
+        ] {
+            for ground in [black, white] {
+                let r = contrast(c, ground);
+                assert!(r >= 4.5, "{role} {c} against {ground}: {r:.2}");
+            }
+        }
+        for ground in [ui.accent, ui.pending] {
+            assert!(contrast(ui.on_accent, ground) >= 4.5, "on_accent on {ground}");
+        }
+        // The measure itself: black on white is 21, a colour on itself 1.
+        assert!((contrast(black, white) - 21.0).abs() < 1e-9 && contrast(ui.dim, ui.dim) == 1.0);
     }
 
     #[test]

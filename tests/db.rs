@@ -469,3 +469,75 @@ fn six_imports_at_once_into_one_library_all_succeed() {
         assert_eq!(ok, "ok");
     }
 }
+
+/// A command run as a user who may read the library but not write it: as root, the test runs it as
+/// `nobody` (setpriv, util-linux); as anyone else, the file and its folder are made read-only.
+fn as_a_reader(bin: &Path, db: &Path, args: &[&str]) -> std::process::Output {
+    let mut cmd = if rustix::process::geteuid().is_root() {
+        let mut c = std::process::Command::new("setpriv");
+        c.args(["--reuid=65534", "--regid=65534", "--clear-groups"]).arg(bin);
+        c
+    } else {
+        std::process::Command::new(bin)
+    };
+    cmd.arg("--db").arg(db).args(args).env("HOME", db.parent().unwrap());
+    cmd.output().expect("run animdb as a reader")
+}
+
+#[test]
+fn a_library_its_user_may_only_read_is_read_and_every_write_is_refused_saying_why() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let db = db_in(&dir);
+    ok(&db, &["ls"]);
+    // The binary beside the library, where the other user may run it whatever the build folder's
+    // permissions.
+    let bin = dir.path().join("animdb");
+    std::fs::copy(env!("CARGO_BIN_EXE_animdb"), &bin).unwrap();
+    let root = rustix::process::geteuid().is_root();
+    let (dir_mode, file_mode) = if root { (0o755, 0o644) } else { (0o555, 0o444) };
+    std::fs::set_permissions(&db, std::fs::Permissions::from_mode(file_mode)).unwrap();
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(dir_mode)).unwrap();
+    let before = sha(&db);
+
+    let out = as_a_reader(&bin, &db, &["ls", "--kind", "scene"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("Bedroom"), "{}", stdout(&out));
+    let out = as_a_reader(&bin, &db, &["query", "QUERY SCENE WHERE category = 'interior'"]);
+    assert!(out.status.success() && stdout(&out).contains("1."), "{}", stderr(&out));
+
+    let file = corpus_files("bvh", "bvh").into_iter().next();
+    let script = dir.path().join("save.ops");
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    std::fs::write(&script, "OPEN Bedroom\nSAVE Bedroom TO DATABASE\n").unwrap();
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(dir_mode)).unwrap();
+    let mut writes: Vec<Vec<String>> = vec![
+        vec!["rm".into(), "Bedroom".into()],
+        vec!["weights".into(), "name=2".into()],
+        vec!["run".into(), script.display().to_string()],
+    ];
+    if let Some(f) = &file {
+        writes.push(vec!["import".into(), f.display().to_string()]);
+    }
+    for w in &writes {
+        let args: Vec<&str> = w.iter().map(String::as_str).collect();
+        let out = as_a_reader(&bin, &db, &args);
+        assert!(!out.status.success(), "{w:?} succeeded on a read-only library");
+        let err = stderr(&out);
+        assert!(err.contains("is open for reading only") && err.contains("work on a copy"), "{w:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // The reader left the library as it was, and made no file beside it that would keep its owner
+    // from writing.
+    assert_eq!(sha(&db), before);
+    let beside: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("test.db"))
+        .collect();
+    assert_eq!(beside, ["test.db"], "files beside the library");
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    std::fs::set_permissions(&db, std::fs::Permissions::from_mode(0o644)).unwrap();
+    let out = run(&db, &["rm", "Bedroom"]);
+    assert!(out.status.success(), "the owner can still write: {}", stderr(&out));
+}

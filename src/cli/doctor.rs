@@ -73,8 +73,16 @@ pub fn doctor(args: &DbArgs) -> Result<ExitCode, String> {
     match std::fs::metadata(&path) {
         Ok(m) => {
             say!("  size             {} bytes", m.len());
-            match rusqlite::Connection::open_with_flags(&path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY) {
+            match animdb::db::schema::open_for_reading(&path) {
                 Ok(c) => {
+                    say!(
+                        "  access           {}",
+                        if !animdb::db::schema::read_only_file(&path) {
+                            "read and write"
+                        } else {
+                            "read only (you may not write the file or its folder)"
+                        }
+                    );
                     let version: i64 = c.query_row("PRAGMA user_version", [], |r| r.get(0)).unwrap_or(-1);
                     say!(
                         "  schema           version {version} (this animdb knows up to {})",
@@ -94,7 +102,7 @@ pub fn doctor(args: &DbArgs) -> Result<ExitCode, String> {
     }
     say!("configuration");
     let config = directories::ProjectDirs::from("", "", "animdb").map(|d| d.config_dir().to_path_buf());
-    match config {
+    match &config {
         Some(dir) => {
             say!("  directory        {}", dir.display());
             let keys = dir.join("keys.toml");
@@ -112,6 +120,28 @@ pub fn doctor(args: &DbArgs) -> Result<ExitCode, String> {
         }
         None => say!("  (no configuration directory on this system)"),
     }
-    say!("  theme            {} (the preview's colours)", animdb::theme::Theme::default().name);
+    let user_theme = config.as_ref().map(|d| d.join("theme.toml")).filter(|p| p.exists());
+    say!(
+        "  theme            {}",
+        match &user_theme {
+            None => format!("{} (the default; no theme.toml)", animdb::theme::Theme::default().name),
+            Some(p) => match super::render::theme(Some(&p.display().to_string())) {
+                Ok(t) => format!("{} ({} read)", t.name, p.display()),
+                Err(e) => e,
+            },
+        }
+    );
+    let depth = animdb::render::cells::ColorDepth::from_env(
+        std::env::var("NO_COLOR").ok().as_deref(),
+        std::env::var("COLORTERM").ok().as_deref(),
+    );
+    say!(
+        "  colours          {}",
+        match depth {
+            animdb::render::cells::ColorDepth::TrueColor => "24-bit (COLORTERM)",
+            animdb::render::cells::ColorDepth::Xterm256 => "xterm's 256 (COLORTERM does not say truecolor)",
+            animdb::render::cells::ColorDepth::None => "none (NO_COLOR)",
+        }
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -162,6 +162,10 @@ pub enum DbError {
     NotFound { kind: Option<Kind>, name: String, suggestion: Option<String> },
     #[error(transparent)]
     Query(#[from] query::QueryError),
+    #[error(
+        "{path} is open for reading only (you may not write the file or its folder): this would change it; work on a copy (cp {path} mine.db, then --db mine.db) or ask its owner"
+    )]
+    ReadOnly { path: String },
     #[error("{0}")]
     Invalid(String),
 }

@@ -117,15 +117,7 @@ pub fn open(path: &Path, create: bool) -> Result<Connection> {
     } else {
         OpenFlags::SQLITE_OPEN_READ_WRITE
     } | OpenFlags::SQLITE_OPEN_NO_MUTEX;
-    let mut conn =
-        Connection::open_with_flags(path, flags).map_err(|source| DbError::Open { path: shown.clone(), source })?;
-    conn.busy_timeout(super::sqlite::BUSY)?;
-    let found: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0)).map_err(|e| match e {
-        rusqlite::Error::SqliteFailure(f, _) if f.code == rusqlite::ErrorCode::NotADatabase => {
-            DbError::NotSqlite { path: shown.clone(), head: "(corrupt header)".into() }
-        }
-        e => DbError::Open { path: shown.clone(), source: e },
-    })?;
+    let (mut conn, found) = connect(path, flags, existing && read_only_file(path))?;
     if found > latest_version() {
         return Err(DbError::TooNew { path: shown, found, supported: latest_version() });
     }
@@ -146,15 +138,107 @@ pub fn open(path: &Path, create: bool) -> Result<Connection> {
         }
     }
     conn.pragma_update(None, "foreign_keys", true)?;
+    // Index updates of big imports and the first query's read of the metadata stay in memory.
+    conn.pragma_update(None, "cache_size", -65536)?;
+    if conn.is_readonly(rusqlite::MAIN_DB)? {
+        // Read as it is: nothing is migrated or switched, and every write says why it cannot be.
+        if found < latest_version() {
+            return Err(DbError::Invalid(format!(
+                "{shown} is read-only for you and {}: it cannot be made ready without writing to it; copy it somewhere you may write (cp {shown} mine.db; animdb --db mine.db …) or ask its owner to open it once",
+                if found == 0 {
+                    "empty".to_string()
+                } else {
+                    format!("at schema version {found}, older than this animdb's {}", latest_version())
+                }
+            )));
+        }
+        return Ok(conn);
+    }
     migrations().to_latest(&mut conn)?;
     // WAL is set outside the migrations: it is a property of the file, not of the schema.
     conn.pragma_update(None, "journal_mode", "WAL")?;
     conn.pragma_update(None, "synchronous", "NORMAL")?;
-    // Index updates of big imports and the first query's read of the metadata stay in memory.
-    conn.pragma_update(None, "cache_size", -65536)?;
     // Fewer, larger checkpoints: imports write in bursts.
     conn.pragma_update(None, "wal_autocheckpoint", 16384)?;
     Ok(conn)
+}
+
+/// Opens a connection to an existing database to read it, whoever may write it: nothing is
+/// migrated or switched, and no file is made beside it for a database this user may not write
+/// (`animdb doctor`).
+pub fn open_for_reading(path: &Path) -> Result<Connection> {
+    let flags = OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+    Ok(connect(path, flags, read_only_file(path))?.0)
+}
+
+/// A connection and the schema version it reads. SQLite opens a file its user may not write for
+/// reading only, and says so in `is_readonly`. But a reader of a WAL database makes the -wal and
+/// -shm files when they are not there, owned by the reader, and the owner can no longer write: a
+/// database not being written (no -wal) is read as immutable instead, which makes no file. The same
+/// where the folder cannot take them.
+fn connect(path: &Path, flags: OpenFlags, read_only: bool) -> Result<(Connection, i64)> {
+    let shown = path.display().to_string();
+    let immutable = || {
+        Connection::open_with_flags(
+            format!("file:{}?immutable=1", uri_path(path)),
+            OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_URI | OpenFlags::SQLITE_OPEN_NO_MUTEX,
+        )
+        .map_err(|source| DbError::Open { path: shown.clone(), source })
+    };
+    let mut conn = if read_only && !wal_of(path).exists() {
+        immutable()?
+    } else {
+        Connection::open_with_flags(path, flags).map_err(|source| DbError::Open { path: shown.clone(), source })?
+    };
+    conn.busy_timeout(super::sqlite::BUSY)?;
+    let mut found = user_version(&conn, &shown);
+    if matches!(&found, Err(DbError::Open { source, .. }) if is_cantopen(source)) && read_only {
+        conn = immutable()?;
+        found = user_version(&conn, &shown);
+    }
+    Ok((conn, found?))
+}
+
+fn user_version(conn: &Connection, shown: &str) -> Result<i64> {
+    conn.query_row("PRAGMA user_version", [], |r| r.get(0)).map_err(|e| match e {
+        rusqlite::Error::SqliteFailure(f, _) if f.code == rusqlite::ErrorCode::NotADatabase => {
+            DbError::NotSqlite { path: shown.to_string(), head: "(corrupt header)".into() }
+        }
+        e => DbError::Open { path: shown.to_string(), source: e },
+    })
+}
+
+/// The errors of reading a WAL database whose -shm file cannot be made (SQLITE_CANTOPEN, or
+/// SQLITE_READONLY_CANTINIT and its kin).
+fn is_cantopen(e: &rusqlite::Error) -> bool {
+    matches!(e, rusqlite::Error::SqliteFailure(f, _)
+        if matches!(f.code, rusqlite::ErrorCode::CannotOpen | rusqlite::ErrorCode::ReadOnly))
+}
+
+/// Whether this process may not write the file or its directory (where SQLite's -wal and -shm go).
+pub fn read_only_file(path: &Path) -> bool {
+    let writable = |p: &Path| rustix::fs::access(p, rustix::fs::Access::WRITE_OK).is_ok();
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    !writable(path) || !writable(dir)
+}
+
+fn wal_of(path: &Path) -> std::path::PathBuf {
+    let mut p = path.as_os_str().to_owned();
+    p.push("-wal");
+    p.into()
+}
+
+/// A path as an SQLite URI's path: the characters a URI gives a meaning to are escaped.
+fn uri_path(path: &Path) -> String {
+    let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut out = String::new();
+    for c in abs.to_string_lossy().chars() {
+        match c {
+            '%' | '?' | '#' => out.push_str(&format!("%{:02X}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -16,6 +16,7 @@ pub struct SqliteStore {
     conn: Connection,
     path: PathBuf,
     index: std::cell::RefCell<Option<MetaIndex>>,
+    read_only: bool,
 }
 
 const INFO_COLS: &str = "o.id, o.kind, o.name, o.version, o.latest, o.created";
@@ -42,7 +43,14 @@ impl SqliteStore {
         let conn = super::schema::open(path, create)?;
         // Every statement the store runs stays prepared: rusqlite keeps 16, fewer than a session uses.
         conn.set_prepared_statement_cache_capacity(64);
-        Ok(SqliteStore { conn, path: path.to_path_buf(), index: Default::default() })
+        let read_only = conn.is_readonly(rusqlite::MAIN_DB)?;
+        Ok(SqliteStore { conn, path: path.to_path_buf(), index: Default::default(), read_only })
+    }
+
+    /// Whether the file was opened for reading only (its user may not write it or its directory):
+    /// every write is then refused with [`DbError::ReadOnly`].
+    pub fn read_only(&self) -> bool {
+        self.read_only
     }
 
     pub fn path(&self) -> &Path {
@@ -262,6 +270,9 @@ impl SqliteStore {
     /// A lock still held when the timeout ends is said with the file and what to do.
     fn write(&mut self) -> Result<rusqlite::Transaction<'_>> {
         let path = self.path.display().to_string();
+        if self.read_only {
+            return Err(DbError::ReadOnly { path });
+        }
         self.conn.transaction_with_behavior(rusqlite::TransactionBehavior::Immediate).map_err(|e| match e {
             rusqlite::Error::SqliteFailure(f, _) if f.code == rusqlite::ErrorCode::DatabaseBusy => DbError::Invalid(format!(
                 "{path} is being written by another process and stayed locked for {} s: try again when it has finished",
@@ -594,10 +605,12 @@ impl Store for SqliteStore {
             }
             .into());
         }
-        self.conn.execute(
+        let tx = self.write()?;
+        tx.execute(
             "INSERT INTO weight (attribute, weight) VALUES (?1, ?2) ON CONFLICT (attribute) DO UPDATE SET weight = ?2",
             params![attribute, weight],
         )?;
+        tx.commit()?;
         Ok(())
     }
 

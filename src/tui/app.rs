@@ -258,6 +258,8 @@ pub struct App<'s> {
     pub keymap: super::keymap::Keymap,
     /// The preview's colours.
     pub theme: animdb::theme::Theme,
+    /// The colours the terminal shows (`NO_COLOR`, `COLORTERM`).
+    pub depth: animdb::render::cells::ColorDepth,
     /// The session's log on disk, appended to at every step.
     pub log: Option<Log>,
     /// The database's data version when the views last read it: another process's commit changes it.
@@ -310,6 +312,7 @@ impl<'s> App<'s> {
             graphics: super::graphics::Graphics::Braille,
             keymap: Default::default(),
             theme: Default::default(),
+            depth: animdb::render::cells::ColorDepth::TrueColor,
             worker: None,
             log: None,
             seen_version: None,

@@ -3,17 +3,14 @@
 
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Direction, Layout, Rect};
-use ratatui::style::{Color, Modifier, Style};
+use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, List, ListItem, ListState, Paragraph, Tabs, Wrap};
 
 use super::app::{App, Mode, Tab};
 use super::commands::{self, COMMANDS, Scope};
 
-const ACCENT: Color = Color::Cyan;
-const PENDING: Color = Color::Yellow;
-const ERROR: Color = Color::LightRed;
-const DIM: Color = Color::DarkGray;
+use super::style::{ACCENT, DIM, ERROR, ON_ACCENT, PENDING, WINDOW};
 
 /// The smallest terminal the layout fits in.
 pub const MIN: (u16, u16) = (60, 16);
@@ -92,6 +89,7 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
         _ => {}
     }
     make_inert(f.buffer_mut());
+    super::style::paint(f.buffer_mut(), &app.theme.ui, app.depth);
     picture
 }
 
@@ -211,7 +209,7 @@ fn vrml(f: &mut Frame, app: &mut App, area: Rect) {
                 }
                 let hit = t.search.as_deref().is_some_and(|s| !s.is_empty() && w.contains(s));
                 let style = if hit {
-                    Style::default().fg(Color::Black).bg(PENDING)
+                    Style::default().fg(ON_ACCENT).bg(PENDING)
                 } else if matches!(w, "DEF" | "USE" | "ROUTE" | "TO" | "PROTO" | "IS")
                     || w.starts_with(char::is_uppercase)
                 {
@@ -488,8 +486,7 @@ fn timeline(f: &mut Frame, app: &App, area: Rect) {
     let col = |secs: f64| ((secs / span) * width as f64).floor().clamp(0.0, width as f64 - 1.0) as usize;
     let (w0, w1) = (col(a as f64 / FPS), col(b as f64 / FPS));
     let play = col(app.time);
-    let shade =
-        |k: usize| if (w0..=w1).contains(&k) { Style::default().bg(Color::Rgb(40, 48, 60)) } else { Style::default() };
+    let shade = |k: usize| if (w0..=w1).contains(&k) { Style::default().bg(WINDOW) } else { Style::default() };
     let mark = |k: usize, c: char, style: Style| {
         let style = if k == play { style.fg(PENDING) } else { style };
         Span::styled(if k == play && c == ' ' { '│' } else { c }.to_string(), style.patch(shade(k)))
@@ -616,8 +613,11 @@ fn status(f: &mut Frame, app: &App, area: Rect) {
         Some((n, _)) => format!("{n}{}", if app.unsaved { "*" } else { "" }),
         None => "no scene".into(),
     };
-    let mut spans =
-        vec![Span::styled(format!(" {scene} "), Style::default().fg(Color::Black).bg(ACCENT)), Span::raw(" ")];
+    let mut spans = vec![Span::styled(format!(" {scene} "), Style::default().fg(ON_ACCENT).bg(ACCENT)), Span::raw(" ")];
+    // Said before anything is tried: a library this user may not write takes no SAVE … TO DATABASE.
+    if app.store.borrow().read_only() {
+        spans.push(Span::styled("read-only library ", Style::default().fg(PENDING)));
+    }
     for c in commands::status(app.tab) {
         spans.push(Span::styled(app.keymap.keys(c).join(" "), Style::default().fg(ACCENT)));
         spans.push(Span::raw(format!(" {}  ", short(c.help))));

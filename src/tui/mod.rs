@@ -11,6 +11,7 @@ pub mod graphics;
 pub mod keymap;
 mod picker;
 pub mod preview;
+mod style;
 mod views;
 pub mod worker;
 
@@ -40,6 +41,10 @@ pub fn run(
     let mut app = app::App::new(&store, history);
     app.keymap = keymap;
     app.theme = theme;
+    app.depth = animdb::render::cells::ColorDepth::from_env(
+        std::env::var("NO_COLOR").ok().as_deref(),
+        std::env::var("COLORTERM").ok().as_deref(),
+    );
     let db_path = store.borrow().path().to_path_buf();
     app.worker = Some(worker::Worker::start(db_path.clone()));
     app.keep_session_in(&session_log(&db_path));

@@ -20,7 +20,8 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
         Some((n, _)) => format!("Preview: {n}  {} {:.2} s", if app.playing { "▶" } else { "⏸" }, app.time),
         None => "Preview".into(),
     };
-    let block = Block::default().borders(Borders::ALL).title(title).border_style(Style::default().fg(Color::DarkGray));
+    let block =
+        Block::default().borders(Borders::ALL).title(title).border_style(Style::default().fg(super::style::DIM));
     let inner = block.inner(area);
     f.render_widget(block, area);
     app.previewed()?;
@@ -45,7 +46,8 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
         return Some(inner);
     }
     let img = picture(app, inner.width as u32 * 2, inner.height as u32 * 4)?;
-    let picture = cells::braille(&img, false);
+    // On its own ground, as a sixel picture is: the theme's lines read on any terminal background.
+    let picture = cells::braille(&img, true);
     let buf = f.buffer_mut();
     for row in 0..picture.height.min(inner.height) {
         for col in 0..picture.width.min(inner.width) {
@@ -54,6 +56,9 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
                 cell.set_char(c.ch);
                 if let Some(fg) = c.fg {
                     cell.set_fg(Color::Rgb(fg.0[0], fg.0[1], fg.0[2]));
+                }
+                if let Some(bg) = c.bg {
+                    cell.set_bg(Color::Rgb(bg.0[0], bg.0[1], bg.0[2]));
                 }
             }
         }
