@@ -64,11 +64,45 @@ fn a_closed_pipe_ends_quietly_and_a_full_disk_says_so() {
     let db = dir.path().join("lib.db");
     let bin = env!("CARGO_BIN_EXE_animdb");
     let d = db.display();
-    for cmd in [
+    let files = dir.path().join("sample");
+    assert!(animdb(&["sample-db", "--write", files.to_str().unwrap()]).status.success());
+    let w = files.join("Nancy_walking.wrl");
+    let w = w.display();
+    let script = dir.path().join("s.ops");
+    std::fs::write(&script, "OPEN Bedroom\n").unwrap();
+    let s = script.display();
+    // Every command that prints to standard output.
+    let mut commands = vec![
         format!("{bin} --db {d} ls"),
+        format!("{bin} --db {d} ls --json"),
         format!("{bin} --db {d} show bed"),
+        format!("{bin} --db {d} show Bedroom --json"),
         format!("{bin} --db {d} query 'QUERY MODEL'"),
-    ] {
+        format!("{bin} --db {d} query 'QUERY MODEL' --json"),
+        format!("{bin} --db {d} weights"),
+        format!("{bin} --db {d} export Bedroom -o -"),
+        format!("{bin} --db {d} run {s} -o -"),
+        format!("{bin} --db {d} doctor"),
+        format!("{bin} check {w}"),
+        format!("{bin} fmt {w}"),
+        format!("{bin} info {w}"),
+        format!("{bin} info {w} --json"),
+        format!("{bin} pose {w} --time 1"),
+        format!("{bin} pose {w} --time 1 --json"),
+        format!("{bin} render {w} --braille --size 80x40"),
+        format!("{bin} render {w} --halfblocks --size 80x40"),
+        format!("{bin} render {w} --sixel --size 80x40"),
+        format!("{bin} render {w} -o - --size 80x40"),
+        format!("{bin} --help"),
+        format!("{bin} --version"),
+        format!("{bin} ls --help"),
+        // animdb alone, not on a terminal, explains itself.
+        bin.to_string(),
+    ];
+    if let Some(f) = corpus_files("bvh", "bvh").first() {
+        commands.push(format!("{bin} map {} {}", f.display(), f.display()));
+    }
+    for cmd in commands {
         // Many lines into a pipe closed after the first: no panic, no message.
         let sh =
             format!("for i in 1 2 3 4 5 6 7 8; do {cmd}; done | head -c 1 >/dev/null; {cmd} | head -1 > /dev/null");
@@ -122,4 +156,19 @@ fn a_dash_is_standard_input_and_output() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).starts_with("#VRML V2.0 utf8"));
     assert!(!dir.path().join("-").exists());
+}
+
+#[test]
+fn the_application_without_a_terminal_says_what_to_use_instead() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("lib.db");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_animdb"))
+        .args(["--db", db.to_str().unwrap(), "tui"])
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("needs a terminal") && err.contains("animdb run"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
 }

@@ -269,13 +269,30 @@ enum Command {
     },
 }
 
+/// The help or version clap made, on standard output: coloured by clap on a terminal, else written
+/// so that a full disk or a closed pipe is said as every other output's is.
+fn print_help(e: clap::Error) -> ExitCode {
+    if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+        let _ = e.print();
+    } else {
+        out::data(&e.render().to_string());
+    }
+    ExitCode::SUCCESS
+}
+
 pub fn run() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion) => {
+            return print_help(e);
+        }
+        Err(e) => e.exit(),
+    };
     let result = match cli.command {
         // On a terminal, animdb alone is the application; piped, it explains itself.
         None if std::io::IsTerminal::is_terminal(&std::io::stdout()) => tui(&cli.db, None, None, None),
         None => {
-            let _ = Cli::command().print_help();
+            out::data(&Cli::command().render_help().to_string());
             return ExitCode::SUCCESS;
         }
         Some(Command::Tui { scene, keys, theme }) => tui(&cli.db, scene, keys, theme),
@@ -404,6 +421,12 @@ fn tui(
         }
         None => Default::default(),
     };
+    use std::io::IsTerminal;
+    if !std::io::stdin().is_terminal() || !std::io::stdout().is_terminal() {
+        return Err(
+            "error: the application needs a terminal for its input and output; to run statements from a script or a pipe, use `animdb run FILE` (or `run -`)".into(),
+        );
+    }
     let store = db::open(args)?;
     // The `:` line's history lives beside the database.
     let history = args.db.clone().unwrap_or_else(db::default_db_path).with_extension("history");

@@ -62,7 +62,7 @@ pub fn run(
     }
     // ratatui::init enters raw mode and the alternate screen, and restores the terminal on a panic
     // before the panic is printed.
-    let mut terminal = ratatui::init();
+    let mut terminal = ratatui::try_init().map_err(|e| format!("error: cannot take the terminal: {e}"))?;
     // A program killed before it could leave the alternate screen leaves its last frame there; the diff
     // of the first frame would take it for blank.
     let _ = terminal.clear();
