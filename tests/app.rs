@@ -666,3 +666,144 @@ fn a_theme_that_is_not_there_is_said_before_the_terminal_is_taken() {
     assert!(stderr(&o).contains("mine.toml") && stderr(&o).contains("#zz0000"), "{}", stderr(&o));
     assert!(!db.exists(), "nothing is made before the theme is read");
 }
+
+/// Debian's OpenSSH server on a loopback port, with a host key and a user key made for the test and
+/// nothing of the machine's own configuration; killed when dropped.
+struct Sshd {
+    child: std::process::Child,
+    port: u16,
+    dir: std::path::PathBuf,
+}
+
+impl Sshd {
+    fn start(dir: &std::path::Path) -> Option<Sshd> {
+        let sshd = std::path::Path::new("/usr/sbin/sshd");
+        if !sshd.exists() || oracle("ssh").is_none() || oracle("ssh-keygen").is_none() {
+            assert!(std::env::var_os("ANIMDB_REQUIRE_ORACLES").is_none(), "sshd is missing (openssh-server)");
+            eprintln!("skipped: no OpenSSH server (openssh-server)");
+            return None;
+        }
+        for key in ["host", "id"] {
+            let st = Command::new("ssh-keygen")
+                .args(["-q", "-t", "ed25519", "-N", ""])
+                .arg("-f")
+                .arg(dir.join(key))
+                .status()
+                .unwrap();
+            assert!(st.success());
+        }
+        std::fs::copy(dir.join("id.pub"), dir.join("authorized_keys")).unwrap();
+        // A port the system had free a moment ago.
+        let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+        let d = dir.display();
+        let config = format!(
+            "Port {port}\nListenAddress 127.0.0.1\nHostKey {d}/host\nAuthorizedKeysFile {d}/authorized_keys\n\
+             PasswordAuthentication no\nKbdInteractiveAuthentication no\nPubkeyAuthentication yes\n\
+             PermitRootLogin prohibit-password\nStrictModes no\nUsePAM no\nPidFile {d}/sshd.pid\n"
+        );
+        std::fs::write(dir.join("sshd_config"), config).unwrap();
+        // The privilege separation directory sshd insists on (made by the package's service, which
+        // does not run here).
+        let _ = std::fs::create_dir_all("/run/sshd");
+        let child = Command::new(sshd)
+            .arg("-D")
+            .arg("-f")
+            .arg(dir.join("sshd_config"))
+            .arg("-E")
+            .arg(dir.join("sshd.log"))
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+            assert!(start.elapsed() < Duration::from_secs(10), "sshd did not listen");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        Some(Sshd { child, port, dir: dir.to_path_buf() })
+    }
+
+    /// The ssh command line that runs `remote` on this server as the current user.
+    fn ssh(&self, tty: bool, remote: &str) -> String {
+        let d = self.dir.display();
+        let user = String::from_utf8_lossy(&Command::new("id").arg("-un").output().unwrap().stdout).trim().to_string();
+        format!(
+            "ssh {} -i {d}/id -p {} -o StrictHostKeyChecking=no -o UserKnownHostsFile={d}/known -o BatchMode=yes -o LogLevel=ERROR {user}@127.0.0.1 '{remote}'",
+            if tty { "-tt" } else { "-T" },
+            self.port
+        )
+    }
+}
+
+impl Drop for Sshd {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Whether a process whose command line holds `text` is running.
+fn running(text: &str) -> bool {
+    Command::new("pgrep").args(["-f", text]).output().map(|o| o.status.success()).unwrap_or(false)
+}
+
+#[test]
+fn over_a_real_ssh_connection_a_killed_client_leaves_the_session_to_restore() {
+    let Some(_) = oracle("tmux") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let Some(sshd) = Sshd::start(d) else { return };
+    let db = d.join("lib.db");
+    let remote =
+        format!("XDG_DATA_HOME={} {} --db {}", d.join("data").display(), env!("CARGO_BIN_EXE_animdb"), db.display());
+    // Through ssh, doctor knows it is on the far side of a connection.
+    let out = Command::new("sh").args(["-c", &sshd.ssh(false, &format!("{remote} doctor"))]).output().unwrap();
+    let said = stdout(&out);
+    assert!(said.contains("ssh              yes (127.0.0.1"), "{}\n{said}", stderr(&out));
+
+    let t = Tmux { socket: d.join("tmux.sock") };
+    assert!(t.run(&["new-session", "-d", "-x", "160", "-y", "48", "sh"]).status.success());
+    let connect = sshd.ssh(true, &remote);
+    t.keys(&[&connect, "Enter"]);
+    let s = t.wait_within("1 Query", 20);
+    assert!(s.contains("1 Query"), "{s}");
+    t.keys(&[":", "OPEN Maggie_on_sofa; DELETE sofa FROM Maggie_on_sofa SAVE AS Maggie; NEW SCENE Other", "Enter"]);
+    t.wait_for("3 NEW SCENE Other");
+    t.keys(&["u"]);
+    t.wait_for("undone: NEW SCENE Other");
+
+    // The connection goes as a dropped link takes it: the client killed, no goodbye to the server.
+    let pane = pane_pid(&t);
+    let client = String::from_utf8_lossy(&Command::new("pgrep").args(["-P", &pane, "ssh"]).output().unwrap().stdout)
+        .trim()
+        .to_string();
+    assert!(!client.is_empty(), "no ssh client under the pane");
+    assert!(Command::new("kill").args(["-KILL", &client]).status().unwrap().success());
+    // The server hangs up on the far side's application, which ends.
+    let start = Instant::now();
+    while running(&format!("--db {}", db.display())) {
+        assert!(start.elapsed() < Duration::from_secs(15), "animdb outlived its connection");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+
+    // Connected again: the offer, and the workspace back with its undo history.
+    t.keys(&["stty sane", "C-j"]);
+    std::thread::sleep(Duration::from_millis(300));
+    t.keys(&[&connect, "C-j"]);
+    let s = t.wait_within("Restore?", 20);
+    assert!(s.contains("did not end") && s.contains("(4 steps"), "{s}");
+    t.keys(&["y"]);
+    let s = t.wait_for("restored 2 statements");
+    for line in ["1 OPEN Maggie_on_sofa", "2 DELETE sofa FROM Maggie_on_sofa SAVE AS Maggie"] {
+        assert!(s.contains(line), "{line}:\n{s}");
+    }
+    assert!(!s.contains("3 NEW SCENE Other") && s.contains("Maggie*"), "{s}");
+    // What was undone before the drop can be redone after it.
+    t.keys(&["C-r"]);
+    let s = t.wait_for("3 NEW SCENE Other");
+    assert!(s.contains("3 NEW SCENE Other") && s.contains("Other*"), "{s}");
+    t.keys(&["q", "y"]);
+    let start = Instant::now();
+    while running(&format!("--db {}", db.display())) && start.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert!(!running(&format!("--db {}", db.display())), "animdb did not quit");
+}
