@@ -807,3 +807,56 @@ fn over_a_real_ssh_connection_a_killed_client_leaves_the_session_to_restore() {
     }
     assert!(!running(&format!("--db {}", db.display())), "animdb did not quit");
 }
+
+#[test]
+fn braille_frames_hide_the_cursor_while_they_play_and_ctrl_c_gives_it_back() {
+    let Some(_) = oracle("tmux") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let files = d.join("sample");
+    assert!(animdb(&["sample-db", "--write", files.to_str().unwrap()]).status.success());
+    let t = Tmux { socket: d.join("tmux.sock") };
+    assert!(t.run(&["new-session", "-d", "-x", "100", "-y", "40", "sh"]).status.success());
+    let cursor = || String::from_utf8_lossy(&t.run(&["display", "-p", "#{cursor_flag}"]).stdout).trim().to_string();
+    assert_eq!(cursor(), "1");
+    let play = format!(
+        "{} render {} --braille --frames 400 --fps 20; echo status=$?",
+        env!("CARGO_BIN_EXE_animdb"),
+        files.join("Nancy_walking.wrl").display()
+    );
+    t.keys(&[&play, "Enter"]);
+    let start = Instant::now();
+    while !t.screen().chars().any(|c| ('\u{2801}'..='\u{28ff}').contains(&c)) {
+        assert!(start.elapsed() < Duration::from_secs(20), "no frame came:\n{}", t.screen());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(cursor(), "0", "the cursor shows while the frames play:\n{}", t.screen());
+    t.keys(&["C-c"]);
+    let s = t.wait_for("status=");
+    assert!(s.contains("status=130"), "{s}");
+    assert_eq!(cursor(), "1", "the cursor stayed hidden after Ctrl-C");
+    // Played to its end, the same.
+    let short = play.replace("--frames 400", "--frames 5");
+    t.keys(&["clear", "Enter", &short, "Enter"]);
+    let s = t.wait_for("status=0");
+    assert!(s.contains("status=0"), "{s}");
+    assert_eq!(cursor(), "1");
+}
+
+#[test]
+fn a_terminal_that_never_answers_costs_a_short_wait_and_no_key() {
+    if !pty::available() {
+        return;
+    }
+    // A terminal that answers nothing: the probe waits out its patience.
+    let l = pty::Link::open(120, 40, None, &[], "", "tui", b"");
+    let asked = l.wait_for(b"\x1b[c", Duration::from_secs(30)).expect("the application asked the terminal");
+    // Typed while the application waits for the answer that never comes.
+    l.key(b"?");
+    let shown = l.wait_for(b"Keys (", Duration::from_secs(20));
+    let shown = shown.expect("the key typed during the probe was lost");
+    let waited = shown.duration_since(asked);
+    assert!(waited < Duration::from_secs(3), "the probe cost {waited:?}");
+    l.key(b"?q");
+}

@@ -259,12 +259,19 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             // frame), then each is drawn there with the cursor put back, and the cursor goes below.
             let rows = h.div_ceil(terminal.cell_height);
             write(&mut out, format!("{}\x1b[{rows}A", "\n".repeat(rows as usize)).as_bytes())?;
+            let playing = live.then(|| Playing::start(&mut out));
             for (k, t) in times.iter().enumerate() {
                 let img = preview.indexed(*t, &camera, &layers_at(*t, bounds), w, h);
                 write(&mut out, &[b"\x1b7".as_slice(), &sixel::encode(&img, opts), b"\x1b8"].concat())?;
                 pace(&mut out, live && k + 1 < times.len(), a.fps);
+                if playing.as_ref().is_some_and(Playing::stopped) {
+                    break;
+                }
             }
             write(&mut out, format!("\x1b[{rows}B\n").as_bytes())?;
+            if let Some(p) = playing {
+                return Ok(p.end(&mut out));
+            }
         }
         Output::Braille | Output::Halfblocks => {
             let depth = match a.color {
@@ -276,6 +283,7 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
                     std::env::var("COLORTERM").ok().as_deref(),
                 ),
             };
+            let playing = (live && times.len() > 1).then(|| Playing::start(&mut out));
             for (k, t) in times.iter().enumerate() {
                 let img = preview.indexed(*t, &camera, &layers_at(*t, bounds), w, h);
                 let c = match output {
@@ -288,13 +296,62 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
                 let last = k + 1 == times.len();
                 if !last {
                     pace(&mut out, live, a.fps);
+                    if playing.as_ref().is_some_and(Playing::stopped) {
+                        break;
+                    }
                     // Back up over this frame for the next one.
                     write(&mut out, format!("\x1b[{}A", c.height).as_bytes())?;
                 }
             }
+            if let Some(p) = playing {
+                return Ok(p.end(&mut out));
+            }
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Frames playing on a terminal: the cursor hidden while they play (it would blink over the picture)
+/// and shown again when they end, Ctrl-C included. The signal is taken as a request to stop between
+/// frames rather than the end of the program, so no frame is left half written and the cursor always
+/// comes back.
+struct Playing {
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    handlers: Vec<signal_hook::SigId>,
+}
+
+impl Playing {
+    fn start(out: &mut std::io::StdoutLock) -> Playing {
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let handlers = [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM]
+            .into_iter()
+            .filter_map(|sig| signal_hook::flag::register(sig, stop.clone()).ok())
+            .collect();
+        let _ = out.write_all(b"\x1b[?25l");
+        Playing { stop, handlers }
+    }
+
+    fn stopped(&self) -> bool {
+        self.stop.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// The cursor back; the status of a program stopped by Ctrl-C (130) when it was.
+    fn end(self, out: &mut std::io::StdoutLock) -> ExitCode {
+        let stopped = self.stopped();
+        drop(self);
+        let _ = out.flush();
+        if stopped { ExitCode::from(130) } else { ExitCode::SUCCESS }
+    }
+}
+
+impl Drop for Playing {
+    fn drop(&mut self) {
+        for id in self.handlers.drain(..) {
+            signal_hook::low_level::unregister(id);
+        }
+        // An error on the way out (a closed terminal) still gives the cursor back.
+        let _ = std::io::stdout().write_all(b"\x1b[?25h");
+    }
 }
 
 /// What the terminal on standard output is: its size in cells, and in pixels when it says.

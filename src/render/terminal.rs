@@ -42,9 +42,50 @@ pub fn cell_size(answer: &[u8]) -> Option<(u16, u16)> {
     (h > 0 && w > 0 && h < 1000 && w < 1000).then_some((w as u16, h as u16))
 }
 
+/// What the user typed while the terminal was asked (keys that came with, or before, its answers):
+/// `bytes` without the answers to our queries (`CSI ? … c`, `CSI 4|6 ; … t`). The application gives
+/// these to its key loop, so that no key typed in the first moment is lost to the probe.
+pub fn typed_beside(bytes: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < bytes.len() {
+        if bytes[k] == 0x1b && bytes.get(k + 1) == Some(&b'[') {
+            // A control sequence: parameters and intermediates, then a final byte.
+            let mut end = k + 2;
+            while end < bytes.len() && !(0x40..=0x7e).contains(&bytes[end]) {
+                end += 1;
+            }
+            if end < bytes.len() {
+                let params = &bytes[k + 2..end];
+                let answer = match bytes[end] {
+                    b'c' => params.first() == Some(&b'?'),
+                    b't' => params.starts_with(b"4;") || params.starts_with(b"6;"),
+                    _ => false,
+                };
+                if !answer {
+                    out.extend_from_slice(&bytes[k..=end]);
+                }
+                k = end + 1;
+                continue;
+            }
+        }
+        out.push(bytes[k]);
+        k += 1;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn keys_typed_around_the_answers_are_kept_and_the_answers_left_out() {
+        let bytes = b"2\x1b[6;20;10t?\x1b[A\x1b[?62;4;22cq\x1b";
+        assert_eq!(typed_beside(bytes), b"2?\x1b[Aq\x1b");
+        assert_eq!(typed_beside(b"\x1b[?62;4c"), b"");
+        assert!(has_sixel(bytes) && cell_size(bytes) == Some((10, 20)));
+    }
 
     #[test]
     fn answers_of_real_terminals() {

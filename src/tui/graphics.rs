@@ -28,9 +28,15 @@ impl Graphics {
     /// Inside tmux the answer is tmux's own: sixel only where tmux draws sixel itself, since a picture
     /// passed through to the outer terminal is placed by a cursor tmux does not track.
     pub fn detect() -> Graphics {
+        Graphics::detect_keeping_keys().0
+    }
+
+    /// [`Graphics::detect`], and the bytes of the keys typed while the terminal was asked (they
+    /// came with its answer and are the key loop's).
+    pub fn detect_keeping_keys() -> (Graphics, Vec<u8>) {
         let forced = std::env::var("ANIMDB_PREVIEW").ok();
         if forced.as_deref() == Some("braille") {
-            return Graphics::Braille;
+            return (Graphics::Braille, Vec::new());
         }
         let answer = crate::tty::ask(&[answers::ASK_CELL_SIZE, answers::ASK_ATTRIBUTES].concat(), |a| {
             answers::attributes_complete(a)
@@ -40,9 +46,12 @@ impl Graphics {
             .filter(|w| w.width > 0 && w.height > 0 && w.columns > 0 && w.rows > 0)
             .map(|w| (w.width / w.columns, w.height / w.rows));
         let cell = answers::cell_size(&answer).or(from_window).filter(|(w, h)| *w > 0 && *h > 0);
+        let typed = answers::typed_beside(&answer);
         match cell {
-            Some(cell) if answers::has_sixel(&answer) || forced.as_deref() == Some("sixel") => Graphics::Sixel { cell },
-            _ => Graphics::Braille,
+            Some(cell) if answers::has_sixel(&answer) || forced.as_deref() == Some("sixel") => {
+                (Graphics::Sixel { cell }, typed)
+            }
+            _ => (Graphics::Braille, typed),
         }
     }
 

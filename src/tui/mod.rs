@@ -12,6 +12,7 @@ pub mod keymap;
 mod picker;
 pub mod preview;
 mod style;
+mod typed;
 mod views;
 pub mod worker;
 
@@ -67,7 +68,11 @@ pub fn run(
     // of the first frame would take it for blank.
     let _ = terminal.clear();
     // Asked once, in raw mode, before the loop reads keys: the answer must not be taken for keys.
-    app.graphics = graphics::Graphics::detect();
+    let (graphics, typed) = graphics::Graphics::detect_keeping_keys();
+    app.graphics = graphics;
+    for k in typed::keys(&typed) {
+        app.key(k);
+    }
     let result = event_loop(&mut terminal, &mut app);
     ratatui::restore();
     if result.is_ok() {
@@ -94,10 +99,13 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
     let mut last = Instant::now();
     let mut overlay = graphics::Overlay::default();
     let mut last_watch = Instant::now();
+    let mut pace = Pace::new(frame);
     app.watch_database();
     while !app.quit {
         if app.dirty {
+            let start = Instant::now();
             frame_out(terminal, app, &mut overlay).map_err(|e| format!("error: drawing: {e}"))?;
+            pace.drawn(start.elapsed());
             app.dirty = false;
         }
         // Idle, the loop sleeps until a key; playing, it wakes for the next frame.
@@ -105,7 +113,7 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
         let wait = if let Some(w) = app.wait_for_work() {
             w
         } else if app.playing {
-            frame.saturating_sub(last.elapsed())
+            pace.every.saturating_sub(last.elapsed())
         } else {
             // Idle, it wakes now and then only to look whether another process changed the library.
             WATCH
@@ -122,7 +130,8 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
             app.watch_database();
             last_watch = Instant::now();
         }
-        if app.playing && last.elapsed() >= frame {
+        if app.playing && last.elapsed() >= pace.every {
+            // The playhead follows the clock: a frame not drawn is a frame dropped, not one late.
             app.tick(last.elapsed().as_secs_f64());
             last = Instant::now();
         } else if !app.playing {
@@ -130,6 +139,30 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Re
         }
     }
     Ok(())
+}
+
+/// How often playback draws. A frame's writing blocks once the terminal's side (a slow link, SSH)
+/// has all it can hold; drawing again at once would keep that queue full, and a key's answer would
+/// wait behind pictures. So the next frame waits twice as long as the last took to go out, and a
+/// slow link is remembered for a while (the pace eases back a tenth a frame), since the writes that
+/// follow a drained queue do not block and would say nothing: playback takes about half the link,
+/// the queue drains between frames, and the frames the link cannot carry are dropped (the playhead
+/// keeps the clock's time). What this cannot see is a queue beyond the terminal's device (SSH's
+/// own buffers on a congested network).
+struct Pace {
+    frame: Duration,
+    every: Duration,
+}
+
+impl Pace {
+    fn new(frame: Duration) -> Pace {
+        Pace { frame, every: frame }
+    }
+
+    fn drawn(&mut self, took: Duration) {
+        // Not slower than a few frames a second, however slow the link: playback still shows motion.
+        self.every = (took * 2).max(self.every.mul_f64(0.9)).clamp(self.frame, Duration::from_millis(500));
+    }
 }
 
 /// Draws a frame: ratatui's diff of the cells, then the sixel picture over the cells it skipped. A
