@@ -860,3 +860,152 @@ fn a_terminal_that_never_answers_costs_a_short_wait_and_no_key() {
     assert!(waited < Duration::from_secs(3), "the probe cost {waited:?}");
     l.key(b"?q");
 }
+
+/// What in `bytes` a terminal would act on that the application's own drawing does not send: any
+/// BEL, NUL, C1 control, bidirectional override, and any escape that is not a control sequence of
+/// digits and semicolons (ratatui's cursor moves, colours and modes). Hostile text that made it
+/// through raw shows here: its OSC (`ESC ]`), its C1 CSI (U+009B), its BEL.
+fn foreign_controls(bytes: &[u8]) -> Vec<String> {
+    let text = String::from_utf8_lossy(bytes);
+    let chars: Vec<char> = text.chars().collect();
+    let mut bad = Vec::new();
+    let mut k = 0;
+    while k < chars.len() {
+        let c = chars[k];
+        if c == '\u{1b}' {
+            let mut end = k + 2;
+            let ok = chars.get(k + 1) == Some(&'[') && {
+                while end < chars.len() && (chars[end].is_ascii_digit() || ";?".contains(chars[end])) {
+                    end += 1;
+                }
+                chars.get(end).is_some_and(|f| f.is_ascii_alphabetic())
+            };
+            if !ok {
+                bad.push(format!("ESC {:?} at {k}", chars[k + 1..(k + 8).min(chars.len())].iter().collect::<String>()));
+            }
+            k = end.max(k + 1);
+            continue;
+        }
+        if animdb::text::is_active(c) {
+            bad.push(format!("U+{:04X} at {k}", c as u32));
+        }
+        k += 1;
+    }
+    bad
+}
+
+/// The colours the control sequences of `bytes` set (SGR 30–38, 40–48, 90–107); 39 and 49, the
+/// terminal's own colours, are none.
+fn colours_set(bytes: &[u8]) -> Vec<String> {
+    let text = String::from_utf8_lossy(bytes);
+    let mut found = Vec::new();
+    for part in text.split("\u{1b}[").skip(1) {
+        let end = part.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(part.len());
+        if part[end..].starts_with('m') {
+            for p in part[..end].split(';') {
+                if let Ok(n) = p.parse::<u32>()
+                    && matches!(n, 30..=38 | 40..=48 | 90..=97 | 100..=107)
+                {
+                    found.push(part[..end].to_string());
+                    break;
+                }
+            }
+        }
+    }
+    found
+}
+
+/// A library whose scene, model, motion, joints, WorldInfo, metadata and file name all hold strings
+/// that would act on a terminal; returns the hostile file.
+fn hostile_library(dir: &std::path::Path, db: &std::path::Path) -> std::path::PathBuf {
+    let files = dir.join("sample");
+    assert!(animdb(&["sample-db", "--write", files.to_str().unwrap()]).status.success());
+    let text = std::fs::read_to_string(files.join("Nancy_walking.wrl")).unwrap();
+    let text = text
+        .replacen(
+            "#VRML V2.0 utf8\n",
+            "#VRML V2.0 utf8\nWorldInfo { title \"t\u{1b}]0;owned\u{7}\" info [ \"\u{1b}]52;c;ZXZpbA==\u{7}\" ] }\n",
+            1,
+        )
+        .replace("name \"Nancy\"", "name \"Nancy\u{1b}[8;1;1t\u{7}\"")
+        .replace("Nancy", "Nan\u{9b}2Jcy\u{202e}")
+        .replace("walking", "walk\u{9b}8;1;1ting");
+    let file = dir.join("evil\u{1b}]0;x\u{7}.wrl");
+    std::fs::write(&file, text).unwrap();
+    let o = animdb(&[
+        "--db",
+        db.to_str().unwrap(),
+        "import",
+        file.to_str().unwrap(),
+        "--meta",
+        "note=ring\u{7}bell\u{1b}[8;1;1t",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    file
+}
+
+/// Every view of the application, in a pseudo-terminal, on the hostile library and file: each
+/// visited, its list walked, its help shown; then quit. Everything the terminal was sent.
+fn every_view_raw(env: &str) -> Vec<u8> {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("lib.db");
+    let file = hostile_library(dir.path(), &db);
+    let l = pty::Link::open(
+        160,
+        48,
+        None,
+        &[],
+        &format!("ANIMDB_PREVIEW=braille {env}"),
+        &format!("--db {} tui '{}'", db.display(), file.display()),
+        // Without colour, the blank between the words is a cell the first frame skips.
+        b"Graph:",
+    );
+    for view in b"123456789" {
+        l.key(&[*view]);
+        std::thread::sleep(Duration::from_millis(150));
+        for _ in 0..4 {
+            l.key(b"j");
+            std::thread::sleep(Duration::from_millis(60));
+        }
+        l.key(b"?");
+        std::thread::sleep(Duration::from_millis(150));
+        l.key(b"?");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    // Played a moment: the preview's title carries the scene's name.
+    l.key(b"2 ");
+    std::thread::sleep(Duration::from_millis(500));
+    l.key(b" qy");
+    let _ = l.wait_for(b"\x1b[?1049l", Duration::from_secs(10));
+    let seen = l.len();
+    assert!(seen > 10_000, "the application drew little: {seen} bytes");
+    l.bytes()
+}
+
+#[test]
+fn hostile_strings_through_every_view_reach_the_terminal_inert() {
+    if !pty::available() {
+        return;
+    }
+    let raw = every_view_raw("");
+    let bad = foreign_controls(&raw);
+    assert!(bad.is_empty(), "{} foreign controls, the first: {:?}", bad.len(), &bad[..bad.len().min(5)]);
+    // The strings are there, shown as visible escapes.
+    let text = String::from_utf8_lossy(&raw);
+    assert!(text.contains("\\u{9b}"), "the C1 control is shown as an escape");
+    // The check sees what it is for: the hostile bytes themselves fail it.
+    assert!(!foreign_controls("a\u{1b}]0;x\u{7}b\u{9b}2J".as_bytes()).is_empty());
+    assert!(foreign_controls(b"\x1b[1;2H\x1b[38;5;30;49m\x1b[?25l").is_empty());
+}
+
+#[test]
+fn no_color_gives_the_whole_application_without_colour() {
+    if !pty::available() {
+        return;
+    }
+    let with = every_view_raw("COLORTERM=truecolor");
+    assert!(!colours_set(&with).is_empty(), "the check sees colours where there are some");
+    let without = every_view_raw("NO_COLOR=1");
+    let set = colours_set(&without);
+    assert!(set.is_empty(), "{} colours set under NO_COLOR, the first: {:?}", set.len(), &set[..set.len().min(5)]);
+}

@@ -27,6 +27,12 @@ fn hostile_names_and_text_through_every_command_come_out_inert() {
     let db = dir.path().join("lib.db");
     let f = file.to_str().unwrap();
     let d = db.to_str().unwrap();
+    let exported = dir.path().join("out\u{202e}.wrl").display().to_string();
+    let evil_db = dir.path().join("lib\u{1b}[8;1;1t.db").display().to_string();
+    // A statement naming what the language cannot name: its error echoes the line.
+    let script = dir.path().join("s.ops");
+    std::fs::write(&script, "OPEN evil\u{1b}]0;x\u{7}\n").unwrap();
+    let script = script.display().to_string();
     // The file's own name, its names, its metadata, then a syntax error quoting the line.
     let runs: Vec<Vec<&str>> = vec![
         vec!["check", f],
@@ -36,6 +42,14 @@ fn hostile_names_and_text_through_every_command_come_out_inert() {
         vec!["--db", d, "import", f, "--meta", "note=ring\u{7}bell"],
         vec!["--db", d, "ls"],
         vec!["--db", d, "query", "QUERY MODEL WHERE note = 'ring\u{7}bell'"],
+        vec!["--db", d, "query", "QUERY SCENE", "--json"],
+        vec!["--db", d, "show", "evil\u{1b}]0;x\u{7}"],
+        vec!["--db", d, "show", "evil\u{1b}]0;x\u{7}", "--json"],
+        vec!["--db", d, "export", "evil\u{1b}]0;x\u{7}", "-o", &exported],
+        vec!["--db", d, "run", &script],
+        vec!["--db", d, "weights"],
+        vec!["--db", &evil_db, "doctor"],
+        vec!["--db", d, "rm", "evil\u{1b}]0;x\u{7}"],
     ];
     for args in &runs {
         let o = animdb(args);

@@ -125,8 +125,13 @@ fn tabs(f: &mut Frame, app: &App, area: Rect) {
     f.render_widget(tabs, area);
 }
 
-fn block(title: &str) -> Block<'_> {
-    Block::default().borders(Borders::ALL).title(title).border_style(Style::default().fg(DIM))
+/// A bordered pane. Its title often holds a name from a file: made inert here, since ratatui would
+/// silently drop a control character rather than show it.
+fn block(title: &str) -> Block<'static> {
+    Block::default()
+        .borders(Borders::ALL)
+        .title(animdb::text::inert(title).into_owned())
+        .border_style(Style::default().fg(DIM))
 }
 
 fn selected_style() -> Style {
@@ -610,7 +615,7 @@ fn command_pane(f: &mut Frame, app: &App, area: Rect) {
 /// The focused view's keys, from the command list, and the session's state.
 fn status(f: &mut Frame, app: &App, area: Rect) {
     let scene = match app.current() {
-        Some((n, _)) => format!("{n}{}", if app.unsaved { "*" } else { "" }),
+        Some((n, _)) => format!("{}{}", animdb::text::inert(n), if app.unsaved { "*" } else { "" }),
         None => "no scene".into(),
     };
     let mut spans = vec![Span::styled(format!(" {scene} "), Style::default().fg(ON_ACCENT).bg(ACCENT)), Span::raw(" ")];

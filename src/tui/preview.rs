@@ -17,7 +17,9 @@ use super::app::{App, Mode, Tab};
 /// Draws the pane; returns where a sixel picture goes, if it is one.
 pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rect> {
     let title = match app.previewed() {
-        Some((n, _)) => format!("Preview: {n}  {} {:.2} s", if app.playing { "▶" } else { "⏸" }, app.time),
+        Some((n, _)) => {
+            format!("Preview: {}  {} {:.2} s", animdb::text::inert(n), if app.playing { "▶" } else { "⏸" }, app.time)
+        }
         None => "Preview".into(),
     };
     let block =

@@ -50,11 +50,12 @@ impl Link {
     ) -> Link {
         let dir = tempfile::tempdir().unwrap();
         let d = dir.path();
+        // A library of its own unless `args` names one.
+        let db = if args.starts_with("--db ") { String::new() } else { format!("--db {}", d.join("lib.db").display()) };
         let cmd = format!(
-            "stty rows {rows} cols {cols}; exec env {env} XDG_DATA_HOME={data} TERM=xterm-256color {bin} --db {db} {args}",
+            "stty rows {rows} cols {cols}; exec env {env} XDG_DATA_HOME={data} TERM=xterm-256color {bin} {db} {args}",
             data = d.join("data").display(),
             bin = env!("CARGO_BIN_EXE_animdb"),
-            db = d.join("lib.db").display(),
         );
         let mut child = Command::new("script")
             .args(["-qfec", &cmd, "/dev/null"])
@@ -109,6 +110,11 @@ impl Link {
         let mut i = self.input.lock().unwrap();
         i.write_all(k).unwrap();
         i.flush().unwrap();
+    }
+
+    /// Everything the terminal was sent so far.
+    pub fn bytes(&self) -> Vec<u8> {
+        self.seen.0.lock().unwrap().bytes.clone()
     }
 
     pub fn len(&self) -> usize {
