@@ -567,7 +567,7 @@ fn pane_pid(t: &Tmux) -> String {
 #[test]
 fn a_killed_or_hung_up_session_is_offered_back_whole() {
     let Some(_) = oracle("tmux") else { return };
-    for signal in ["KILL", "HUP"] {
+    for signal in ["KILL", "HUP", "TERM"] {
         let dir = tempfile::tempdir().unwrap();
         let d = dir.path();
         let t = Tmux { socket: d.join("tmux.sock") };
@@ -590,6 +590,16 @@ fn a_killed_or_hung_up_session_is_offered_back_whole() {
         let victim = if animdb_pid.is_empty() { pid.clone() } else { animdb_pid };
         assert!(Command::new("kill").args([&format!("-{signal}"), &victim]).status().unwrap().success());
         std::thread::sleep(Duration::from_millis(500));
+        if signal == "TERM" {
+            // Asked to stop, it leaves the terminal as it found it, saying the session is kept.
+            let start = Instant::now();
+            while t.run(&["display", "-p", "#{alternate_on}"]).stdout.starts_with(b"1") {
+                assert!(start.elapsed() < Duration::from_secs(5), "still on the alternate screen after TERM");
+                std::thread::sleep(Duration::from_millis(100));
+            }
+            let s = t.wait_for("the session is kept");
+            assert!(s.contains("the session is kept"), "{s}");
+        }
         // Started again on the same library: the offer, and everything back. (The killed program left
         // the terminal raw: Enter's return is no newline to the shell until `stty sane`.)
         t.keys(&["stty sane", "C-j"]);

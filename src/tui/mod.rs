@@ -63,7 +63,10 @@ pub fn run(
     }
     // ratatui::init enters raw mode and the alternate screen, and restores the terminal on a panic
     // before the panic is printed.
-    let mut terminal = ratatui::try_init().map_err(|e| format!("error: cannot take the terminal: {e}"))?;
+    let mut terminal = ratatui::try_init().map_err(|e| {
+        ratatui::restore();
+        format!("error: cannot take the terminal: {e}")
+    })?;
     // A program killed before it could leave the alternate screen leaves its last frame there; the diff
     // of the first frame would take it for blank.
     let _ = terminal.clear();
@@ -73,8 +76,20 @@ pub fn run(
     for k in typed::keys(&typed) {
         app.key(k);
     }
-    let result = event_loop(&mut terminal, &mut app);
+    // Asked to stop (kill's SIGTERM, a closed terminal's SIGHUP), the application leaves the terminal
+    // as it found it and keeps the session's log, so the next start offers it back.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
+        let _ = signal_hook::flag::register(sig, stop.clone());
+    }
+    let result = event_loop(&mut terminal, &mut app, &stop);
     ratatui::restore();
+    if stop.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(
+            "animdb: stopped by a signal; the session is kept, and the next animdb on this library offers it back"
+                .into(),
+        );
+    }
     if result.is_ok() {
         app.end_session();
     }
@@ -94,14 +109,18 @@ fn session_log(db: &std::path::Path) -> PathBuf {
     dir.unwrap_or_else(|| PathBuf::from(".")).join(format!("{name}.log"))
 }
 
-fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut app::App) -> Result<(), String> {
+fn event_loop(
+    terminal: &mut ratatui::DefaultTerminal,
+    app: &mut app::App,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<(), String> {
     let frame = Duration::from_secs_f64(1.0 / FPS);
     let mut last = Instant::now();
     let mut overlay = graphics::Overlay::default();
     let mut last_watch = Instant::now();
     let mut pace = Pace::new(frame);
     app.watch_database();
-    while !app.quit {
+    while !app.quit && !stop.load(std::sync::atomic::Ordering::Relaxed) {
         if app.dirty {
             let start = Instant::now();
             frame_out(terminal, app, &mut overlay).map_err(|e| format!("error: drawing: {e}"))?;
