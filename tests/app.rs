@@ -605,7 +605,8 @@ fn a_killed_or_hung_up_session_is_offered_back_whole() {
         t.keys(&["stty sane", "C-j"]);
         std::thread::sleep(Duration::from_millis(300));
         t.keys(&[&cmd, "C-j"]);
-        let s = t.wait_for("Restore?");
+        // The offer's whole text, not its title alone: a capture may fall in the middle of a frame.
+        let s = t.wait_for("(3 steps");
         assert!(s.contains("did not end") && s.contains("(3 steps"), "{signal}: {s}");
         t.keys(&["y"]);
         let s = t.wait_for("restored 3 statements");
@@ -798,7 +799,7 @@ fn over_a_real_ssh_connection_a_killed_client_leaves_the_session_to_restore() {
     t.keys(&["stty sane", "C-j"]);
     std::thread::sleep(Duration::from_millis(300));
     t.keys(&[&connect, "C-j"]);
-    let s = t.wait_within("Restore?", 20);
+    let s = t.wait_within("(4 steps", 20);
     assert!(s.contains("did not end") && s.contains("(4 steps"), "{s}");
     t.keys(&["y"]);
     let s = t.wait_for("restored 2 statements");

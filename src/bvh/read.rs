@@ -211,7 +211,8 @@ fn parse(src: &[u8]) -> PResult<'_, Bvh> {
         return expected(at, "a frame time above 0 seconds");
     }
     let frames = frames as usize;
-    let mut values = Vec::with_capacity(frames.min(1 << 20) * channels);
+    // Sized by what is there to read, not by what the header claims: a value takes two bytes at least.
+    let mut values = Vec::with_capacity(frames.saturating_mul(channels).min(i.len() / 2));
     for f in 0..frames {
         for c in 0..channels {
             match float64(i) {
@@ -219,6 +220,9 @@ fn parse(src: &[u8]) -> PResult<'_, Bvh> {
                     values.push(v);
                     i = r;
                 }
+                // A number that reads as an infinity (which, stored, would make a scene no reader
+                // takes back) is said as such.
+                Err(e @ nom::Err::Failure(_)) => return Err(e),
                 Err(_) => {
                     let what = if skip_ws(i).is_empty() {
                         format!("frame {} of {frames} (value {} of {channels})", f + 1, c + 1)

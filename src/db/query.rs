@@ -300,6 +300,31 @@ pub(crate) mod parse {
     }
 }
 
+/// How deep parentheses may nest in a condition.
+pub const MAX_NESTING: usize = 64;
+
+/// Where the first parenthesis past [`MAX_NESTING`] deep opens, outside quoted strings.
+fn too_deep(text: &str) -> Option<&str> {
+    let mut depth = 0usize;
+    let mut quote = None;
+    for (k, c) in text.char_indices() {
+        match (quote, c) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '\'' | '"') => quote = Some(c),
+            (None, '(') => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Some(&text[k..]);
+                }
+            }
+            (None, ')') => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
+}
+
 /// Line and column (from 1) of `rest` within `src`.
 fn line_col(src: &str, rest: &str) -> (usize, usize) {
     let off = src.len() - rest.len();
@@ -342,6 +367,14 @@ pub fn parse_query_prefix(src: &str) -> Result<(Query, &str), QueryError> {
     let mut r = r;
     let mut filter = None;
     if let Ok((r2, _)) = kw("WHERE")(r) {
+        // The parser descends a level a parenthesis: a bound before it starts, not a stack overflow.
+        if let Some(at) = too_deep(r2) {
+            return Err(fail(
+                at,
+                &format!("at most {MAX_NESTING} parentheses one inside another"),
+                Some("a condition needs few parentheses: AND binds before OR"),
+            ));
+        }
         match or_expr(r2) {
             Ok((r3, f)) => {
                 filter = Some(f);

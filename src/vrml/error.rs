@@ -28,8 +28,12 @@ pub enum SyntaxErrorKind {
     UnterminatedString,
     #[error("integer `{text}` does not fit in 32 bits")]
     IntegerOverflow { text: String },
+    #[error("number `{text}` is out of range: it reads as an infinity")]
+    NumberOverflow { text: String },
     #[error("nodes nested deeper than {limit} levels")]
     TooDeep { limit: usize },
+    #[error("{} for {count} nodes once their USEs are expanded, more than {limit} beyond the file's own", if *.together { "the nodes up to here stand" } else { "this node stands" })]
+    TooManyInstances { count: u64, limit: u64, together: bool },
     #[error("gzip data expands past the limit of {limit} bytes")]
     GzipTooLarge { limit: u64 },
     #[error("corrupt gzip data: {reason}")]
@@ -59,6 +63,12 @@ impl SyntaxErrorKind {
             }
             SyntaxErrorKind::TooDeep { .. } => {
                 Some("this is far deeper than any real scene; the file may be corrupt".into())
+            }
+            SyntaxErrorKind::TooManyInstances { .. } => Some(
+                "a DEF used twice inside the next DEF, level after level, doubles each time: the file may be made to exhaust memory".into(),
+            ),
+            SyntaxErrorKind::NumberOverflow { .. } => {
+                Some("VRML97's numbers are 32-bit floats: their magnitude is at most about 3.4e38".into())
             }
             SyntaxErrorKind::GzipTooLarge { .. } => Some("raise the limit only for a file you trust".into()),
             SyntaxErrorKind::CorruptGzip { .. } => Some("the file may be truncated or not gzip at all".into()),
@@ -167,11 +177,46 @@ pub fn locate(src: &[u8], offset: usize) -> (usize, usize, String) {
     (line, col, text)
 }
 
+/// Line and column of each of many offsets, in one pass over `src`: the warnings of a big file are
+/// located in time linear in its size, not in its size times their number.
+pub fn locate_all(src: &[u8], offsets: &[usize]) -> Vec<(usize, usize)> {
+    let mut order: Vec<usize> = (0..offsets.len()).collect();
+    order.sort_by_key(|&k| offsets[k]);
+    let mut out = vec![(1, 1); offsets.len()];
+    let (mut at, mut line, mut line_start) = (0usize, 1usize, 0usize);
+    for k in order {
+        let off = offsets[k].min(src.len());
+        for (p, &b) in src[at..off].iter().enumerate() {
+            if b == b'\n' {
+                line += 1;
+                line_start = at + p + 1;
+            }
+        }
+        at = off;
+        let col = String::from_utf8_lossy(&src[line_start..off]).chars().count() + 1;
+        out[k] = (line, col);
+    }
+    out
+}
+
 /// The closest of `candidates` to `name`, if it is close enough to be a likely typo.
 pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    // A name is a typo of another only within a third of its length, so the lengths must be that
+    // close: others are not measured. And names past a line's length are not typed by hand: the
+    // table of a distance is their product, which an 80 KB file could make gigabytes.
+    const LONGEST: usize = 128;
+    let n = name.chars().count();
+    if n > LONGEST {
+        return None;
+    }
+    let lower = name.to_lowercase();
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
-        let d = edit_distance(&name.to_lowercase(), &c.to_lowercase());
+        let m = c.chars().count();
+        if m > LONGEST || n.abs_diff(m) > n.max(m).div_ceil(3) {
+            continue;
+        }
+        let d = edit_distance(&lower, &c.to_lowercase());
         if best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, c));
         }
@@ -233,4 +278,24 @@ fn osa_ascii(a: &[u8], b: &[u8]) -> usize {
         r1 = r0;
     }
     r1[n]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn many_offsets_are_located_as_one_at_a_time_would() {
+        let src = "ab\ncdé\n\nxyz".as_bytes();
+        let offsets = [12, 0, 5, 3, 8, 9, 2];
+        let one: Vec<(usize, usize)> = offsets.iter().map(|&o| (locate(src, o).0, locate(src, o).1)).collect();
+        assert_eq!(locate_all(src, &offsets), one);
+    }
+
+    #[test]
+    fn a_suggestion_is_looked_for_only_among_names_of_a_near_length() {
+        assert_eq!(suggest("Bal", ["Ball", "Basketball"]).as_deref(), Some("Ball"));
+        let long = "B".repeat(40_000);
+        assert_eq!(suggest(&long, [long.as_str()]), None, "past a line's length no table is made");
+    }
 }

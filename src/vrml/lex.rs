@@ -190,13 +190,17 @@ pub fn float64(i: &[u8]) -> PResult<'_, f64> {
     float(i)
 }
 
-fn float<T: fast_float2::FastFloat>(i: &[u8]) -> PResult<'_, T> {
+fn float<T: fast_float2::FastFloat + Copy + Into<f64>>(i: &[u8]) -> PResult<'_, T> {
     let i = skip_ws(i);
     let n = number_len(i);
     if n == 0 {
         return soft(i, "a number");
     }
     match fast_float2::parse::<T, _>(&i[..n]) {
+        // Kept, an infinity would be written out as no VRML reader (this one included) takes back.
+        Ok(v) if !Into::<f64>::into(v).is_finite() => {
+            hard(i, SyntaxErrorKind::NumberOverflow { text: String::from_utf8_lossy(&i[..n.min(40)]).into_owned() })
+        }
         Ok(v) => Ok((&i[n..], v)),
         Err(_) => soft(i, "a number"),
     }

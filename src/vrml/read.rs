@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use super::error::{ReadError, SyntaxError, SyntaxErrorKind, Warning, locate, suggest};
+use super::error::{ReadError, SyntaxError, SyntaxErrorKind, Warning, locate, locate_all, suggest};
 use super::lex::{
     PErr, PResult, commit, describe, expected, float32, float64, hard, ident, int32, peek, peek_number, peek_word,
     skip_ws, string, sym,
@@ -93,13 +93,11 @@ fn parse_text(src: &[u8], file: Option<PathBuf>, opts: &ReadOptions) -> Result<(
         }
     }
     r.check_interpolators();
-    let warnings = r
-        .warnings
-        .iter()
-        .map(|(off, message)| {
-            let (line, col, _) = locate(src, *off);
-            Warning { file: file.clone(), line, col, message: message.clone() }
-        })
+    let offsets: Vec<usize> = r.warnings.iter().map(|(off, _)| *off).collect();
+    let warnings = locate_all(src, &offsets)
+        .into_iter()
+        .zip(std::mem::take(&mut r.warnings))
+        .map(|((line, col), (_, message))| Warning { file: file.clone(), line, col, message })
         .collect();
     Ok((Parsed { scene: r.scene, warnings }, r.inline_sites))
 }
@@ -165,7 +163,17 @@ struct Reader<'a> {
     interpolator_sites: Vec<(NodeId, usize)>,
     /// Unknown node types already warned about (once per type is enough).
     unknown_types: std::collections::HashSet<String>,
+    /// By node: how many nodes it stands for once every USE below it is expanded (itself included),
+    /// as drawing and evaluating the scene will place them.
+    instances: Vec<u64>,
+    /// The same for the body of each PROTO.
+    proto_instances: Vec<u64>,
 }
+
+/// How many instances a file may make through USE beyond its own nodes: `DEF L20 Transform {
+/// children [ USE L19 USE L19 ] }` and so on down doubles at each level, and twenty levels of 1.5 KB
+/// are two million; evaluating or drawing them would take the machine.
+pub const MAX_EXTRA_INSTANCES: u64 = 1_000_000;
 
 impl<'a> Reader<'a> {
     fn new(src: &'a [u8], max_depth: usize) -> Self {
@@ -179,7 +187,22 @@ impl<'a> Reader<'a> {
             inline_sites: Vec::new(),
             interpolator_sites: Vec::new(),
             unknown_types: Default::default(),
+            instances: Vec::new(),
+            proto_instances: Vec::new(),
         }
+    }
+
+    fn instances_of(&self, id: NodeId) -> u64 {
+        self.instances.get(id.0 as usize).copied().unwrap_or(1)
+    }
+
+    /// Past the budget of instances, an error at the node that went past it.
+    fn within_budget<'i>(&self, at: &'i [u8], count: u64, together: bool) -> PResult<'i, ()> {
+        let limit = self.scene.nodes.len() as u64 + MAX_EXTRA_INSTANCES;
+        if count > limit {
+            return hard(at, SyntaxErrorKind::TooManyInstances { count, limit: MAX_EXTRA_INSTANCES, together });
+        }
+        Ok((at, ()))
     }
 
     fn offset(&self, i: &[u8]) -> usize {
@@ -202,6 +225,8 @@ impl<'a> Reader<'a> {
     /// Statements up to the end of input, or up to (not including) the byte `until`.
     fn statements(&mut self, mut i: &'a [u8], until: Option<u8>) -> PResult<'a, Vec<Statement>> {
         let mut out = Vec::new();
+        // What these statements' nodes stand for together: a file of many `USE` of one big node.
+        let mut total = 0u64;
         loop {
             i = skip_ws(i);
             match (i.first(), until) {
@@ -211,6 +236,10 @@ impl<'a> Reader<'a> {
                 _ => {}
             }
             let (rest, s) = self.statement(i)?;
+            if let Statement::Node(n) = &s {
+                total = total.saturating_add(self.instances_of(*n));
+                self.within_budget(i, total, true)?;
+            }
             out.push(s);
             i = rest;
         }
@@ -350,6 +379,19 @@ impl<'a> Reader<'a> {
             i = r;
         }
         self.depth -= 1;
+        let mut count = 1u64;
+        for f in &node.fields {
+            f.value.for_each_node(|c| count = count.saturating_add(self.instances_of(c)));
+        }
+        if let NodeKind::Proto(p) = kind {
+            count = count.saturating_add(self.proto_instances.get(p.0 as usize).copied().unwrap_or(0));
+        }
+        self.within_budget(start, count, false)?;
+        let at = id.0 as usize;
+        if self.instances.len() <= at {
+            self.instances.resize(at + 1, 1);
+        }
+        self.instances[at] = count;
         *self.scene.node_mut(id) = node;
         Ok((i, id))
     }
@@ -667,17 +709,38 @@ impl<'a> Reader<'a> {
     }
 
     fn proto(&mut self, i: &'a [u8]) -> PResult<'a, ProtoId> {
+        let start = skip_ws(i);
         let (r, name) = self.proto_name(i)?;
         let (r, iface) = self.interface(r, true)?;
         let Ok((r, ())) = sym(b'{')(r) else {
             return expected(r, &format!("`{{` opening the body of PROTO {name}"));
         };
+        // A PROTO's body nests as a node does, and counts against the same limit: PROTOs declared
+        // inside PROTOs ten thousand deep are as much a danger to the stack as nodes are.
+        self.depth += 1;
+        if self.depth > self.max_depth {
+            return hard(start, SyntaxErrorKind::TooDeep { limit: self.max_depth });
+        }
         self.scopes.push(Scope { interface: Some(iface.clone()), ..Scope::default() });
-        let body = self.statements(r, Some(b'}'));
+        let body = stacker::maybe_grow(64 * 1024, 1024 * 1024, || self.statements(r, Some(b'}')));
         self.scopes.pop();
+        self.depth -= 1;
         let (r, stmts) = body?;
         let r = &skip_ws(r)[1..];
-        Ok((r, self.register_proto(Proto { name, interface: iface, body: ProtoBody::Inline(stmts) })))
+        // An instance is drawn as its body's first node.
+        let body_count = stmts
+            .iter()
+            .find_map(|s| match s {
+                Statement::Node(n) => Some(self.instances_of(*n)),
+                _ => None,
+            })
+            .unwrap_or(0);
+        let id = self.register_proto(Proto { name, interface: iface, body: ProtoBody::Inline(stmts) });
+        if self.proto_instances.len() <= id.0 as usize {
+            self.proto_instances.resize(id.0 as usize + 1, 0);
+        }
+        self.proto_instances[id.0 as usize] = body_count;
+        Ok((r, id))
     }
 
     fn externproto(&mut self, i: &'a [u8]) -> PResult<'a, ProtoId> {

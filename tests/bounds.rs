@@ -1,0 +1,198 @@
+//! Small hostile inputs that would take the machine: each shape is made here, given to the real
+//! binary under an address-space limit and a deadline, and must end in time with a located error
+//! (or a result), never an abort, a stack overflow or an exhausted memory.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::*;
+
+/// The address space a command may take: far above what any of these needs done right, far below
+/// what each took before it was bounded.
+const MEMORY_KB: u64 = 1_536_000;
+const DEADLINE: Duration = Duration::from_secs(10);
+
+struct Ran {
+    ok: bool,
+    out: String,
+    err: String,
+    took: Duration,
+}
+
+/// `animdb ARGS` under [`MEMORY_KB`] of address space, killed at [`DEADLINE`] (a failure).
+fn bounded(args: &[&str]) -> Ran {
+    let start = Instant::now();
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -v {MEMORY_KB}; exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_animdb"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        if start.elapsed() > DEADLINE {
+            let _ = child.kill();
+            panic!("animdb {args:?} ran past {DEADLINE:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert!(
+        !err.contains("panicked") && !err.contains("memory allocation") && !err.contains("overflow"),
+        "animdb {args:?} broke: {err}"
+    );
+    // Killed by a signal (an abort, a stack overflow) has no exit code.
+    assert!(o.status.code().is_some(), "animdb {args:?} was killed: {:?}\n{err}", o.status);
+    Ran { ok: o.status.success(), out: stdout(&o), err, took: start.elapsed() }
+}
+
+/// A located error: `FILE:LINE:COL: error: …` naming `what`.
+fn located(r: &Ran, file: &Path, what: &str) {
+    assert!(!r.ok, "accepted: {}", r.out);
+    let f = file.display().to_string();
+    assert!(r.err.contains(&format!("{f}:")) && r.err.contains(": error: "), "not located: {}", r.err);
+    assert!(r.err.contains(what), "{what:?} not said: {}", r.err);
+}
+
+fn db(dir: &tempfile::TempDir) -> String {
+    dir.path().join("lib.db").display().to_string()
+}
+
+#[test]
+fn protos_nested_ten_thousand_deep_are_refused_where_they_go_too_deep() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("#VRML V2.0 utf8\n");
+    for k in 0..10_000 {
+        text += &format!("PROTO P{k} [] {{\n");
+    }
+    text += "Group {}\n";
+    text += &"}\n".repeat(10_000);
+    let file = dir.path().join("deep.wrl");
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    let d = db(&dir);
+    for args in [vec!["check", f], vec!["info", f], vec!["render", f, "-o", "/dev/null"], vec!["--db", &d, "import", f]]
+    {
+        located(&bounded(&args), &file, "nested deeper than 200");
+    }
+}
+
+#[test]
+fn a_query_of_ten_thousand_parentheses_is_refused_at_the_one_too_deep() {
+    let dir = tempfile::tempdir().unwrap();
+    let q = format!("QUERY MODEL WHERE {}name = 'a'{}", "(".repeat(10_000), ")".repeat(10_000));
+    let d = db(&dir);
+    let r = bounded(&["--db", &d, "query", &q]);
+    assert!(!r.ok && r.err.contains("query:1:83: expected at most 64 parentheses"), "{}", r.err);
+    let script = dir.path().join("q.ops");
+    std::fs::write(&script, format!("{q}\n")).unwrap();
+    let r = bounded(&["--db", &d, "run", script.to_str().unwrap()]);
+    assert!(!r.ok && r.err.contains("at most 64 parentheses"), "{}", r.err);
+    // Parentheses as a person writes them still read.
+    let r = bounded(&["--db", &d, "query", "QUERY MODEL WHERE ((name = 'dog') OR (name ~ 'ball'))"]);
+    assert!(r.ok && r.out.contains("dog"), "{}", r.err);
+}
+
+/// `DEF Ln Transform { children [ USE Ln-1 USE Ln-1 ] }`, `levels` of them.
+fn doubling(levels: usize) -> String {
+    let mut text = String::from("#VRML V2.0 utf8\nDEF L0 Transform { children Shape { geometry Box {} } }\n");
+    for k in 1..=levels {
+        text += &format!("DEF L{k} Transform {{ children [ USE L{} USE L{} ] }}\n", k - 1, k - 1);
+    }
+    text
+}
+
+#[test]
+fn uses_that_double_level_after_level_are_refused_before_they_are_expanded() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("doubling.wrl");
+    std::fs::write(&file, doubling(20)).unwrap();
+    assert!(std::fs::metadata(&file).unwrap().len() < 1500);
+    let f = file.to_str().unwrap();
+    let d = db(&dir);
+    for args in [
+        vec!["check", f],
+        vec!["render", f, "--braille", "--size", "40x20"],
+        vec!["--db", &d, "import", f],
+        vec!["pose", f, "--time", "0"],
+    ] {
+        let r = bounded(&args);
+        located(&r, &file, "once their USEs are expanded");
+        assert!(r.took < Duration::from_secs(2), "{args:?} took {:?}", r.took);
+    }
+    // Sharing within the budget is drawn: ten levels are 4,000 nodes.
+    let small = dir.path().join("ten.wrl");
+    std::fs::write(&small, doubling(10)).unwrap();
+    let r = bounded(&["render", small.to_str().unwrap(), "--braille", "--size", "40x20", "--color", "none"]);
+    assert!(r.ok, "{}", r.err);
+}
+
+#[test]
+fn a_bvh_header_claiming_a_billion_frames_costs_what_the_file_holds() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from(
+        "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n",
+    );
+    // Many joints: the claim times the channels is what a reader sized by the header allocates.
+    for k in 0..150 {
+        text += &format!(
+            " JOINT j{k}\n {{\n  OFFSET 0 0.1 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  End Site\n  {{\n   OFFSET 0 0.1 0\n  }}\n }}\n"
+        );
+    }
+    text += "}\nMOTION\nFrames: 1000000000\nFrame Time: 0.033\n";
+    for _ in 0..3 {
+        text += &"0 ".repeat(906);
+        text += "\n";
+    }
+    let file = dir.path().join("claims.bvh");
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    let d = db(&dir);
+    for args in [vec!["info", f], vec!["--db", &d, "import", f]] {
+        located(&bounded(&args), &file, "frame 4 of 1000000000");
+    }
+}
+
+#[test]
+fn a_use_of_a_forty_thousand_character_name_is_said_without_a_table_of_its_square() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("long.wrl");
+    let name = "B".repeat(40_000);
+    std::fs::write(&file, format!("#VRML V2.0 utf8\nDEF {name}C Transform {{}}\nGroup {{ children USE {name} }}\n"))
+        .unwrap();
+    let r = bounded(&["check", file.to_str().unwrap()]);
+    located(&r, &file, "no node DEFined before this point");
+    assert!(r.took < Duration::from_secs(2), "{:?}", r.took);
+}
+
+#[test]
+fn numbers_that_read_as_infinities_are_refused_where_they_stand() {
+    let dir = tempfile::tempdir().unwrap();
+    let wrl = dir.path().join("inf.wrl");
+    std::fs::write(&wrl, "#VRML V2.0 utf8\nTransform { translation 1e39 0 0 }\n").unwrap();
+    let r = bounded(&["check", wrl.to_str().unwrap()]);
+    located(&r, &wrl, "out of range");
+    assert!(r.err.contains(":2:25:"), "{}", r.err);
+    let bvh = dir.path().join("inf.bvh");
+    std::fs::write(
+        &bvh,
+        "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0\n0 1e999 0\n",
+    )
+    .unwrap();
+    let d = db(&dir);
+    let r = bounded(&["--db", &d, "import", bvh.to_str().unwrap()]);
+    located(&r, &bvh, "out of range");
+    // Nothing half stored.
+    let r = bounded(&["--db", &d, "ls", "--kind", "motion"]);
+    assert!(!r.out.contains("inf"), "{}", r.out);
+}
