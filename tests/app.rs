@@ -53,6 +53,12 @@ impl Tmux {
                 return s;
             }
             self.keys(&[key]);
+            // The key's answer on the screen before the next look: on a loaded machine a look taken
+            // before it would press once too often, past what was wanted.
+            let start = Instant::now();
+            while self.screen() == s && start.elapsed() < Duration::from_secs(3) {
+                std::thread::sleep(Duration::from_millis(30));
+            }
         }
         self.wait_for(what)
     }

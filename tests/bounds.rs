@@ -196,3 +196,46 @@ fn numbers_that_read_as_infinities_are_refused_where_they_stand() {
     let r = bounded(&["--db", &d, "ls", "--kind", "motion"]);
     assert!(!r.out.contains("inf"), "{}", r.out);
 }
+
+#[test]
+fn what_a_script_builds_is_bounded_and_every_number_it_writes_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = db(&dir);
+    // The library made (and seeded) first, outside the deadline.
+    assert!(animdb(&["--db", &d, "ls"]).status.success());
+    let run = |name: &str, text: &str| {
+        let f = dir.path().join(name);
+        std::fs::write(&f, text).unwrap();
+        let out = dir.path().join(format!("{name}.wrl"));
+        (bounded(&["--db", &d, "run", f.to_str().unwrap(), "-o", out.to_str().unwrap()]), f)
+    };
+    let w = "Dog_Wagging.dog.wagging";
+    for (name, text, said) in [
+        (
+            "dup.ops",
+            format!("OPEN Dog_Wagging\nDUPLICATE {w} BY 100\nDUPLICATE {w} BY 1000\n"),
+            ":3:1: error: the result would have 2401000 keys, more than the 1000000",
+        ),
+        (
+            "speed.ops",
+            format!("OPEN Dog_Wagging\nCHANGE SPEED {w} BY 1e-307\n"),
+            ":2:1: error: the result would last 1.2e307 s, longer than the 1e6 s",
+        ),
+        (
+            "join.ops",
+            format!("OPEN Dog_Wagging\nJOIN {w} WITH translation (1e308, 1e308, 0)\n"),
+            ":2:1: error: the result would hold a number that is not finite (inf)",
+        ),
+        (
+            "window.ops",
+            format!("OPEN Dog_Wagging\nPROJECT {w} WHEN (2s, 30)\n"),
+            ":2:1: error: the window ends (1 s) before it starts (2 s)",
+        ),
+    ] {
+        let (r, f) = run(name, &text);
+        assert!(!r.ok, "{name} ran: {}", r.out);
+        assert!(r.err.contains(&format!("{}{said}", f.display())), "{name}: {}", r.err);
+        // The statement is named, in the exponent form a person wrote.
+        assert!(!r.err.contains("0.000000000000"), "{name}: {}", r.err);
+    }
+}

@@ -164,7 +164,12 @@ fn time() -> impl Strategy<Value = Time> {
 }
 
 fn window() -> impl Strategy<Value = Window> {
-    (time(), time()).prop_map(|(start, end)| Window { start, end })
+    // A window in one unit runs forwards (a reversed one is an error of the parser, tested apart).
+    (time(), time()).prop_map(|(start, end)| match (start, end) {
+        (Time::Frames(a), Time::Frames(b)) if b < a => Window { start: end, end: start },
+        (Time::Seconds(a), Time::Seconds(b)) if b < a => Window { start: end, end: start },
+        _ => Window { start, end },
+    })
 }
 
 fn save() -> impl Strategy<Value = Option<Path>> {
@@ -268,4 +273,20 @@ proptest! {
     ], 0..30)) {
         let _ = parse_script(&words.join(" "));
     }
+}
+
+#[test]
+fn a_window_that_ends_before_it_starts_is_refused_where_it_opens() {
+    for (text, col) in [
+        ("OPEN Croquet\nINSERT ball1 TO Croquet WHEN [12, 6]\n", 31),
+        ("JOIN a WITH b WHEN (60, 50)\n", 21),
+        ("USE m TO n WHEN (2s, 1.5s)\n", 18),
+    ] {
+        let e = animdb::ops::parse_script(text).unwrap_err();
+        assert!(e.expected.contains("end is not before its start"), "{text}: {e}");
+        assert_eq!(e.col, col, "{text}: {e}");
+        assert_eq!(e.help.as_deref(), Some("write the earlier time first: [start, end]"));
+    }
+    // Frames against seconds cannot be ordered here: the statement says so when it runs.
+    assert!(animdb::ops::parse_script("USE m TO n WHEN (90, 2s)\n").is_ok());
 }

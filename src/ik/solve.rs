@@ -44,15 +44,25 @@ pub struct Solution {
     pub reached: bool,
 }
 
-/// The true pseudo-inverse by SVD (singular values below `eps` count as zero).
+/// The SVD of `j`, or None: nalgebra's iterates until it converges, which with a NaN or an infinity
+/// in the matrix is never; so a matrix that is not finite is refused and the iterations are bounded.
+fn svd(j: &DMatrix<f64>) -> Option<nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>> {
+    const MAX_SWEEPS: usize = 10_000;
+    if !j.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    j.clone().try_svd(true, true, f64::EPSILON, MAX_SWEEPS)
+}
+
+/// The true pseudo-inverse by SVD (singular values below `eps` count as zero); zero (no step) where
+/// there is none.
 pub fn pinv(j: &DMatrix<f64>, eps: f64) -> DMatrix<f64> {
-    let svd = j.clone().svd(true, true);
-    svd.pseudo_inverse(eps).unwrap_or_else(|_| DMatrix::zeros(j.ncols(), j.nrows()))
+    svd(j).and_then(|svd| svd.pseudo_inverse(eps).ok()).unwrap_or_else(|| DMatrix::zeros(j.ncols(), j.nrows()))
 }
 
 /// The damped least-squares inverse: Σ σ/(σ² + λ²) v uᵀ, with λ growing only as σ_min nears zero.
 pub fn dls(j: &DMatrix<f64>, damping: f64) -> DMatrix<f64> {
-    let svd = j.clone().svd(true, true);
+    let Some(svd) = svd(j) else { return DMatrix::zeros(j.ncols(), j.nrows()) };
     let (Some(u), Some(vt)) = (svd.u.as_ref(), svd.v_t.as_ref()) else { return DMatrix::zeros(j.ncols(), j.nrows()) };
     let s = &svd.singular_values;
     let smin = s.iter().copied().fold(f64::INFINITY, f64::min);
@@ -438,6 +448,15 @@ fn settle_heights(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_matrix_with_a_nan_or_an_infinity_gives_no_step_and_returns() {
+        let mut j = DMatrix::from_element(3, 4, 0.5);
+        j[(1, 2)] = f64::NAN;
+        assert!(pinv(&j, 1e-9).iter().all(|v| *v == 0.0));
+        j[(1, 2)] = f64::INFINITY;
+        assert!(dls(&j, 0.05).iter().all(|v| *v == 0.0));
+    }
 
     fn jacobians() -> Vec<DMatrix<f64>> {
         // Full rank, nearly singular (a stretched arm) and rank-deficient Jacobians.

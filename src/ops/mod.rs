@@ -5,6 +5,7 @@
 pub mod ast;
 pub mod generate;
 pub mod journal;
+pub mod limits;
 pub mod parse;
 pub mod print;
 pub mod script;

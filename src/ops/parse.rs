@@ -140,6 +140,10 @@ impl<'a> P<'a> {
 
     fn number(&mut self, what: &str) -> R<f64> {
         match tok::number(skip(self.rest)) {
+            Ok((_, v)) if !v.is_finite() => self.fail(
+                &format!("{what}, a finite number"),
+                Some("this one is too large to be anything but an infinity"),
+            ),
             Ok((r, v)) => {
                 self.rest = r;
                 Ok(v)
@@ -195,9 +199,20 @@ impl<'a> P<'a> {
             }
         };
         self.rest = &r[1..];
+        let opened = self.rest;
         let start = self.time()?;
         self.sym(',', "`,` between the window's start and end")?;
         let end = self.time()?;
+        // In one unit the order is known here; frames against seconds, when the statement runs.
+        if let (Time::Frames(a), Time::Frames(b)) | (Time::Seconds(a), Time::Seconds(b)) = (start, end)
+            && b < a
+        {
+            self.rest = opened;
+            return self.fail(
+                "a window whose end is not before its start",
+                Some("write the earlier time first: [start, end]"),
+            );
+        }
         self.sym(close, &format!("`{close}` closing the time window"))?;
         Ok(Window { start, end })
     }

@@ -12,7 +12,15 @@ impl Display for Path {
 }
 
 fn num(x: f64) -> String {
-    if x == 0.0 { "0".into() } else { format!("{x}") }
+    // Very small and very large numbers in exponent form (1e-307, not three hundred zeros); both
+    // forms read back to the same value.
+    if x == 0.0 {
+        "0".into()
+    } else if x.abs() < 1e-6 || x.abs() >= 1e15 {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 impl Display for Time {

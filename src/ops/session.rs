@@ -76,6 +76,10 @@ pub enum ExecError {
     #[error("{0}")]
     Timing(#[from] timing::TimingError),
     #[error("{0}")]
+    Limit(#[from] super::limits::LimitError),
+    #[error("the window ends ({end} s) before it starts ({start} s): write the earlier time first")]
+    ReversedWindow { start: f64, end: f64 },
+    #[error("{0}")]
     Other(String),
 }
 
@@ -347,7 +351,39 @@ impl<'s> Session<'s> {
         name
     }
 
+    /// Runs a statement: its window checked first, its result after (see [`super::limits`]).
     fn apply(&mut self, st: &Statement) -> Result<String, ExecError> {
+        let window = match st {
+            Statement::Insert { when, .. } | Statement::Use { when, .. } | Statement::Join { when, .. } => *when,
+            Statement::Project { when, .. } => Some(*when),
+            _ => None,
+        };
+        if let Some(w) = window {
+            let (start, end) = self.window_seconds(&w);
+            if end < start {
+                return Err(ExecError::ReversedWindow { start, end });
+            }
+        }
+        let made = self.apply_unchecked(st)?;
+        // What is opened was built elsewhere (and read with the reader's own limits); the rest is
+        // what a script builds.
+        let builds = !matches!(
+            st,
+            Statement::Open { .. }
+                | Statement::OpenFile { .. }
+                | Statement::NewScene { .. }
+                | Statement::Query(_)
+                | Statement::Save { .. }
+        );
+        match self.get(&made) {
+            Some(Value::Graph(s)) if builds => super::limits::check(s)?,
+            Some(Value::Motion(m)) if builds => super::limits::check(&m.scene)?,
+            _ => {}
+        }
+        Ok(made)
+    }
+
+    fn apply_unchecked(&mut self, st: &Statement) -> Result<String, ExecError> {
         match st {
             Statement::Delete { object, scene, save_as } => {
                 let mut s = self.graph(&scene.to_string())?;

@@ -17,6 +17,8 @@ pub enum TimingError {
     Speed(f64),
     #[error("the window {0} s to {1} s is not inside the motion's 0 to {2} s")]
     Window(f64, f64, f64),
+    #[error("the result would have {0} keys, more than the {max} a motion may have", max = super::limits::MAX_KEYS)]
+    TooManyKeys(usize),
 }
 
 fn set(node: &mut Node, name: &str, v: FieldValue) {
@@ -154,7 +156,12 @@ pub fn duplicate(scene: &mut Scene, m: &Motion, times: f64) -> Result<(), Timing
     }
     let n = times as usize;
     let base = all_keys(scene, m);
-    let mut keys = Vec::with_capacity(base.len() * n);
+    // Refused before it is built: DUPLICATE BY 1000 of a DUPLICATE BY 1000 is a billion keys.
+    let total = base.len().saturating_mul(n);
+    if total > super::limits::MAX_KEYS {
+        return Err(TimingError::TooManyKeys(total));
+    }
+    let mut keys = Vec::with_capacity(total);
     for r in 0..n {
         for (i, k) in base.iter().enumerate() {
             // Each play's first key, but the first play's, coincides with the previous play's last.

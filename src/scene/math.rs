@@ -70,10 +70,11 @@ pub fn apply(m: &Mat4, p: Vec3) -> Vec3 {
 #[allow(clippy::type_complexity)]
 pub fn decompose(m: &Mat4) -> Option<([f32; 3], [f32; 4], [f32; 3], [f32; 4])> {
     let l: nalgebra::Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
-    if l.determinant().is_nan() || l.determinant() <= 1e-12 {
+    // Not finite, nalgebra's SVD would iterate for ever.
+    if !l.iter().all(|v| v.is_finite()) || l.determinant() <= 1e-12 {
         return None;
     }
-    let svd = l.svd(true, true);
+    let svd = l.try_svd(true, true, f64::EPSILON, 10_000)?;
     let (u, vt) = (svd.u?, svd.v_t?);
     let mut v = vt.transpose();
     let r = u * vt;
