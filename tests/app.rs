@@ -21,9 +21,10 @@ impl Tmux {
         String::from_utf8_lossy(&self.run(&["capture-pane", "-p"]).stdout).into_owned()
     }
 
-    /// The screen once it shows `what` (or what it shows after 10 s).
+    /// The screen once it shows `what` (or what it shows after 30 s: a debug build on a loaded
+    /// machine of two cores, sharing it with the other tests, can take that long over a long line).
     fn wait_for(&self, what: &str) -> String {
-        self.wait_within(what, 10)
+        self.wait_within(what, 30)
     }
 
     /// The same, waiting up to `secs` seconds (a long script's keys, worked through one by one).
@@ -1025,4 +1026,35 @@ fn no_color_gives_the_whole_application_without_colour() {
     let without = every_view_raw("NO_COLOR=1");
     let set = colours_set(&without);
     assert!(set.is_empty(), "{} colours set under NO_COLOR, the first: {:?}", set.len(), &set[..set.len().min(5)]);
+}
+
+#[test]
+fn a_terminal_that_goes_away_ends_the_application_even_where_sighup_is_ignored() {
+    let Some(_) = oracle("tmux") else { return };
+    for ignored in [false, true] {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let db = d.join("lib.db");
+        let t = Tmux { socket: d.join("tmux.sock") };
+        // `trap '' HUP` before exec: the program starts with SIGHUP ignored, as under nohup.
+        let cmd = format!(
+            "{}XDG_DATA_HOME={} exec {} --db {}",
+            if ignored { "trap '' HUP; " } else { "" },
+            d.join("data").display(),
+            env!("CARGO_BIN_EXE_animdb"),
+            db.display()
+        );
+        assert!(t.run(&["new-session", "-d", "-x", "120", "-y", "40", "sh", "-c", &cmd]).status.success());
+        t.wait_for("1 Query");
+        let pid = pane_pid(&t);
+        assert!(t.run(&["kill-server"]).status.success());
+        // Gone within a few seconds, not spinning on the end of file of a terminal that is no more.
+        let start = Instant::now();
+        while std::path::Path::new(&format!("/proc/{pid}")).exists()
+            && !std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default().contains(") Z ")
+        {
+            assert!(start.elapsed() < Duration::from_secs(10), "ignored {ignored}: animdb outlived its terminal");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
 }

@@ -241,6 +241,11 @@ fn parse(src: &[u8]) -> PResult<'_, Bvh> {
     Ok((rest, Bvh { joints, frame_time, values, channels_per_frame: channels }))
 }
 
+/// The longest chain of joints read. Stored, each joint is a level of VRML nesting, and the Humanoid,
+/// the deepest joint's segment and shape, and an exported scene's own grouping add some: past this,
+/// the stored model would nest deeper than the VRML reader's limit and could never be read back.
+pub const MAX_CHAIN: usize = 190;
+
 fn joint<'a>(
     i: &'a [u8],
     parent: Option<usize>,
@@ -248,8 +253,8 @@ fn joint<'a>(
     channels: &mut usize,
     depth: usize,
 ) -> PResult<'a, ()> {
-    if depth > 256 {
-        return hard(i, SyntaxErrorKind::TooDeep { limit: 256 });
+    if depth + 1 > MAX_CHAIN {
+        return hard(i, SyntaxErrorKind::TooDeep { limit: MAX_CHAIN });
     }
     let (i, name) = rest_of_line(i)?;
     let (i, ()) = keyword(i, "{").or_else(|_| expected(i, "`{` after the joint name"))?;

@@ -45,6 +45,25 @@ pub fn data(text: &str) {
     }
 }
 
+/// Standard output for a writer that streams (an animation's frames): a failed write ends the
+/// program as [`fail`] does, the closed pipe quietly, the full disk with a message.
+pub struct Failing<'a, W: Write>(pub &'a mut W);
+
+impl<W: Write> Write for Failing<'_, W> {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        match self.0.write(b) {
+            Ok(n) => Ok(n),
+            Err(e) => fail("standard output", e),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self.0.flush() {
+            Ok(()) => Ok(()),
+            Err(e) => fail("standard output", e),
+        }
+    }
+}
+
 macro_rules! say {
     ($($t:tt)*) => { $crate::cli::out::line(format_args!($($t)*)) };
 }

@@ -236,14 +236,23 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
     match output {
         Output::Png => {
             let path = a.file.ok_or("error: -o needs a file name")?;
-            let pictures: Vec<_> =
-                times.iter().map(|t| preview.pixmap(*t, &camera, &layers_at(*t, bounds), w, h)).collect();
-            let bytes = animdb::render::png::encode(&pictures, a.fps).map_err(|e| format!("error: {e}"))?;
+            // Each frame drawn as it is written: a long animation never all in memory.
+            let pictures = times.iter().map(|t| Ok(preview.pixmap(*t, &camera, &layers_at(*t, bounds), w, h)));
+            let encode = |to: &mut dyn std::io::Write, pictures| {
+                animdb::render::png::encode_to(to, (w, h), times.len(), a.fps, pictures)
+            };
             if path == Path::new("-") {
-                return write(&mut out, &bytes).map(|_| ExitCode::SUCCESS);
+                encode(&mut super::out::Failing(&mut out), pictures).map_err(|e| format!("error: {e}"))?;
+                return Ok(ExitCode::SUCCESS);
             }
-            animdb::ops::journal::write_atomically(path, &bytes)
-                .map_err(|e| format!("error: cannot write {}: {e}", path.display()))?;
+            let mut failed = None;
+            animdb::ops::journal::write_atomically_with(path, |f| {
+                encode(f, pictures).map_err(|e| {
+                    failed = Some(e.clone());
+                    std::io::Error::other(e)
+                })
+            })
+            .map_err(|e| format!("error: cannot write {}: {}", path.display(), failed.unwrap_or(e.to_string())))?;
             let what = if times.len() > 1 { format!("{} frames", times.len()) } else { format!("t = {} s", times[0]) };
             tell!("wrote {} ({w}x{h}, {what})", path.display());
         }

@@ -108,6 +108,18 @@ pub fn model_roots(scene: &Scene) -> Vec<NodeId> {
     out
 }
 
+/// Every node under `root` (itself included).
+fn subtree(scene: &Scene, root: NodeId) -> HashSet<NodeId> {
+    let mut seen = HashSet::new();
+    let mut stack = vec![root];
+    while let Some(id) = stack.pop() {
+        if seen.insert(id) {
+            stack.extend(scene.children_of(id));
+        }
+    }
+    seen
+}
+
 fn subtree_contains(scene: &Scene, root: NodeId, needle: NodeId) -> bool {
     let mut seen = HashSet::new();
     let mut stack = vec![root];
@@ -187,6 +199,7 @@ pub fn batch_for_scene(
         m
     };
     let motions = motion::motions(scene);
+    let rest = meta::AtRest::of(scene);
     // A catalogue that names a model placed by a Transform of the scene's own takes the model from
     // inside it, so that the same model placed elsewhere in another scene stays one object.
     let label = |id: NodeId| scene.node(id).label().map(str::to_string).unwrap_or_default();
@@ -217,18 +230,23 @@ pub fn batch_for_scene(
     }
     let mut model_index = Vec::new();
     let mut model_names: HashSet<String> = HashSet::new();
+    // The nodes each motion moves, looked up in each model's nodes, gathered once a model: a walk
+    // of the model for each target of each motion was a cost of models × motions × targets.
+    let targets: Vec<Vec<NodeId>> = motions.iter().map(|m| m.target_nodes()).collect();
     for (k, &root) in models.iter().enumerate() {
         let found = model_name(scene, root, scene_name, k + 1);
+        let nodes = subtree(scene, root);
         let name = unique_name(&naming.name(Kind::Model, &found), &mut model_names);
-        let mut meta = meta::model_meta(scene, root);
+        let mut meta = meta::model_meta(scene, root, &rest);
         meta.extend(naming.meta(Kind::Model, &found));
         let ms = subscene(scene, &[root]);
         // A motion is on the model whose nodes it moves.
         let children = motions
             .iter()
             .zip(&motion_index)
-            .filter(|(m, _)| m.target_nodes().iter().any(|t| subtree_contains(scene, root, *t)))
-            .map(|(_, &i)| (ChildRef::Batch(i), scene.node(root).def.clone()))
+            .zip(&targets)
+            .filter(|(_, ts)| ts.iter().any(|t| nodes.contains(t)))
+            .map(|((_, &i), _)| (ChildRef::Batch(i), scene.node(root).def.clone()))
             .collect();
         batch.push(NewObject {
             kind: Kind::Model,
@@ -252,7 +270,7 @@ pub fn batch_for_scene(
         vrml: vrml::write(scene),
         nodes: node_rows(scene),
         channels: Vec::new(),
-        meta: with_common(meta::scene_meta(scene, models.len(), &motions)),
+        meta: with_common(meta::scene_meta(scene, models.len(), &motions, &rest)),
         children,
     });
     batch

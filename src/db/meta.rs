@@ -156,7 +156,35 @@ fn v3(v: [f64; 3]) -> String {
 }
 
 /// What can be read off a model's subtree (at rest, t = 0 with no motion playing).
-pub fn model_meta(scene: &Scene, root: NodeId) -> Vec<MetaEntry> {
+/// A scene evaluated at rest once, for the metadata of all its models: evaluating it again for each
+/// (5,614 top-level Transforms) made an import quadratic.
+pub struct AtRest<'s> {
+    ev: crate::scene::eval::Evaluation<'s>,
+    placements: Vec<crate::scene::eval::Placement>,
+    first: std::collections::HashMap<NodeId, usize>,
+}
+
+impl<'s> AtRest<'s> {
+    pub fn of(scene: &'s Scene) -> AtRest<'s> {
+        // Bounds at rest: with a sensor nobody runs, nothing moves.
+        let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)), ..Default::default() });
+        let placements = ev.placements();
+        let mut first = std::collections::HashMap::new();
+        for (k, p) in placements.iter().enumerate() {
+            first.entry(p.node).or_insert(k);
+        }
+        AtRest { ev, placements, first }
+    }
+
+    fn bounds(&self, root: Option<NodeId>) -> Option<bounds::Bounds> {
+        match root {
+            None => bounds::bounds(&self.ev, &self.placements, None),
+            Some(r) => bounds::bounds(&self.ev, &self.placements, Some(*self.first.get(&r)?)),
+        }
+    }
+}
+
+pub fn model_meta(scene: &Scene, root: NodeId, rest: &AtRest) -> Vec<MetaEntry> {
     use Origin::Derived as D;
     let mut out = Vec::new();
     let joints = hanim::joints_under(scene, root).len();
@@ -172,12 +200,7 @@ pub fn model_meta(scene: &Scene, root: NodeId) -> Vec<MetaEntry> {
     out.push(MetaEntry::text("type", kind, D));
     out.push(MetaEntry::num("joints", joints as f64, D));
     out.push(MetaEntry::text("humanoid", if humanoid { "yes" } else { "no" }, D));
-    // Bounds at rest: with a sensor nobody runs, nothing moves.
-    let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)), ..Default::default() });
-    let placements = ev.placements();
-    if let Some(k) = placements.iter().position(|p| p.node == root)
-        && let Some(b) = bounds::bounds(&ev, &placements, Some(k))
-    {
+    if let Some(b) = rest.bounds(Some(root)) {
         let s = b.size();
         out.push(MetaEntry::num("size", s.max(), D));
         out.push(MetaEntry::num("width", s.x, D));
@@ -230,7 +253,7 @@ pub fn motion_meta(scene: &Scene, m: &Motion) -> Vec<MetaEntry> {
     out
 }
 
-pub fn scene_meta(scene: &Scene, models: usize, motions: &[Motion]) -> Vec<MetaEntry> {
+pub fn scene_meta(scene: &Scene, models: usize, motions: &[Motion], rest: &AtRest) -> Vec<MetaEntry> {
     use Origin::Derived as D;
     let mut out = vec![
         MetaEntry::text("type", "scene", D),
@@ -241,8 +264,7 @@ pub fn scene_meta(scene: &Scene, models: usize, motions: &[Motion]) -> Vec<MetaE
     if let Some(d) = motions.iter().map(|m| m.duration).reduce(f64::max) {
         out.push(MetaEntry::num("duration", d, D));
     }
-    let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)), ..Default::default() });
-    if let Some(b) = bounds::bounds(&ev, &ev.placements(), None) {
+    if let Some(b) = rest.bounds(None) {
         let s = b.size();
         out.push(MetaEntry::num("size", s.max(), D));
         out.push(MetaEntry::num("width", s.x, D));

@@ -17,27 +17,46 @@ fn rgba(p: &Pixmap) -> Vec<u8> {
 /// PNG. Every frame must be of the first one's size.
 pub fn encode(frames: &[Pixmap], fps: f64) -> Result<Vec<u8>, String> {
     let first = frames.first().ok_or("no frames to write")?;
-    let (w, h) = (first.width(), first.height());
     let mut out = Vec::new();
-    {
-        let mut enc = ::png::Encoder::new(&mut out, w, h);
-        enc.set_color(::png::ColorType::Rgba);
-        enc.set_depth(::png::BitDepth::Eight);
-        let err = |e: ::png::EncodingError| e.to_string();
-        if frames.len() > 1 {
-            enc.set_animated(frames.len() as u32, 0).map_err(err)?;
-            // The delay as a fraction of a second, in thousandths.
-            let ms = (1000.0 / if fps > 0.0 { fps } else { 30.0 }).round().clamp(1.0, 65535.0) as u16;
-            enc.set_frame_delay(ms, 1000).map_err(err)?;
-        }
-        let mut writer = enc.write_header().map_err(err)?;
-        for f in frames {
-            if (f.width(), f.height()) != (w, h) {
-                return Err(format!("frames of {}x{} and {w}x{h} in one animation", f.width(), f.height()));
-            }
-            writer.write_image_data(&rgba(f)).map_err(err)?;
-        }
-        writer.finish().map_err(err)?;
-    }
+    encode_to(&mut out, (first.width(), first.height()), frames.len(), fps, frames.iter().cloned().map(Ok))?;
     Ok(out)
+}
+
+/// The same, written to `out` as the frames come: `count` frames of `size`, each made only when it
+/// is written, so that ten thousand frames of 2000 × 2000 take the memory of one. A frame that
+/// cannot be made ends the writing with its error.
+pub fn encode_to<W: std::io::Write>(
+    out: W,
+    (w, h): (u32, u32),
+    count: usize,
+    fps: f64,
+    frames: impl Iterator<Item = Result<Pixmap, String>>,
+) -> Result<(), String> {
+    if count == 0 {
+        return Err("no frames to write".into());
+    }
+    let mut enc = ::png::Encoder::new(out, w, h);
+    enc.set_color(::png::ColorType::Rgba);
+    enc.set_depth(::png::BitDepth::Eight);
+    let err = |e: ::png::EncodingError| e.to_string();
+    if count > 1 {
+        enc.set_animated(count as u32, 0).map_err(err)?;
+        // The delay as a fraction of a second, in thousandths.
+        let ms = (1000.0 / if fps > 0.0 { fps } else { 30.0 }).round().clamp(1.0, 65535.0) as u16;
+        enc.set_frame_delay(ms, 1000).map_err(err)?;
+    }
+    let mut writer = enc.write_header().map_err(err)?;
+    let mut written = 0;
+    for f in frames.take(count) {
+        let f = f?;
+        if (f.width(), f.height()) != (w, h) {
+            return Err(format!("frames of {}x{} and {w}x{h} in one animation", f.width(), f.height()));
+        }
+        writer.write_image_data(&rgba(&f)).map_err(err)?;
+        written += 1;
+    }
+    if written != count {
+        return Err(format!("{written} frames of the {count} announced"));
+    }
+    writer.finish().map_err(err)
 }

@@ -90,24 +90,22 @@ pub fn bounds(ev: &Evaluation, placements: &[Placement], root: Option<usize>) ->
 /// The world positions of the points that outline every geometry placed under the placement `root`
 /// (vertices of meshes, corners of primitives' boxes), or of the whole world when `root` is `None`.
 pub fn world_points(ev: &Evaluation, placements: &[Placement], root: Option<usize>) -> Vec<Vec3> {
-    let inside = |mut k: usize| -> bool {
-        let Some(r) = root else { return true };
-        loop {
-            if k == r {
-                return true;
+    // Placements are in depth-first order: what is under `root` is the run after it whose parents
+    // are `root` or later. Only that run is looked at, so the bounds of each of many models cost
+    // their own size, not the scene's.
+    let range = match root {
+        None => 0..placements.len(),
+        Some(r) => {
+            let mut end = r + 1;
+            while end < placements.len() && placements[end].parent.is_some_and(|p| p >= r) {
+                end += 1;
             }
-            match placements[k].parent {
-                Some(p) => k = p,
-                None => return false,
-            }
+            r..end
         }
     };
     let mut out = Vec::new();
-    for (k, p) in placements.iter().enumerate() {
+    for p in &placements[range] {
         let pts = local_points(ev, p.node, &p.instances);
-        if pts.is_empty() || !inside(k) {
-            continue;
-        }
         out.extend(pts.into_iter().map(|q| math::apply(&p.world, q)));
     }
     out

@@ -83,6 +83,13 @@ pub fn motion_name(def: &str) -> String {
 /// The motions of a scene: each TimeSensor whose fraction reaches at least one interpolator.
 pub fn motions(scene: &Scene) -> Vec<Motion> {
     let routes = scene.routes();
+    // Routes by the node they leave, once: looking each interpolator's up in all of them made a
+    // skeleton of 20,000 joints take seconds.
+    let mut from: std::collections::HashMap<NodeId, Vec<usize>> = std::collections::HashMap::new();
+    for (k, r) in routes.iter().enumerate() {
+        from.entry(r.from).or_default().push(k);
+    }
+    let leaving = |id: NodeId| from.get(&id).into_iter().flatten().map(|&k| &routes[k]);
     let mut out = Vec::new();
     for id in scene.reachable() {
         let node = scene.node(id);
@@ -91,14 +98,13 @@ pub fn motions(scene: &Scene) -> Vec<Motion> {
         }
         let mut channels = Vec::new();
         let mut seen = HashSet::new();
-        for r in routes.iter().filter(|r| r.from == id && event_base(&r.from_field) == "fraction") {
+        for r in leaving(id).filter(|r| event_base(&r.from_field) == "fraction") {
             let Some(kind) = scene.node(r.to).builtin().filter(|b| b.is_interpolator()) else { continue };
             if !seen.insert(r.to) {
                 continue;
             }
-            let targets = routes
-                .iter()
-                .filter(|o| o.from == r.to && event_base(&o.from_field) == "value")
+            let targets = leaving(r.to)
+                .filter(|o| event_base(&o.from_field) == "value")
                 .map(|o| Target { node: o.to, field: event_base(&o.to_field).to_string() })
                 .collect();
             let keys = scene.field_value(r.to, "key").map(|v| v.len()).unwrap_or(0);

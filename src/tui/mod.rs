@@ -76,12 +76,13 @@ pub fn run(
     for k in typed::keys(&typed) {
         app.key(k);
     }
-    // Asked to stop (kill's SIGTERM, a closed terminal's SIGHUP), the application leaves the terminal
-    // as it found it and keeps the session's log, so the next start offers it back.
+    // Asked to stop (kill's SIGTERM), the application leaves the terminal as it found it and keeps
+    // the session's log, so the next start offers it back. A closed terminal's SIGHUP keeps its
+    // default, the end of the program: there is no terminal left to restore, and crossterm, reading
+    // a terminal that is gone, would spin on its end of file and never come back to look at a flag.
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
-        let _ = signal_hook::flag::register(sig, stop.clone());
-    }
+    let _ = signal_hook::flag::register(signal_hook::consts::SIGTERM, stop.clone());
+    watch_for_hangup();
     let result = event_loop(&mut terminal, &mut app, &stop);
     ratatui::restore();
     if stop.load(std::sync::atomic::Ordering::Relaxed) {
@@ -94,6 +95,21 @@ pub fn run(
         app.end_session();
     }
     result
+}
+
+/// Ends the program when its terminal is gone (a dropped connection) even where SIGHUP does not end
+/// it (`nohup`, a parent that ignores it): crossterm would read the end of file of a terminal that
+/// is gone again and again, at full speed, for ever. A terminal hung up answers every request with
+/// EIO. The session's log stays for the next start to offer back.
+fn watch_for_hangup() {
+    let _ = std::thread::Builder::new().name("hangup".into()).spawn(|| {
+        loop {
+            std::thread::sleep(Duration::from_secs(1));
+            if rustix::termios::tcgetattr(std::io::stdin()).is_err() {
+                std::process::exit(129);
+            }
+        }
+    });
 }
 
 /// Where the session on the database at `db` is kept while it runs: the user's own data directory

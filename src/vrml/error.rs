@@ -32,6 +32,8 @@ pub enum SyntaxErrorKind {
     NumberOverflow { text: String },
     #[error("nodes nested deeper than {limit} levels")]
     TooDeep { limit: usize },
+    #[error("more than {limit} nodes in one file")]
+    TooManyNodes { limit: usize },
     #[error("{} for {count} nodes once their USEs are expanded, more than {limit} beyond the file's own", if *.together { "the nodes up to here stand" } else { "this node stands" })]
     TooManyInstances { count: u64, limit: u64, together: bool },
     #[error("gzip data expands past the limit of {limit} bytes")]
@@ -63,6 +65,9 @@ impl SyntaxErrorKind {
             }
             SyntaxErrorKind::TooDeep { .. } => {
                 Some("this is far deeper than any real scene; the file may be corrupt".into())
+            }
+            SyntaxErrorKind::TooManyNodes { .. } => {
+                Some("split the scene into several files (Inline), or check that the file is what it claims".into())
             }
             SyntaxErrorKind::TooManyInstances { .. } => Some(
                 "a DEF used twice inside the next DEF, level after level, doubles each time: the file may be made to exhaust memory".into(),

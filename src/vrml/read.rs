@@ -21,11 +21,14 @@ pub struct ReadOptions {
     pub max_depth: usize,
     /// Largest size a gzip file may expand to.
     pub max_inflated: u64,
+    /// Most nodes a file may hold: bytes are bounded, but a gzip of 815 KB inflates within them to
+    /// forty million nodes, which memory is not.
+    pub max_nodes: usize,
 }
 
 impl Default for ReadOptions {
     fn default() -> Self {
-        ReadOptions { max_depth: 200, max_inflated: 512 << 20 }
+        ReadOptions { max_depth: 200, max_inflated: 512 << 20, max_nodes: 8_000_000 }
     }
 }
 
@@ -82,6 +85,7 @@ fn parse_text(src: &[u8], file: Option<PathBuf>, opts: &ReadOptions) -> Result<(
     };
     let body = header(src).map_err(located)?;
     let mut r = Reader::new(src, opts.max_depth);
+    r.max_nodes = opts.max_nodes;
     match r.statements(body, None) {
         Ok((_, stmts)) => r.scene.statements = stmts,
         Err(nom::Err::Error(e)) | Err(nom::Err::Failure(e)) => return Err(located(e)),
@@ -168,6 +172,7 @@ struct Reader<'a> {
     instances: Vec<u64>,
     /// The same for the body of each PROTO.
     proto_instances: Vec<u64>,
+    max_nodes: usize,
 }
 
 /// How many instances a file may make through USE beyond its own nodes: `DEF L20 Transform {
@@ -189,6 +194,7 @@ impl<'a> Reader<'a> {
             unknown_types: Default::default(),
             instances: Vec::new(),
             proto_instances: Vec::new(),
+            max_nodes: ReadOptions::default().max_nodes,
         }
     }
 
@@ -316,6 +322,9 @@ impl<'a> Reader<'a> {
         self.depth += 1;
         if self.depth > self.max_depth {
             return hard(start, SyntaxErrorKind::TooDeep { limit: self.max_depth });
+        }
+        if self.scene.nodes.len() >= self.max_nodes {
+            return hard(start, SyntaxErrorKind::TooManyNodes { limit: self.max_nodes });
         }
         let mut node = Node::new(tname.clone(), kind);
         node.def = def;
@@ -882,5 +891,20 @@ pub fn parse_schema(text: &str) -> Result<Vec<(String, Vec<InterfaceDecl>)>, Str
             }
             Err(_) => return Err(format!("schema.txt: bad entry near {:?}", describe(i))),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_of_more_nodes_than_the_limit_is_refused_at_the_first_too_many() {
+        let text = format!("#VRML V2.0 utf8\n{}", "Group {}\n".repeat(50));
+        let opts = ReadOptions { max_nodes: 40, ..ReadOptions::default() };
+        let Err(ReadError::Syntax(e)) = read_bytes(text.as_bytes(), None, &opts) else { panic!("read") };
+        assert_eq!((e.line, e.col), (42, 1), "{e}");
+        assert!(matches!(e.kind, SyntaxErrorKind::TooManyNodes { limit: 40 }));
+        assert!(read_bytes(text.as_bytes(), None, &ReadOptions { max_nodes: 50, ..opts }).is_ok());
     }
 }
