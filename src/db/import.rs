@@ -9,7 +9,7 @@ use super::meta::{self, MetaEntry, Origin};
 use super::{ChannelRow, ChildRef, Kind, NewObject, NodeRow, ObjectId, Result, Store};
 use crate::load::{self, LoadOptions};
 use crate::scene::attach::unique_name;
-use crate::scene::extract::subscene;
+use crate::scene::extract::{subscene, subscene_among};
 use crate::scene::hanim::{self, HAnim};
 use crate::scene::motion::{self, Motion};
 use crate::scene::summary;
@@ -233,13 +233,14 @@ pub fn batch_for_scene(
     // The nodes each motion moves, looked up in each model's nodes, gathered once a model: a walk
     // of the model for each target of each motion was a cost of models × motions × targets.
     let targets: Vec<Vec<NodeId>> = motions.iter().map(|m| m.target_nodes()).collect();
+    let routes = scene.routes();
     for (k, &root) in models.iter().enumerate() {
         let found = model_name(scene, root, scene_name, k + 1);
         let nodes = subtree(scene, root);
         let name = unique_name(&naming.name(Kind::Model, &found), &mut model_names);
         let mut meta = meta::model_meta(scene, root, &rest);
         meta.extend(naming.meta(Kind::Model, &found));
-        let ms = subscene(scene, &[root]);
+        let ms = subscene_among(scene, &[root], &routes);
         // A motion is on the model whose nodes it moves.
         let children = motions
             .iter()

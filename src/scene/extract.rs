@@ -127,13 +127,19 @@ fn same_interface(a: &[InterfaceDecl], b: &[InterfaceDecl]) -> bool {
 
 /// A new scene holding copies of `roots` (as top-level nodes) and of the ROUTEs among the copied nodes.
 pub fn subscene(from: &Scene, roots: &[NodeId]) -> Scene {
+    subscene_among(from, roots, &from.routes())
+}
+
+/// The same, with the scene's ROUTEs given: gathering them walks the whole scene, which for each of
+/// many models of one scene made its import quadratic.
+pub fn subscene_among(from: &Scene, roots: &[NodeId], routes: &[&Route]) -> Scene {
     let mut into = Scene::default();
     let mut c = Copier::new(from);
     for &r in roots {
         let id = c.node(r, &mut into);
         into.statements.push(Statement::Node(id));
     }
-    for r in from.routes() {
+    for r in routes {
         if let (Some(a), Some(b)) = (c.mapped(r.from), c.mapped(r.to)) {
             into.statements.push(Statement::Route(Route {
                 from: a,
