@@ -77,14 +77,13 @@ pub fn read_scene(path: &Path, opts: &LoadOptions) -> Result<Loaded, ReadError> 
 /// The same, of bytes read elsewhere (standard input); `path` names them in messages and is where
 /// relative urls are read from.
 pub fn read_scene_bytes(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loaded, ReadError> {
-    let bytes = bytes.to_vec();
-    if is_bvh(&bytes) {
-        let data = bvh::read_bytes(&bytes, Some(path))?;
+    if is_bvh(bytes) {
+        let data = bvh::read_bytes(bytes, Some(path))?;
         let conv = bvh::to_scene(&data, &bvh::ToScene { name: stem(path), scale: opts.bvh_scale });
         let format = Format::Bvh { frames: data.frames(), frame_time: data.frame_time, scale: conv.scale };
         return Ok(Loaded { parsed: Parsed { scene: conv.scene, warnings: Vec::new() }, format });
     }
-    Ok(Loaded { parsed: vrml::read_bytes_at(&bytes, path, &opts.vrml)?, format: Format::Vrml })
+    Ok(Loaded { parsed: vrml::read_bytes_at(bytes, path, &opts.vrml)?, format: Format::Vrml })
 }
 
 #[cfg(test)]

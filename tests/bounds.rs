@@ -14,16 +14,33 @@ use common::*;
 /// what each took before it was bounded.
 const MEMORY_KB: u64 = 1_536_000;
 const DEADLINE: Duration = Duration::from_secs(10);
+/// A script's: it may build up to the limits of what a script may build (a million nodes), and is
+/// given the time and memory that takes in a debug build.
+const SCRIPT_DEADLINE: Duration = Duration::from_secs(30);
+const SCRIPT_PEAK_BYTES: u64 = 1_000_000_000;
 
 struct Ran {
     ok: bool,
     out: String,
     err: String,
     took: Duration,
+    /// Peak resident memory, in bytes.
+    peak: u64,
 }
 
-/// `animdb ARGS` under [`MEMORY_KB`] of address space, killed at [`DEADLINE`] (a failure).
+/// The resident memory a command may reach, measured by the kernel for that process (`wait4`'s
+/// rusage): what bounds these shapes is that they are refused early, not the address-space limit.
+const PEAK_BYTES: u64 = 400_000_000;
+
+/// `animdb ARGS` under [`MEMORY_KB`] of address space, killed at [`DEADLINE`] (a failure), its peak
+/// memory within [`PEAK_BYTES`].
 fn bounded(args: &[&str]) -> Ran {
+    bounded_by(args, DEADLINE, PEAK_BYTES)
+}
+
+#[expect(clippy::zombie_processes, reason = "reaped by wait4, in rusage::wait")]
+fn bounded_by(args: &[&str], deadline: Duration, peak_bytes: u64) -> Ran {
+    use std::io::Read;
     let start = Instant::now();
     let mut child = Command::new("sh")
         .arg("-c")
@@ -35,25 +52,37 @@ fn bounded(args: &[&str]) -> Ran {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    loop {
-        if child.try_wait().unwrap().is_some() {
-            break;
+    // Read as it comes, so that a command with much to say is not stopped by a full pipe.
+    let drain = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut s = String::new();
+            r.read_to_string(&mut s).unwrap();
+            s
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().unwrap()));
+    let err = drain(Box::new(child.stderr.take().unwrap()));
+    // The shell execs animdb: the child waited for is animdb.
+    let ended = loop {
+        if let Some(e) = rusage::wait(&child, false) {
+            break e;
         }
-        if start.elapsed() > DEADLINE {
+        if start.elapsed() > deadline {
             let _ = child.kill();
-            panic!("animdb {args:?} ran past {DEADLINE:?}");
+            panic!("animdb {args:?} ran past {deadline:?}");
         }
         std::thread::sleep(Duration::from_millis(20));
-    }
-    let o = child.wait_with_output().unwrap();
-    let err = stderr(&o);
+    };
+    let took = start.elapsed();
+    let (out, err) = (out.join().unwrap(), err.join().unwrap());
     assert!(
         !err.contains("panicked") && !err.contains("memory allocation") && !err.contains("overflow"),
         "animdb {args:?} broke: {err}"
     );
-    // Killed by a signal (an abort, a stack overflow) has no exit code.
-    assert!(o.status.code().is_some(), "animdb {args:?} was killed: {:?}\n{err}", o.status);
-    Ran { ok: o.status.success(), out: stdout(&o), err, took: start.elapsed() }
+    let Some(code) = ended.code else { panic!("animdb {args:?} was killed by a signal\n{err}") };
+    let peak = ended.peak;
+    assert!(peak <= peak_bytes, "animdb {args:?} took {peak} bytes, more than {peak_bytes}");
+    Ran { ok: code == 0, out, err, took, peak }
 }
 
 /// A located error: `FILE:LINE:COL: error: …` naming `what`.
@@ -207,7 +236,8 @@ fn what_a_script_builds_is_bounded_and_every_number_it_writes_reads_back() {
         let f = dir.path().join(name);
         std::fs::write(&f, text).unwrap();
         let out = dir.path().join(format!("{name}.wrl"));
-        (bounded(&["--db", &d, "run", f.to_str().unwrap(), "-o", out.to_str().unwrap()]), f)
+        let args = ["--db", &d, "run", f.to_str().unwrap(), "-o", out.to_str().unwrap()];
+        (bounded_by(&args, SCRIPT_DEADLINE, SCRIPT_PEAK_BYTES), f)
     };
     let w = "Dog_Wagging.dog.wagging";
     for (name, text, said) in [
@@ -227,6 +257,13 @@ fn what_a_script_builds_is_bounded_and_every_number_it_writes_reads_back() {
             ":2:1: error: the result would hold a number that is not finite (inf)",
         ),
         (
+            // A scene inserted into itself doubles: refused before the statement that would pass
+            // the limit builds anything.
+            "insert.ops",
+            format!("OPEN Croquet\n{}", "INSERT Croquet TO Croquet\n".repeat(20)),
+            ":16:1: error: the result would have 1605",
+        ),
+        (
             "window.ops",
             format!("OPEN Dog_Wagging\nPROJECT {w} WHEN (2s, 30)\n"),
             ":2:1: error: the window ends (1 s) before it starts (2 s)",
@@ -235,6 +272,9 @@ fn what_a_script_builds_is_bounded_and_every_number_it_writes_reads_back() {
         let (r, f) = run(name, &text);
         assert!(!r.ok, "{name} ran: {}", r.out);
         assert!(r.err.contains(&format!("{}{said}", f.display())), "{name}: {}", r.err);
+        if name == "insert.ops" {
+            assert!(r.err.contains(" nodes, more than the 1000000 a scene may have"), "{}", r.err);
+        }
         // The statement is named, in the exponent form a person wrote.
         assert!(!r.err.contains("0.000000000000"), "{name}: {}", r.err);
     }
@@ -276,4 +316,31 @@ fn what_is_stored_from_a_bvh_is_read_back_and_what_could_not_be_is_refused() {
     let r = bounded(&["--db", &d, "import", over.to_str().unwrap()]);
     located(&r, &over, "nested deeper than 190");
     assert!(!bounded(&["--db", &d, "ls"]).out.contains("over"));
+}
+
+#[test]
+fn rendering_more_frames_takes_more_time_not_more_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("spin.wrl");
+    std::fs::write(
+        &scene,
+        "#VRML V2.0 utf8\nDEF T Transform { children Shape { geometry Box { size 1 1 1 } } }\n\
+         DEF C TimeSensor { cycleInterval 4 loop TRUE }\n\
+         DEF R OrientationInterpolator { key [0 0.5 1] keyValue [0 1 0 0, 0 1 0 3.14, 0 1 0 6.28] }\n\
+         ROUTE C.fraction_changed TO R.set_fraction\nROUTE R.value_changed TO T.set_rotation\n",
+    )
+    .unwrap();
+    let render = |frames: usize| {
+        let out = dir.path().join(format!("f{frames}.png"));
+        let frames = frames.to_string();
+        let args =
+            ["render", scene.to_str().unwrap(), "--frames", &frames, "--size", "600x600", "-o", out.to_str().unwrap()];
+        let r = bounded_by(&args, SCRIPT_DEADLINE, PEAK_BYTES);
+        assert!(r.ok, "{}", r.err);
+        assert!(std::fs::metadata(&out).unwrap().len() > 0);
+        r.peak
+    };
+    let (few, many) = (render(8), render(40));
+    // Held, the 32 frames more would be 46 MB of pixels; streamed, they cost nothing.
+    assert!(many < few + 12_000_000, "8 frames peaked at {few} bytes, 40 at {many}");
 }

@@ -1,8 +1,11 @@
-//! The reader never panics, on any bytes: random input, and real corpus files damaged at random.
-//! Whatever it accepts, it writes back to text that reads as the same scene.
+//! The readers never panic, on any input: random bytes, and real files damaged at random (the VRML and
+//! BVH corpus, the paper's scripts). Whatever a reader accepts goes out again as text that reads back:
+//! a VRML scene as the same scene, a BVH's scene as VRML, a statement printed as the same statement.
+//! Every error is located. Each target runs a bounded number of cases in `cargo test`.
 
 mod common;
 
+use animdb::ops::session::Value;
 use animdb::vrml::{self, ReadOptions};
 use proptest::prelude::*;
 
@@ -86,7 +89,12 @@ fn damage() -> impl Strategy<Value = Damage> {
     ]
 }
 
-fn apply(mut v: Vec<u8>, ds: &[Damage]) -> Vec<u8> {
+fn apply(v: Vec<u8>, ds: &[Damage]) -> Vec<u8> {
+    apply_with(v, ds, TOKENS)
+}
+
+/// Damage with `tokens` of the language the bytes are in.
+fn apply_with(mut v: Vec<u8>, ds: &[Damage], tokens: &[&str]) -> Vec<u8> {
     for d in ds {
         if v.is_empty() {
             break;
@@ -98,7 +106,7 @@ fn apply(mut v: Vec<u8>, ds: &[Damage]) -> Vec<u8> {
             }
             Damage::Insert(p, t) => {
                 let p = p % (v.len() + 1);
-                v.splice(p..p, TOKENS[t].bytes());
+                v.splice(p..p, tokens[t % tokens.len()].bytes());
             }
             Damage::Delete(p, n) => {
                 let p = p % v.len();
@@ -228,5 +236,204 @@ proptest! {
             v.splice(s..e, text);
         }
         read_never_panics_and_round_trips(&v);
+    }
+}
+
+/// BVH tokens, so that damage reaches the hierarchy, the channels and the frames.
+const BVH_TOKENS: &[&str] = &[
+    "HIERARCHY\n",
+    "ROOT ",
+    "JOINT ",
+    "End Site\n",
+    "OFFSET ",
+    "CHANNELS ",
+    "6 ",
+    "3 ",
+    "Xposition ",
+    "Zrotation ",
+    "{\n",
+    "}\n",
+    "MOTION\n",
+    "Frames: ",
+    "Frame Time: ",
+    "1e999 ",
+    "-0 ",
+    "nan ",
+    "1000000000 ",
+    " 2.5",
+    "\n",
+    "\t",
+    "\u{0}",
+    "\u{ff}",
+];
+
+/// Whatever the BVH reader accepts becomes a scene whose VRML reads back as that scene.
+fn bvh_never_panics_and_reads_back(bytes: &[u8]) {
+    let Ok(bvh) = animdb::bvh::read_bytes(bytes, None) else { return };
+    let conv = animdb::bvh::to_scene(&bvh, &animdb::bvh::ToScene { name: "fuzz".into(), scale: None });
+    let text = vrml::write(&conv.scene);
+    let again = vrml::read_str(&text).unwrap_or_else(|e| panic!("an accepted BVH's scene does not read back: {e}"));
+    assert!(again.scene == conv.scene, "an accepted BVH's scene changed on the way back");
+}
+
+fn bvh_corpus() -> Vec<Vec<u8>> {
+    common::corpus_files("bvh", "bvh").iter().map(|p| std::fs::read(p).unwrap()).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    #[test]
+    fn bvh_random_tokens(toks in proptest::collection::vec(0..BVH_TOKENS.len(), 0..80)) {
+        let mut v = b"HIERARCHY\nROOT Hips\n{\n".to_vec();
+        for t in toks {
+            v.extend(BVH_TOKENS[t].bytes());
+        }
+        bvh_never_panics_and_reads_back(&v);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn damaged_bvh_corpus_files(which in any::<usize>(), ds in proptest::collection::vec(damage(), 1..8)) {
+        let files = bvh_corpus();
+        if files.is_empty() {
+            return Ok(());
+        }
+        let v = apply_with(files[which % files.len()].clone(), &ds, BVH_TOKENS);
+        bvh_never_panics_and_reads_back(&v);
+    }
+}
+
+/// Words and signs of the operation language.
+const OPS_TOKENS: &[&str] = &[
+    "INSERT ",
+    "DELETE ",
+    "EXTRACT ",
+    "EDIT ",
+    "GET ",
+    "USE ",
+    "JOIN ",
+    "CROP ",
+    "DUPLICATE ",
+    "RETARGET ",
+    "CHANGE SPEED ",
+    "QUERY ",
+    "OPEN ",
+    "SAVE ",
+    " TO ",
+    " FROM ",
+    " OF ",
+    " WITH ",
+    " BY ",
+    " MAP ",
+    " PARENT ROOT",
+    " SAVE AS ",
+    " WHEN ",
+    " POSITION ",
+    " SIZE ",
+    " ORIENTATION ",
+    " TO DATABASE",
+    "(",
+    ")",
+    "[",
+    "]",
+    ", ",
+    ".",
+    "s",
+    "%",
+    "-",
+    "1e308",
+    "5e-324",
+    "0",
+    "12",
+    "\n",
+    "-- ",
+    "\"",
+    "~",
+    "=",
+    " AND ",
+    " OR ",
+    "Maggie",
+    "Croquet",
+    "\u{202e}",
+    "\u{0}",
+    "\t",
+];
+
+/// A script either parses, and each statement printed parses as the same statement (the command
+/// pane and the journal show and replay that text), or it fails at a line and column inside it.
+fn script_never_panics(text: &str) -> Option<Vec<animdb::ops::parse::Located>> {
+    match animdb::ops::parse_script(text) {
+        Ok(stmts) => {
+            for s in &stmts {
+                let printed = s.statement.to_string();
+                let again = animdb::ops::parse_script(&printed)
+                    .unwrap_or_else(|e| panic!("{printed:?} (printed from {:?}) does not parse: {e}", s.text));
+                assert_eq!(again.len(), 1, "{printed:?}");
+                assert_eq!(again[0].statement, s.statement, "{printed:?} is not what {:?} said", s.text);
+            }
+            Some(stmts)
+        }
+        Err(e) => {
+            let lines = text.split('\n').count();
+            assert!(e.line >= 1 && e.line <= lines && e.col >= 1, "not located inside the script: {e}");
+            None
+        }
+    }
+}
+
+fn scripts() -> Vec<String> {
+    ["table3.ops", "section2.ops", "fragments.ops"].iter().filter_map(|f| common::shared_script(f)).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    #[test]
+    fn script_random_tokens(toks in proptest::collection::vec(0..OPS_TOKENS.len(), 0..40)) {
+        let text: String = toks.iter().map(|t| OPS_TOKENS[*t]).collect();
+        script_never_panics(&text);
+    }
+
+    #[test]
+    fn damaged_scripts(which in any::<usize>(), ds in proptest::collection::vec(damage(), 1..6)) {
+        let files = scripts();
+        if files.is_empty() {
+            return Ok(());
+        }
+        let v = apply_with(files[which % files.len()].clone().into_bytes(), &ds, OPS_TOKENS);
+        script_never_panics(&String::from_utf8_lossy(&v));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    /// Damaged Table 3 that still parses runs on the sample library: each statement does what it says
+    /// or is refused, and whatever the session holds afterwards is written as VRML that reads back.
+    #[test]
+    fn damaged_table3_runs_or_is_refused(ds in proptest::collection::vec(damage(), 1..4)) {
+        let Some(table3) = common::shared_script("table3.ops") else { return Ok(()) };
+        let v = apply_with(table3.into_bytes(), &ds, OPS_TOKENS);
+        let Some(stmts) = script_never_panics(&String::from_utf8_lossy(&v)) else { return Ok(()) };
+        let dir = tempfile::tempdir().unwrap();
+        let db = std::cell::RefCell::new(common::sample_store(&dir));
+        let mut session = animdb::ops::session::Session::new(&db);
+        // Damage can turn a name into a path: nothing is written.
+        session.dry = true;
+        for st in &stmts {
+            let _ = session.execute(&st.statement);
+        }
+        for (name, value) in &session.results {
+            let scene = match &**value {
+                Value::Graph(s) => s,
+                Value::Motion(m) => &m.scene,
+            };
+            let text = vrml::write(scene);
+            vrml::read_str(&text).unwrap_or_else(|e| panic!("{name} does not read back: {e}\n{text}"));
+        }
     }
 }

@@ -50,9 +50,9 @@ pub enum ImportError {
 /// The structure of a scene graph as rows: depth-first, each node with its parent's index.
 pub fn node_rows(scene: &Scene) -> Vec<NodeRow> {
     let mut rows = Vec::new();
-    let mut seen = HashSet::new();
-    fn walk(scene: &Scene, id: NodeId, parent: Option<u32>, rows: &mut Vec<NodeRow>, seen: &mut HashSet<NodeId>) {
-        if !seen.insert(id) {
+    let mut seen = vec![false; scene.nodes.len()];
+    fn walk(scene: &Scene, id: NodeId, parent: Option<u32>, rows: &mut Vec<NodeRow>, seen: &mut [bool]) {
+        if std::mem::replace(&mut seen[id.0 as usize], true) {
             return;
         }
         let n = scene.node(id);
@@ -60,7 +60,7 @@ pub fn node_rows(scene: &Scene) -> Vec<NodeRow> {
         rows.push(NodeRow {
             index,
             parent,
-            node_type: n.type_name.clone(),
+            node_type: n.type_name.to_string(),
             def: n.def.clone(),
             name: n.field("name").and_then(|v| v.as_str()).map(str::to_string),
         });
@@ -89,19 +89,34 @@ fn model_name(scene: &Scene, id: NodeId, scene_name: &str, k: usize) -> String {
 
 /// The models of a scene: top-level nodes holding shapes, and humanoids wherever they are.
 pub fn model_roots(scene: &Scene) -> Vec<NodeId> {
-    let top: Vec<String> = summary::models(scene).into_iter().map(|m| m.name).collect();
+    let top: HashSet<String> = summary::models(scene).into_iter().map(|m| m.name).collect();
     let mut out: Vec<NodeId> = scene
         .roots()
         .into_iter()
         .filter(|id| {
             let label =
-                scene.node(*id).label().map(str::to_string).unwrap_or_else(|| scene.node(*id).type_name.clone());
+                scene.node(*id).label().map(str::to_string).unwrap_or_else(|| scene.node(*id).type_name.to_string());
             top.contains(&label)
         })
         .collect();
-    for h in hanim::humanoids(scene) {
-        let inside = out.iter().any(|m| subtree_contains(scene, *m, h));
-        if !inside {
+    let humanoids = hanim::humanoids(scene);
+    if humanoids.is_empty() {
+        return out;
+    }
+    // The nodes under the top-level models, gathered once: a walk of every model for each humanoid
+    // cost models × humanoids.
+    let mut under = vec![false; scene.nodes.len()];
+    let mark = |root: NodeId, under: &mut [bool]| {
+        for id in subtree(scene, root) {
+            under[id.0 as usize] = true;
+        }
+    };
+    for m in &out {
+        mark(*m, &mut under);
+    }
+    for h in humanoids {
+        if !under[h.0 as usize] {
+            mark(h, &mut under);
             out.push(h);
         }
     }
@@ -109,8 +124,8 @@ pub fn model_roots(scene: &Scene) -> Vec<NodeId> {
 }
 
 /// Every node under `root` (itself included).
-fn subtree(scene: &Scene, root: NodeId) -> HashSet<NodeId> {
-    let mut seen = HashSet::new();
+fn subtree(scene: &Scene, root: NodeId) -> foldhash::HashSet<NodeId> {
+    let mut seen = <foldhash::HashSet<NodeId> as foldhash::HashSetExt>::new();
     let mut stack = vec![root];
     while let Some(id) = stack.pop() {
         if seen.insert(id) {
@@ -118,20 +133,6 @@ fn subtree(scene: &Scene, root: NodeId) -> HashSet<NodeId> {
         }
     }
     seen
-}
-
-fn subtree_contains(scene: &Scene, root: NodeId, needle: NodeId) -> bool {
-    let mut seen = HashSet::new();
-    let mut stack = vec![root];
-    while let Some(id) = stack.pop() {
-        if id == needle {
-            return true;
-        }
-        if seen.insert(id) {
-            stack.extend(scene.children_of(id));
-        }
-    }
-    false
 }
 
 /// What a motion drives, by name, for storing beside its VRML.
@@ -182,14 +183,38 @@ impl Naming {
     }
 }
 
+/// Most models of one scene stored as objects of their own. A file of a million top-level boxes
+/// stays whole in its scene, but a million model objects (each with its metadata, carried up to the
+/// scene) would cost minutes to store and bury every other model in `ls` and in rankings.
+pub const MAX_MODELS: usize = 20_000;
+
 /// The objects a scene becomes, children before containers (motions, then models, then the scene).
+pub struct SceneBatch {
+    pub objects: Vec<NewObject>,
+    /// Models past [`MAX_MODELS`], kept in the scene only.
+    pub unstored_models: usize,
+}
+
+impl SceneBatch {
+    /// What the user is told about the models left in the scene only.
+    pub fn warning(&self) -> Option<String> {
+        (self.unstored_models > 0).then(|| {
+            format!(
+                "the scene has {} models: the first {MAX_MODELS} are stored as models of their own, the other {} are kept in the scene only (import a part of the file to store them)",
+                MAX_MODELS + self.unstored_models,
+                self.unstored_models
+            )
+        })
+    }
+}
+
 pub fn batch_for_scene(
     scene_name: &str,
     scene: &Scene,
     source: Option<&str>,
     own: &[MetaEntry],
     naming: &Naming,
-) -> Vec<NewObject> {
+) -> SceneBatch {
     let mut batch = Vec::new();
     let mut names: HashSet<String> = HashSet::new();
     let source_meta = source.map(|s| MetaEntry::text("source", s, Origin::Derived));
@@ -204,7 +229,11 @@ pub fn batch_for_scene(
     // inside it, so that the same model placed elsewhere in another scene stays one object.
     let label = |id: NodeId| scene.node(id).label().map(str::to_string).unwrap_or_default();
     let known = |id: NodeId| naming.objects.contains_key(&(Kind::Model, label(id)));
-    let models: Vec<NodeId> = model_roots(scene)
+    let mut models: Vec<NodeId> = model_roots(scene);
+    let unstored_models = models.len().saturating_sub(MAX_MODELS);
+    let total_models = models.len();
+    models.truncate(MAX_MODELS);
+    let models: Vec<NodeId> = models
         .into_iter()
         .map(|root| match scene.children_of(root).as_slice() {
             [only] if !known(root) && known(*only) => *only,
@@ -271,10 +300,10 @@ pub fn batch_for_scene(
         vrml: vrml::write(scene),
         nodes: node_rows(scene),
         channels: Vec::new(),
-        meta: with_common(meta::scene_meta(scene, models.len(), &motions, &rest)),
+        meta: with_common(meta::scene_meta(scene, total_models, &motions, &rest)),
         children,
     });
-    batch
+    SceneBatch { objects: batch, unstored_models }
 }
 
 /// Stores a scene graph as objects, in one transaction.
@@ -288,13 +317,14 @@ pub fn import_scene(
     put(store, batch_for_scene(name, scene, source, own, &Naming::default()), source)
 }
 
-fn put(store: &mut dyn Store, batch: Vec<NewObject>, source: Option<&str>) -> Result<Imported> {
-    let described: Vec<(Kind, String)> = batch.iter().map(|o| (o.kind, o.name.clone())).collect();
-    let ids = store.put_batch(batch)?;
+fn put(store: &mut dyn Store, batch: SceneBatch, source: Option<&str>) -> Result<Imported> {
+    let warnings = batch.warning().into_iter().collect();
+    let described: Vec<(Kind, String)> = batch.objects.iter().map(|o| (o.kind, o.name.clone())).collect();
+    let ids = store.put_batch(batch.objects)?;
     Ok(Imported {
         source: source.map(str::to_string),
         objects: described.into_iter().zip(ids).map(|((k, n), id)| (k, n, id)).collect(),
-        warnings: Vec::new(),
+        warnings,
     })
 }
 
@@ -303,7 +333,7 @@ fn put(store: &mut dyn Store, batch: Vec<NewObject>, source: Option<&str>) -> Re
 /// of, which the scene graph does not carry. Derived metadata is worked out afresh.
 pub fn save_scene(store: &mut dyn Store, name: &str, scene: &Scene, source: Option<&str>) -> Result<Imported> {
     let mut batch = batch_for_scene(name, scene, source, &[], &Naming::default());
-    for o in &mut batch {
+    for o in &mut batch.objects {
         let Some(prev) = store.find(Some(o.kind), &o.name)? else { continue };
         for m in store.load(prev.id)?.meta.into_iter().filter(|m| m.origin == Origin::Own) {
             if !o.meta.iter().any(|e| e.key == m.key) {
@@ -327,6 +357,7 @@ pub fn import_file(
         own.push(MetaEntry::num("frame_time", frame_time, Origin::Derived));
     }
     let mut imported = import_scene(store, &name, &loaded.parsed.scene, Some(&path.display().to_string()), &own)?;
-    imported.warnings = loaded.parsed.warnings.iter().map(|w| w.to_string()).collect();
+    let stored = std::mem::take(&mut imported.warnings);
+    imported.warnings = loaded.parsed.warnings.iter().map(|w| w.to_string()).chain(stored).collect();
     Ok(imported)
 }

@@ -140,6 +140,9 @@ pub fn open(path: &Path, create: bool) -> Result<Connection> {
     conn.pragma_update(None, "foreign_keys", true)?;
     // Index updates of big imports and the first query's read of the metadata stay in memory.
     conn.pragma_update(None, "cache_size", -65536)?;
+    // Statement journals (a multi-row INSERT … SELECT inside the import's transaction) stay in memory
+    // instead of a temporary file written page by page.
+    conn.pragma_update(None, "temp_store", "MEMORY")?;
     if conn.is_readonly(rusqlite::MAIN_DB)? {
         // Read as it is: nothing is migrated or switched, and every write says why it cannot be.
         if found < latest_version() {

@@ -294,11 +294,8 @@ impl Store for SqliteStore {
         for obj in &batch {
             // The same model in another scene is the same object: an identical newest version is reused.
             let same: Option<i64> = tx
-                .query_row(
-                    "SELECT id FROM object WHERE kind = ?1 AND name = ?2 AND latest = 1 AND vrml = ?3",
-                    params![obj.kind.as_str(), obj.name, obj.vrml],
-                    |r| r.get(0),
-                )
+                .prepare_cached("SELECT id FROM object WHERE kind = ?1 AND name = ?2 AND latest = 1 AND vrml = ?3")?
+                .query_row(params![obj.kind.as_str(), obj.name, obj.vrml], |r| r.get(0))
                 .optional()?;
             if let Some(existing) = same.filter(|id| same_own_meta(&tx, ObjectId(*id), &obj.meta).unwrap_or(false)) {
                 let id = ObjectId(existing);
@@ -306,24 +303,22 @@ impl Store for SqliteStore {
                 ids.push(id);
                 continue;
             }
-            let version: i64 = tx.query_row(
-                "SELECT COALESCE(MAX(version), 0) + 1 FROM object WHERE kind = ?1 AND name = ?2",
-                params![obj.kind.as_str(), obj.name],
-                |r| r.get(0),
-            )?;
+            let version: i64 = tx
+                .prepare_cached("SELECT COALESCE(MAX(version), 0) + 1 FROM object WHERE kind = ?1 AND name = ?2")?
+                .query_row(params![obj.kind.as_str(), obj.name], |r| r.get(0))?;
             // The name's earlier versions leave the queries (their rows stay, as history).
-            tx.execute(
-                "UPDATE meta SET live = 0 WHERE object IN (SELECT id FROM object WHERE kind = ?1 AND name = ?2 AND latest = 1)",
-                params![obj.kind.as_str(), obj.name],
-            )?;
-            tx.execute(
-                "UPDATE object SET latest = 0 WHERE kind = ?1 AND name = ?2 AND latest = 1",
-                params![obj.kind.as_str(), obj.name],
-            )?;
-            tx.execute(
+            if version > 1 {
+                tx.prepare_cached(
+                    "UPDATE meta SET live = 0 WHERE object IN (SELECT id FROM object WHERE kind = ?1 AND name = ?2 AND latest = 1)",
+                )?
+                .execute(params![obj.kind.as_str(), obj.name])?;
+                tx.prepare_cached("UPDATE object SET latest = 0 WHERE kind = ?1 AND name = ?2 AND latest = 1")?
+                    .execute(params![obj.kind.as_str(), obj.name])?;
+            }
+            tx.prepare_cached(
                 "INSERT INTO object (kind, name, version, latest, vrml, created) VALUES (?1, ?2, ?3, 1, ?4, ?5)",
-                params![obj.kind.as_str(), obj.name, version, obj.vrml, now()],
-            )?;
+            )?
+            .execute(params![obj.kind.as_str(), obj.name, version, obj.vrml, now()])?;
             let id = ObjectId(tx.last_insert_rowid());
             {
                 let mut st = tx.prepare_cached(

@@ -451,7 +451,7 @@ fn write_rotation_keys(scene: &mut Scene, m: &Motion, node: NodeId, keys: &[f32]
     });
     let set = |n: &mut Node, name: &str, v: FieldValue| match n.fields.iter_mut().find(|f| f.name == name) {
         Some(f) => f.value = v,
-        None => n.fields.push(Field { name: name.into(), value: v }),
+        None => n.fields.push(Field::new(name, v)),
     };
     let interp = match existing {
         Some(c) => c.interpolator,

@@ -39,8 +39,8 @@ pub fn check(scene: &Scene) -> Result<(), LimitError> {
         for f in &node.fields {
             numbers = numbers.saturating_add(count(&f.value));
             if let Some(bad) = first_not_finite(&f.value) {
-                let name = node.def.clone().unwrap_or_else(|| node.type_name.clone());
-                return Err(LimitError::NotFinite { value: bad, field: f.name.clone(), node: name });
+                let name = node.def.clone().unwrap_or_else(|| node.type_name.to_string());
+                return Err(LimitError::NotFinite { value: bad, field: f.name.to_string(), node: name });
             }
             if f.name == "cycleInterval"
                 && let FieldValue::Time(t) = f.value
@@ -54,6 +54,25 @@ pub fn check(scene: &Scene) -> Result<(), LimitError> {
         return Err(LimitError::Numbers(numbers));
     }
     Ok(())
+}
+
+/// Checks what a statement that puts `part` into `target` would build, before it builds it: a scene
+/// inserted into itself doubles each time, and building past the limit first would take the memory
+/// the limit is there to keep.
+pub fn check_sum(target: &Scene, part: &Scene) -> Result<(), LimitError> {
+    let nodes = target.nodes.len().saturating_add(part.nodes.len());
+    if nodes > MAX_NODES {
+        return Err(LimitError::Nodes(nodes));
+    }
+    let numbers = numbers(target).saturating_add(numbers(part));
+    if numbers > MAX_NUMBERS {
+        return Err(LimitError::Numbers(numbers));
+    }
+    Ok(())
+}
+
+fn numbers(scene: &Scene) -> usize {
+    scene.nodes.iter().flat_map(|n| &n.fields).fold(0usize, |sum, f| sum.saturating_add(count(&f.value)))
 }
 
 fn count(v: &FieldValue) -> usize {
@@ -105,5 +124,22 @@ mod tests {
         assert!(matches!(check(&p.scene), Err(LimitError::NotFinite { .. })));
         p.scene.node_mut(t).fields[0].value = FieldValue::Time(1e7);
         assert_eq!(check(&p.scene), Err(LimitError::Duration(1e7)));
+    }
+
+    #[test]
+    fn a_sum_past_a_limit_is_refused_before_it_is_built() {
+        let mut big = Scene::default();
+        for _ in 0..MAX_NODES / 2 + 1 {
+            big.add_node(crate::scene::Node::new("Group", crate::scene::NodeKind::Unknown));
+        }
+        let small = crate::vrml::read_str("#VRML V2.0 utf8\nGroup { }\n").unwrap().scene;
+        assert_eq!(check_sum(&big, &small), Ok(()));
+        assert_eq!(check_sum(&big, &big), Err(LimitError::Nodes(2 * (MAX_NODES / 2 + 1))));
+        let mut many = Scene::default();
+        let mut n = crate::scene::Node::new("Coordinate", crate::scene::NodeKind::Unknown);
+        n.fields.push(crate::scene::Field::new("point", FieldValue::MFloat(vec![0.0; MAX_NUMBERS / 2 + 1])));
+        many.add_node(n);
+        assert_eq!(check_sum(&many, &small), Ok(()));
+        assert!(matches!(check_sum(&many, &many), Err(LimitError::Numbers(_))));
     }
 }

@@ -410,6 +410,7 @@ impl<'s> Session<'s> {
                 if let Some(n) = node {
                     part = subscene(&part, &[n]);
                 }
+                super::limits::check_sum(&target, &part)?;
                 // A scene goes in as one group named after it; a model keeps its root.
                 let is_scene = self.get(&object.0[0]).is_none()
                     && self.store.borrow().find(Some(Kind::Scene), &object.0[0]).ok().flatten().is_some();

@@ -24,7 +24,7 @@ pub enum TimingError {
 fn set(node: &mut Node, name: &str, v: FieldValue) {
     match node.fields.iter_mut().find(|f| f.name == name) {
         Some(f) => f.value = v,
-        None => node.fields.push(crate::scene::Field { name: name.into(), value: v }),
+        None => node.fields.push(crate::scene::Field::new(name, v)),
     }
 }
 

@@ -143,7 +143,7 @@ pub fn seed(store: &mut dyn Store) -> Result<()> {
             m.origin = Origin::Own;
         }
         let offset = batch.len();
-        let mut part = batch_for_scene(&entry.name, &scene, Some(&format!("sample_db/{file}")), &[], &naming);
+        let mut part = batch_for_scene(&entry.name, &scene, Some(&format!("sample_db/{file}")), &[], &naming).objects;
         // The scene's own metadata is the scene's alone; its objects have theirs from the catalog.
         if let Some(s) = part.iter_mut().find(|o| o.kind == Kind::Scene) {
             s.meta.extend(own);

@@ -39,7 +39,7 @@ impl Builder {
         };
         let mut node = Node::new(type_name, kind);
         node.def = def.map(str::to_string);
-        node.fields = fields.into_iter().map(|(n, v)| Field { name: n.to_string(), value: v }).collect();
+        node.fields = fields.into_iter().map(|(n, v)| Field::new(n, v)).collect();
         self.scene.add_node(node)
     }
 
@@ -63,7 +63,7 @@ impl Builder {
         let node = self.scene.node_mut(parent);
         match node.fields.iter_mut().find(|f| f.name == field) {
             Some(Field { value: FieldValue::MNode(v), .. }) => v.push(child),
-            _ => node.fields.push(Field { name: field.into(), value: FieldValue::MNode(vec![child]) }),
+            _ => node.fields.push(Field::new(field, FieldValue::MNode(vec![child]))),
         }
     }
 

@@ -127,7 +127,7 @@ pub fn make_transformable(scene: &mut Scene, id: NodeId) -> bool {
     let node = scene.node_mut(id);
     node.type_name = "Transform".into();
     node.kind = NodeKind::Builtin(Builtin::Transform);
-    node.fields.retain(|f| matches!(f.name.as_str(), "children" | "bboxCenter" | "bboxSize"));
+    node.fields.retain(|f| matches!(&*f.name, "children" | "bboxCenter" | "bboxSize"));
     true
 }
 
@@ -135,7 +135,7 @@ pub fn set_field(scene: &mut Scene, id: NodeId, name: &str, value: FieldValue) {
     let node = scene.node_mut(id);
     match node.fields.iter_mut().find(|f| f.name == name) {
         Some(f) => f.value = value,
-        None => node.fields.push(Field { name: name.into(), value }),
+        None => node.fields.push(Field::new(name, value)),
     }
 }
 

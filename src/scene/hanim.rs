@@ -70,7 +70,7 @@ pub fn joints_under(scene: &Scene, root: NodeId) -> Vec<JointRef> {
         for f in &node.fields {
             // A Humanoid's `joints` / `segments` / `sites` lists only index the hierarchy; walking them
             // would make every joint a child of the Humanoid.
-            if skip_joint_lists && matches!(f.name.as_str(), "joints" | "segments" | "sites" | "viewpoints") {
+            if skip_joint_lists && matches!(&*f.name, "joints" | "segments" | "sites" | "viewpoints") {
                 continue;
             }
             f.value.for_each_node(|c| walk(scene, c, here, out, seen, false));

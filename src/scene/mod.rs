@@ -132,27 +132,41 @@ pub enum NodeKind {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Field {
-    pub name: String,
+    /// Borrowed from the schema for a built-in node's field, as [`Node::type_name`].
+    pub name: Cow<'static, str>,
     pub value: FieldValue,
+}
+
+impl Field {
+    pub fn new(name: &str, value: FieldValue) -> Field {
+        Field { name: schema::field_name(name), value }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Node {
-    /// The type name as written (`Transform`, `Joint`, `hanim_Joint`, …).
-    pub type_name: String,
+    /// The type name as written (`Transform`, `Joint`, `hanim_Joint`, …): a built-in's name is
+    /// borrowed from the schema, so that a million Transforms do not hold a million copies of it.
+    pub type_name: Cow<'static, str>,
     pub kind: NodeKind,
     pub def: Option<String>,
     /// The fields written in the file, in file order; a field not written has its default.
     pub fields: Vec<Field>,
-    /// A Script's own interface (`eventIn SFTime touched`, `field SFNode x USE y`).
-    pub decls: Vec<InterfaceDecl>,
+    /// A Script's own interface (`eventIn SFTime touched`, `field SFNode x USE y`). Boxed slices, as
+    /// `inner`: nearly every node has none, and an empty box costs 16 bytes a node where a Vec cost 24.
+    pub decls: Box<[InterfaceDecl]>,
     /// ROUTE and PROTO statements written inside the node's body.
-    pub inner: Vec<Statement>,
+    pub inner: Box<[Statement]>,
 }
 
 impl Node {
-    pub fn new(type_name: impl Into<String>, kind: NodeKind) -> Node {
-        Node { type_name: type_name.into(), kind, def: None, fields: Vec::new(), decls: Vec::new(), inner: Vec::new() }
+    pub fn new(type_name: impl AsRef<str>, kind: NodeKind) -> Node {
+        let written = type_name.as_ref();
+        let type_name = match kind {
+            NodeKind::Builtin(b) if b.name() == written => Cow::Borrowed(b.name()),
+            _ => Cow::Owned(written.to_string()),
+        };
+        Node { type_name, kind, def: None, fields: Vec::new(), decls: Box::default(), inner: Box::default() }
     }
 
     pub fn field(&self, name: &str) -> Option<&FieldValue> {
@@ -204,11 +218,11 @@ impl Scene {
 
     /// The nodes named by top-level statements, in order (without repeats from statement-level USE).
     pub fn roots(&self) -> Vec<NodeId> {
-        let mut seen = std::collections::HashSet::new();
+        let mut seen = vec![false; self.nodes.len()];
         self.statements
             .iter()
             .filter_map(|s| match s {
-                Statement::Node(id) if seen.insert(*id) => Some(*id),
+                Statement::Node(id) if !std::mem::replace(&mut seen[id.0 as usize], true) => Some(*id),
                 _ => None,
             })
             .collect()

@@ -136,7 +136,8 @@ pub enum FieldValue {
     Bool(bool),
     Color([f32; 3]),
     Float(f32),
-    Image(Image),
+    /// Boxed: an image is rare, and inline it made every value of every field 8 bytes bigger.
+    Image(Box<Image>),
     Int32(i32),
     Node(Option<NodeId>),
     Rotation([f32; 4]),
@@ -163,6 +164,24 @@ pub enum FieldValue {
 }
 
 impl FieldValue {
+    /// Gives back what a list grew by while it was read: a million nodes of one or two fields each
+    /// held room for four.
+    pub fn shrink_to_fit(&mut self) {
+        match self {
+            FieldValue::MColor(v) | FieldValue::MVec3f(v) => v.shrink_to_fit(),
+            FieldValue::MFloat(v) => v.shrink_to_fit(),
+            FieldValue::MInt32(v) => v.shrink_to_fit(),
+            FieldValue::MNode(v) => v.shrink_to_fit(),
+            FieldValue::MRotation(v) => v.shrink_to_fit(),
+            FieldValue::MString(v) => v.shrink_to_fit(),
+            FieldValue::MTime(v) => v.shrink_to_fit(),
+            FieldValue::MVec2f(v) => v.shrink_to_fit(),
+            FieldValue::Generic { items, .. } => items.shrink_to_fit(),
+            FieldValue::Image(img) => img.pixels.shrink_to_fit(),
+            _ => {}
+        }
+    }
+
     /// The declared type of this value (`None` for `IS` and generic values).
     pub fn field_type(&self) -> Option<FieldType> {
         Some(match self {

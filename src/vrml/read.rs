@@ -326,10 +326,11 @@ impl<'a> Reader<'a> {
         if self.scene.nodes.len() >= self.max_nodes {
             return hard(start, SyntaxErrorKind::TooManyNodes { limit: self.max_nodes });
         }
-        let mut node = Node::new(tname.clone(), kind);
+        let mut node = Node::new(&tname, kind);
         node.def = def;
         // The node takes its id before its children do, so ids follow the order of the file.
         let id = self.scene.add_node(Node::new(String::new(), kind));
+        let (mut inner, mut decls) = (Vec::new(), Vec::new());
         match kind {
             NodeKind::Builtin(Builtin::Inline) => self.inline_sites.push((id, self.offset(start))),
             NodeKind::Builtin(b) if b.is_interpolator() => self.interpolator_sites.push((id, self.offset(start))),
@@ -349,19 +350,19 @@ impl<'a> Reader<'a> {
             match fname {
                 b"ROUTE" => {
                     let (r, rt) = self.route(rest)?;
-                    node.inner.push(Statement::Route(rt));
+                    inner.push(Statement::Route(rt));
                     i = r;
                     continue;
                 }
                 b"PROTO" => {
                     let (r, p) = self.proto(rest)?;
-                    node.inner.push(Statement::Proto(p));
+                    inner.push(Statement::Proto(p));
                     i = r;
                     continue;
                 }
                 b"EXTERNPROTO" => {
                     let (r, p) = self.externproto(rest)?;
-                    node.inner.push(Statement::Proto(p));
+                    inner.push(Statement::Proto(p));
                     i = r;
                     continue;
                 }
@@ -371,23 +372,27 @@ impl<'a> Reader<'a> {
                 && let Some(access) = Access::from_keyword(fname)
             {
                 let (r, d) = self.decl(rest, access, true, true)?;
-                node.decls.push(d);
+                decls.push(d);
                 i = r;
                 continue;
             }
             // Open Inventor lists a node's children bare, without a field name (`Separator { Cube { } }`).
             if node.kind == NodeKind::Unknown && (peek(rest, b'{') || fname == b"DEF" || fname == b"USE") {
                 let (r, child) = self.node_statement(i)?;
-                node.fields.push(Field { name: String::new(), value: FieldValue::Node(Some(child)) });
+                node.fields.push(Field::new("", FieldValue::Node(Some(child))));
                 i = r;
                 continue;
             }
-            let fname_s = String::from_utf8_lossy(fname).into_owned();
-            let (r, value) = self.field_value(rest, i, &node, &fname_s)?;
-            node.fields.push(Field { name: fname_s, value });
+            let fname_s = String::from_utf8_lossy(fname);
+            let (r, mut value) = self.field_value(rest, i, &node, &decls, &fname_s)?;
+            value.shrink_to_fit();
+            node.fields.push(Field::new(&fname_s, value));
             i = r;
         }
         self.depth -= 1;
+        node.fields.shrink_to_fit();
+        node.inner = inner.into_boxed_slice();
+        node.decls = decls.into_boxed_slice();
         let mut count = 1u64;
         for f in &node.fields {
             f.value.for_each_node(|c| count = count.saturating_add(self.instances_of(c)));
@@ -406,7 +411,15 @@ impl<'a> Reader<'a> {
     }
 
     /// The value of field `fname` of `node`, typed by the node type's interface.
-    fn field_value(&mut self, i: &'a [u8], at: &'a [u8], node: &Node, fname: &str) -> PResult<'a, FieldValue> {
+    /// `decls` is the interface a Script has declared so far.
+    fn field_value(
+        &mut self,
+        i: &'a [u8],
+        at: &'a [u8],
+        node: &Node,
+        decls: &[InterfaceDecl],
+        fname: &str,
+    ) -> PResult<'a, FieldValue> {
         if peek_word(i, b"IS") {
             let (r, _) = ident(i)?;
             let (r, target) = commit(ident(r), r, "an interface field name after IS")?;
@@ -429,7 +442,7 @@ impl<'a> Reader<'a> {
             NodeKind::Proto(p) => self.scene.proto(p).decl(fname).map(|d| (d.access, d.field_type)),
             NodeKind::Unknown => None,
         }
-        .or_else(|| node.decls.iter().find(|d| d.name == fname).map(|d| (d.access, d.field_type)));
+        .or_else(|| decls.iter().find(|d| d.name == fname).map(|d| (d.access, d.field_type)));
         // `set_x` and `x_changed` are the events of an exposedField x: they take no value either.
         let implied = || {
             let base = crate::scene::eval::event_base(fname);
@@ -446,7 +459,7 @@ impl<'a> Reader<'a> {
             Some((access @ (Access::EventIn | Access::EventOut), _)) => hard(
                 skip_ws(at),
                 SyntaxErrorKind::EventGivenValue {
-                    node: node.type_name.clone(),
+                    node: node.type_name.to_string(),
                     field: fname.into(),
                     access: access.keyword(),
                 },
@@ -617,7 +630,7 @@ impl<'a> Reader<'a> {
             pixels.push(p as u32);
             r = r2;
         }
-        Ok((r, FieldValue::Image(Image { width: w as u32, height: h as u32, components: c as u32, pixels })))
+        Ok((r, FieldValue::Image(Box::new(Image { width: w as u32, height: h as u32, components: c as u32, pixels }))))
     }
 
     /// A value nobody declared a type for, read by its shape.
@@ -824,7 +837,7 @@ impl<'a> Reader<'a> {
                 _ => keys != values,
             };
             if mismatch {
-                let name = self.scene.node(id).def.clone().unwrap_or_else(|| self.scene.node(id).type_name.clone());
+                let name = self.scene.node(id).def.clone().unwrap_or_else(|| self.scene.node(id).type_name.to_string());
                 let used = keys.min(values / per_key.max(1));
                 self.warnings.push((
                     off,

@@ -3,6 +3,7 @@
 
 pub mod keys;
 pub mod pty;
+pub mod rusage;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
