@@ -89,6 +89,13 @@ pub fn to_scene(bvh: &Bvh, opts: &ToScene) -> Converted {
     let defs: Vec<String> = bvh.joints.iter().map(|j| unique(vrml_name(&j.name))).collect();
     let radius = (height_units * scale * 0.025).max(0.005);
 
+    // Each joint's children, found once: a scan of every joint for each cost their square.
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); bvh.joints.len()];
+    for (k, joint) in bvh.joints.iter().enumerate() {
+        if let Some(p) = joint.parent.filter(|p| *p < children.len()) {
+            children[p].push(k);
+        }
+    }
     let mut joint_ids: Vec<NodeId> = Vec::with_capacity(bvh.joints.len());
     for (j, joint) in bvh.joints.iter().enumerate() {
         let c = s(rest[j]);
@@ -99,8 +106,7 @@ pub fn to_scene(bvh: &Bvh, opts: &ToScene) -> Converted {
         );
         // The segment's bones run to each child joint and End Site.
         let mut mesh = Mesh::default();
-        let mut ends: Vec<[f64; 3]> =
-            bvh.joints.iter().enumerate().filter(|(_, k)| k.parent == Some(j)).map(|(k, _)| s(rest[k])).collect();
+        let mut ends: Vec<[f64; 3]> = children[j].iter().map(|k| s(rest[*k])).collect();
         let sites: Vec<[f64; 3]> = joint.end_sites.iter().map(|e| s(rest[j] + Vector3::from(*e))).collect();
         ends.extend(sites.iter().copied());
         for e in &ends {

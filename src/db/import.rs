@@ -318,7 +318,14 @@ pub fn import_scene(
 }
 
 fn put(store: &mut dyn Store, batch: SceneBatch, source: Option<&str>) -> Result<Imported> {
-    let warnings = batch.warning().into_iter().collect();
+    let warnings = batch
+        .warning()
+        .map(|w| match source {
+            Some(s) => format!("{s}: warning: {w}"),
+            None => format!("warning: {w}"),
+        })
+        .into_iter()
+        .collect();
     let described: Vec<(Kind, String)> = batch.objects.iter().map(|o| (o.kind, o.name.clone())).collect();
     let ids = store.put_batch(batch.objects)?;
     Ok(Imported {
@@ -360,4 +367,28 @@ pub fn import_file(
     let stored = std::mem::take(&mut imported.warnings);
     imported.warnings = loaded.parsed.warnings.iter().map(|w| w.to_string()).chain(stored).collect();
     Ok(imported)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn models_past_the_limit_stay_in_the_scene_and_are_said() {
+        let mut text = String::from("#VRML V2.0 utf8\n");
+        for k in 0..MAX_MODELS + 3 {
+            text.push_str(&format!("DEF M{k} Transform {{ children Shape {{ geometry Box {{ }} }} }}\n"));
+        }
+        let scene = crate::vrml::read_str(&text).unwrap().scene;
+        let batch = batch_for_scene("many", &scene, Some("many.wrl"), &[], &Naming::default());
+        assert_eq!(batch.unstored_models, 3);
+        assert_eq!(batch.objects.iter().filter(|o| o.kind == Kind::Model).count(), MAX_MODELS);
+        let warning = batch.warning().unwrap();
+        assert!(warning.contains(&format!("has {} models", MAX_MODELS + 3)), "{warning}");
+        // The scene keeps all of them, and says how many it holds.
+        let s = batch.objects.iter().find(|o| o.kind == Kind::Scene).unwrap();
+        assert!(s.vrml.contains(&format!("DEF M{} ", MAX_MODELS + 2)));
+        let models = s.meta.iter().find(|m| m.key == "models").unwrap();
+        assert_eq!(models.num, Some((MAX_MODELS + 3) as f64));
+    }
 }
