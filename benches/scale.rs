@@ -2,7 +2,8 @@
 //! (top-level Transforms, one mesh, a warning on every line, a BVH of many joints), each command run
 //! as the real binary, timed by criterion, its peak memory taken from the kernel (`wait4`'s rusage)
 //! for that one process. The peer reads the same file in a process of its own, the same way: the
-//! `vrml97` crate for VRML, `bvh_anim` for BVH. Sizes: `ANIMDB_SCALE_MB=1,10` to run fewer.
+//! `vrml97` crate for VRML, `bvh_anim` for BVH. Sizes: `ANIMDB_SCALE_MB=1,10` to run fewer;
+//! `ANIMDB_SCALE_ONCE=1` runs each command once instead (see [`once`]).
 
 #[path = "../tests/common/rusage.rs"]
 mod rusage;
@@ -239,9 +240,45 @@ fn scale(c: &mut Criterion) {
     }
 }
 
+/// `ANIMDB_SCALE_ONCE=1`: each command run once, its time and peak printed as it ends, for sizes
+/// where criterion's ten samples would take too long (the 100 MB files: the peer's BVH reader alone
+/// takes minutes there).
+fn once() {
+    let dir = tempfile::tempdir().unwrap();
+    for shape in Shape::ALL {
+        for mb in sizes() {
+            let file: PathBuf = dir.path().join(format!("{}_{mb}.{}", shape.name(), shape.ext()));
+            generate(shape, mb * 1_000_000, &file);
+            let size = std::fs::metadata(&file).unwrap().len() as f64;
+            let f = file.to_str().unwrap();
+            let db = dir.path().join(format!("{}_{mb}.db", shape.name()));
+            let peer_name = if matches!(shape, Shape::Joints) { "bvh_anim" } else { "vrml97" };
+            for (what, mut cmd) in [
+                ("check", animdb(&["check", f])),
+                ("import", animdb(&["--db", db.to_str().unwrap(), "--empty", "import", f])),
+                (peer_name, peer(&file)),
+            ] {
+                let (t, peak) = measured(&mut cmd);
+                println!(
+                    "{} {what} {mb} MB: {:.2} s, peak {:.1} MB, {:.2}× the file",
+                    shape.name(),
+                    t.as_secs_f64(),
+                    peak as f64 / 1e6,
+                    peak as f64 / size
+                );
+            }
+            std::fs::remove_file(&file).unwrap();
+        }
+    }
+}
+
 fn main() {
     if let Some(file) = std::env::var_os(PEER) {
         run_peer(Path::new(&file));
+        return;
+    }
+    if std::env::var_os("ANIMDB_SCALE_ONCE").is_some() {
+        once();
         return;
     }
     benches();

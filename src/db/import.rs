@@ -318,6 +318,7 @@ pub fn import_scene(
 }
 
 fn put(store: &mut dyn Store, batch: SceneBatch, source: Option<&str>) -> Result<Imported> {
+    within(&batch.objects, super::MAX_OBJECT_BYTES)?;
     let warnings = batch
         .warning()
         .map(|w| match source {
@@ -333,6 +334,14 @@ fn put(store: &mut dyn Store, batch: SceneBatch, source: Option<&str>) -> Result
         objects: described.into_iter().zip(ids).map(|((k, n), id)| (k, n, id)).collect(),
         warnings,
     })
+}
+
+/// Every object's VRML at most `limit` bytes.
+fn within(objects: &[NewObject], limit: usize) -> Result<()> {
+    match objects.iter().find(|o| o.vrml.len() > limit) {
+        Some(o) => Err(super::DbError::TooBig { kind: o.kind, name: o.name.clone(), bytes: o.vrml.len(), limit }),
+        None => Ok(()),
+    }
 }
 
 /// Stores a scene a session made as the next version of `name` (SAVE … TO DATABASE), in one transaction:
@@ -390,5 +399,17 @@ mod tests {
         assert!(s.vrml.contains(&format!("DEF M{} ", MAX_MODELS + 2)));
         let models = s.meta.iter().find(|m| m.key == "models").unwrap();
         assert_eq!(models.num, Some((MAX_MODELS + 3) as f64));
+    }
+
+    #[test]
+    fn an_object_longer_than_the_library_stores_is_refused_by_name() {
+        let scene =
+            crate::vrml::read_str("#VRML V2.0 utf8\nDEF Box1 Transform { children Shape { geometry Box { } } }\n")
+                .unwrap()
+                .scene;
+        let batch = batch_for_scene("boxes", &scene, None, &[], &Naming::default());
+        assert!(within(&batch.objects, 1 << 20).is_ok());
+        let e = within(&batch.objects, 40).unwrap_err().to_string();
+        assert!(e.starts_with("the model Box1 would be 0 MB of VRML, more than the 0 MB"), "{e}");
     }
 }

@@ -166,9 +166,19 @@ pub enum DbError {
         "{path} is open for reading only (you may not write the file or its folder): this would change it; work on a copy (cp {path} mine.db, then --db mine.db) or ask its owner"
     )]
     ReadOnly { path: String },
+    #[error(
+        "the {kind} {name} would be {} MB of VRML, more than the {} MB one object of a library may be: import a part of the file",
+        bytes / 1_000_000,
+        limit / 1_000_000
+    )]
+    TooBig { kind: Kind, name: String, bytes: usize, limit: usize },
     #[error("{0}")]
     Invalid(String),
 }
+
+/// The most VRML text one object may be: SQLite's longest value (SQLITE_MAX_LENGTH), said before
+/// anything is written rather than as "string or blob too big" after.
+pub const MAX_OBJECT_BYTES: usize = 1_000_000_000;
 
 pub type Result<T> = std::result::Result<T, DbError>;
 

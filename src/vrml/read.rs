@@ -1,5 +1,6 @@
 //! The VRML97 reader: bytes (plain or gzip) to a [`Scene`], with located errors and warnings.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -149,8 +150,10 @@ fn header(src: &[u8]) -> Result<&[u8], PErr> {
 }
 
 #[derive(Default)]
-struct Scope {
-    defs: HashMap<String, NodeId>,
+struct Scope<'a> {
+    /// DEF names borrowed from the text read (owned only where it was not UTF-8): a million DEFs
+    /// held a million copies of their names.
+    defs: HashMap<Cow<'a, str>, NodeId>,
     protos: HashMap<String, ProtoId>,
     /// The interface of the PROTO whose body this scope is, for checking `IS`.
     interface: Option<Vec<InterfaceDecl>>,
@@ -162,7 +165,7 @@ struct Reader<'a> {
     warnings: Vec<(usize, String)>,
     depth: usize,
     max_depth: usize,
-    scopes: Vec<Scope>,
+    scopes: Vec<Scope<'a>>,
     inline_sites: Vec<(NodeId, usize)>,
     interpolator_sites: Vec<(NodeId, usize)>,
     /// Unknown node types already warned about (once per type is enough).
@@ -220,7 +223,7 @@ impl<'a> Reader<'a> {
         self.warnings.push((off, msg));
     }
 
-    fn scope(&mut self) -> &mut Scope {
+    fn scope(&mut self) -> &mut Scope<'a> {
         self.scopes.last_mut().expect("there is always a scope")
     }
 
@@ -267,19 +270,19 @@ impl<'a> Reader<'a> {
         match word {
             b"USE" => {
                 let (rest2, name) = commit(ident(rest), rest, "the DEF name after USE")?;
-                let name = String::from_utf8_lossy(name).into_owned();
-                match self.scopes.last().and_then(|s| s.defs.get(&name)) {
+                let name = String::from_utf8_lossy(name);
+                match self.scopes.last().and_then(|s| s.defs.get(&*name)) {
                     Some(&id) => Ok((rest2, id)),
                     None => {
-                        let suggestion = suggest(&name, self.scopes.last().unwrap().defs.keys().map(String::as_str));
-                        hard(skip_ws(rest), SyntaxErrorKind::UnknownDef { name, suggestion })
+                        let suggestion = suggest(&name, self.scopes.last().unwrap().defs.keys().map(|k| &**k));
+                        hard(skip_ws(rest), SyntaxErrorKind::UnknownDef { name: name.into_owned(), suggestion })
                     }
                 }
             }
             b"DEF" => {
                 let (rest2, name) = commit(ident(rest), rest, "a name after DEF")?;
-                let name = String::from_utf8_lossy(name).into_owned();
-                let (rest3, id) = self.node(rest2, Some(name.clone()))?;
+                let name = String::from_utf8_lossy(name);
+                let (rest3, id) = self.node(rest2, Some(name.to_string()))?;
                 self.scope().defs.insert(name, id);
                 Ok((rest3, id))
             }
@@ -813,8 +816,8 @@ impl<'a> Reader<'a> {
             return expected(r, &format!("`.` and an event name after {name_s}"));
         };
         let (r, field) = commit(ident(r), r, "an event name")?;
-        let Some(&id) = self.scopes.last().and_then(|s| s.defs.get(&name_s)) else {
-            let suggestion = suggest(&name_s, self.scopes.last().unwrap().defs.keys().map(String::as_str));
+        let Some(&id) = self.scopes.last().and_then(|s| s.defs.get(name_s.as_str())) else {
+            let suggestion = suggest(&name_s, self.scopes.last().unwrap().defs.keys().map(|k| &**k));
             return hard(skip_ws(i), SyntaxErrorKind::UnknownRouteNode { name: name_s, suggestion });
         };
         Ok((r, (id, String::from_utf8_lossy(field).into_owned())))
