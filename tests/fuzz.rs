@@ -437,3 +437,47 @@ proptest! {
         }
     }
 }
+
+/// Words and signs of a theme file.
+const THEME_TOKENS: &[&str] = &[
+    "[ui]\n",
+    "[preview]\n",
+    "base = ",
+    "name = ",
+    "accent = ",
+    "\"#ff8800\"",
+    "\"#12\"",
+    "\"dark\"",
+    "\"nosuch\"",
+    " = ",
+    "=",
+    "\"",
+    "[",
+    "]",
+    "{",
+    "}",
+    "\n",
+    "1e999",
+    "-1",
+    "true",
+    "é",
+    "\u{0}",
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// A theme file damaged at random reads or is refused with a message that starts with the file.
+    #[test]
+    fn damaged_themes(which in 0usize..3, ds in proptest::collection::vec(damage(), 1..6)) {
+        let name = ["dark", "light", "high-contrast"][which];
+        let text = std::fs::read(format!("{}/themes/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let v = apply_with(text, &ds, THEME_TOKENS);
+        match animdb::theme::Theme::from_toml(&String::from_utf8_lossy(&v), "mine.toml") {
+            Ok(_) => {}
+            Err(animdb::theme::ThemeError::Invalid { origin, .. }) => prop_assert_eq!(origin, "mine.toml"),
+            // `base = "…"` naming no theme: said by that name, with a suggestion where one is near.
+            Err(animdb::theme::ThemeError::Unknown { .. }) => {}
+        }
+    }
+}

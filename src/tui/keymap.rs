@@ -223,3 +223,50 @@ mod tests {
         assert!(err("[global\n").starts_with("keys.toml:1: "), "{}", err("[global\n"));
     }
 }
+
+#[cfg(test)]
+mod fuzz {
+    use proptest::prelude::*;
+
+    const TOKENS: &[&str] = &[
+        "[global]\n",
+        "[scene_graph]\n",
+        "[query]\n",
+        "[nosuch]\n",
+        "undo = ",
+        "delete = ",
+        "quit = ",
+        "nosuch = ",
+        "\"x\"",
+        "\"C-z\"",
+        "\"F13\"",
+        "[\"u\", \"C-z\"]",
+        "[1, 2]",
+        " = ",
+        "=",
+        "\"",
+        "[",
+        "]",
+        "\n",
+        "é",
+        "\u{0}",
+    ];
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+        /// A keymap file of random tokens reads, or is refused at a line of the file named first.
+        #[test]
+        fn a_keymap_of_random_tokens_reads_or_is_refused_at_a_line(toks in proptest::collection::vec(0..TOKENS.len(), 0..30)) {
+            let text: String = toks.iter().map(|t| TOKENS[*t]).collect();
+            if let Err(e) = super::Keymap::from_toml(&text, "keys.toml") {
+                let line: usize = e
+                    .strip_prefix("keys.toml:")
+                    .and_then(|r| r.split(':').next())
+                    .and_then(|n| n.parse().ok())
+                    .unwrap_or_else(|| panic!("not located: {e}"));
+                prop_assert!(line >= 1 && line <= text.lines().count().max(1), "{e} in {text:?}");
+            }
+        }
+    }
+}
