@@ -6,7 +6,7 @@ use std::collections::HashSet;
 use super::attach::{def_names, unique_name};
 use super::extract::Copier;
 use super::hanim::HAnim;
-use super::{Builtin, Field, FieldValue, NodeId, NodeKind, Scene, Statement};
+use super::{Builtin, Field, FieldValue, NodeBody, NodeId, NodeKind, Scene, Statement};
 
 /// Nodes named `name` (DEF, or H-Anim `name`) anywhere under `root` (or in the whole scene).
 pub fn find_all(scene: &Scene, root: Option<NodeId>, name: &str) -> Vec<NodeId> {
@@ -73,8 +73,11 @@ pub fn remove_all(scene: &mut Scene, ids: &[NodeId]) {
     };
     scene.statements.retain(keep);
     for k in 0..scene.nodes.len() {
-        let inner = std::mem::take(&mut scene.nodes[k].inner);
-        scene.nodes[k].inner = inner.into_iter().filter(keep).collect();
+        if let Some(body) = scene.nodes[k].body.take() {
+            let NodeBody { decls, mut inner } = *body;
+            inner.retain(keep);
+            scene.nodes[k].set_body(decls, inner);
+        }
     }
 }
 

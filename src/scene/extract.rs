@@ -38,10 +38,12 @@ impl<'a> Copier<'a> {
         for f in &mut node.fields {
             f.value = self.value(&f.value, into);
         }
-        for d in &mut node.decls {
-            d.value = d.value.as_ref().map(|v| self.value(v, into));
+        if let Some(body) = &mut node.body {
+            for d in &mut body.decls {
+                d.value = d.value.as_ref().map(|v| self.value(v, into));
+            }
+            body.inner = body.inner.iter().map(|s| self.statement(s, into)).collect();
         }
-        node.inner = node.inner.iter().map(|s| self.statement(s, into)).collect();
         *into.node_mut(new) = node;
         new
     }

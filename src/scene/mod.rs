@@ -152,11 +152,18 @@ pub struct Node {
     pub def: Option<String>,
     /// The fields written in the file, in file order; a field not written has its default.
     pub fields: Vec<Field>,
-    /// A Script's own interface (`eventIn SFTime touched`, `field SFNode x USE y`). Boxed slices, as
-    /// `inner`: nearly every node has none, and an empty box costs 16 bytes a node where a Vec cost 24.
-    pub decls: Box<[InterfaceDecl]>,
+    /// A Script's interface and the statements inside a body, boxed together: nearly every node has
+    /// neither, and then they cost 8 bytes where two lists cost 48. Set through [`Node::set_body`],
+    /// which keeps `None` for an empty body (so that equal nodes compare equal).
+    pub body: Option<Box<NodeBody>>,
+}
+
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct NodeBody {
+    /// A Script's own interface (`eventIn SFTime touched`, `field SFNode x USE y`).
+    pub decls: Vec<InterfaceDecl>,
     /// ROUTE and PROTO statements written inside the node's body.
-    pub inner: Box<[Statement]>,
+    pub inner: Vec<Statement>,
 }
 
 impl Node {
@@ -166,7 +173,19 @@ impl Node {
             NodeKind::Builtin(b) if b.name() == written => Cow::Borrowed(b.name()),
             _ => Cow::Owned(written.to_string()),
         };
-        Node { type_name, kind, def: None, fields: Vec::new(), decls: Box::default(), inner: Box::default() }
+        Node { type_name, kind, def: None, fields: Vec::new(), body: None }
+    }
+
+    pub fn decls(&self) -> &[InterfaceDecl] {
+        self.body.as_ref().map_or(&[], |b| &b.decls)
+    }
+
+    pub fn inner(&self) -> &[Statement] {
+        self.body.as_ref().map_or(&[], |b| &b.inner)
+    }
+
+    pub fn set_body(&mut self, decls: Vec<InterfaceDecl>, inner: Vec<Statement>) {
+        self.body = (!decls.is_empty() || !inner.is_empty()).then(|| Box::new(NodeBody { decls, inner }));
     }
 
     pub fn field(&self, name: &str) -> Option<&FieldValue> {
@@ -236,7 +255,7 @@ impl Scene {
             NodeKind::Proto(p) => self.proto(p).interface.iter().collect(),
             NodeKind::Unknown => Vec::new(),
         };
-        out.extend(node.decls.iter());
+        out.extend(node.decls().iter());
         out
     }
 
@@ -248,7 +267,7 @@ impl Scene {
             NodeKind::Proto(p) => self.proto(p).decl(name),
             NodeKind::Unknown => None,
         }
-        .or_else(|| node.decls.iter().find(|d| d.name == name))
+        .or_else(|| node.decls().iter().find(|d| d.name == name))
     }
 
     /// A field's value: as written, else the default of the node's type.
@@ -272,7 +291,7 @@ impl Scene {
         for field in &node.fields {
             field.value.for_each_node(&mut f);
         }
-        for d in &node.decls {
+        for d in node.decls() {
             if let Some(v) = &d.value {
                 v.for_each_node(&mut f);
             }
@@ -303,7 +322,7 @@ impl Scene {
     /// Every ROUTE of the top-level name space: top-level ones and those written inside node bodies.
     pub fn routes(&self) -> Vec<&Route> {
         let top = self.statements.iter();
-        let inner = self.reachable().into_iter().flat_map(|id| self.node(id).inner.iter());
+        let inner = self.reachable().into_iter().flat_map(|id| self.node(id).inner().iter());
         top.chain(inner)
             .filter_map(|s| match s {
                 Statement::Route(r) => Some(r),

@@ -394,8 +394,7 @@ impl<'a> Reader<'a> {
         }
         self.depth -= 1;
         node.fields.shrink_to_fit();
-        node.inner = inner.into_boxed_slice();
-        node.decls = decls.into_boxed_slice();
+        node.set_body(decls, inner);
         let mut count = 1u64;
         for f in &node.fields {
             f.value.for_each_node(|c| count = count.saturating_add(self.instances_of(c)));

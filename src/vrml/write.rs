@@ -156,12 +156,12 @@ impl<'s> Writer<'s> {
             let _ = write!(self.out, "DEF {name} ");
         }
         let _ = write!(self.out, "{} {{", node.type_name);
-        if node.fields.is_empty() && node.decls.is_empty() && node.inner.is_empty() {
+        if node.fields.is_empty() && node.decls().is_empty() && node.inner().is_empty() {
             self.out.push_str(" }");
             return;
         }
         self.out.push('\n');
-        for d in &node.decls {
+        for d in node.decls() {
             self.indent(level + 1);
             self.decl(d, level + 1);
             self.out.push('\n');
@@ -176,7 +176,7 @@ impl<'s> Writer<'s> {
             self.value(&f.value, level + 1);
             self.out.push('\n');
         }
-        for s in &node.inner {
+        for s in node.inner() {
             self.statement(s, level + 1);
         }
         self.indent(level);
