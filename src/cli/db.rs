@@ -12,11 +12,13 @@ use animdb::vrml;
 /// Where the database is and how to make it.
 #[derive(clap::Args, Clone, Debug)]
 pub struct DbArgs {
-    /// The database file (created, and seeded with the sample library, if it does not exist).
-    #[arg(long, global = true, value_name = "PATH")]
+    /// The database file (created, and seeded with the sample library, if it does not exist; default:
+    /// animdb.db in the user's data directory).
+    #[arg(long, env = "ANIMDB_DB", value_name = "PATH", value_hint = clap::ValueHint::FilePath)]
     pub db: Option<PathBuf>,
-    /// Create a new database empty instead of seeding it with the sample library.
-    #[arg(long, global = true)]
+    /// Create the database empty instead of seeding it with the sample library (no effect on one
+    /// that exists).
+    #[arg(long)]
     pub empty: bool,
 }
 
@@ -32,6 +34,9 @@ pub fn open(args: &DbArgs) -> Result<SqliteStore, String> {
     let fresh = !path.exists() || std::fs::metadata(&path).map(|m| m.len() == 0).unwrap_or(true);
     if fresh && let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("error: cannot create {}: {e}", dir.display()))?;
+    }
+    if !fresh && args.empty {
+        tell!("warning: --empty has no effect: {} exists (it makes a new database empty)", path.display());
     }
     if fresh && !args.empty {
         // Made and seeded under another name, then put in place: a process killed meanwhile leaves no
@@ -62,13 +67,6 @@ pub fn open(args: &DbArgs) -> Result<SqliteStore, String> {
 
 fn err(e: impl std::fmt::Display) -> String {
     format!("error: {e}")
-}
-
-fn kind_arg(k: &Option<String>) -> Result<Option<Kind>, String> {
-    match k {
-        None => Ok(None),
-        Some(s) => Kind::parse(s).map(Some).ok_or_else(|| format!("error: --kind is scene, model or motion, not {s}")),
-    }
 }
 
 pub fn import(
@@ -130,9 +128,9 @@ fn meta_value(store: &SqliteStore, id: db::ObjectId, keys: &[&str]) -> String {
         .join(" ")
 }
 
-pub fn ls(args: &DbArgs, kind: &Option<String>, json: bool) -> Result<ExitCode, String> {
+pub fn ls(args: &DbArgs, kind: Option<Kind>, json: bool) -> Result<ExitCode, String> {
     let store = open(args)?;
-    let list = store.list(kind_arg(kind)?).map_err(err)?;
+    let list = store.list(kind).map_err(err)?;
     if json {
         say!("{}", serde_json::to_string_pretty(&list).map_err(err)?);
         return Ok(ExitCode::SUCCESS);
@@ -172,9 +170,9 @@ fn find(store: &SqliteStore, kind: Option<Kind>, name: &str) -> Result<db::Objec
     })
 }
 
-pub fn show(args: &DbArgs, name: &str, kind: &Option<String>, json: bool) -> Result<ExitCode, String> {
+pub fn show(args: &DbArgs, name: &str, kind: Option<Kind>, json: bool) -> Result<ExitCode, String> {
     let store = open(args)?;
-    let info = find(&store, kind_arg(kind)?, name)?;
+    let info = find(&store, kind, name)?;
     let o = store.load(info.id).map_err(err)?;
     let history = store.history(info.kind, &info.name).map_err(err)?;
     if json {
@@ -219,9 +217,9 @@ pub fn show(args: &DbArgs, name: &str, kind: &Option<String>, json: bool) -> Res
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn export_cmd(args: &DbArgs, name: &str, kind: &Option<String>, out: &Path) -> Result<ExitCode, String> {
+pub fn export_cmd(args: &DbArgs, name: &str, kind: Option<Kind>, out: &Path) -> Result<ExitCode, String> {
     let store = open(args)?;
-    let info = find(&store, kind_arg(kind)?, name)?;
+    let info = find(&store, kind, name)?;
     let scene = export::assemble(&store, info.id).map_err(err)?;
     let text = vrml::write(&scene);
     if out == Path::new("-") {
@@ -242,9 +240,8 @@ pub fn seed(args: &DbArgs) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn rm(args: &DbArgs, name: &str, kind: &Option<String>) -> Result<ExitCode, String> {
+pub fn rm(args: &DbArgs, name: &str, kind: Option<Kind>) -> Result<ExitCode, String> {
     let mut store = open(args)?;
-    let kind = kind_arg(kind)?;
     if kind.is_none() {
         let kinds = db::kinds_named(&store, name).map_err(err)?;
         if kinds.len() > 1 {

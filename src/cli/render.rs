@@ -53,7 +53,7 @@ pub struct RenderArgs<'a> {
 /// A file (VRML97 or BVH) when one is there, else a scene, model or motion of the database.
 fn scene_of(source: &str, db: &DbArgs) -> Result<Scene, String> {
     let path = PathBuf::from(source);
-    if path.exists() {
+    if path.exists() || looks_like_a_file(source) {
         return animdb::load::read_scene(&path, &Default::default()).map(|l| l.parsed.scene).map_err(|e| e.to_string());
     }
     let store = super::db::open(db)?;
@@ -67,6 +67,17 @@ fn scene_of(source: &str, db: &DbArgs) -> Result<Scene, String> {
             format!("error: {source} is neither a file nor an object of the database{hint}")
         })?;
     export::assemble(&store, found.id).map_err(|e| format!("error: {e}"))
+}
+
+/// A name no stored object has (a path, or a name with a file's extension): a file that is not
+/// there is said to be missing rather than looked up in a database, which would be made for it.
+fn looks_like_a_file(source: &str) -> bool {
+    const EXTENSIONS: [&str; 6] = ["wrl", "wrz", "gz", "vrml", "bvh", "x3dv"];
+    source.contains('/')
+        || Path::new(source)
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
 }
 
 /// The one node called `name` (a DEF name or a joint's name).

@@ -1,0 +1,98 @@
+//! Shell completion and the manual page, both generated from the definitions of [`super::args`].
+//!
+//! Completion is dynamic (clap_complete's `CompleteEnv`): the script a shell sources calls animdb
+//! back on Tab with `ANIMDB_COMPLETE=SHELL`, so names of stored objects can be completed, which a
+//! static script cannot know, and the script never goes stale when animdb is upgraded.
+
+use std::ffi::OsStr;
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+
+use clap::CommandFactory;
+use clap_complete::engine::{CompletionCandidate, PathCompleter, ValueCompleter};
+use clap_complete::env::{CompleteEnv, Shells};
+
+use super::args::Cli;
+
+/// The variable that turns a run of animdb into a completion request.
+const VAR: &str = "ANIMDB_COMPLETE";
+
+/// Answers a completion request and exits, when this run is one; returns at once otherwise.
+pub fn answer_if_asked() {
+    CompleteEnv::with_factory(Cli::command).var(VAR).complete();
+}
+
+/// `animdb completions SHELL`: the registration script, naming this very binary as the completer.
+pub fn completions(shell: clap_complete::Shell) -> Result<ExitCode, String> {
+    let name = shell.to_string();
+    let shells = Shells::builtins();
+    let completer = shells.completer(&name).ok_or_else(|| format!("error: animdb cannot complete for {name}"))?;
+    let exe = std::env::current_exe().map(|p| p.display().to_string()).unwrap_or_else(|_| "animdb".into());
+    let mut script = Vec::new();
+    completer.write_registration(VAR, "animdb", "animdb", &exe, &mut script).map_err(|e| format!("error: {e}"))?;
+    super::out::data(&String::from_utf8_lossy(&script));
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The names of the objects of the database completion would use: `ANIMDB_DB`, else the user's
+/// default. Opened for reading; a database that is not there is not made.
+fn stored_names(current: &str) -> Vec<CompletionCandidate> {
+    let path = std::env::var_os("ANIMDB_DB").map(Into::into).unwrap_or_else(super::db::default_db_path);
+    if !path.is_file() {
+        return Vec::new();
+    }
+    let Ok(store) = animdb::db::SqliteStore::open(&path, false) else { return Vec::new() };
+    let Ok(list) = animdb::db::Store::list(&store, None) else { return Vec::new() };
+    let mut seen = std::collections::BTreeMap::new();
+    for o in list.iter().filter(|o| o.name.starts_with(current)) {
+        seen.entry(o.name.clone()).or_insert(o.kind);
+    }
+    seen.into_iter().map(|(name, kind)| CompletionCandidate::new(name).help(Some(kind.as_str().into()))).collect()
+}
+
+pub fn db_names(current: &OsStr) -> Vec<CompletionCandidate> {
+    current.to_str().map(stored_names).unwrap_or_default()
+}
+
+/// Files where a file may be named, and stored names beside them.
+pub fn db_names_or_files(current: &OsStr) -> Vec<CompletionCandidate> {
+    let mut out = PathCompleter::any().complete(current);
+    out.extend(db_names(current));
+    out
+}
+
+/// `animdb man [COMMAND]`, or every page into `--dir`.
+pub fn man(command: Option<&str>, dir: Option<&Path>) -> Result<ExitCode, String> {
+    let mut cmd = Cli::command().disable_help_subcommand(true);
+    cmd.build();
+    if let Some(dir) = dir {
+        std::fs::create_dir_all(dir).map_err(|e| format!("error: cannot create {}: {e}", dir.display()))?;
+        clap_mangen::generate_to(Cli::command(), dir)
+            .map_err(|e| format!("error: writing into {}: {e}", dir.display()))?;
+        super::out::tell!("wrote {} manual pages to {}", cmd.get_subcommands().count() + 1, dir.display());
+        return Ok(ExitCode::SUCCESS);
+    }
+    let page = match command {
+        None => cmd,
+        Some(name) => {
+            let names: Vec<&str> = cmd.get_subcommands().map(|s| s.get_name()).collect();
+            match cmd.find_subcommand(name) {
+                Some(sub) => sub.clone(),
+                None => {
+                    let hint = animdb::vrml::error::suggest(name, names.iter().copied())
+                        .map(|s| format!("; did you mean {s}?"))
+                        .unwrap_or_default();
+                    return Err(format!("error: animdb has no command {name}{hint}"));
+                }
+            }
+        }
+    };
+    let mut roff = Vec::new();
+    clap_mangen::Man::new(page).render(&mut roff).map_err(|e| format!("error: {e}"))?;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(&roff).and_then(|_| out.flush()) {
+        super::out::fail("standard output", e);
+    }
+    Ok(ExitCode::SUCCESS)
+}

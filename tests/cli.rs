@@ -1,0 +1,232 @@
+//! The command line's conventions (issue 16): help, completions, the man page, where a database is
+//! opened and where none is made. Each runs the real binary.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::{animdb, stderr, stdout};
+
+const BIN: &str = env!("CARGO_BIN_EXE_animdb");
+
+/// A database seeded with the sample library, in its own folder.
+fn sample_db(dir: &tempfile::TempDir) -> std::path::PathBuf {
+    let db = dir.path().join("lib.db");
+    let o = animdb(&["ls", "--db", db.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    db
+}
+
+fn subcommands() -> Vec<String> {
+    let help = stdout(&animdb(&["--help"]));
+    let section = help.split("Commands:").nth(1).expect("a Commands section").split("Options:").next().unwrap();
+    section
+        .lines()
+        .filter_map(|l| {
+            l.strip_prefix("  ").filter(|r| !r.starts_with(' '))?.split_whitespace().next().map(str::to_string)
+        })
+        .filter(|c| c != "help")
+        .collect()
+}
+
+#[test]
+fn short_help_is_short_and_long_help_has_examples() {
+    let commands = subcommands();
+    assert!(commands.len() >= 19, "{commands:?}");
+    for c in &commands {
+        let short = stdout(&animdb(&[c, "-h"]));
+        let long = stdout(&animdb(&[c, "--help"]));
+        assert!(short.starts_with(char::is_uppercase), "{c} -h: {short}");
+        assert_ne!(long, short, "{c}: --help says no more than -h");
+        assert!(long.contains("Example") || long.contains("Install:"), "{c} --help has no examples:\n{long}");
+        assert!(!short.contains("Example"), "{c} -h shows the examples");
+    }
+}
+
+#[test]
+fn help_wraps_to_the_terminal_width() {
+    for width in ["60", "120"] {
+        let o = Command::new(BIN).args(["render", "--help"]).env("COLUMNS", width).output().unwrap();
+        let text = stdout(&o);
+        let w: usize = width.parse().unwrap();
+        let longest = text.lines().map(|l| l.chars().count()).max().unwrap();
+        assert!(longest <= w, "a line of {longest} characters at COLUMNS={width}");
+    }
+}
+
+#[test]
+fn kind_values_are_listed_and_checked() {
+    let help = stdout(&animdb(&["ls", "--help"]));
+    for k in ["scene", "model", "motion"] {
+        assert!(help.contains(k), "{help}");
+    }
+    let o = animdb(&["ls", "--kind", "modle"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("invalid value 'modle'") && e.contains("model"), "{e}");
+}
+
+#[test]
+fn negative_time_is_a_value() {
+    let Some(nancy) = common::nancy() else { return };
+    let o = animdb(&["pose", nancy.to_str().unwrap(), "--time", "-1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn db_flags_only_where_a_database_is_opened() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("x.db");
+    let o = animdb(&["--db", db.to_str().unwrap(), "fmt", "nothing.wrl"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("does not open a database"), "{}", stderr(&o));
+    let o = animdb(&["check", "x.wrl", "--db", db.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "check takes no --db: {}", stderr(&o));
+    assert!(!db.exists());
+    // Given before the command or after it, --db reaches a command that opens one.
+    let o = animdb(&["--db", db.to_str().unwrap(), "ls", "--kind", "scene"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(db.exists());
+}
+
+#[test]
+fn a_command_that_fails_before_the_database_makes_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("x.db");
+    for args in [&["render", "nosuch.wrl", "--braille"][..], &["render", "some/dir/walk.bvh", "-o", "x.png"]] {
+        let mut a = args.to_vec();
+        a.extend(["--db", db.to_str().unwrap()]);
+        let o = animdb(&a);
+        assert_eq!(o.status.code(), Some(1), "{a:?}");
+        assert!(stderr(&o).contains("cannot read"), "{}", stderr(&o));
+        assert!(!db.exists(), "{a:?} made a database");
+    }
+    let o = animdb(&["run", "nosuch.ops", "--db", db.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(!db.exists(), "run of a missing script made a database");
+}
+
+#[test]
+fn empty_on_an_existing_database_says_it_does_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = sample_db(&dir);
+    let o = animdb(&["ls", "--empty", "--db", db.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(stderr(&o).contains("--empty has no effect"), "{}", stderr(&o));
+    assert!(stdout(&o).contains("Croquet"), "the database is kept whole");
+}
+
+/// What bash would offer after the words typed, through the script `completions bash` prints.
+fn bash_complete(script: &Path, db: &Path, words: &[&str]) -> Vec<String> {
+    let line = words.join(" ");
+    let cword = words.len() - 1;
+    let array: Vec<String> = words.iter().map(|w| format!("'{w}'")).collect();
+    let program = format!(
+        "source '{}'; COMP_WORDS=({}); COMP_CWORD={cword}; COMP_LINE='{line}'; COMP_POINT={}; COMP_TYPE=9; \
+         _clap_complete_animdb animdb '{}' '{}'; printf '%s\\n' \"${{COMPREPLY[@]}}\"",
+        script.display(),
+        array.join(" "),
+        line.len(),
+        words[cword],
+        words[cword.saturating_sub(1)]
+    );
+    let o = Command::new("bash").args(["--norc", "-c", &program]).env("ANIMDB_DB", db).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    stdout(&o).lines().map(str::to_string).filter(|l| !l.is_empty()).collect()
+}
+
+#[test]
+fn bash_completes_commands_flags_kinds_and_stored_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = sample_db(&dir);
+    let script = dir.path().join("animdb.bash");
+    let o = animdb(&["completions", "bash"]);
+    assert!(o.status.success());
+    std::fs::write(&script, &o.stdout).unwrap();
+
+    let got = bash_complete(&script, &db, &["animdb", "re"]);
+    assert!(got.contains(&"render".into()) && got.contains(&"retarget".into()), "{got:?}");
+    let got = bash_complete(&script, &db, &["animdb", "ls", "--kind", "mo"]);
+    assert_eq!(got, ["model", "motion"]);
+    let got = bash_complete(&script, &db, &["animdb", "show", "Cr"]);
+    assert_eq!(got, ["Croquet"]);
+    let got = bash_complete(&script, &db, &["animdb", "export", "wa"]);
+    assert!(got.contains(&"wagging".into()) && got.contains(&"walking".into()), "{got:?}");
+    let got = bash_complete(&script, &db, &["animdb", "render", "--ja"]);
+    assert!(got.is_empty(), "{got:?}");
+    // No database there: nothing offered, and none made.
+    let none = dir.path().join("none.db");
+    assert!(bash_complete(&script, &none, &["animdb", "show", "Cr"]).is_empty());
+    assert!(!none.exists());
+}
+
+#[test]
+fn fish_completes_stored_names() {
+    let Some(fish) = common::oracle("fish") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = sample_db(&dir);
+    let script = dir.path().join("animdb.fish");
+    std::fs::write(&script, animdb(&["completions", "fish"]).stdout).unwrap();
+    let o = Command::new(fish)
+        .args(["--no-config", "-c", &format!("source '{}'; complete -C 'animdb show Cro'", script.display())])
+        .env("ANIMDB_DB", &db)
+        .output()
+        .unwrap();
+    let got = stdout(&o);
+    assert!(got.lines().any(|l| l.starts_with("Croquet")), "{got}{}", stderr(&o));
+}
+
+#[test]
+fn zsh_script_reads_and_asks_animdb_for_names() {
+    let Some(zsh) = common::oracle("zsh") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = sample_db(&dir);
+    let script = dir.path().join("_animdb");
+    std::fs::write(&script, animdb(&["completions", "zsh"]).stdout).unwrap();
+    let o = Command::new(&zsh).arg("-n").arg(&script).output().unwrap();
+    assert!(o.status.success(), "zsh cannot read the script: {}", stderr(&o));
+    // The call the script makes on Tab, with the words zsh passes.
+    let o = Command::new(BIN)
+        .args(["--", "animdb", "show", "Cr"])
+        .env("ANIMDB_COMPLETE", "zsh")
+        .env("_CLAP_COMPLETE_INDEX", "2")
+        .env("_CLAP_IFS", "\n")
+        .env("ANIMDB_DB", &db)
+        .output()
+        .unwrap();
+    assert_eq!(stdout(&o).lines().map(|l| l.split(':').next().unwrap()).collect::<Vec<_>>(), ["Croquet"]);
+}
+
+#[test]
+fn man_pages_for_animdb_and_each_command() {
+    let page = stdout(&animdb(&["man"]));
+    assert!(page.contains(".TH animdb 1"), "{}", &page[..page.len().min(200)]);
+    for c in subcommands() {
+        assert!(page.contains(&c.replace('-', "\\-")), "the page lists {c}");
+    }
+    let o = animdb(&["man", "import"]);
+    assert!(o.status.success());
+    let import = stdout(&o);
+    assert!(import.contains(".TH animdb-import 1") && import.contains("\\-\\-meta"), "{import}");
+    let o = animdb(&["man", "improt"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("did you mean import?"), "{}", stderr(&o));
+
+    let dir = tempfile::tempdir().unwrap();
+    let o = animdb(&["man", "--dir", dir.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let n = subcommands().len();
+    let written = std::fs::read_dir(dir.path()).unwrap().count();
+    assert_eq!(written, n + 1, "a page for animdb and one a command");
+    // The page reads as a manual page: groff formats it without a warning.
+    if let Some(groff) = common::oracle("groff") {
+        let o = Command::new(groff)
+            .args(["-man", "-Tutf8", "-ww"])
+            .arg(dir.path().join("animdb-render.1"))
+            .output()
+            .unwrap();
+        assert!(o.status.success() && o.stderr.is_empty(), "{}", stderr(&o));
+        assert!(stdout(&o).contains("wireframe"));
+    }
+}
