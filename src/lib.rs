@@ -10,6 +10,7 @@
 
 pub mod bvh;
 pub mod db;
+pub mod decimal;
 pub mod ik;
 pub mod load;
 pub mod mapping;

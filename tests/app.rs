@@ -498,7 +498,8 @@ fn poses_of(file: &std::path::Path, t: f64) -> Vec<(String, Vec<f64>)> {
 /// Types `keys` (tests/keys) into the real binary in tmux, writes the session's statements and the
 /// current scene, and checks them against `animdb run` of the paper's `script`: the same statements but
 /// for `own_way` (those a view writes its own way), and the same poses within 1e-6 m at ten times.
-fn by_keys_in_a_terminal(keys: &str, script: &str, own_way: &[usize]) {
+/// `scene`: the scene the keys session writes with `w` (its current one), written by `run --scene`.
+fn by_keys_in_a_terminal(keys: &str, script: &str, scene: &str, own_way: &[usize]) {
     let Some(_) = oracle("tmux") else { return };
     let Some(text) = shared_script(script) else { return };
     let lines: Vec<String> =
@@ -532,7 +533,8 @@ fn by_keys_in_a_terminal(keys: &str, script: &str, own_way: &[usize]) {
     let reference = d.join("ref.wrl");
     let db2 = d.join("lib2.db");
     let paper = root.join("../shared/scripts").join(script);
-    let o = animdb(&["--db", db2.to_str().unwrap(), "run", paper.to_str().unwrap(), "-o", reference.to_str().unwrap()]);
+    let (db2, paper, written) = (db2.to_str().unwrap(), paper.to_str().unwrap(), reference.to_str().unwrap());
+    let o = animdb(&["--db", db2, "run", paper, "-o", written, "--scene", scene]);
     assert!(o.status.success(), "{}", stderr(&o));
     for k in 0..10 {
         let time = k as f64 * 0.3;
@@ -556,14 +558,14 @@ fn by_keys_in_a_terminal(keys: &str, script: &str, own_way: &[usize]) {
 fn all_of_table3_by_keystrokes_in_a_terminal_makes_what_animdb_run_makes() {
     // The EDIT without its unchanged POSITION and SIZE, the USE without the MAP that pairs a joint with
     // itself, the RETARGET naming the motion by the model it moves.
-    by_keys_in_a_terminal("table3.keys", "table3.ops", &[2, 10, 11]);
+    by_keys_in_a_terminal("table3.keys", "table3.ops", "Maggie_kickingDog_rollingBall", &[2, 10, 11]);
 }
 
 #[test]
 fn section2_by_keystrokes_in_a_terminal_makes_what_animdb_run_makes() {
     // The CROP and the JOIN name their motion from its scene (Andy_in_room.Andy.walking1,
     // Nancy.Nancy.walking) where the paper leaves the scene to the current one.
-    by_keys_in_a_terminal("section2.keys", "section2.ops", &[3, 4]);
+    by_keys_in_a_terminal("section2.keys", "section2.ops", "Nancy", &[3, 4]);
 }
 
 /// The pid of the program a tmux pane runs.

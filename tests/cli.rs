@@ -230,3 +230,95 @@ fn man_pages_for_animdb_and_each_command() {
         assert!(stdout(&o).contains("wireframe"));
     }
 }
+
+#[test]
+fn query_results_on_stdout_the_query_on_stderr_and_no_match_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = sample_db(&dir);
+    let db = db.to_str().unwrap();
+    let o = animdb(&["query", "model where category = 'animal'", "--db", db]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).lines().count(), 1, "only results on stdout: {}", stdout(&o));
+    assert!(stdout(&o).contains("dog"));
+    assert!(stderr(&o).contains("QUERY MODEL WHERE category = 'animal'") && stderr(&o).contains("1 match"));
+    let o = animdb(&["query", "QUERY MODEL WHERE category = 'nothing'", "--db", db]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(stdout(&o), "");
+    assert!(stderr(&o).contains("no matches"));
+    // A mistake is an error (2 would be a usage error of the command line itself).
+    let o = animdb(&["query", "MODLE WHERE size < 1", "--db", db]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("QUERY, MODEL, MOTION or SCENE"), "{}", stderr(&o));
+}
+
+#[test]
+fn ls_sorts_names_without_case_and_keeps_its_columns() {
+    let Some(nancy) = common::nancy() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = sample_db(&dir);
+    let db = db.to_str().unwrap();
+    let long = "a_scene_with_a_name_much_longer_than_the_column_was";
+    let o = animdb(&["import", nancy.to_str().unwrap(), "--name", long, "--db", db]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("stored scene {long} v1, 2 models, 4 motions")), "{}", stderr(&o));
+    let text = stdout(&animdb(&["ls", "--kind", "motion", "--db", db]));
+    let names: Vec<&str> = text.lines().map(|l| l.split_whitespace().nth(1).unwrap()).collect();
+    let mut sorted = names.clone();
+    sorted.sort_by_key(|n| n.to_lowercase());
+    assert_eq!(names, sorted);
+    let text = stdout(&animdb(&["ls", "--db", db]));
+    let at: Vec<usize> = text.lines().map(|l| l.find(" v1 ").or(l.find(" v2 ")).unwrap()).collect();
+    assert!(at.windows(2).all(|w| w[0] == w[1]), "the version column moves:\n{text}");
+    assert!(text.contains("duration=1.2 s"), "{text}");
+}
+
+#[test]
+fn run_says_what_it_kept_and_writes_the_scene_named_last() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = sample_db(&dir);
+    let db = db.to_str().unwrap();
+    let script = dir.path().join("s.ops");
+    std::fs::write(
+        &script,
+        "INSERT Andy TO Scene PARENT room SAVE AS Andy_in_room\n\
+         GET walking FROM Nancy SAVE AS walking1\n\
+         USE walking1 TO Andy_in_room.Andy\n\
+         JOIN Nancy.walking WITH translation (0, 0, 20)\n",
+    )
+    .unwrap();
+    let s = script.to_str().unwrap();
+    let o = animdb(&["run", s, "--db", db]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("nothing was stored or written") && stderr(&o).contains("-o FILE"), "{}", stderr(&o));
+    let out = dir.path().join("o.wrl");
+    let o = animdb(&["run", s, "-o", out.to_str().unwrap(), "--db", db]);
+    assert!(stderr(&o).contains(&format!("wrote scene Andy_in_room to {}", out.display())), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("nothing was stored"));
+    let o = animdb(&["run", s, "-o", out.to_str().unwrap(), "--scene", "Nancy", "--db", db]);
+    assert!(stderr(&o).contains("wrote scene Nancy to"), "{}", stderr(&o));
+    let o = animdb(&["run", s, "-o", out.to_str().unwrap(), "--scene", "Nobody", "--db", db]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("its scenes: Andy_in_room"), "{}", stderr(&o));
+    // SAVE … TO DATABASE is said as stored.
+    std::fs::write(&script, "INSERT Andy TO Scene PARENT room SAVE AS kept_scene\nSAVE kept_scene TO DATABASE\n")
+        .unwrap();
+    let o = animdb(&["run", s, "--db", db]);
+    assert!(stderr(&o).contains("stored scene kept_scene in the database"), "{}", stderr(&o));
+}
+
+#[test]
+fn show_prints_its_history() {
+    let Some(nancy) = common::nancy() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let db = sample_db(&dir);
+    let db = db.to_str().unwrap();
+    let f = nancy.to_str().unwrap();
+    animdb(&["import", f, "--name", "twice", "--db", db]);
+    animdb(&["import", f, "--name", "twice", "--meta", "mood=calm", "--db", db]);
+    let text = stdout(&animdb(&["show", "twice", "--kind", "scene", "--db", db]));
+    assert!(text.contains("(version 2 of 2)"), "{text}");
+    let history: Vec<&str> = text.lines().skip_while(|l| *l != "history:").skip(1).collect();
+    assert_eq!(history.len(), 2, "{text}");
+    assert!(history[0].trim_start().starts_with("v1") && history[1].contains("(newest)"), "{text}");
+    assert!(text.contains("mood           calm") && text.contains("(own)"), "{text}");
+}

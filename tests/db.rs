@@ -30,8 +30,9 @@ fn json(db: &Path, args: &[&str]) -> serde_json::Value {
     serde_json::from_str(&ok(db, args)).unwrap()
 }
 
+/// An attribute of the object `show --json` shows (docs/JSON.md): its own or derived value.
 fn meta_of(v: &serde_json::Value, key: &str) -> Option<serde_json::Value> {
-    v["object"]["meta"].as_array()?.iter().find(|m| m["key"] == key && m["origin"] != "propagated").cloned()
+    v["object"]["metadata"].get(key).cloned()
 }
 
 #[test]
@@ -49,27 +50,23 @@ fn every_corpus_file_imports_with_right_counts() {
     assert_eq!(stderr(&out).lines().filter(|l| l.starts_with('[')).count(), files.len(), "{}", stderr(&out));
 
     let cmu_model = json(&db, &["show", "cmu_131_01", "--kind", "model", "--json"]);
-    assert_eq!(meta_of(&cmu_model, "joints").unwrap()["num"], 31.0);
-    assert_eq!(meta_of(&cmu_model, "humanoid").unwrap()["text"], "yes");
+    assert_eq!(meta_of(&cmu_model, "joints").unwrap(), 31.0);
+    assert_eq!(meta_of(&cmu_model, "humanoid").unwrap(), "yes");
     let cmu_motion = json(&db, &["show", "cmu_131_01", "--kind", "motion", "--json"]);
-    assert_eq!(meta_of(&cmu_motion, "frames").unwrap()["num"], 994.0);
-    let ft = meta_of(&cmu_motion, "frame_time").unwrap()["num"].as_f64().unwrap();
+    assert_eq!(meta_of(&cmu_motion, "frames").unwrap(), 994.0);
+    let ft = meta_of(&cmu_motion, "frame_time").unwrap().as_f64().unwrap();
     assert!((ft - 1.0 / 120.0).abs() < 1e-6, "{ft}");
-    assert_eq!(cmu_motion["object"]["channels"].as_array().unwrap().len(), 32);
+    assert_eq!(cmu_motion["channels"].as_array().unwrap().len(), 32);
 
     let nancy = json(&db, &["show", "nancy", "--kind", "model", "--json"]);
-    assert_eq!(meta_of(&nancy, "joints").unwrap()["num"], 17.0);
-    let motions: Vec<String> = nancy["object"]["children"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|c| c["name"].as_str().unwrap().to_string())
-        .collect();
+    assert_eq!(meta_of(&nancy, "joints").unwrap(), 17.0);
+    let motions: Vec<String> =
+        nancy["contains"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap().to_string()).collect();
     assert_eq!(motions, ["Jump", "Run", "Stand", "Walk"]);
     let walk = json(&db, &["show", "Walk", "--json"]);
-    assert_eq!(meta_of(&walk, "duration").unwrap()["num"], 2.0);
+    assert_eq!(meta_of(&walk, "duration").unwrap(), 2.0);
     let mixamo = json(&db, &["show", "mixamo_test_freebvh", "--kind", "motion", "--json"]);
-    assert_eq!(meta_of(&mixamo, "frames").unwrap()["num"], 69.0);
+    assert_eq!(meta_of(&mixamo, "frames").unwrap(), 69.0);
 }
 
 #[test]
@@ -169,7 +166,7 @@ fn the_sample_library_seeds_a_new_database() {
     }
     // The same dog is in three scenes.
     let dog = json(&db, &["show", "dog", "--json"]);
-    assert_eq!(dog["object"]["parents"].as_array().unwrap().len(), 3);
+    assert_eq!(dog["contained_in"].as_array().unwrap().len(), 3);
     // --empty makes an empty one.
     let empty = dir.path().join("empty.db");
     assert_eq!(json(&empty, &["--empty", "ls", "--json"]), serde_json::json!([]));
@@ -297,8 +294,8 @@ fn saving_a_name_again_keeps_its_history() {
     ok(&db, &["import", f.to_str().unwrap(), "--name", "moving", "--meta", "keywords=second"]);
     let shown = json(&db, &["show", "moving", "--kind", "scene", "--json"]);
     assert_eq!(shown["history"].as_array().unwrap().len(), 2);
-    assert_eq!(shown["object"]["info"]["version"], 2);
-    assert_eq!(meta_of(&shown, "keywords").unwrap()["text"], "second");
+    assert_eq!(shown["object"]["version"], 2);
+    assert_eq!(meta_of(&shown, "keywords").unwrap(), "second");
     assert_eq!(shown["history"][0]["latest"], false);
     // Importing the very same thing again changes nothing.
     ok(&db, &["import", f.to_str().unwrap(), "--name", "moving", "--meta", "keywords=second"]);

@@ -72,6 +72,9 @@ pub enum Command {
         /// Do not print warnings.
         #[arg(long, short)]
         quiet: bool,
+        /// Print one JSON array, an object a file, instead of text (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
     },
     /// Print a VRML97 file in canonical form (a BVH file comes out as an H-Anim scene).
     #[command(after_long_help = "Example:\n  animdb fmt messy.wrl > tidy.wrl")]
@@ -132,6 +135,12 @@ pub enum Command {
         /// BVH units to metres (default: detected from the skeleton's height).
         #[arg(long, value_name = "FACTOR")]
         scale: Option<f64>,
+        /// Print only errors: no warnings, no line a file.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Print one JSON array, an object a file, instead of text (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         db: DbArgs,
     },
@@ -194,6 +203,9 @@ pub enum Command {
         /// The file to write (`-` for standard output).
         #[arg(short, long, value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
         output: PathBuf,
+        /// Print one JSON object instead of text (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         db: DbArgs,
     },
@@ -206,6 +218,9 @@ pub enum Command {
         /// Which object, where a scene, a model and a motion share the name (required then).
         #[arg(long, value_enum)]
         kind: Option<KindArg>,
+        /// Print one JSON object instead of text (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         db: DbArgs,
     },
@@ -215,6 +230,9 @@ pub enum Command {
         /// attribute=weight pairs to set before the weights are shown (a weight of 0 ignores the attribute).
         #[arg(value_name = "ATTRIBUTE=WEIGHT")]
         set: Vec<String>,
+        /// Print one JSON object instead of text (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         db: DbArgs,
     },
@@ -284,6 +302,9 @@ pub enum Command {
         /// Keep the correction after the contact instead of easing it out.
         #[arg(long)]
         hold: bool,
+        /// Print one JSON object instead of text (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
         /// The VRML97 file to write (`-` for standard output).
         #[arg(short, long, value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
         output: PathBuf,

@@ -1,12 +1,14 @@
 //! `import`, `ls`, `query`, `show`, `export`, `rm`, `weights`: commands on the animation database.
 
-use super::out::{say, tell};
+use super::json;
+use super::out::{self, say, tell};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use animdb::db::import::{ImportOptions, import_file};
 use animdb::db::meta::{ATTRIBUTES, MetaEntry};
-use animdb::db::{self, Kind, SqliteStore, Store, export, query};
+use animdb::db::{self, Kind, Origin, SqliteStore, Store, export, query};
 use animdb::vrml;
 
 /// Where the database is and how to make it.
@@ -69,17 +71,36 @@ fn err(e: impl std::fmt::Display) -> String {
     format!("error: {e}")
 }
 
-pub fn import(
-    args: &DbArgs,
-    files: &[PathBuf],
-    name: Option<String>,
-    meta: &[String],
-    scale: Option<f64>,
-) -> Result<ExitCode, String> {
-    if name.is_some() && files.len() > 1 {
+pub struct ImportArgs<'a> {
+    pub files: &'a [PathBuf],
+    pub name: Option<String>,
+    pub meta: &'a [String],
+    pub scale: Option<f64>,
+    pub quiet: bool,
+    pub json: bool,
+}
+
+/// What `import --json` says of one file.
+#[derive(serde::Serialize)]
+struct FileImport {
+    file: String,
+    /// `stored` (a new version of something), `unchanged` (all there already) or `failed`.
+    status: &'static str,
+    scene: Option<json::Record>,
+    models: usize,
+    motions: usize,
+    /// The objects this import made new versions of.
+    stored: Vec<json::Record>,
+    warnings: Vec<String>,
+    error: Option<String>,
+}
+
+pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
+    if a.name.is_some() && a.files.len() > 1 {
         return Err("error: --name names one imported file; give one file or leave --name out".into());
     }
-    let meta: Vec<MetaEntry> = meta
+    let meta: Vec<MetaEntry> = a
+        .meta
         .iter()
         .map(|m| {
             MetaEntry::parse_pair(m)
@@ -87,80 +108,159 @@ pub fn import(
         })
         .collect::<Result<_, _>>()?;
     let mut store = open(args)?;
-    let opts = ImportOptions { name, meta, load: animdb::load::LoadOptions { bvh_scale: scale, ..Default::default() } };
+    let opts = ImportOptions {
+        name: a.name,
+        meta,
+        load: animdb::load::LoadOptions { bvh_scale: a.scale, ..Default::default() },
+    };
     let mut failed = 0;
-    let n = files.len();
-    for (k, f) in files.iter().enumerate() {
+    let n = a.files.len();
+    let mut report = Vec::new();
+    for (k, f) in a.files.iter().enumerate() {
+        let at = if n > 1 { format!("[{}/{n}] ", k + 1) } else { String::new() };
         match import_file(&mut store, f, &opts) {
             Ok(imp) => {
-                for w in &imp.warnings {
-                    tell!("{w}");
+                if !a.quiet && !a.json {
+                    for w in &imp.warnings {
+                        tell!("{w}");
+                    }
                 }
-                let scene = imp.objects.iter().find(|o| o.0 == Kind::Scene).map(|o| o.1.clone()).unwrap_or_default();
-                tell!(
-                    "[{}/{n}] {}: scene {scene}, {} models, {} motions",
-                    k + 1,
-                    f.display(),
-                    imp.count(Kind::Model),
-                    imp.count(Kind::Motion)
-                );
+                let scene = imp.scene();
+                let version = |o: &animdb::db::import::StoredObject| store.info(o.id).map(|i| i.version).unwrap_or(0);
+                let name = scene.map(|s| s.name.clone()).unwrap_or_default();
+                let (models, motions) = (imp.count(Kind::Model), imp.count(Kind::Motion));
+                if a.json {
+                    let info = |o: &animdb::db::import::StoredObject| store.info(o.id).map_err(err);
+                    report.push(FileImport {
+                        file: f.display().to_string(),
+                        status: if imp.unchanged() { "unchanged" } else { "stored" },
+                        scene: scene.map(|s| info(s).and_then(|i| json::record(&store, &i))).transpose()?,
+                        models,
+                        motions,
+                        stored: imp
+                            .objects
+                            .iter()
+                            .filter(|o| o.made)
+                            .map(|o| info(o).and_then(|i| json::record(&store, &i)))
+                            .collect::<Result<_, _>>()?,
+                        warnings: imp.warnings.clone(),
+                        error: None,
+                    });
+                } else if imp.unchanged() {
+                    let v = scene.map(version).unwrap_or(0);
+                    tell!("{at}{}: unchanged (scene {name} v{v} is this file already)", f.display());
+                } else {
+                    let made = imp.objects.iter().filter(|o| o.made).count();
+                    let v = scene.map(version).unwrap_or(0);
+                    tell!(
+                        "{at}{}: stored scene {name} v{v}, {}, {} ({} new)",
+                        f.display(),
+                        out::count(models, "model"),
+                        out::count(motions, "motion"),
+                        out::count(made, "version")
+                    );
+                }
             }
             Err(e) => {
                 failed += 1;
-                tell!("[{}/{n}] {e}", k + 1);
+                if a.json {
+                    report.push(FileImport {
+                        file: f.display().to_string(),
+                        status: "failed",
+                        scene: None,
+                        models: 0,
+                        motions: 0,
+                        stored: Vec::new(),
+                        warnings: Vec::new(),
+                        error: Some(e.to_string()),
+                    });
+                } else {
+                    tell!("{at}{e}");
+                }
             }
         }
     }
-    if failed > 0 {
+    if a.json {
+        json::print(&report)?;
+    } else if failed > 0 && n > 1 {
         tell!("{failed} of {n} files not imported");
-        return Ok(ExitCode::FAILURE);
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(if failed > 0 { ExitCode::FAILURE } else { ExitCode::SUCCESS })
 }
 
-fn meta_value(store: &SqliteStore, id: db::ObjectId, keys: &[&str]) -> String {
-    let Ok(o) = store.load(id) else { return String::new() };
-    keys.iter()
-        .filter_map(|k| {
-            o.meta.iter().find(|m| m.key == *k && m.origin != db::Origin::Propagated).map(|m| format!("{k}={}", m.text))
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
-}
+/// What `ls` shows of an object beside its name, in this order.
+const LISTED: [&str; 5] = ["category", "type", "size", "duration", "joints"];
 
-pub fn ls(args: &DbArgs, kind: Option<Kind>, json: bool) -> Result<ExitCode, String> {
+pub fn ls(args: &DbArgs, kind: Option<Kind>, as_json: bool) -> Result<ExitCode, String> {
     let store = open(args)?;
     let list = store.list(kind).map_err(err)?;
-    if json {
-        say!("{}", serde_json::to_string_pretty(&list).map_err(err)?);
-        return Ok(ExitCode::SUCCESS);
+    if as_json {
+        return json::print(&json::records(&store, &list)?);
     }
+    // The name column as wide as the longest name, so that long names do not break the columns.
+    let width = list.iter().map(|o| o.name.chars().count()).max().unwrap_or(0).max(4);
     for o in &list {
-        let extra = meta_value(&store, o.id, &["category", "type", "size", "duration", "joints"]);
-        say!("{:<7} {:<32} v{:<3} {extra}", o.kind.as_str(), o.name, o.version);
+        let meta = store.meta(o.id).map_err(err)?;
+        let extra: Vec<String> = LISTED
+            .iter()
+            .filter_map(|k| meta.iter().find(|m| m.key == *k && m.origin != db::Origin::Propagated))
+            .map(|m| match m.key.as_str() {
+                "duration" => format!("{}={} s", m.key, m.text),
+                "size" => format!("{}={} m", m.key, m.text),
+                _ => format!("{}={}", m.key, m.text),
+            })
+            .collect();
+        say!("{:<6} {:<width$}  v{:<3} {}", o.kind.as_str(), o.name, o.version, extra.join(" "));
     }
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn run_query(args: &DbArgs, text: &str, json: bool) -> Result<ExitCode, String> {
-    let q = query::parse_query(text).map_err(|e| {
+/// A query result as `query --json` prints it.
+#[derive(serde::Serialize)]
+struct Ranked {
+    rank: usize,
+    score: f64,
+    /// The scene whose metadata matched, when the object was found through it.
+    scene: Option<String>,
+    object: json::Record,
+}
+
+pub fn run_query(args: &DbArgs, text: &str, as_json: bool) -> Result<ExitCode, String> {
+    let q = query::parse_query_loosely(text).map_err(|e| {
         let help = e.help().map(|h| format!("\n  = help: {h}")).unwrap_or_default();
         format!("error: query:{e}{help}\n  | {text}")
     })?;
     let store = open(args)?;
     let hits = store.query(&q).map_err(err)?;
-    if json {
-        say!("{}", serde_json::to_string_pretty(&hits).map_err(err)?);
-        return Ok(ExitCode::SUCCESS);
-    }
-    say!("{q}");
-    for (k, h) in hits.iter().enumerate() {
-        let via = h.scene.as_ref().map(|s| format!("  (in scene {s})")).unwrap_or_default();
-        say!("{:>3}. {:.3}  {:<7} {}{via}", k + 1, h.score, h.object.kind.as_str(), h.object.name);
+    // Standard output is the results; what was asked, as the language writes it, goes beside them.
+    tell!("{q}");
+    if as_json {
+        let ranked: Vec<Ranked> = hits
+            .iter()
+            .enumerate()
+            .map(|(k, h)| {
+                Ok(Ranked {
+                    rank: k + 1,
+                    score: h.score,
+                    scene: h.scene.clone(),
+                    object: json::record(&store, &h.object)?,
+                })
+            })
+            .collect::<Result<_, String>>()?;
+        json::print(&ranked)?;
+    } else {
+        let width = hits.iter().map(|h| h.object.name.chars().count()).max().unwrap_or(0);
+        for (k, h) in hits.iter().enumerate() {
+            let via = h.scene.as_ref().map(|s| format!("  (in scene {s})")).unwrap_or_default();
+            say!("{:>3}. {:.3}  {:<6} {:<width$}{via}", k + 1, h.score, h.object.kind.as_str(), h.object.name);
+        }
     }
     if hits.is_empty() {
-        say!("no matches");
+        // As grep: no match is not an error, but a script can tell it from a match.
+        tell!("no matches");
+        return Ok(ExitCode::FAILURE);
     }
+    tell!("{}", out::count(hits.len(), "match"));
     Ok(ExitCode::SUCCESS)
 }
 
@@ -170,30 +270,58 @@ fn find(store: &SqliteStore, kind: Option<Kind>, name: &str) -> Result<db::Objec
     })
 }
 
-pub fn show(args: &DbArgs, name: &str, kind: Option<Kind>, json: bool) -> Result<ExitCode, String> {
+/// `show --json`: the object's record, then what the text shows of it.
+#[derive(serde::Serialize)]
+struct Shown<'a> {
+    object: json::Record,
+    /// Where each attribute of `object.metadata` comes from: `own` (given) or `derived` (computed).
+    origin: BTreeMap<&'a str, Origin>,
+    /// Values carried up from the objects it contains, by attribute.
+    carried_up: BTreeMap<String, json::Value>,
+    contains: Vec<json::Record>,
+    contained_in: Vec<json::Record>,
+    channels: &'a [db::ChannelRow],
+    nodes: usize,
+    /// Every version of the name, oldest first.
+    history: Vec<json::Record>,
+}
+
+pub fn show(args: &DbArgs, name: &str, kind: Option<Kind>, as_json: bool) -> Result<ExitCode, String> {
     let store = open(args)?;
     let info = find(&store, kind, name)?;
     let o = store.load(info.id).map_err(err)?;
     let history = store.history(info.kind, &info.name).map_err(err)?;
-    if json {
-        #[derive(serde::Serialize)]
-        struct Shown<'a> {
-            object: &'a db::Object,
-            history: &'a [db::ObjectInfo],
-        }
-        let mut shown = o.clone();
-        shown.vrml = String::new();
-        say!("{}", serde_json::to_string_pretty(&Shown { object: &shown, history: &history }).map_err(err)?);
-        return Ok(ExitCode::SUCCESS);
+    if as_json {
+        let carried: Vec<MetaEntry> = o
+            .meta
+            .iter()
+            .filter(|m| m.origin == Origin::Propagated)
+            .map(|m| MetaEntry { origin: Origin::Own, ..m.clone() })
+            .collect();
+        return json::print(&Shown {
+            object: json::record_with(&o.info, &o.meta),
+            origin: o
+                .meta
+                .iter()
+                .filter(|m| m.origin != Origin::Propagated)
+                .map(|m| (m.key.as_str(), m.origin))
+                .collect(),
+            carried_up: json::metadata(&carried),
+            contains: json::records(&store, &o.children)?,
+            contained_in: json::records(&store, &o.parents)?,
+            channels: &o.channels,
+            nodes: o.nodes.len(),
+            history: json::records(&store, &history)?,
+        });
     }
     say!("{} {} (version {} of {})", o.info.kind, o.info.name, o.info.version, history.len());
     say!("metadata:");
-    for m in o.meta.iter().filter(|m| m.origin != db::Origin::Propagated) {
-        say!("  {:<14} {:<28} ({:?})", m.key, m.text, m.origin);
+    for m in o.meta.iter().filter(|m| m.origin != Origin::Propagated) {
+        say!("  {:<14} {:<28} ({})", m.key, m.text, m.origin.as_str());
     }
-    let carried = o.meta.iter().filter(|m| m.origin == db::Origin::Propagated).count();
+    let carried = o.meta.iter().filter(|m| m.origin == Origin::Propagated).count();
     if carried > 0 {
-        say!("  … and {carried} values carried up from what it contains");
+        say!("  … and {} carried up from what it contains", out::count(carried, "value"));
     }
     if !o.children.is_empty() {
         say!("contains:");
@@ -210,25 +338,63 @@ pub fn show(args: &DbArgs, name: &str, kind: Option<Kind>, json: bool) -> Result
     if !o.channels.is_empty() {
         say!("channels ({}):", o.channels.len());
         for c in &o.channels {
-            say!("  {} -> {}.{} ({} keys)", c.interpolator, c.target, c.field, c.keys);
+            say!("  {} -> {}.{} ({})", c.interpolator, c.target, c.field, out::count(c.keys as usize, "key"));
         }
     }
-    say!("scene graph: {} nodes", o.nodes.len());
+    say!("scene graph: {}", out::count(o.nodes.len(), "node"));
+    say!("history:");
+    for h in &history {
+        let newest = if h.latest { "  (newest)" } else { "" };
+        say!("  v{:<3} {}  {}{newest}", h.version, json::rfc3339(h.created), db::age(h.created));
+    }
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn export_cmd(args: &DbArgs, name: &str, kind: Option<Kind>, out: &Path) -> Result<ExitCode, String> {
+/// What `export --json` and `rm --json` say they did.
+#[derive(serde::Serialize)]
+struct Done {
+    object: json::Record,
+    /// The file written (`export`), `-` for standard output.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    file: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bytes: Option<usize>,
+    /// How many versions were removed (`rm`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    removed_versions: Option<usize>,
+}
+
+pub fn export_cmd(
+    args: &DbArgs,
+    name: &str,
+    kind: Option<Kind>,
+    out: &Path,
+    as_json: bool,
+) -> Result<ExitCode, String> {
     let store = open(args)?;
     let info = find(&store, kind, name)?;
     let scene = export::assemble(&store, info.id).map_err(err)?;
     let text = vrml::write(&scene);
     if out == Path::new("-") {
+        if as_json {
+            return Err("error: --json and -o - would both write to standard output: give -o a file".into());
+        }
         super::out::data(&text);
-    } else {
-        animdb::ops::journal::write_atomically(out, text.as_bytes())
-            .map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
-        tell!("wrote {} {} to {}", info.kind, info.name, out.display());
+        return Ok(ExitCode::SUCCESS);
     }
+    animdb::ops::journal::write_atomically(out, text.as_bytes())
+        .map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
+    // What is reported is what the file holds, read back.
+    let written = std::fs::metadata(out).map(|m| m.len() as usize).unwrap_or(text.len());
+    if as_json {
+        return json::print(&Done {
+            object: json::record(&store, &info)?,
+            file: Some(out.display().to_string()),
+            bytes: Some(written),
+            removed_versions: None,
+        });
+    }
+    tell!("wrote {} {} v{} to {} ({} bytes)", info.kind, info.name, info.version, out.display(), written);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -240,7 +406,7 @@ pub fn seed(args: &DbArgs) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn rm(args: &DbArgs, name: &str, kind: Option<Kind>) -> Result<ExitCode, String> {
+pub fn rm(args: &DbArgs, name: &str, kind: Option<Kind>, as_json: bool) -> Result<ExitCode, String> {
     let mut store = open(args)?;
     if kind.is_none() {
         let kinds = db::kinds_named(&store, name).map_err(err)?;
@@ -254,12 +420,24 @@ pub fn rm(args: &DbArgs, name: &str, kind: Option<Kind>) -> Result<ExitCode, Str
         }
     }
     let info = find(&store, kind, name)?;
+    let record = json::record(&store, &info)?;
     let n = store.remove(Some(kind.unwrap_or(info.kind)), &info.name).map_err(err)?;
-    tell!("removed {} {} ({n} version{})", info.kind, info.name, if n == 1 { "" } else { "s" });
+    if as_json {
+        return json::print(&Done { object: record, file: None, bytes: None, removed_versions: Some(n) });
+    }
+    tell!("removed {} {} ({})", info.kind, info.name, out::count(n, "version"));
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn weights(args: &DbArgs, set: &[String]) -> Result<ExitCode, String> {
+/// A weight of the ranked query, as `weights --json` prints it.
+#[derive(serde::Serialize)]
+struct Weight {
+    attribute: &'static str,
+    weight: f64,
+    description: &'static str,
+}
+
+pub fn weights(args: &DbArgs, set: &[String], as_json: bool) -> Result<ExitCode, String> {
     let mut store = open(args)?;
     for s in set {
         let (a, w) = s.split_once('=').ok_or_else(|| format!("error: weights take attribute=weight, not {s:?}"))?;
@@ -267,9 +445,19 @@ pub fn weights(args: &DbArgs, set: &[String]) -> Result<ExitCode, String> {
         store.set_weight(a.trim(), w).map_err(err)?;
     }
     let ws = store.weights().map_err(err)?;
-    for (a, desc) in ATTRIBUTES {
-        let w = ws.iter().find(|(k, _)| k == a).map(|(_, w)| *w).unwrap_or(1.0);
-        say!("{a:<14} {w:<5} {desc}");
+    let all: Vec<Weight> = ATTRIBUTES
+        .iter()
+        .map(|(a, desc)| Weight {
+            attribute: a,
+            weight: ws.iter().find(|(k, _)| k == a).map(|(_, w)| *w).unwrap_or(1.0),
+            description: desc,
+        })
+        .collect();
+    if as_json {
+        return json::print(&all);
+    }
+    for w in &all {
+        say!("{:<14} {:<5} {}", w.attribute, w.weight, w.description);
     }
     Ok(ExitCode::SUCCESS)
 }

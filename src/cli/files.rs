@@ -27,35 +27,86 @@ fn print_warnings(p: &Parsed) {
     }
 }
 
-pub fn check(files: &[std::path::PathBuf], quiet: bool) -> Result<ExitCode, String> {
-    let mut failed = false;
-    for f in files {
-        match read(f) {
-            Ok(p) => {
-                if !quiet {
-                    print_warnings(&p);
-                }
-                let s = &p.scene;
-                let joints: usize = hanim::humanoids(s).iter().map(|h| hanim::joints_under(s, *h).len()).sum();
-                let motions = motion::motions(s).len();
-                let warn = match p.warnings.len() {
-                    0 => String::new(),
-                    1 => ", 1 warning".into(),
-                    n => format!(", {n} warnings"),
-                };
-                say!(
-                    "{}: ok: {} nodes, {} routes, {} protos, {joints} joints, {motions} motions{warn}",
-                    f.display(),
-                    s.reachable().len(),
-                    s.routes().len(),
-                    s.protos.len()
-                );
-            }
-            Err(e) => {
-                failed = true;
-                tell!("{e}");
+/// What `check` says of one file (`--json`: one of these a file).
+#[derive(serde::Serialize)]
+struct Checked {
+    file: String,
+    ok: bool,
+    nodes: usize,
+    routes: usize,
+    protos: usize,
+    joints: usize,
+    motions: usize,
+    warnings: Vec<String>,
+    error: Option<String>,
+}
+
+fn checked(f: &Path, read: Result<Parsed, String>) -> Checked {
+    let file = f.display().to_string();
+    match read {
+        Ok(p) => {
+            let s = &p.scene;
+            Checked {
+                file,
+                ok: true,
+                nodes: s.reachable().len(),
+                routes: s.routes().len(),
+                protos: s.protos.len(),
+                joints: hanim::humanoids(s).iter().map(|h| hanim::joints_under(s, *h).len()).sum(),
+                motions: motion::motions(s).len(),
+                warnings: p.warnings.iter().map(|w| w.to_string()).collect(),
+                error: None,
             }
         }
+        Err(e) => Checked {
+            file,
+            ok: false,
+            nodes: 0,
+            routes: 0,
+            protos: 0,
+            joints: 0,
+            motions: 0,
+            warnings: Vec::new(),
+            error: Some(e),
+        },
+    }
+}
+
+pub fn check(files: &[std::path::PathBuf], quiet: bool, as_json: bool) -> Result<ExitCode, String> {
+    let mut failed = false;
+    let mut all = Vec::new();
+    for f in files {
+        let c = checked(f, read(f));
+        failed |= !c.ok;
+        if as_json {
+            all.push(c);
+            continue;
+        }
+        if let Some(e) = &c.error {
+            tell!("{e}");
+            continue;
+        }
+        if !quiet {
+            for w in &c.warnings {
+                tell!("{w}");
+            }
+        }
+        let warn = match c.warnings.len() {
+            0 => String::new(),
+            n => format!(", {}", super::out::count(n, "warning")),
+        };
+        say!(
+            "{}: ok: {}, {}, {}, {}, {}{warn}",
+            c.file,
+            super::out::count(c.nodes, "node"),
+            super::out::count(c.routes, "route"),
+            super::out::count(c.protos, "proto"),
+            super::out::count(c.joints, "joint"),
+            super::out::count(c.motions, "motion"),
+        );
+    }
+    if as_json {
+        super::json::print(&all)?;
     }
     Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })
 }

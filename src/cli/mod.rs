@@ -6,6 +6,7 @@ mod complete;
 mod db;
 mod doctor;
 mod files;
+mod json;
 mod motion;
 mod ops;
 mod out;
@@ -76,11 +77,13 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
     match command {
         Command::Tui { scene, keys, theme, .. } => tui(&db, scene, keys, theme),
         Command::Doctor { .. } => doctor::doctor(&db),
-        Command::Check { files, quiet } => files::check(&files, quiet),
+        Command::Check { files, quiet, json } => files::check(&files, quiet, json),
         Command::Fmt { file } => files::fmt(&file),
         Command::Info { file, json } => files::info(&file, json),
         Command::Pose { file, motion, time, json } => files::pose(&file, motion.as_deref(), time, json),
-        Command::Import { files, name, meta, scale, .. } => db::import(&db, &files, name, &meta, scale),
+        Command::Import { files, name, meta, scale, quiet, json, .. } => {
+            db::import(&db, db::ImportArgs { files: &files, name, meta: &meta, scale, quiet, json })
+        }
         Command::Ls { kind: k, json, .. } => db::ls(&db, kind(k), json),
         Command::Query { query, json, .. } => db::run_query(&db, &query, json),
         Command::Show { name, kind: k, json, .. } => db::show(&db, &name, kind(k), json),
@@ -135,9 +138,9 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
             targets: &target,
             trail: trail.as_deref(),
         }),
-        Command::Export { name, kind: k, output, .. } => db::export_cmd(&db, &name, kind(k), &output),
-        Command::Rm { name, kind: k, .. } => db::rm(&db, &name, kind(k)),
-        Command::Weights { set, .. } => db::weights(&db, &set),
+        Command::Export { name, kind: k, output, json, .. } => db::export_cmd(&db, &name, kind(k), &output, json),
+        Command::Rm { name, kind: k, json, .. } => db::rm(&db, &name, kind(k), json),
+        Command::Weights { set, json, .. } => db::weights(&db, &set, json),
         Command::Run { scripts, output, scene, keep_clocks, json, check, .. } => ops::run(ops::RunArgs {
             scripts: &scripts,
             db: &db,
@@ -147,7 +150,7 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
             json,
             check,
         }),
-        Command::Retarget { file, motion, target, end_effector, keep, contact, chain, hold, output } => {
+        Command::Retarget { file, motion, target, end_effector, keep, contact, chain, hold, json, output } => {
             motion::retarget_cmd(motion::RetargetArgs {
                 file: &file,
                 motion: &motion,
@@ -157,6 +160,7 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
                 contact,
                 chain,
                 hold,
+                json,
                 output: &output,
             })
         }

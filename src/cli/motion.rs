@@ -36,6 +36,7 @@ pub struct RetargetArgs<'a> {
     pub contact: Option<f64>,
     pub chain: usize,
     pub hold: bool,
+    pub json: bool,
     pub output: &'a Path,
 }
 
@@ -70,10 +71,22 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
         ..Default::default()
     };
     let r = retarget(&scene, m, &opts).map_err(|e| format!("error: {e}"))?;
-    animdb::ops::journal::write_atomically(a.output, vrml::write(&r.scene).as_bytes())
-        .map_err(|e| format!("error: cannot write {}: {e}", a.output.display()))?;
-    // What the file does, read back: not what the solver aimed at.
-    let back = read(a.output)?;
+    let text = vrml::write(&r.scene);
+    let to_stdout = a.output == Path::new("-");
+    if to_stdout && a.json {
+        return Err("error: --json and -o - would both write to standard output: give -o a file".into());
+    }
+    // What the output does, read back from what was written: not what the solver aimed at.
+    let back = if to_stdout {
+        super::out::data(&text);
+        vrml::read_str(&text)
+            .map(|p| p.scene)
+            .map_err(|e| format!("error: the retargeted scene does not read back: {e}"))?
+    } else {
+        animdb::ops::journal::write_atomically(a.output, text.as_bytes())
+            .map_err(|e| format!("error: cannot write {}: {e}", a.output.display()))?;
+        read(a.output)?
+    };
     let contact = r.contact * m.duration;
     let measured = animdb::ik::retarget::measure(
         &back,
@@ -86,6 +99,41 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
         None,
     )
     .ok_or_else(|| format!("error: {} does not read back with motion {}", a.output.display(), m.name))?;
+    let shortfalls = animdb::ik::retarget::shortfalls(&measured, 20);
+    let out_of_reach = (measured.miss > 1e-3).then(|| {
+        match animdb::ik::retarget::longer_chain_reaching(&scene, m, &opts, r.contact) {
+            Some((n, added)) => format!(
+                "the target is out of reach of this chain; with --chain {n} (adding {}) it reaches",
+                added.join(", ")
+            ),
+            None => "the target is out of reach of this chain; no longer chain reaches it either".into(),
+        }
+    });
+    if a.json {
+        #[derive(serde::Serialize)]
+        struct Retargeted<'a> {
+            motion: &'a str,
+            file: String,
+            frames: usize,
+            end_effector: &'a str,
+            chain: &'a [String],
+            /// Seconds into the motion at which the target is reached.
+            contact: f64,
+            /// Distance from the target then, in millimetres, measured on the file written.
+            miss_mm: f64,
+            warnings: Vec<String>,
+        }
+        return super::json::print(&Retargeted {
+            motion: &m.name,
+            file: a.output.display().to_string(),
+            frames: r.frames.len(),
+            end_effector: &r.end_effector,
+            chain: &r.chain,
+            contact,
+            miss_mm: measured.miss * 1000.0,
+            warnings: shortfalls.into_iter().chain(out_of_reach).collect(),
+        });
+    }
     let when = if !m.looping && r.contact >= 1.0 - 1e-9 { "at the end" } else { "at the contact" };
     tell!(
         "retargeted {} ({} frames): end effector {}, chain {}; {when} ({contact:.3} s) {:.2} mm from the target",
@@ -95,15 +143,8 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
         r.chain.join(" → "),
         measured.miss * 1000.0
     );
-    for line in animdb::ik::retarget::shortfalls(&measured, 20) {
+    for line in shortfalls.iter().chain(&out_of_reach) {
         tell!("warning: {line}");
-    }
-    if measured.miss > 1e-3 {
-        let hint = match animdb::ik::retarget::longer_chain_reaching(&scene, m, &opts, r.contact) {
-            Some((n, added)) => format!("; with --chain {n} (adding {}) it reaches", added.join(", ")),
-            None => "; no longer chain reaches it either".into(),
-        };
-        tell!("warning: the target is out of reach of this chain{hint}");
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -125,18 +166,17 @@ pub fn map_cmd(source: &Path, target: &Path, pairs: &[String], mirror: bool, jso
     })?;
     let mapping = auto_map(&sj, &tj, &explicit, mirror);
     if json {
-        say!("{}", serde_json::to_string_pretty(&mapping).map_err(|e| e.to_string())?);
-        return Ok(ExitCode::SUCCESS);
+        return super::json::print(&mapping);
     }
     say!(
-        "{} ({:?}) -> {} ({:?})",
+        "{} ({}) -> {} ({})",
         source.display(),
-        mapping.source_convention,
+        mapping.source_convention.as_str(),
         target.display(),
-        mapping.target_convention
+        mapping.target_convention.as_str()
     );
     for p in &mapping.pairs {
-        say!("  {} -> {}  ({:?})", p.source, p.target, p.how);
+        say!("  {} -> {}  ({})", p.source, p.target, p.how.as_str());
     }
     if !mapping.unmatched_source.is_empty() {
         say!("unmatched in the source: {}", mapping.unmatched_source.join(", "));

@@ -69,12 +69,27 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
     let mut journal = Journal::default();
     let mut log = Vec::new();
     let mut failed = false;
+    // The scene -o writes by default: the last one a statement named with SAVE AS, else the last made.
     let mut last_scene: Option<String> = None;
+    let mut last_named: Option<String> = None;
+    // What the statements themselves kept: SAVE … TO DATABASE and SAVE … TO FILE.
+    let mut kept: Vec<String> = Vec::new();
     // Scripts run one after the other, as one: the first error stops them all.
     for (file, text, stmts) in &sources {
+        let mut next = stmts.iter();
         let outcome = script::run(&mut session, &mut journal, stmts, |ran, session| {
+            let mut statement = next.next().map(|l| l.statement.clone());
             if matches!(session.get(&ran.result), Some(Value::Graph(_))) {
                 last_scene = Some(ran.result.clone());
+                if statement.as_mut().and_then(|s| s.save_as_mut()).is_some_and(|n| n.is_some()) {
+                    last_named = Some(ran.result.clone());
+                }
+            }
+            if let Some(animdb::ops::ast::Statement::Save { scene, file }) = &statement {
+                kept.push(match file {
+                    Some(f) => format!("wrote scene {scene} to {f}"),
+                    None => format!("stored scene {scene} in the database"),
+                });
             }
             // With the scene going to standard output, what each statement did goes to standard error.
             let to_stdout = a.output != Some(std::path::Path::new("-"));
@@ -128,18 +143,35 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
         say!("{}", serde_json::to_string_pretty(&log).map_err(|e| e.to_string())?);
     }
     if let Some(out) = a.output {
-        let name =
-            a.scene.map(str::to_string).or(last_scene).ok_or("error: no scene to write: no statement made one")?;
+        let name = a
+            .scene
+            .map(str::to_string)
+            .or(last_named)
+            .or(last_scene)
+            .ok_or("error: no scene to write: no statement made one")?;
         let Some(Value::Graph(g)) = session.get(&name) else {
-            return Err(format!("error: the session has no scene named {name}"));
+            let scenes: Vec<&str> = session.scene_names().collect();
+            return Err(format!("error: the session has no scene named {name} (its scenes: {})", scenes.join(", ")));
         };
         let text = if a.keep_clocks { animdb::vrml::write(g) } else { animdb::ops::generate::vrml(g) };
         if out == std::path::Path::new("-") {
             super::out::data(&text);
+            kept.push(format!("wrote scene {name} to standard output"));
         } else {
             animdb::ops::journal::write_atomically(out, text.as_bytes())
                 .map_err(|e| format!("error: cannot write {}: {e}", out.display()))?;
-            tell!("wrote scene {name} to {}", out.display());
+            kept.push(format!("wrote scene {name} to {}", out.display()));
+        }
+    }
+    if !a.json {
+        if kept.is_empty() && !failed {
+            tell!(
+                "nothing was stored or written: the session's results end with it (write a scene with -o FILE, \
+                 or keep it with SAVE name TO DATABASE in the script)"
+            );
+        }
+        for k in &kept {
+            tell!("{k}");
         }
     }
     Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })

@@ -73,3 +73,14 @@ macro_rules! tell {
 }
 
 pub(crate) use {say, tell};
+
+/// `1 model`, `3 models`: a count with its noun in the number it takes.
+pub fn count(n: usize, one: &str) -> String {
+    let many = match one {
+        _ if n == 1 => one.to_string(),
+        "match" => "matches".into(),
+        "was" => "were".into(),
+        _ => format!("{one}s"),
+    };
+    format!("{n} {many}")
+}

@@ -29,13 +29,34 @@ pub struct ImportOptions {
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Imported {
     pub source: Option<String>,
-    pub objects: Vec<(Kind, String, ObjectId)>,
+    pub objects: Vec<StoredObject>,
     pub warnings: Vec<String>,
+}
+
+/// One object of an import, as it is in the database after it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct StoredObject {
+    pub kind: Kind,
+    pub name: String,
+    pub id: ObjectId,
+    /// Whether the import made this version; `false` where the newest version stored was the same
+    /// (same scene graph, same own metadata) and is the one kept.
+    pub made: bool,
 }
 
 impl Imported {
     pub fn count(&self, k: Kind) -> usize {
-        self.objects.iter().filter(|o| o.0 == k).count()
+        self.objects.iter().filter(|o| o.kind == k).count()
+    }
+
+    /// The scene the import stored (or found unchanged).
+    pub fn scene(&self) -> Option<&StoredObject> {
+        self.objects.iter().find(|o| o.kind == Kind::Scene)
+    }
+
+    /// Whether nothing was stored: every object was there already, unchanged.
+    pub fn unchanged(&self) -> bool {
+        self.objects.iter().all(|o| !o.made)
     }
 }
 
@@ -327,11 +348,20 @@ fn put(store: &mut dyn Store, batch: SceneBatch, source: Option<&str>) -> Result
         })
         .into_iter()
         .collect();
-    let described: Vec<(Kind, String)> = batch.objects.iter().map(|o| (o.kind, o.name.clone())).collect();
+    // What each name's newest version was before: an id that comes back is one kept unchanged.
+    let before = batch
+        .objects
+        .iter()
+        .map(|o| Ok((o.kind, o.name.clone(), store.find(Some(o.kind), &o.name)?.map(|i| i.id))))
+        .collect::<Result<Vec<_>>>()?;
     let ids = store.put_batch(batch.objects)?;
     Ok(Imported {
         source: source.map(str::to_string),
-        objects: described.into_iter().zip(ids).map(|((k, n), id)| (k, n, id)).collect(),
+        objects: before
+            .into_iter()
+            .zip(ids)
+            .map(|((kind, name, was), id)| StoredObject { kind, name, id, made: was != Some(id) })
+            .collect(),
         warnings,
     })
 }

@@ -20,6 +20,15 @@ pub enum Origin {
 }
 
 impl Origin {
+    /// The word `show` and `--json` use.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Origin::Own => "own",
+            Origin::Derived => "derived",
+            Origin::Propagated => "propagated",
+        }
+    }
+
     pub fn code(self) -> i64 {
         match self {
             Origin::Own => 0,

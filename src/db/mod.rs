@@ -199,6 +199,12 @@ pub trait Store {
     /// Objects, newest versions only, by kind then name.
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>>;
 
+    /// Who an object is, without the rest of [`Store::load`].
+    fn info(&self, id: ObjectId) -> Result<ObjectInfo>;
+
+    /// An object's metadata (own, derived, carried up), without the rest of [`Store::load`].
+    fn meta(&self, id: ObjectId) -> Result<Vec<meta::MetaEntry>>;
+
     /// Every version of a name, oldest first.
     fn history(&self, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>>;
 

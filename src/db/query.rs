@@ -346,6 +346,10 @@ fn found(rest: &str) -> String {
 /// Parses the text of a QUERY statement from `src` (after optional whitespace); returns the query and
 /// what follows it. The operation language calls this for its QUERY statements.
 pub fn parse_query_prefix(src: &str) -> Result<(Query, &str), QueryError> {
+    parse_query_from(src, true)
+}
+
+fn parse_query_from(src: &str, keyword: bool) -> Result<(Query, &str), QueryError> {
     use parse::*;
     let fail = |rest: &str, expected: &str, help: Option<&str>| {
         let rest_t = rest.trim_start();
@@ -358,11 +362,16 @@ pub fn parse_query_prefix(src: &str) -> Result<(Query, &str), QueryError> {
             help: help.map(str::to_string),
         }
     };
-    let (r, _) = kw("QUERY")(src).map_err(|_| fail(src, "QUERY", None))?;
-    let (r, kind_word) = ident(r).map_err(|_| fail(r, "MODEL, MOTION or SCENE", None))?;
+    let kinds = if keyword { "MODEL, MOTION or SCENE" } else { "QUERY, MODEL, MOTION or SCENE" };
+    let r = match kw("QUERY")(src) {
+        Ok((r, _)) => r,
+        Err(_) if !keyword => src,
+        Err(_) => return Err(fail(src, "QUERY", None)),
+    };
+    let (r, kind_word) = ident(r).map_err(|_| fail(r, kinds, None))?;
     let Some(kind) = Kind::parse(kind_word).or_else(|| Kind::parse(kind_word.trim_end_matches(['s', 'S']))) else {
         let at = &src[src.len() - r.len() - kind_word.len()..];
-        return Err(fail(at, "MODEL, MOTION or SCENE", None));
+        return Err(fail(at, kinds, None));
     };
     let mut r = r;
     let mut filter = None;
@@ -407,7 +416,17 @@ pub fn parse_query_prefix(src: &str) -> Result<(Query, &str), QueryError> {
 
 /// Parses a whole QUERY statement (a trailing `;` is allowed).
 pub fn parse_query(src: &str) -> Result<Query, QueryError> {
-    let (q, rest) = parse_query_prefix(src)?;
+    whole(src, true)
+}
+
+/// A query as a person types it on the command line: the QUERY keyword may be left out
+/// (`MODEL WHERE size < 1`).
+pub fn parse_query_loosely(src: &str) -> Result<Query, QueryError> {
+    whole(src, false)
+}
+
+fn whole(src: &str, keyword: bool) -> Result<Query, QueryError> {
+    let (q, rest) = parse_query_from(src, keyword)?;
     let rest_t = rest.trim_start();
     let rest_t = rest_t.strip_prefix(';').unwrap_or(rest_t).trim_start();
     if !rest_t.is_empty() {
@@ -671,6 +690,20 @@ mod tests {
         assert!((similarity("Animal", "animl") - (1.0 - 1.0 / 6.0)).abs() < 1e-12);
         // Two typos in five letters are past the budget.
         assert_eq!(similarity("animal", "anmla"), 0.0);
+    }
+
+    #[test]
+    fn the_command_line_may_leave_out_the_keyword() {
+        let full = parse_query("QUERY MODEL WHERE size < 1 LIMIT 3").unwrap();
+        assert_eq!(parse_query_loosely("model where size < 1 limit 3").unwrap(), full);
+        assert_eq!(parse_query_loosely("QUERY MODEL WHERE size < 1 LIMIT 3").unwrap(), full);
+        // Errors stay located in the text as typed.
+        match parse_query_loosely("MODLE WHERE size < 1") {
+            Err(QueryError::Syntax { line: 1, col: 1, expected, .. }) => assert!(expected.contains("QUERY, MODEL")),
+            other => panic!("{other:?}"),
+        }
+        // A statement of the language still needs it.
+        assert!(parse_query("MODEL WHERE size < 1").is_err());
     }
 
     #[test]

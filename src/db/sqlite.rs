@@ -428,10 +428,18 @@ impl Store for SqliteStore {
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>> {
         let mut st = self.conn.prepare_cached(&format!(
             "SELECT {INFO_COLS} FROM object o WHERE o.latest = 1 AND (?1 IS NULL OR o.kind = ?1) \
-             ORDER BY CASE o.kind WHEN 'scene' THEN 0 WHEN 'model' THEN 1 ELSE 2 END, o.name"
+             ORDER BY CASE o.kind WHEN 'scene' THEN 0 WHEN 'model' THEN 1 ELSE 2 END, o.name COLLATE NOCASE, o.name"
         ))?;
         let rows = st.query_map([kind.map(|k| k.as_str())], info_row)?;
         Ok(rows.collect::<rusqlite::Result<_>>()?)
+    }
+
+    fn meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
+        self.meta_of(id)
+    }
+
+    fn info(&self, id: ObjectId) -> Result<ObjectInfo> {
+        self.infos(&[id])?.remove(&id).ok_or_else(|| DbError::Invalid(format!("no object has the id {}", id.0)))
     }
 
     fn history(&self, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>> {

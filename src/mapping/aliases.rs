@@ -2,12 +2,24 @@
 
 /// How a skeleton names its joints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Convention {
     HAnim,
     /// CMU motion-capture BVH as converted by its authors (LeftHip, LeftKnee, LeftCollar, LeftShoulder…).
     Cmu,
     /// Mixamo and most game rigs (LeftUpLeg, LeftLeg, LeftShoulder as the clavicle, LeftArm…).
     Mixamo,
+}
+
+impl Convention {
+    /// The word the command line and `--json` use.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Convention::HAnim => "hanim",
+            Convention::Cmu => "cmu",
+            Convention::Mixamo => "mixamo",
+        }
+    }
 }
 
 /// A name lower-cased with prefixes (`mixamorig:`, `hanim_`) and separators removed.

@@ -22,6 +22,17 @@ pub enum How {
     Alias,
 }
 
+impl How {
+    /// The word the command line and `--json` use.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            How::Explicit => "explicit",
+            How::Name => "name",
+            How::Alias => "alias",
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Pair {
     pub source: String,

@@ -145,6 +145,11 @@ impl<'s> Session<'s> {
         Ok((copy, made))
     }
 
+    /// The names of the session's scenes, oldest first.
+    pub fn scene_names(&self) -> impl Iterator<Item = &str> {
+        self.results.iter().filter(|(_, v)| matches!(**v, Value::Graph(_))).map(|(n, _)| n.as_str())
+    }
+
     pub fn get(&self, name: &str) -> Option<&Value> {
         self.results.iter().rev().find(|(n, _)| n == name).map(|(_, v)| &**v)
     }

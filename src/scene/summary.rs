@@ -238,7 +238,7 @@ pub fn pose(scene: &Scene, t: f64, motion: Option<&Motion>) -> PoseReport {
             name: label(scene, p.node),
             def: node.def.clone(),
             node_type: node.type_name.to_string(),
-            position: [w.x, w.y, w.z],
+            position: crate::decimal::vec_of_f32([w.x, w.y, w.z]),
         };
         if is_joint {
             let name = node.field("name").and_then(|v| v.as_str()).map(str::to_string).unwrap_or(entry.name.clone());
