@@ -294,6 +294,9 @@ fn run_says_what_it_kept_and_writes_the_scene_named_last() {
     let o = animdb(&["run", s, "-o", out.to_str().unwrap(), "--db", db]);
     assert!(stderr(&o).contains(&format!("wrote scene Andy_in_room to {}", out.display())), "{}", stderr(&o));
     assert!(!stderr(&o).contains("nothing was stored"));
+    let o = animdb(&["run", s, "-q", "-o", out.to_str().unwrap(), "--db", db]);
+    assert_eq!(stdout(&o), "", "-q prints no statement");
+    assert_eq!(stderr(&o).trim(), format!("wrote scene Andy_in_room to {}", out.display()));
     let o = animdb(&["run", s, "-o", out.to_str().unwrap(), "--scene", "Nancy", "--db", db]);
     assert!(stderr(&o).contains("wrote scene Nancy to"), "{}", stderr(&o));
     let o = animdb(&["run", s, "-o", out.to_str().unwrap(), "--scene", "Nobody", "--db", db]);
@@ -321,4 +324,80 @@ fn show_prints_its_history() {
     assert_eq!(history.len(), 2, "{text}");
     assert!(history[0].trim_start().starts_with("v1") && history[1].contains("(newest)"), "{text}");
     assert!(text.contains("mood           calm") && text.contains("(own)"), "{text}");
+}
+
+#[test]
+fn info_pose_retarget_and_map_take_stored_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = sample_db(&dir);
+    let db = db.to_str().unwrap();
+    let o = animdb(&["info", "Nancy_walking", "--db", db]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("walking: 1.2 s"), "{}", stdout(&o));
+    let o = animdb(&["pose", "Nancy_walking", "--time", "0.3", "--db", db]);
+    assert!(o.status.success() && stdout(&o).contains("HumanoidRoot"), "{}", stderr(&o));
+    let o = animdb(&["map", "Nancy", "Andy", "--db", db]);
+    assert!(o.status.success() && stdout(&o).contains("sacroiliac -> sacroiliac  (name)"), "{}", stdout(&o));
+    let out = dir.path().join("r.wrl");
+    let o = animdb(&[
+        "retarget",
+        "Nancy_walking",
+        "--motion",
+        "walking",
+        "--target",
+        "0.3,1,0.2",
+        "-o",
+        out.to_str().unwrap(),
+        "--db",
+        db,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mm from the target"));
+    let o = animdb(&["info", "Nancy_walkin", "--db", db]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("did you mean Nancy_walking?"), "{}", stderr(&o));
+}
+
+/// `cmd` run by sh inside a pseudo-terminal (util-linux `script`): what the terminal shows.
+fn on_a_terminal(cmd: &str) -> Option<String> {
+    if !common::pty::available() {
+        return None;
+    }
+    let o = Command::new("script").args(["-qec", cmd, "/dev/null"]).output().unwrap();
+    Some(String::from_utf8_lossy(&o.stdout).into_owned())
+}
+
+#[test]
+fn progress_on_a_terminal_and_nothing_extra_into_a_pipe() {
+    let files = common::corpus_files("bvh", "bvh");
+    if files.len() < 2 {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("p.db");
+    let list: Vec<&str> = files.iter().map(|f| f.to_str().unwrap()).collect();
+    let cmd = format!("{BIN} import {} --empty --db {}", list.join(" "), db.display());
+    let Some(shown) = on_a_terminal(&cmd) else { return };
+    let n = files.len();
+    assert!(shown.contains(&format!("/{n} files")), "no progress bar on a terminal:\n{shown}");
+    assert!(shown.contains(&format!("[{n}/{n}]")), "{shown}");
+
+    // Piped: the lines alone, no bar, no escape sequence.
+    let o =
+        Command::new(BIN).args(["import"]).args(&list).args(["--db"]).arg(dir.path().join("q.db")).output().unwrap();
+    let e = stderr(&o);
+    assert!(!e.contains('\u{1b}') && !e.contains(" files "), "{e:?}");
+    assert_eq!(e.lines().filter(|l| l.starts_with('[')).count(), n, "{e}");
+    // -q: errors only.
+    let o = animdb(&["import", list[0], "-q", "--db", dir.path().join("r.db").to_str().unwrap()]);
+    assert!(o.status.success());
+    assert_eq!(stderr(&o), "");
+
+    // render --frames into a file: a bar over the frames on a terminal.
+    let Some(nancy) = common::nancy() else { return };
+    let png = dir.path().join("w.png");
+    let cmd = format!("{BIN} render {} --frames 30 --size 320x240 -o {}", nancy.display(), png.display());
+    let shown = on_a_terminal(&cmd).unwrap();
+    assert!(shown.contains("/30 frames"), "{shown}");
+    assert!(shown.contains("wrote"), "{shown}");
 }

@@ -83,26 +83,30 @@ pub enum Command {
         #[arg(value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
         file: PathBuf,
     },
-    /// Models, humanoids with their joint hierarchy, and motions of a VRML97 file.
+    /// Models, humanoids with their joint hierarchy, and motions of a file or a stored object.
     #[command(
         after_long_help = "Examples:\n  animdb info scene.wrl\n  animdb info walk.bvh --json | jq '.motions[].duration'"
     )]
     Info {
-        /// A VRML97 (.wrl, .wrl.gz) or BVH file; `-` reads standard input.
-        #[arg(value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
-        file: PathBuf,
+        /// A VRML97 (.wrl, .wrl.gz) or BVH file (`-` reads standard input), or the name of a scene,
+        /// model or motion in the database.
+        #[arg(value_name = "FILE|NAME", add = ArgValueCompleter::new(db_names_or_files))]
+        source: String,
         /// Print one JSON object instead of text (docs/JSON.md).
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        db: DbArgs,
     },
     /// World position of every joint and named node at time T.
     #[command(
         after_long_help = "Examples:\n  animdb pose walk.bvh --time 0.5\n  animdb pose scene.wrl --motion wave --time 1 --json"
     )]
     Pose {
-        /// A VRML97 (.wrl, .wrl.gz) or BVH file; `-` reads standard input.
-        #[arg(value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
-        file: PathBuf,
+        /// A VRML97 (.wrl, .wrl.gz) or BVH file (`-` reads standard input), or the name of a scene,
+        /// model or motion in the database.
+        #[arg(value_name = "FILE|NAME", add = ArgValueCompleter::new(db_names_or_files))]
+        source: String,
         /// Play only this motion, started at time 0 (its name or its TimeSensor's DEF name).
         #[arg(long, value_name = "NAME")]
         motion: Option<String>,
@@ -112,6 +116,8 @@ pub enum Command {
         /// Print one JSON object instead of text (docs/JSON.md).
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        db: DbArgs,
     },
     /// Store VRML97 (.wrl, .wrl.gz) and BVH files in the database: a scene, its models and its motions each.
     ///
@@ -265,6 +271,9 @@ pub enum Command {
         /// Only parse, and print each statement's canonical text.
         #[arg(long)]
         check: bool,
+        /// Print only errors and what was stored or written, not each statement and its result.
+        #[arg(long, short)]
+        quiet: bool,
         #[command(flatten)]
         db: DbArgs,
     },
@@ -277,9 +286,10 @@ pub enum Command {
         animdb retarget reach.wrl --motion reach --target 0.1,1.2,0.3 -o reached.wrl\n  \
         animdb retarget walk.bvh --motion walk --target 0,0.1,-0.5 --keep hips:above:0.8 --contact 0.5 -o step.wrl")]
     Retarget {
-        /// A VRML97 (.wrl, .wrl.gz) or BVH file holding the motion and its model.
-        #[arg(value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
-        file: PathBuf,
+        /// A VRML97 (.wrl, .wrl.gz) or BVH file holding the motion and its model, or the name of a
+        /// stored scene or motion.
+        #[arg(value_name = "FILE|NAME", add = ArgValueCompleter::new(db_names_or_files))]
+        source: String,
         /// The motion to retarget (its name or its TimeSensor's DEF name; `animdb info FILE` lists them).
         #[arg(long, value_name = "NAME")]
         motion: String,
@@ -308,18 +318,20 @@ pub enum Command {
         /// The VRML97 file to write (`-` for standard output).
         #[arg(short, long, value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
         output: PathBuf,
+        #[command(flatten)]
+        db: DbArgs,
     },
     /// Pair the joints of two skeletons by name (H-Anim, CMU, Mixamo aliases) and list what stayed unmatched.
     #[command(
         after_long_help = "Examples:\n  animdb map walk.bvh figure.wrl\n  animdb map a.bvh b.bvh --mirror --pair LeftHand=r_wrist --json"
     )]
     Map {
-        /// The skeleton whose motion would be carried over (VRML97 or BVH file).
-        #[arg(value_name = "SOURCE", value_hint = clap::ValueHint::FilePath)]
-        source: PathBuf,
-        /// The skeleton it would be carried to (VRML97 or BVH file).
-        #[arg(value_name = "TARGET", value_hint = clap::ValueHint::FilePath)]
-        target: PathBuf,
+        /// The skeleton whose motion would be carried over: a VRML97 or BVH file, or a stored name.
+        #[arg(value_name = "SOURCE", add = ArgValueCompleter::new(db_names_or_files))]
+        source: String,
+        /// The skeleton it would be carried to: a VRML97 or BVH file, or a stored name.
+        #[arg(value_name = "TARGET", add = ArgValueCompleter::new(db_names_or_files))]
+        target: String,
         /// An explicit pair SOURCE=TARGET, overriding the automatic ones (repeatable).
         #[arg(long = "pair", value_name = "SOURCE=TARGET")]
         pairs: Vec<String>,
@@ -329,6 +341,8 @@ pub enum Command {
         /// Print one JSON object instead of text (docs/JSON.md).
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        db: DbArgs,
     },
     /// Draw a file or a database object as a wireframe: a PNG (an animated one with --frames), or sixel,
     /// braille or half blocks on the terminal (by default sixel where the terminal draws it, else braille).
@@ -492,15 +506,12 @@ impl Command {
             | Command::Render { db, .. }
             | Command::Doctor { db }
             | Command::Tui { db, .. }
-            | Command::SampleDb { db, .. } => Some(db),
-            Command::Check { .. }
-            | Command::Fmt { .. }
-            | Command::Info { .. }
-            | Command::Pose { .. }
-            | Command::Retarget { .. }
-            | Command::Map { .. }
-            | Command::Completions { .. }
-            | Command::Man { .. } => None,
+            | Command::SampleDb { db, .. }
+            | Command::Info { db, .. }
+            | Command::Pose { db, .. }
+            | Command::Retarget { db, .. }
+            | Command::Map { db, .. } => Some(db),
+            Command::Check { .. } | Command::Fmt { .. } | Command::Completions { .. } | Command::Man { .. } => None,
         }
     }
 }

@@ -116,13 +116,18 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
     let mut failed = 0;
     let n = a.files.len();
     let mut report = Vec::new();
+    let bar = super::progress::bar(n, if n == 1 { "file" } else { "files" });
+    let say = |line: String| super::progress::say_above(&bar, &line);
     for (k, f) in a.files.iter().enumerate() {
+        bar.set_message(f.display().to_string());
         let at = if n > 1 { format!("[{}/{n}] ", k + 1) } else { String::new() };
-        match import_file(&mut store, f, &opts) {
+        let done = import_file(&mut store, f, &opts);
+        bar.inc(1);
+        match done {
             Ok(imp) => {
                 if !a.quiet && !a.json {
                     for w in &imp.warnings {
-                        tell!("{w}");
+                        say(w.to_string());
                     }
                 }
                 let scene = imp.scene();
@@ -146,19 +151,21 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
                         warnings: imp.warnings.clone(),
                         error: None,
                     });
+                } else if a.quiet {
+                    // Errors only.
                 } else if imp.unchanged() {
                     let v = scene.map(version).unwrap_or(0);
-                    tell!("{at}{}: unchanged (scene {name} v{v} is this file already)", f.display());
+                    say(format!("{at}{}: unchanged (scene {name} v{v} is this file already)", f.display()));
                 } else {
                     let made = imp.objects.iter().filter(|o| o.made).count();
                     let v = scene.map(version).unwrap_or(0);
-                    tell!(
-                        "{at}{}: stored scene {name} v{v}, {}, {} ({} new)",
+                    say(format!(
+                        "{at}{}: stored scene {name} v{v}, {}, {} ({})",
                         f.display(),
                         out::count(models, "model"),
                         out::count(motions, "motion"),
-                        out::count(made, "version")
-                    );
+                        out::count(made, "new version")
+                    ));
                 }
             }
             Err(e) => {
@@ -175,11 +182,12 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
                         error: Some(e.to_string()),
                     });
                 } else {
-                    tell!("{at}{e}");
+                    say(format!("{at}{e}"));
                 }
             }
         }
     }
+    bar.finish_and_clear();
     if a.json {
         json::print(&report)?;
     } else if failed > 0 && n > 1 {

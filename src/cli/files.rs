@@ -7,19 +7,8 @@ use std::process::ExitCode;
 use animdb::scene::{hanim, motion, summary};
 use animdb::vrml::{self, Parsed};
 
-/// A file, or standard input for `-`.
-fn read(path: &Path) -> Result<Parsed, String> {
-    if path == Path::new("-") {
-        let mut bytes = Vec::new();
-        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes)
-            .map_err(|e| format!("error: cannot read standard input: {e}"))?;
-        let named = Path::new("<stdin>");
-        return animdb::load::read_scene_bytes(&bytes, named, &Default::default())
-            .map(|l| l.parsed)
-            .map_err(|e| e.to_string());
-    }
-    animdb::load::read_scene(path, &Default::default()).map(|l| l.parsed).map_err(|e| e.to_string())
-}
+use super::db::DbArgs;
+use super::source::read_file as read;
 
 fn print_warnings(p: &Parsed) {
     for w in &p.warnings {
@@ -124,24 +113,24 @@ fn json<T: serde::Serialize>(v: &T) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn info(file: &Path, as_json: bool) -> Result<ExitCode, String> {
-    let p = read(file)?;
+pub fn info(source: &str, db: &DbArgs, as_json: bool) -> Result<ExitCode, String> {
+    let p = super::source::read(source, db)?;
     let info = summary::info(&p.scene);
     if as_json {
         return json(&info);
     }
     print_warnings(&p);
-    say!("{}: {} nodes, {} routes", file.display(), info.nodes, info.routes);
+    say!("{source}: {}, {}", super::out::count(info.nodes, "node"), super::out::count(info.routes, "route"));
     if !info.protos.is_empty() {
         say!("protos: {}", info.protos.join(", "));
     }
     say!("models ({}):", info.models.len());
     for m in &info.models {
-        say!("  {} ({}, {} shapes)", m.name, m.node_type, m.shapes);
+        say!("  {} ({}, {})", m.name, m.node_type, super::out::count(m.shapes, "shape"));
     }
     say!("humanoids ({}):", info.humanoids.len());
     for h in &info.humanoids {
-        say!("  {} ({} joints)", h.name, h.joints.len());
+        say!("  {} ({})", h.name, super::out::count(h.joints.len(), "joint"));
         for j in &h.joints {
             let def = j.def.as_deref().map(|d| format!(" [{d}]")).unwrap_or_default();
             say!("    {}{}{def}", "  ".repeat(j.depth), j.name);
@@ -155,23 +144,29 @@ pub fn info(file: &Path, as_json: bool) -> Result<ExitCode, String> {
             _ => "waits to be started".to_string(),
         };
         say!(
-            "  {}: {}s{}, {plays}, {} keys, {} interpolators -> {}",
+            "  {}: {} s{}, {plays}, {}, {} -> {}",
             m.name,
             m.duration,
             if m.looping { " looping" } else { "" },
-            m.keys,
-            m.interpolators,
+            super::out::count(m.keys, "key"),
+            super::out::count(m.interpolators, "interpolator"),
             m.targets.join(", ")
         );
     }
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn pose(file: &Path, motion_name: Option<&str>, time: f64, as_json: bool) -> Result<ExitCode, String> {
+pub fn pose(
+    source: &str,
+    db: &DbArgs,
+    motion_name: Option<&str>,
+    time: f64,
+    as_json: bool,
+) -> Result<ExitCode, String> {
     if !time.is_finite() {
         return Err(format!("error: --time must be a finite number of seconds, not {time}"));
     }
-    let p = read(file)?;
+    let p = super::source::read(source, db)?;
     let motions = motion::motions(&p.scene);
     let chosen = match motion_name {
         None => None,
@@ -181,8 +176,7 @@ pub fn pose(file: &Path, motion_name: Option<&str>, time: f64, as_json: bool) ->
                 .map(|s| format!("; did you mean {s}?"))
                 .unwrap_or_default();
             format!(
-                "error: {} has no motion {name}{hint} (its motions: {})",
-                file.display(),
+                "error: {source} has no motion {name}{hint} (its motions: {})",
                 if names.is_empty() { "none".into() } else { names.join(", ") }
             )
         })?),

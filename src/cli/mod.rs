@@ -10,7 +10,9 @@ mod json;
 mod motion;
 mod ops;
 mod out;
+mod progress;
 mod render;
+mod source;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -79,8 +81,8 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
         Command::Doctor { .. } => doctor::doctor(&db),
         Command::Check { files, quiet, json } => files::check(&files, quiet, json),
         Command::Fmt { file } => files::fmt(&file),
-        Command::Info { file, json } => files::info(&file, json),
-        Command::Pose { file, motion, time, json } => files::pose(&file, motion.as_deref(), time, json),
+        Command::Info { source, json, .. } => files::info(&source, &db, json),
+        Command::Pose { source, motion, time, json, .. } => files::pose(&source, &db, motion.as_deref(), time, json),
         Command::Import { files, name, meta, scale, quiet, json, .. } => {
             db::import(&db, db::ImportArgs { files: &files, name, meta: &meta, scale, quiet, json })
         }
@@ -141,7 +143,7 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
         Command::Export { name, kind: k, output, json, .. } => db::export_cmd(&db, &name, kind(k), &output, json),
         Command::Rm { name, kind: k, json, .. } => db::rm(&db, &name, kind(k), json),
         Command::Weights { set, json, .. } => db::weights(&db, &set, json),
-        Command::Run { scripts, output, scene, keep_clocks, json, check, .. } => ops::run(ops::RunArgs {
+        Command::Run { scripts, output, scene, keep_clocks, json, check, quiet, .. } => ops::run(ops::RunArgs {
             scripts: &scripts,
             db: &db,
             output: output.as_deref(),
@@ -149,22 +151,26 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
             keep_clocks,
             json,
             check,
+            quiet,
         }),
-        Command::Retarget { file, motion, target, end_effector, keep, contact, chain, hold, json, output } => {
-            motion::retarget_cmd(motion::RetargetArgs {
-                file: &file,
-                motion: &motion,
-                target: &target,
-                end_effector,
-                keep: &keep,
-                contact,
-                chain,
-                hold,
-                json,
-                output: &output,
-            })
+        Command::Retarget {
+            source, motion, target, end_effector, keep, contact, chain, hold, json, output, ..
+        } => motion::retarget_cmd(motion::RetargetArgs {
+            source: &source,
+            db: &db,
+            motion: &motion,
+            target: &target,
+            end_effector,
+            keep: &keep,
+            contact,
+            chain,
+            hold,
+            json,
+            output: &output,
+        }),
+        Command::Map { source, target, pairs, mirror, json, .. } => {
+            motion::map_cmd((&source, &target), &db, &pairs, mirror, json)
         }
-        Command::Map { source, target, pairs, mirror, json } => motion::map_cmd(&source, &target, &pairs, mirror, json),
         Command::SampleDb { write: Some(write), .. } => match animdb::sample::write_dir(&write) {
             Ok(names) => {
                 tell!("wrote {} files to {}", names.len(), write.display());

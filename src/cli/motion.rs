@@ -11,7 +11,7 @@ use animdb::vrml;
 use nalgebra::Vector3;
 
 fn read(path: &Path) -> Result<animdb::scene::Scene, String> {
-    animdb::load::read_scene(path, &Default::default()).map(|l| l.parsed.scene).map_err(|e| e.to_string())
+    super::source::read_file(path).map(|p| p.scene)
 }
 
 fn parse_xyz(s: &str) -> Result<Vector3<f64>, String> {
@@ -28,7 +28,8 @@ fn bad_xyz(s: &str) -> String {
 }
 
 pub struct RetargetArgs<'a> {
-    pub file: &'a Path,
+    pub source: &'a str,
+    pub db: &'a super::db::DbArgs,
     pub motion: &'a str,
     pub target: &'a str,
     pub end_effector: Option<String>,
@@ -52,14 +53,14 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
     {
         return Err(format!("error: --contact is a fraction of the motion, above 0 and at most 1, not {c}"));
     }
-    let scene = read(a.file)?;
+    let scene = super::source::read(a.source, a.db)?.scene;
     let motions = motion::motions(&scene);
     let m = motion::find_motion(&motions, &scene, a.motion).ok_or_else(|| {
         let names: Vec<&str> = motions.iter().map(|m| m.name.as_str()).collect();
         let hint = vrml::error::suggest(a.motion, names.iter().copied())
             .map(|s| format!("; did you mean {s}?"))
             .unwrap_or_default();
-        format!("error: {} has no motion {}{hint} (its motions: {})", a.file.display(), a.motion, names.join(", "))
+        format!("error: {} has no motion {}{hint} (its motions: {})", a.source, a.motion, names.join(", "))
     })?;
     let opts = RetargetOptions {
         target,
@@ -149,7 +150,13 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn map_cmd(source: &Path, target: &Path, pairs: &[String], mirror: bool, json: bool) -> Result<ExitCode, String> {
+pub fn map_cmd(
+    (source, target): (&str, &str),
+    db: &super::db::DbArgs,
+    pairs: &[String],
+    mirror: bool,
+    json: bool,
+) -> Result<ExitCode, String> {
     let explicit: Vec<(String, String)> = pairs
         .iter()
         .map(|p| {
@@ -158,23 +165,17 @@ pub fn map_cmd(source: &Path, target: &Path, pairs: &[String], mirror: bool, jso
                 .ok_or_else(|| format!("error: --pair takes SOURCE=TARGET, not {p:?}"))
         })
         .collect::<Result<_, _>>()?;
-    let (s, t) = (read(source)?, read(target)?);
+    let (s, t) = (super::source::read(source, db)?.scene, super::source::read(target, db)?.scene);
     let (sj, tj) = (joint_names(&s), joint_names(&t));
     animdb::mapping::check_pairs(&sj, &tj, &explicit).map_err(|e| {
         let file = if e.side() == "the source" { source } else { target };
-        format!("error: {}: {e}", file.display())
+        format!("error: {file}: {e}")
     })?;
     let mapping = auto_map(&sj, &tj, &explicit, mirror);
     if json {
         return super::json::print(&mapping);
     }
-    say!(
-        "{} ({}) -> {} ({})",
-        source.display(),
-        mapping.source_convention.as_str(),
-        target.display(),
-        mapping.target_convention.as_str()
-    );
+    say!("{source} ({}) -> {target} ({})", mapping.source_convention.as_str(), mapping.target_convention.as_str());
     for p in &mapping.pairs {
         say!("  {} -> {}  ({})", p.source, p.target, p.how.as_str());
     }

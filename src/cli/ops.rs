@@ -29,6 +29,7 @@ pub struct RunArgs<'a> {
     pub keep_clocks: bool,
     pub json: bool,
     pub check: bool,
+    pub quiet: bool,
 }
 
 #[derive(serde::Serialize)]
@@ -93,7 +94,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
             }
             // With the scene going to standard output, what each statement did goes to standard error.
             let to_stdout = a.output != Some(std::path::Path::new("-"));
-            if !a.json {
+            if !a.json && !a.quiet {
                 let text = std::iter::once(format!("{}\n  -> {}", ran.statement, ran.result))
                     .chain(ran.notes.iter().map(|n| format!("     {n}")));
                 for line in text {

@@ -2,10 +2,9 @@
 
 use super::out::tell;
 use std::io::{IsTerminal, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::ExitCode;
 
-use animdb::db::{Kind, Store, export};
 use animdb::render::camera::{Camera, Projection, parse_view};
 use animdb::render::cells::ColorDepth;
 use animdb::render::sixel::SixelOptions;
@@ -50,34 +49,8 @@ pub struct RenderArgs<'a> {
     pub trail: Option<&'a str>,
 }
 
-/// A file (VRML97 or BVH) when one is there, else a scene, model or motion of the database.
 fn scene_of(source: &str, db: &DbArgs) -> Result<Scene, String> {
-    let path = PathBuf::from(source);
-    if path.exists() || looks_like_a_file(source) {
-        return animdb::load::read_scene(&path, &Default::default()).map(|l| l.parsed.scene).map_err(|e| e.to_string());
-    }
-    let store = super::db::open(db)?;
-    let found = [Kind::Scene, Kind::Model, Kind::Motion]
-        .into_iter()
-        .find_map(|k| store.find(Some(k), source).ok().flatten())
-        .ok_or_else(|| {
-            let hint = animdb::db::suggest_name(&store, None, source)
-                .map(|s| format!("; did you mean {s}?"))
-                .unwrap_or_default();
-            format!("error: {source} is neither a file nor an object of the database{hint}")
-        })?;
-    export::assemble(&store, found.id).map_err(|e| format!("error: {e}"))
-}
-
-/// A name no stored object has (a path, or a name with a file's extension): a file that is not
-/// there is said to be missing rather than looked up in a database, which would be made for it.
-fn looks_like_a_file(source: &str) -> bool {
-    const EXTENSIONS: [&str; 6] = ["wrl", "wrz", "gz", "vrml", "bvh", "x3dv"];
-    source.contains('/')
-        || Path::new(source)
-            .extension()
-            .and_then(|e| e.to_str())
-            .is_some_and(|e| EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
+    super::source::read(source, db).map(|p| p.scene)
 }
 
 /// The one node called `name` (a DEF name or a joint's name).
@@ -248,7 +221,14 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
         Output::Png => {
             let path = a.file.ok_or("error: -o needs a file name")?;
             // Each frame drawn as it is written: a long animation never all in memory.
-            let pictures = times.iter().map(|t| Ok(preview.pixmap(*t, &camera, &layers_at(*t, bounds), w, h)));
+            let bar = (times.len() > 1).then(|| super::progress::bar(times.len(), "frames"));
+            let pictures = times.iter().map(|t| {
+                let frame = preview.pixmap(*t, &camera, &layers_at(*t, bounds), w, h);
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                Ok(frame)
+            });
             let encode = |to: &mut dyn std::io::Write, pictures| {
                 animdb::render::png::encode_to(to, (w, h), times.len(), a.fps, pictures)
             };
@@ -264,6 +244,9 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
                 })
             })
             .map_err(|e| format!("error: cannot write {}: {}", path.display(), failed.unwrap_or(e.to_string())))?;
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
             let what = if times.len() > 1 { format!("{} frames", times.len()) } else { format!("t = {} s", times[0]) };
             tell!("wrote {} ({w}x{h}, {what})", path.display());
         }
