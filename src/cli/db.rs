@@ -259,8 +259,11 @@ pub fn run_query(args: &DbArgs, text: &str, as_json: bool) -> Result<ExitCode, S
     } else {
         let width = hits.iter().map(|h| h.object.name.chars().count()).max().unwrap_or(0);
         for (k, h) in hits.iter().enumerate() {
-            let via = h.scene.as_ref().map(|s| format!("  (in scene {s})")).unwrap_or_default();
-            say!("{:>3}. {:.3}  {:<6} {:<width$}{via}", k + 1, h.score, h.object.kind.as_str(), h.object.name);
+            let (kind, name) = (h.object.kind.as_str(), &h.object.name);
+            match &h.scene {
+                Some(s) => say!("{:>3}. {:.3}  {kind:<6} {name:<width$}  (in scene {s})", k + 1, h.score),
+                None => say!("{:>3}. {:.3}  {kind:<6} {name}", k + 1, h.score),
+            }
         }
     }
     if hits.is_empty() {
