@@ -11,6 +11,7 @@
 pub mod bvh;
 pub mod db;
 pub mod decimal;
+pub mod diagnostic;
 pub mod ik;
 pub mod load;
 pub mod mapping;

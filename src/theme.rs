@@ -3,6 +3,8 @@
 
 use serde::Deserialize;
 
+use crate::diagnostic::{Diagnostic, Place, toml_place};
+
 /// The built-in themes, by name; the first is the default.
 const BUILTIN: &[(&str, &str)] = &[
     ("dark", include_str!("../themes/dark.toml")),
@@ -120,10 +122,30 @@ pub fn contrast(a: Rgb, b: Rgb) -> f64 {
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ThemeError {
-    #[error("no theme named {name}{}", suggestion.as_ref().map(|s| format!("; did you mean {s}?")).unwrap_or_default())]
+    #[error("{}", self.diagnostic())]
     Unknown { name: String, suggestion: Option<String> },
-    #[error("{origin}: {message}")]
-    Invalid { origin: String, message: String },
+    #[error("{}", self.diagnostic())]
+    Invalid { origin: String, message: String, place: Option<Box<Place>> },
+}
+
+impl ThemeError {
+    pub fn diagnostic(&self) -> Diagnostic {
+        match self {
+            ThemeError::Unknown { name, suggestion } => {
+                Diagnostic::error(format!("no theme named {name}")).help(Some(match suggestion {
+                    Some(s) => format!("did you mean {s}?"),
+                    None => format!("the themes are {}", Theme::names().collect::<Vec<_>>().join(", ")),
+                }))
+            }
+            ThemeError::Invalid { origin, message, place } => {
+                let d = Diagnostic::error(message.clone()).origin(origin.clone());
+                match place {
+                    Some(p) => d.place((**p).clone()),
+                    None => d,
+                }
+            }
+        }
+    }
 }
 
 impl Theme {
@@ -138,27 +160,40 @@ impl Theme {
             suggestion: crate::vrml::error::suggest(name, Theme::names()),
         })?;
         // The embedded files are checked by a test; a broken one is a bug of the build, said as such.
-        toml::from_str(text)
-            .map_err(|e| ThemeError::Invalid { origin: format!("themes/{name}.toml"), message: e.to_string() })
+        toml::from_str(text).map_err(|e| ThemeError::Invalid {
+            origin: format!("themes/{name}.toml"),
+            place: toml_place::of_error(text, &e).map(Box::new),
+            message: e.message().to_string(),
+        })
     }
 
     /// A user theme: `base = "NAME"` (dark by default) overridden by every key the text gives. `origin`
     /// (the file's path) starts each error message.
     pub fn from_toml(text: &str, origin: &str) -> Result<Theme, ThemeError> {
-        let invalid = |message: String| ThemeError::Invalid { origin: origin.to_string(), message };
+        let invalid = |message: String, place: Option<Place>| ThemeError::Invalid {
+            origin: origin.to_string(),
+            message,
+            place: place.map(Box::new),
+        };
         // Parsed by itself first, so that a mistake is located in the user's own text.
-        let user: toml::Table = toml::from_str(text).map_err(|e| invalid(e.to_string()))?;
+        let user: toml::Table =
+            toml::from_str(text).map_err(|e| invalid(e.message().to_string(), toml_place::of_error(text, &e)))?;
         let base_name = match user.get("base") {
             None => "dark",
             Some(toml::Value::String(s)) => s.as_str(),
-            Some(_) => return Err(invalid("base must be the name of a theme".into())),
+            Some(_) => {
+                return Err(invalid(
+                    "base must be the name of a theme".into(),
+                    Some(toml_place::of_key(text, Some(""), "base")),
+                ));
+            }
         };
         let base_text =
             BUILTIN.iter().find(|(n, _)| *n == base_name).map(|(_, t)| *t).ok_or_else(|| ThemeError::Unknown {
                 name: base_name.to_string(),
                 suggestion: crate::vrml::error::suggest(base_name, Theme::names()),
             })?;
-        let mut merged: toml::Table = toml::from_str(base_text).map_err(|e| invalid(e.to_string()))?;
+        let mut merged: toml::Table = toml::from_str(base_text).map_err(|e| invalid(e.message().to_string(), None))?;
         if !user.contains_key("name") {
             merged.insert("name".into(), toml::Value::String(format!("{base_name} (modified)")));
         }
@@ -176,7 +211,8 @@ impl Theme {
                             let hint = crate::vrml::error::suggest(&k, known.iter().copied())
                                 .map(|s| format!("; did you mean {s}?"))
                                 .unwrap_or_default();
-                            return Err(invalid(format!("[{section}] has no key {k}{hint}")));
+                            let place = toml_place::of_key(text, Some(section), &k);
+                            return Err(invalid(format!("[{section}] has no key {k}{hint}"), Some(place)));
                         }
                         into.insert(k, v);
                     }
@@ -186,11 +222,12 @@ impl Theme {
                     let hint = crate::vrml::error::suggest(other, known.iter().copied())
                         .map(|s| format!("; did you mean {s}?"))
                         .unwrap_or_default();
-                    return Err(invalid(format!("a theme has no key {other}{hint}")));
+                    let place = toml_place::of_key(text, Some(""), other);
+                    return Err(invalid(format!("a theme has no key {other}{hint}"), Some(place)));
                 }
             }
         }
-        merged.try_into().map_err(|e: toml::de::Error| invalid(e.message().to_string()))
+        merged.try_into().map_err(|e: toml::de::Error| invalid(e.message().to_string(), None))
     }
 }
 
@@ -249,14 +286,18 @@ mod tests {
 
     #[test]
     fn mistakes_are_named_with_a_suggestion() {
-        let e = Theme::from_toml("[preview]\nbonee = \"#ff8800\"\n", "mine.toml").unwrap_err().to_string();
-        assert_eq!(e, "mine.toml: [preview] has no key bonee; did you mean bone?");
+        let e = Theme::from_toml("[preview]\nbonee = \"#ff8800\"\n", "mine.toml").unwrap_err();
+        assert_eq!(
+            e.diagnostic().render(crate::diagnostic::Form::Line),
+            "mine.toml:2:1: error: [preview] has no key bonee; did you mean bone?"
+        );
+        assert!(e.to_string().contains("2 | bonee = \"#ff8800\"\n  | ^^^^^"), "{e}");
         let e = Theme::from_toml("[preview]\nbone = \"orange\"\n", "mine.toml").unwrap_err().to_string();
         assert!(e.contains("`orange` is not a colour"), "{e}");
         let e = Theme::from_toml("base = \"drak\"\n", "mine.toml").unwrap_err().to_string();
-        assert_eq!(e, "no theme named drak; did you mean dark?");
+        assert_eq!(e, "error: no theme named drak\n |\n = help: did you mean dark?");
         let e = Theme::from_toml("[preview\n", "mine.toml").unwrap_err().to_string();
-        assert!(e.starts_with("mine.toml: TOML parse error at line 1, column"), "{e}");
+        assert!(e.starts_with("error: ") && e.contains("--> mine.toml:1:"), "{e}");
     }
 
     #[test]

@@ -319,7 +319,7 @@ fn a_keymap_with_a_mistake_is_said_before_the_terminal_is_taken() {
     let o = animdb(&["--db", db.to_str().unwrap(), "tui", "--keys", keys.to_str().unwrap()]);
     assert!(!o.status.success());
     let err = stderr(&o);
-    assert!(err.contains("keys.toml:4: no command delet in [scene_graph]; did you mean delete?"), "{err}");
+    assert!(err.contains("keys.toml:4:1: error: no command delet in [scene_graph]; did you mean delete?"), "{err}");
     assert!(!db.exists(), "nothing is made before the keymap is read");
 }
 
@@ -549,7 +549,8 @@ fn by_keys_in_a_terminal(keys: &str, script: &str, scene: &str, own_way: &[usize
     // And the script the keys made replays to the same scene.
     let replayed = d.join("replayed.wrl");
     let db3 = d.join("lib3.db");
-    let o = animdb(&["--db", db3.to_str().unwrap(), "run", ops.to_str().unwrap(), "-o", replayed.to_str().unwrap()]);
+    let (db3, ops, replayed_to) = (db3.to_str().unwrap(), ops.to_str().unwrap(), replayed.to_str().unwrap());
+    let o = animdb(&["--db", db3, "run", ops, "-o", replayed_to, "--scene", scene]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(poses_of(&replayed, 1.5), poses_of(&wrl, 1.5));
 }
@@ -678,7 +679,7 @@ fn a_theme_that_is_not_there_is_said_before_the_terminal_is_taken() {
     let db = dir.path().join("lib.db");
     let o = animdb(&["--db", db.to_str().unwrap(), "tui", "--theme", "lihgt"]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("no theme named lihgt; did you mean light?"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("error: no theme named lihgt\n |\n = help: did you mean light?"), "{}", stderr(&o));
     let file = dir.path().join("mine.toml");
     std::fs::write(&file, "base = \"light\"\n[preview]\nbackground = \"#zz0000\"\n").unwrap();
     let o = animdb(&["--db", db.to_str().unwrap(), "tui", "--theme", file.to_str().unwrap()]);

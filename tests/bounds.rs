@@ -82,7 +82,7 @@ fn bounded_by(args: &[&str], deadline: Duration, peak_bytes: u64) -> Ran {
     let Some(code) = ended.code else { panic!("animdb {args:?} was killed by a signal\n{err}") };
     let peak = ended.peak;
     assert!(peak <= peak_bytes, "animdb {args:?} took {peak} bytes, more than {peak_bytes}");
-    Ran { ok: code == 0, out, err, took, peak }
+    Ran { ok: code == 0, out, err: common::located(&err), took, peak }
 }
 
 /// A located error: `FILE:LINE:COL: error: …` naming `what`.
@@ -122,7 +122,7 @@ fn a_query_of_ten_thousand_parentheses_is_refused_at_the_one_too_deep() {
     let q = format!("QUERY MODEL WHERE {}name = 'a'{}", "(".repeat(10_000), ")".repeat(10_000));
     let d = db(&dir);
     let r = bounded(&["--db", &d, "query", &q]);
-    assert!(!r.ok && r.err.contains("query:1:83: expected at most 64 parentheses"), "{}", r.err);
+    assert!(!r.ok && r.err.contains("query:1:83: error: expected at most 64 parentheses"), "{}", r.err);
     let script = dir.path().join("q.ops");
     std::fs::write(&script, format!("{q}\n")).unwrap();
     let r = bounded(&["--db", &d, "run", script.to_str().unwrap()]);

@@ -72,14 +72,14 @@ fn nancy_summary_text_lists_the_hierarchy() {
     let text = stdout(&out);
     assert!(text.contains("humanoids (1):"), "{text}");
     assert!(text.contains("        l_knee [hanim_l_knee]"), "{text}");
-    assert!(text.contains("Walk: 2s looping"), "{text}");
+    assert!(text.contains("Walk: 2 s looping"), "{text}");
 }
 
 #[test]
 fn finger_file_is_read_as_a_browser_reads_it() {
     let Some(c) = corpus() else { return };
     let p = vrml::read_file(&c.join("vrml/freewrl_22_finger.wrl"), &ReadOptions::default()).unwrap();
-    let msgs: Vec<String> = p.warnings.iter().map(|w| w.to_string()).collect();
+    let msgs: Vec<String> = p.warnings.iter().map(|w| w.diagnostic().render(animdb::diagnostic::Form::Line)).collect();
     assert!(msgs.iter().any(|m| m.contains(":12:29: warning: index1Animation has 5 keys but 3 keyValues")), "{msgs:?}");
     assert!(msgs.iter().any(|m| m.contains("zero length")), "{msgs:?}");
     let info = summary::info(&p.scene);

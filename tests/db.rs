@@ -245,7 +245,11 @@ fn unknown_attribute_lists_the_known_ones() {
         "{err}"
     );
     let out = run(&db_in(&dir), &["query", "QUERY MODEL WHERE size <"]);
-    assert!(stderr(&out).contains("query:1:25: expected a condition, found the end of the query"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("query:1:25: error: expected a condition, found the end of the query"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 fn sha(p: &Path) -> Vec<u8> {

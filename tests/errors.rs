@@ -62,7 +62,7 @@ fn header_with_junk_after_it_on_the_line_is_fine() {
 fn unbalanced_brackets() {
     let err = check_fails("unbal.wrl", b"#VRML V2.0 utf8\nGroup { children [ Shape { } }\n");
     assert!(err.starts_with("unbal.wrl:2:30: error: expected a node or `]` in children, found `}`"), "{err}");
-    assert!(err.contains("  | Group { children [ Shape { } }\n  |                              ^"), "{err}");
+    assert!(err.contains("2 | Group { children [ Shape { } }\n  |                              ^"), "{err}");
     let err = check_fails("extra.wrl", b"#VRML V2.0 utf8\nGroup { }\n}\n");
     assert!(err.starts_with("extra.wrl:3:1: error: expected a node, PROTO, EXTERNPROTO or ROUTE, found `}`"), "{err}");
 }
@@ -121,7 +121,7 @@ fn corrupt_gzip() {
     let ok = file(&dir, "good.wrl.gz", &good);
     assert!(animdb(&["check", ok.to_str().unwrap()]).status.success());
     let err = check_fails("bad.wrl.gz", &good[..good.len() - 12]);
-    assert!(err.starts_with("bad.wrl.gz:1:1: error: corrupt gzip data"), "{err}");
+    assert!(err.starts_with("error: bad.wrl.gz: corrupt gzip data"), "{err}");
 }
 
 #[test]
@@ -169,7 +169,7 @@ fn unknown_field_type_in_proto() {
 fn missing_file_is_an_io_error_naming_it() {
     let out = animdb(&["check", "/nonexistent/x.wrl"]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(stderr(&out).starts_with("/nonexistent/x.wrl: error: cannot read:"), "{}", stderr(&out));
+    assert!(stderr(&out).starts_with("error: /nonexistent/x.wrl: cannot read:"), "{}", stderr(&out));
 }
 
 #[test]
@@ -196,8 +196,11 @@ fn browser_tolerances_give_warnings_not_errors() {
           Transform { colour 1 0 0 }\n",
     );
     let parsed = vrml::read_file(&p, &ReadOptions::default()).unwrap();
-    let msgs: Vec<String> =
-        parsed.warnings.iter().map(|w| w.to_string().replace(&format!("{}/", dir.path().display()), "")).collect();
+    let msgs: Vec<String> = parsed
+        .warnings
+        .iter()
+        .map(|w| located(&w.to_string()).replace(&format!("{}/", dir.path().display()), ""))
+        .collect();
     let has = |s: &str| assert!(msgs.iter().any(|m| m.contains(s)), "no warning {s:?} in {msgs:#?}");
     has("lenient.wrl:2:1: warning: unknown node type Separator");
     has("unknown node type Coordinate3 (did you mean Coordinate?)");

@@ -273,7 +273,8 @@ fn bvh_never_panics_and_reads_back(bytes: &[u8]) {
     let conv = animdb::bvh::to_scene(&bvh, &animdb::bvh::ToScene { name: "fuzz".into(), scale: None });
     let text = vrml::write(&conv.scene);
     let again = vrml::read_str(&text).unwrap_or_else(|e| panic!("an accepted BVH's scene does not read back: {e}"));
-    assert!(again.scene == conv.scene, "an accepted BVH's scene changed on the way back");
+    // The same scene, not the same arena: the reader numbers nodes in the order the text has them.
+    assert!(vrml::write(&again.scene) == text, "an accepted BVH's scene changed on the way back");
 }
 
 fn bvh_corpus() -> Vec<Vec<u8>> {

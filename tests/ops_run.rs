@@ -68,7 +68,7 @@ fn a_failing_statement_is_located_and_what_ran_before_is_kept() {
     assert_eq!(run.status.code(), Some(1));
     assert!(
         stderr(&run).contains(
-            "s.ops:2:6: error: no node named sofa in M\n  | EDIT sofa POSITION (1, 0, 0) OF M\n  |      ^^^^\n"
+            "s.ops:2:6: error: no node named sofa in M\n  |\n2 | EDIT sofa POSITION (1, 0, 0) OF M\n  |      ^^^^\n"
         ),
         "{}",
         stderr(&run)

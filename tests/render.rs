@@ -218,7 +218,11 @@ fn the_cli_writes_png_and_animated_png_and_says_what_is_wrong() {
     assert!(o.status.success(), "{}", stderr(&o));
     std::fs::write(&mine, "[preview]\nbonee = \"#ff0000\"\n").unwrap();
     let o = animdb(&["render", f, "--theme", mine.to_str().unwrap(), "--braille"]);
-    assert!(stderr(&o).contains("mine.toml: [preview] has no key bonee; did you mean bone?"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("mine.toml:2:1: error: [preview] has no key bonee; did you mean bone?"),
+        "{}",
+        stderr(&o)
+    );
     // A database object by name (a new database is seeded with the sample library).
     let db = dir.path().join("sample.db");
     let o = animdb(&["render", "Dog_kicking", "--db", db.to_str().unwrap(), "--braille", "--size", "40x12"]);

@@ -140,8 +140,8 @@ pub fn read_bytes(src: &[u8], origin: Option<&Path>) -> Result<Bvh, ReadError> {
                 PErr { rest_len: 0, kind: SyntaxErrorKind::UnexpectedEof { expected: "more input".into() } }
             }
         };
-        let (line, col, line_text) = locate(src, src.len() - e.rest_len.min(src.len()));
-        ReadError::Syntax(Box::new(SyntaxError { file, line, col, kind: e.kind, line_text }))
+        let (line, col, excerpt) = locate(src, src.len() - e.rest_len.min(src.len()));
+        ReadError::Syntax(Box::new(SyntaxError { file, line, col, kind: e.kind, excerpt }))
     })
 }
 

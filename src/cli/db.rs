@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use animdb::db::import::{ImportOptions, import_file};
 use animdb::db::meta::{ATTRIBUTES, MetaEntry};
 use animdb::db::{self, Kind, Origin, SqliteStore, Store, export, query};
+use animdb::diagnostic::Form;
 use animdb::vrml;
 
 /// Where the database is and how to make it.
@@ -148,7 +149,7 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
                             .filter(|o| o.made)
                             .map(|o| info(o).and_then(|i| json::record(&store, &i)))
                             .collect::<Result<_, _>>()?,
-                        warnings: imp.warnings.clone(),
+                        warnings: imp.warnings.iter().map(|w| w.render(Form::Line)).collect(),
                         error: None,
                     });
                 } else if a.quiet {
@@ -179,7 +180,7 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
                         motions: 0,
                         stored: Vec::new(),
                         warnings: Vec::new(),
-                        error: Some(e.to_string()),
+                        error: Some(e.diagnostic().render(Form::Line)),
                     });
                 } else {
                     say(format!("{at}{e}"));
@@ -234,10 +235,7 @@ struct Ranked {
 }
 
 pub fn run_query(args: &DbArgs, text: &str, as_json: bool) -> Result<ExitCode, String> {
-    let q = query::parse_query_loosely(text).map_err(|e| {
-        let help = e.help().map(|h| format!("\n  = help: {h}")).unwrap_or_default();
-        format!("error: query:{e}{help}\n  | {text}")
-    })?;
+    let q = query::parse_query_loosely(text).map_err(|e| e.diagnostic(text).to_string())?;
     let store = open(args)?;
     let hits = store.query(&q).map_err(err)?;
     // Standard output is the results; what was asked, as the language writes it, goes beside them.

@@ -113,7 +113,7 @@ pub fn doctor(args: &DbArgs) -> Result<ExitCode, String> {
                     None => "the default keys (no keys.toml)".to_string(),
                     Some(text) => match crate::tui::keymap::Keymap::from_toml(&text, &keys.display().to_string()) {
                         Ok(_) => format!("{} (read)", keys.display()),
-                        Err(e) => e,
+                        Err(e) => e.render(animdb::diagnostic::Form::Line),
                     },
                 }
             );

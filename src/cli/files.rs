@@ -26,11 +26,16 @@ struct Checked {
     protos: usize,
     joints: usize,
     motions: usize,
+    /// Each on one line (`file:line:col: warning: …`).
     warnings: Vec<String>,
     error: Option<String>,
+    /// What the text output shows: each warning or the error in full, its line quoted.
+    #[serde(skip)]
+    shown: Vec<String>,
 }
 
-fn checked(f: &Path, read: Result<Parsed, String>) -> Checked {
+fn checked(f: &Path, read: Result<Parsed, Box<animdb::diagnostic::Diagnostic>>) -> Checked {
+    use animdb::diagnostic::Form;
     let file = f.display().to_string();
     match read {
         Ok(p) => {
@@ -43,8 +48,9 @@ fn checked(f: &Path, read: Result<Parsed, String>) -> Checked {
                 protos: s.protos.len(),
                 joints: hanim::humanoids(s).iter().map(|h| hanim::joints_under(s, *h).len()).sum(),
                 motions: motion::motions(s).len(),
-                warnings: p.warnings.iter().map(|w| w.to_string()).collect(),
+                warnings: p.warnings.iter().map(|w| w.diagnostic().render(Form::Line)).collect(),
                 error: None,
+                shown: p.warnings.iter().map(|w| w.to_string()).collect(),
             }
         }
         Err(e) => Checked {
@@ -56,7 +62,8 @@ fn checked(f: &Path, read: Result<Parsed, String>) -> Checked {
             joints: 0,
             motions: 0,
             warnings: Vec::new(),
-            error: Some(e),
+            error: Some(e.render(Form::Line)),
+            shown: vec![e.to_string()],
         },
     }
 }
@@ -65,20 +72,18 @@ pub fn check(files: &[std::path::PathBuf], quiet: bool, as_json: bool) -> Result
     let mut failed = false;
     let mut all = Vec::new();
     for f in files {
-        let c = checked(f, read(f));
+        let c = checked(f, super::source::read_diagnosed(f));
         failed |= !c.ok;
         if as_json {
             all.push(c);
             continue;
         }
-        if let Some(e) = &c.error {
-            tell!("{e}");
+        if !c.ok {
+            c.shown.iter().for_each(|e| tell!("{e}"));
             continue;
         }
         if !quiet {
-            for w in &c.warnings {
-                tell!("{w}");
-            }
+            c.shown.iter().for_each(|w| tell!("{w}"));
         }
         let warn = match c.warnings.len() {
             0 => String::new(),

@@ -200,7 +200,7 @@ fn tui(
     let keymap = match &keys {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| format!("error: cannot read {}: {e}", p.display()))?;
-            crate::tui::keymap::Keymap::from_toml(&text, &p.display().to_string()).map_err(|e| format!("error: {e}"))?
+            crate::tui::keymap::Keymap::from_toml(&text, &p.display().to_string()).map_err(|e| e.to_string())?
         }
         None => Default::default(),
     };

@@ -48,14 +48,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
     let mut sources = Vec::new();
     for p in a.scripts {
         let (name, text) = read_source(p)?;
-        let stmts = parse_script(&text).map_err(|e| {
-            let help = e.help.as_ref().map(|h| format!("\n  = help: {h}")).unwrap_or_default();
-            let line_text = text.lines().nth(e.line.saturating_sub(1)).unwrap_or("");
-            format!(
-                "{name}:{}:{}: error: expected {}, found {}\n  | {line_text}{help}",
-                e.line, e.col, e.expected, e.found
-            )
-        })?;
+        let stmts = parse_script(&text).map_err(|e| e.diagnostic(&name, &text).to_string())?;
         parsed.extend(stmts.iter().map(|s| (name.clone(), s.clone())));
         sources.push((name, text, stmts));
     }
@@ -116,16 +109,9 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
             });
         });
         if let Err(e) = outcome {
-            let (l, c, n) = e.part;
+            let (l, c, _) = e.part;
             if !a.json {
-                let source = text.lines().nth(l.saturating_sub(1)).unwrap_or("");
-                let pad = " ".repeat(c.saturating_sub(1));
-                tell!(
-                    "{file}:{l}:{c}: error: {}\n  | {source}\n  | {pad}{}\n  = in: {}",
-                    e.error,
-                    "^".repeat(n.max(1)),
-                    e.statement
-                );
+                tell!("{}", e.diagnostic(file, text));
             }
             log.push(Logged {
                 file: file.clone(),

@@ -75,9 +75,9 @@ pub fn theme(arg: Option<&str>) -> Result<Theme, String> {
         None => Ok(Theme::default()),
         Some(t) if t.ends_with(".toml") || Path::new(t).is_file() => {
             let text = std::fs::read_to_string(t).map_err(|e| format!("error: cannot read {t}: {e}"))?;
-            Theme::from_toml(&text, t).map_err(|e| format!("error: {e}"))
+            Theme::from_toml(&text, t).map_err(|e| e.to_string())
         }
-        Some(name) => Theme::builtin(name).map_err(|e| format!("error: {e}")),
+        Some(name) => Theme::builtin(name).map_err(|e| e.to_string()),
     }
 }
 

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use animdb::db::{Kind, Store, export};
+use animdb::diagnostic::Diagnostic;
 use animdb::vrml::Parsed;
 
 use super::db::DbArgs;
@@ -19,18 +20,24 @@ fn looks_like_a_file(source: &str) -> bool {
             .is_some_and(|e| EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
 }
 
-/// A file, or standard input for `-`, with the reader's warnings.
-pub fn read_file(path: &Path) -> Result<Parsed, String> {
+/// A file, or standard input for `-`, with the reader's warnings; what is wrong with it as a
+/// diagnostic.
+pub fn read_diagnosed(path: &Path) -> Result<Parsed, Box<Diagnostic>> {
     if path == Path::new("-") {
         let mut bytes = Vec::new();
         std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes)
-            .map_err(|e| format!("error: cannot read standard input: {e}"))?;
+            .map_err(|e| Box::new(Diagnostic::error(format!("cannot read standard input: {e}"))))?;
         let named = Path::new("<stdin>");
         return animdb::load::read_scene_bytes(&bytes, named, &Default::default())
             .map(|l| l.parsed)
-            .map_err(|e| e.to_string());
+            .map_err(|e| Box::new(e.diagnostic()));
     }
-    animdb::load::read_scene(path, &Default::default()).map(|l| l.parsed).map_err(|e| e.to_string())
+    animdb::load::read_scene(path, &Default::default()).map(|l| l.parsed).map_err(|e| Box::new(e.diagnostic()))
+}
+
+/// [`read_diagnosed`], its error drawn in full.
+pub fn read_file(path: &Path) -> Result<Parsed, String> {
+    read_diagnosed(path).map_err(|d| d.to_string())
 }
 
 /// A file when one is there (or the name looks like one), else a scene, model or motion of the

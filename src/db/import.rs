@@ -30,7 +30,7 @@ pub struct ImportOptions {
 pub struct Imported {
     pub source: Option<String>,
     pub objects: Vec<StoredObject>,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<crate::diagnostic::Diagnostic>,
 }
 
 /// One object of an import, as it is in the database after it.
@@ -66,6 +66,15 @@ pub enum ImportError {
     Read(#[from] ReadError),
     #[error("{0}")]
     Db(#[from] super::DbError),
+}
+
+impl ImportError {
+    pub fn diagnostic(&self) -> crate::diagnostic::Diagnostic {
+        match self {
+            ImportError::Read(e) => e.diagnostic(),
+            ImportError::Db(e) => crate::diagnostic::Diagnostic::error(e.to_string()),
+        }
+    }
 }
 
 /// The structure of a scene graph as rows: depth-first, each node with its parent's index.
@@ -342,9 +351,12 @@ fn put(store: &mut dyn Store, batch: SceneBatch, source: Option<&str>) -> Result
     within(&batch.objects, super::MAX_OBJECT_BYTES)?;
     let warnings = batch
         .warning()
-        .map(|w| match source {
-            Some(s) => format!("{s}: warning: {w}"),
-            None => format!("warning: {w}"),
+        .map(|w| {
+            let d = crate::diagnostic::Diagnostic::warning(w);
+            match source {
+                Some(s) => d.origin(s),
+                None => d,
+            }
         })
         .into_iter()
         .collect();
@@ -404,7 +416,7 @@ pub fn import_file(
     }
     let mut imported = import_scene(store, &name, &loaded.parsed.scene, Some(&path.display().to_string()), &own)?;
     let stored = std::mem::take(&mut imported.warnings);
-    imported.warnings = loaded.parsed.warnings.iter().map(|w| w.to_string()).chain(stored).collect();
+    imported.warnings = loaded.parsed.warnings.iter().map(|w| w.diagnostic()).chain(stored).collect();
     Ok(imported)
 }
 

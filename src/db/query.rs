@@ -156,6 +156,21 @@ impl QueryError {
             _ => None,
         }
     }
+
+    /// The error as [`crate::diagnostic`] shows it, in the query `text`.
+    pub fn diagnostic(&self, text: &str) -> crate::diagnostic::Diagnostic {
+        use crate::diagnostic::{Diagnostic, Excerpt, Place};
+        match self {
+            QueryError::Syntax { line, col, expected, found, help } => {
+                let quoted = text.lines().nth(line.saturating_sub(1)).unwrap_or("");
+                Diagnostic::error(format!("expected {expected}, found {found}"))
+                    .origin("query")
+                    .place(Place::at(*line, *col, Excerpt::whole(quoted)))
+                    .help(help.clone())
+            }
+            other => Diagnostic::error(other.to_string()).origin("query"),
+        }
+    }
 }
 
 pub(crate) mod parse {

@@ -26,6 +26,20 @@ pub struct ParseError {
     pub help: Option<String>,
 }
 
+impl ParseError {
+    /// The error as [`crate::diagnostic`] shows it, in the script `text` called `origin` (empty
+    /// for none).
+    pub fn diagnostic(&self, origin: &str, text: &str) -> crate::diagnostic::Diagnostic {
+        use crate::diagnostic::{Diagnostic, Excerpt, Place};
+        let line = text.lines().nth(self.line.saturating_sub(1)).unwrap_or("");
+        let d = Diagnostic::error(format!("expected {}, found {}", self.expected, self.found))
+            .place(Place::at(self.line, self.col, Excerpt::whole(line)))
+            .help(self.help.clone());
+        // Statements typed at the application's `:` line come from no file.
+        if origin.is_empty() { d } else { d.origin(origin) }
+    }
+}
+
 /// The words a statement starts with.
 pub const STARTS: &[&str] = &[
     "INSERT",

@@ -31,6 +31,20 @@ pub struct StatementError {
     pub error: ExecError,
 }
 
+impl StatementError {
+    /// The error as [`crate::diagnostic`] shows it, in the script `text` called `origin`: the part
+    /// that failed marked, the statement named.
+    pub fn diagnostic(&self, origin: &str, text: &str) -> crate::diagnostic::Diagnostic {
+        use crate::diagnostic::{Diagnostic, Excerpt, Place};
+        let (l, c, n) = self.part;
+        let line = text.lines().nth(l.saturating_sub(1)).unwrap_or("");
+        Diagnostic::error(self.error.to_string())
+            .origin(origin)
+            .place(Place::at(l, c, Excerpt::whole(line)).len(n))
+            .note(format!("in: {}", self.statement))
+    }
+}
+
 impl ExecError {
     /// The name this error is about, as written in the statement.
     pub fn subject(&self) -> Option<&str> {

@@ -816,8 +816,8 @@ impl<'s> Session<'s> {
             Statement::OpenFile { file, save_as } => {
                 let path = std::path::Path::new(file);
                 // Read, not stored: the database changes only by SAVE … TO DATABASE.
-                let loaded =
-                    crate::load::read_scene(path, &Default::default()).map_err(|e| ExecError::Other(e.to_string()))?;
+                let loaded = crate::load::read_scene(path, &Default::default())
+                    .map_err(|e| ExecError::Other(e.diagnostic().render(crate::diagnostic::Form::Line)))?;
                 let name = save_as.as_ref().map(|p| p.to_string()).unwrap_or_else(|| crate::load::stem(path));
                 self.put(name.clone(), Value::Graph(loaded.parsed.scene));
                 Ok(name)

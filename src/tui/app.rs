@@ -461,8 +461,7 @@ impl<'s> App<'s> {
         let stmts = match parse_script(text) {
             Ok(s) => s,
             Err(e) => {
-                let help = e.help.as_ref().map(|h| format!(" ({h})")).unwrap_or_default();
-                self.say(format!("{}:{}: expected {}, found {}{help}", e.line, e.col, e.expected, e.found), true);
+                self.say(e.diagnostic("", text).render(animdb::diagnostic::Form::Line), true);
                 return;
             }
         };
@@ -1244,7 +1243,7 @@ impl<'s> App<'s> {
                 im.objects += done.objects.len();
                 im.warnings += done.warnings.len();
             }
-            Err(e) => im.failed.push(e.to_string()),
+            Err(e) => im.failed.push(e.diagnostic().render(animdb::diagnostic::Form::Line)),
         }
         let done = im.total - im.queue.len();
         if im.queue.is_empty() {

@@ -11,6 +11,7 @@
 //! A command not named keeps its keys. A mistake (an unknown section, command or key, a key given two
 //! commands of one view) is an error naming the line, with the closest name where there is one.
 
+use animdb::diagnostic::{Diagnostic, Place, toml_place};
 use crossterm::event::KeyEvent;
 
 use super::app::Tab;
@@ -89,49 +90,49 @@ impl Keymap {
     }
 
     /// The defaults overridden by the file `text` (`origin` names it in errors).
-    pub fn from_toml(text: &str, origin: &str) -> Result<Keymap, String> {
-        let at = |line: usize, msg: String| format!("{origin}:{line}: {msg}");
+    pub fn from_toml(text: &str, origin: &str) -> Result<Keymap, Box<Diagnostic>> {
+        let at = |place: Place, msg: String| Box::new(Diagnostic::error(msg).origin(origin).place(place));
         let table: toml::Table = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|s| text[..s.start].lines().count().max(1)).unwrap_or(1);
-            at(line, e.message().to_string())
+            let place = toml_place::of_error(text, &e).unwrap_or_else(|| toml_place::of_key(text, None, ""));
+            at(place, e.message().to_string())
         })?;
         let mut map = Keymap::default();
         let suggest = |name: &str, among: Vec<&'static str>| {
             animdb::vrml::error::suggest(name, among).map(|s| format!("; did you mean {s}?")).unwrap_or_default()
         };
         for (sec, body) in &table {
-            let line = line_of(text, None, sec);
+            let place = toml_place::of_key(text, None, sec);
             let Some(scope) = scopes().find(|s| section(*s) == sec) else {
                 let msg = format!("no view [{sec}]{}", suggest(sec, scopes().map(section).collect()));
-                return Err(at(line, msg));
+                return Err(at(place, msg));
             };
             let toml::Value::Table(body) = body else {
-                return Err(at(line, format!("{sec} must be a section: [{sec}]")));
+                return Err(at(place, format!("{sec} must be a section: [{sec}]")));
             };
             for (name, keys) in body {
-                let line = line_of(text, Some(sec), name);
+                let place = toml_place::of_key(text, Some(sec), name);
                 let Some(k) = COMMANDS.iter().position(|c| c.scope == scope && c.name == name) else {
                     let here = COMMANDS.iter().filter(|c| c.scope == scope).map(|c| c.name).collect();
-                    return Err(at(line, format!("no command {name} in [{sec}]{}", suggest(name, here))));
+                    return Err(at(place, format!("no command {name} in [{sec}]{}", suggest(name, here))));
                 };
                 let keys: Vec<String> = match keys {
                     toml::Value::String(s) => vec![s.clone()],
                     toml::Value::Array(a) if a.iter().all(toml::Value::is_str) => {
                         a.iter().filter_map(|v| v.as_str().map(str::to_string)).collect()
                     }
-                    _ => return Err(at(line, format!("{name}: a key (\"x\") or a list of keys ([\"x\", \"C-x\"])"))),
+                    _ => return Err(at(place, format!("{name}: a key (\"x\") or a list of keys ([\"x\", \"C-x\"])"))),
                 };
                 if let Some(bad) = keys.iter().find(|k| !valid(k)) {
                     let msg = format!(
                         "{bad:?} is not a key: one character, C-<character> (Ctrl), or one of {}",
                         NAMED.join(", ")
                     );
-                    return Err(at(line, msg));
+                    return Err(at(place, msg));
                 }
                 map.keys[k] = keys;
             }
         }
-        map.check().map_err(|m| at(1, m))?;
+        map.check().map_err(|m| at(toml_place::of_key(text, None, ""), m))?;
         Ok(map)
     }
 
@@ -152,26 +153,10 @@ impl Keymap {
     }
 }
 
-/// The line (1-based) where `name =` is written, under `[section]` when given, else `[name]`.
-fn line_of(text: &str, section: Option<&str>, name: &str) -> usize {
-    let mut inside = section.is_none();
-    for (k, line) in text.lines().enumerate() {
-        let t = line.trim();
-        if let Some(h) = t.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
-            if section.is_none() && h.trim() == name {
-                return k + 1;
-            }
-            inside = section == Some(h.trim());
-        } else if inside && section.is_some() && t.split('=').next().map(str::trim) == Some(name) {
-            return k + 1;
-        }
-    }
-    1
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use animdb::diagnostic::Form;
     use crossterm::event::{KeyCode, KeyModifiers};
 
     fn key(c: char) -> KeyEvent {
@@ -208,19 +193,28 @@ mod tests {
 
     #[test]
     fn mistakes_name_their_line_and_the_closest_name() {
-        let err = |t: &str| Keymap::from_toml(t, "keys.toml").unwrap_err();
+        let err = |t: &str| Keymap::from_toml(t, "keys.toml").unwrap_err().render(Form::Line);
         assert_eq!(
             err("[global]\nundo = \"u\"\n\n[scene_grap]\n"),
-            "keys.toml:4: no view [scene_grap]; did you mean scene_graph?"
+            "keys.toml:4:2: error: no view [scene_grap]; did you mean scene_graph?"
         );
         assert_eq!(
             err("[scene_graph]\n# x\ndelet = \"x\"\n"),
-            "keys.toml:3: no command delet in [scene_graph]; did you mean delete?"
+            "keys.toml:3:1: error: no command delet in [scene_graph]; did you mean delete?"
         );
-        assert!(err("[global]\nundo = \"Ctrl-z\"\n").starts_with("keys.toml:2: \"Ctrl-z\" is not a key"));
-        assert!(err("[global]\nundo = 3\n").starts_with("keys.toml:2: undo: a key"));
-        assert_eq!(err("[global]\nundo = \"q\"\n"), "keys.toml:1: q is bound to both undo and quit in [global]");
-        assert!(err("[global\n").starts_with("keys.toml:1: "), "{}", err("[global\n"));
+        assert!(err("[global]\nundo = \"Ctrl-z\"\n").starts_with("keys.toml:2:1: error: \"Ctrl-z\" is not a key"));
+        assert!(err("[global]\nundo = 3\n").starts_with("keys.toml:2:1: error: undo: a key"));
+        assert_eq!(
+            err("[global]\nundo = \"q\"\n"),
+            "keys.toml:1:1: error: q is bound to both undo and quit in [global]"
+        );
+        assert!(err("[global\n").starts_with("keys.toml:1:"), "{}", err("[global\n"));
+        // Drawn in full, the line is quoted and the name marked.
+        let full = Keymap::from_toml("[scene_graph]\ndelet = \"x\"\n", "keys.toml").unwrap_err().to_string();
+        assert!(
+            full.contains("--> keys.toml:2:1") && full.contains("2 | delet = \"x\"") && full.contains("^^^^^"),
+            "{full}"
+        );
     }
 }
 
@@ -260,12 +254,14 @@ mod fuzz {
         fn a_keymap_of_random_tokens_reads_or_is_refused_at_a_line(toks in proptest::collection::vec(0..TOKENS.len(), 0..30)) {
             let text: String = toks.iter().map(|t| TOKENS[*t]).collect();
             if let Err(e) = super::Keymap::from_toml(&text, "keys.toml") {
+                let e = e.render(animdb::diagnostic::Form::Line);
                 let line: usize = e
                     .strip_prefix("keys.toml:")
                     .and_then(|r| r.split(':').next())
                     .and_then(|n| n.parse().ok())
                     .unwrap_or_else(|| panic!("not located: {e}"));
-                prop_assert!(line >= 1 && line <= text.lines().count().max(1), "{e} in {text:?}");
+                // The end of a file that ends with a newline is the line after its last.
+                prop_assert!(line >= 1 && line <= text.lines().count() + 1, "{e} in {text:?}");
             }
         }
     }

@@ -243,7 +243,7 @@ fn a_failing_statement_says_where_and_changes_nothing() {
     assert!(err && m.contains("Nosuch"), "{m}");
     assert!(app.accepted.is_empty());
     keys(&mut app, ":CROP walking BI 50\n");
-    assert!(app.message.clone().unwrap().0.starts_with("1:14: expected"), "{:?}", app.message);
+    assert!(app.message.clone().unwrap().0.starts_with("1:14: error: expected BY"), "{:?}", app.message);
 }
 
 #[test]

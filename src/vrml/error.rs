@@ -3,6 +3,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
+use crate::diagnostic::{Diagnostic, Excerpt, Place};
 use crate::scene::FieldType;
 
 /// What went wrong, without where.
@@ -103,33 +104,32 @@ pub struct SyntaxError {
     pub line: usize,
     pub col: usize,
     pub kind: SyntaxErrorKind,
-    /// The text of the line the error is on, for showing it with a caret.
-    pub line_text: String,
+    /// The line the error is on, for showing it with the place marked.
+    pub excerpt: Excerpt,
+}
+
+fn origin(file: &Option<PathBuf>) -> String {
+    file.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "<input>".into())
 }
 
 impl SyntaxError {
     pub fn location(&self) -> String {
-        let file = self.file.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "<input>".into());
-        format!("{file}:{}:{}", self.line, self.col)
+        format!("{}:{}:{}", origin(&self.file), self.line, self.col)
+    }
+
+    pub fn diagnostic(&self) -> Diagnostic {
+        let d = Diagnostic::error(self.kind.to_string()).origin(origin(&self.file)).help(self.kind.help());
+        // A file refused before its first line (not gzip, not VRML) has no line worth quoting.
+        if self.excerpt.text.is_empty() && self.line == 1 && self.col == 1 {
+            return d;
+        }
+        d.place(Place::at(self.line, self.col, self.excerpt.clone()))
     }
 }
 
 impl fmt::Display for SyntaxError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: error: {}", self.location(), self.kind)?;
-        if !self.line_text.is_empty() {
-            let caret_pad: String = self
-                .line_text
-                .chars()
-                .take(self.col.saturating_sub(1))
-                .map(|c| if c == '\t' { '\t' } else { ' ' })
-                .collect();
-            write!(f, "\n  | {}\n  | {}^", self.line_text, caret_pad)?;
-        }
-        if let Some(h) = self.kind.help() {
-            write!(f, "\n  = help: {h}")?;
-        }
-        Ok(())
+        self.diagnostic().fmt(f)
     }
 }
 
@@ -138,7 +138,7 @@ impl std::error::Error for SyntaxError {}
 /// Why a file could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    #[error("{}: error: cannot read: {source}", path.display())]
+    #[error("{}", Diagnostic::error(format!("cannot read: {source}")).origin(path.display().to_string()))]
     Io { path: PathBuf, source: std::io::Error },
     #[error("{0}")]
     Syntax(Box<SyntaxError>),
@@ -151,6 +151,15 @@ impl ReadError {
             ReadError::Io { .. } => None,
         }
     }
+
+    pub fn diagnostic(&self) -> Diagnostic {
+        match self {
+            ReadError::Syntax(e) => e.diagnostic(),
+            ReadError::Io { path, source } => {
+                Diagnostic::error(format!("cannot read: {source}")).origin(path.display().to_string())
+            }
+        }
+    }
 }
 
 /// Something wrong in a file that a VRML browser reads anyway.
@@ -160,34 +169,40 @@ pub struct Warning {
     pub line: usize,
     pub col: usize,
     pub message: String,
+    /// The line it is on.
+    #[serde(skip)]
+    pub excerpt: Excerpt,
+}
+
+impl Warning {
+    pub fn diagnostic(&self) -> Diagnostic {
+        let d = Diagnostic::warning(self.message.clone()).origin(origin(&self.file));
+        d.place(Place::at(self.line, self.col, self.excerpt.clone()))
+    }
 }
 
 impl fmt::Display for Warning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let file = self.file.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "<input>".into());
-        write!(f, "{file}:{}:{}: warning: {}", self.line, self.col, self.message)
+        self.diagnostic().fmt(f)
     }
 }
 
-/// Line and column (both from 1, columns in characters) of a byte offset, and the text of that line.
-pub fn locate(src: &[u8], offset: usize) -> (usize, usize, String) {
+/// Line and column (both from 1, columns in characters) of a byte offset, and its line.
+pub fn locate(src: &[u8], offset: usize) -> (usize, usize, Excerpt) {
     let offset = offset.min(src.len());
     let before = &src[..offset];
     let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
     let line_start = before.iter().rposition(|&b| b == b'\n').map(|p| p + 1).unwrap_or(0);
     let col = String::from_utf8_lossy(&src[line_start..offset]).chars().count() + 1;
-    let line_end = src[line_start..].iter().position(|&b| b == b'\n').map(|p| line_start + p).unwrap_or(src.len());
-    let text: String =
-        String::from_utf8_lossy(&src[line_start..line_end]).trim_end_matches('\r').chars().take(160).collect();
-    (line, col, text)
+    (line, col, Excerpt::of_line(src, line_start, offset))
 }
 
-/// Line and column of each of many offsets, in one pass over `src`: the warnings of a big file are
-/// located in time linear in its size, not in its size times their number.
-pub fn locate_all(src: &[u8], offsets: &[usize]) -> Vec<(usize, usize)> {
+/// Line, column and line of each of many offsets, in one pass over `src`: the warnings of a big file
+/// are located in time linear in its size, not in its size times their number.
+pub fn locate_all(src: &[u8], offsets: &[usize]) -> Vec<(usize, usize, Excerpt)> {
     let mut order: Vec<usize> = (0..offsets.len()).collect();
     order.sort_by_key(|&k| offsets[k]);
-    let mut out = vec![(1, 1); offsets.len()];
+    let mut out = vec![(1, 1, Excerpt::default()); offsets.len()];
     let (mut at, mut line, mut line_start) = (0usize, 1usize, 0usize);
     for k in order {
         let off = offsets[k].min(src.len());
@@ -199,7 +214,7 @@ pub fn locate_all(src: &[u8], offsets: &[usize]) -> Vec<(usize, usize)> {
         }
         at = off;
         let col = String::from_utf8_lossy(&src[line_start..off]).chars().count() + 1;
-        out[k] = (line, col);
+        out[k] = (line, col, Excerpt::of_line(src, line_start, off));
     }
     out
 }
@@ -293,7 +308,7 @@ mod tests {
     fn many_offsets_are_located_as_one_at_a_time_would() {
         let src = "ab\ncdé\n\nxyz".as_bytes();
         let offsets = [12, 0, 5, 3, 8, 9, 2];
-        let one: Vec<(usize, usize)> = offsets.iter().map(|&o| (locate(src, o).0, locate(src, o).1)).collect();
+        let one: Vec<(usize, usize, Excerpt)> = offsets.iter().map(|&o| locate(src, o)).collect();
         assert_eq!(locate_all(src, &offsets), one);
     }
 

@@ -72,7 +72,7 @@ fn inflate<'b>(
 ) -> Result<std::borrow::Cow<'b, [u8]>, ReadError> {
     source::inflate(bytes, opts.max_inflated).map_err(|kind| {
         let file = origin.map(Path::to_path_buf);
-        ReadError::Syntax(Box::new(SyntaxError { file, line: 1, col: 1, kind, line_text: String::new() }))
+        ReadError::Syntax(Box::new(SyntaxError { file, line: 1, col: 1, kind, excerpt: Default::default() }))
     })
 }
 
@@ -81,8 +81,8 @@ type InlineSites = Vec<(NodeId, usize)>;
 fn parse_text(src: &[u8], file: Option<PathBuf>, opts: &ReadOptions) -> Result<(Parsed, InlineSites), ReadError> {
     let located = |e: PErr| {
         let offset = src.len() - e.rest_len.min(src.len());
-        let (line, col, line_text) = locate(src, offset);
-        ReadError::Syntax(Box::new(SyntaxError { file: file.clone(), line, col, kind: e.kind, line_text }))
+        let (line, col, excerpt) = locate(src, offset);
+        ReadError::Syntax(Box::new(SyntaxError { file: file.clone(), line, col, kind: e.kind, excerpt }))
     };
     let body = header(src).map_err(located)?;
     let mut r = Reader::new(src, opts.max_depth);
@@ -102,7 +102,7 @@ fn parse_text(src: &[u8], file: Option<PathBuf>, opts: &ReadOptions) -> Result<(
     let warnings = locate_all(src, &offsets)
         .into_iter()
         .zip(std::mem::take(&mut r.warnings))
-        .map(|((line, col), (_, message))| Warning { file: file.clone(), line, col, message })
+        .map(|((line, col, excerpt), (_, message))| Warning { file: file.clone(), line, col, message, excerpt })
         .collect();
     Ok((Parsed { scene: r.scene, warnings }, r.inline_sites))
 }
@@ -120,12 +120,13 @@ fn check_inlines(parsed: &mut Parsed, path: &Path, src: &[u8], sites: InlineSite
             continue;
         }
         if !local.iter().any(|u| dir.join(u.trim_start_matches("file://")).exists()) {
-            let (line, col, _) = locate(src, off);
+            let (line, col, excerpt) = locate(src, off);
             parsed.warnings.push(Warning {
                 file: Some(path.to_path_buf()),
                 line,
                 col,
                 message: format!("Inline file {} not found; the Inline stays empty", local[0]),
+                excerpt,
             });
         }
     }

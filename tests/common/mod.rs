@@ -45,7 +45,13 @@ pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// Standard error with each diagnostic's first two lines joined ([`located`]): tests look for
+/// `file:line:col: error: message`.
 pub fn stderr(o: &Output) -> String {
+    located(&stderr_raw(o))
+}
+
+pub fn stderr_raw(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
@@ -135,4 +141,29 @@ pub fn view3dscene(file: &Path, time: f64, out: &Path) -> Result<(u32, u32, Vec<
         return Err(String::from_utf8_lossy(&run.stderr).replace(&file.display().to_string(), "FILE"));
     }
     Ok(read_png(out))
+}
+
+/// Diagnostics as `file:line:col: error: message` lines: the renderer writes `error: message` and
+/// then ` --> file:line:col`; tests that look for a place and a message read them joined. The other
+/// lines (the quoted source, the help) stay as they are.
+pub fn located(text: &str) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < lines.len() {
+        let line = lines[k];
+        let head = ["error: ", "warning: "].iter().find_map(|w| line.strip_prefix(w).map(|m| (w.trim_end(), m)));
+        let at = lines.get(k + 1).and_then(|n| n.trim_start().strip_prefix("--> "));
+        match (head, at) {
+            (Some((word, message)), Some(at)) => {
+                out.push(format!("{at}: {word} {message}"));
+                k += 2;
+            }
+            _ => {
+                out.push(line.to_string());
+                k += 1;
+            }
+        }
+    }
+    out.join("\n")
 }

@@ -109,12 +109,16 @@ impl QueryView {
     /// Runs the query the form says.
     pub fn refresh(&mut self, store: &dyn Store) {
         self.error = None;
-        match parse_query(&self.text()) {
+        let text = self.text();
+        match parse_query(&text) {
             Ok(q) => match store.query(&q) {
                 Ok(h) => self.hits = h,
                 Err(e) => (self.hits, self.error) = (Vec::new(), Some(e.to_string())),
             },
-            Err(e) => (self.hits, self.error) = (Vec::new(), Some(e.to_string())),
+            Err(e) => {
+                let shown = e.diagnostic(&text).render(animdb::diagnostic::Form::Line);
+                (self.hits, self.error) = (Vec::new(), Some(shown))
+            }
         }
         self.cursor = self.cursor.min(FIELDS.len() + self.hits.len().saturating_sub(1));
     }
