@@ -401,3 +401,15 @@ fn progress_on_a_terminal_and_nothing_extra_into_a_pipe() {
     assert!(shown.contains("/30 frames"), "{shown}");
     assert!(shown.contains("wrote"), "{shown}");
 }
+
+#[test]
+fn an_import_of_files_that_are_not_there_makes_no_database() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("x.db");
+    let o = animdb(&["import", "nosuch.wrl", "other.bvh", "--db", db.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("nosuch.wrl: cannot read") && e.contains("other.bvh: cannot read"), "{e}");
+    assert!(e.contains("2 of 2 files not imported"), "{e}");
+    assert!(!db.exists(), "a database was made for nothing");
+}

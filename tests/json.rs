@@ -282,3 +282,41 @@ fn retarget_reports_what_the_file_does() {
     assert!(v["miss_mm"].as_f64().unwrap() >= 0.0);
     assert!(out.exists());
 }
+
+#[test]
+fn doctor_is_an_object_of_sections() {
+    let l = lib();
+    let (v, o) = json(&["doctor", "--json", "--db", &l.db]);
+    assert!(o.status.success());
+    has_exactly(&v, &["terminal", "database", "configuration"]);
+    for section in v.as_object().unwrap().values() {
+        assert!(section.as_object().unwrap().values().all(|x| x.is_string()), "{section}");
+    }
+    assert_eq!(v["database"]["path"], l.db.as_str());
+    assert_eq!(v["database"]["integrity"], "ok");
+}
+
+#[test]
+fn run_is_one_record_a_statement() {
+    let l = lib();
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("s.ops");
+    std::fs::write(&script, "GET walking FROM Nancy SAVE AS w\nCROP w BI 50\n").unwrap();
+    let (v, o) = json(&["run", script.to_str().unwrap(), "--json", "--db", &l.db]);
+    assert_eq!(o.status.code(), Some(1), "a parse error stops the script before it runs");
+    assert_eq!(v.as_array().unwrap().len(), 1, "{v}");
+    assert_eq!(v[0]["line"], 2);
+    assert!(v[0]["error"].as_str().unwrap().contains(":2:8: error: expected BY"), "{v}");
+    std::fs::write(&script, "GET walking FROM Nancy SAVE AS w\nCROP w BY 50\nCROP nosuch BY 50\n").unwrap();
+    let (v, o) = json(&["run", script.to_str().unwrap(), "--json", "--db", &l.db]);
+    assert_eq!(o.status.code(), Some(1));
+    let ran = v.as_array().unwrap();
+    assert_eq!(ran.len(), 3);
+    for r in ran {
+        has_exactly(r, &["file", "line", "col", "statement", "result", "notes", "error"]);
+    }
+    assert_eq!(ran[0]["result"], "w");
+    assert!(ran[0]["error"].is_null() && ran[2]["result"].is_null());
+    assert!(ran[2]["error"].as_str().unwrap().contains("nosuch"), "{}", ran[2]);
+    assert_eq!(ran[2]["line"], 3);
+}

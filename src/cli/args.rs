@@ -57,6 +57,17 @@ impl From<KindArg> for animdb::db::Kind {
     }
 }
 
+/// Which stored object a command is about (`show`, `export`, `rm`).
+#[derive(clap::Args)]
+pub struct ObjectArgs {
+    /// The object's name (`animdb ls` lists them).
+    #[arg(value_name = "NAME", add = ArgValueCompleter::new(db_names))]
+    pub name: String,
+    /// Which object, where a scene, a model and a motion share the name.
+    #[arg(long, value_enum)]
+    pub kind: Option<KindArg>,
+}
+
 #[derive(Subcommand)]
 pub enum Command {
     /// Read VRML97 and BVH files and report each on one line, or where it is wrong (exit 1 if any fails).
@@ -183,12 +194,8 @@ pub enum Command {
     /// An object's metadata, containment, channels and history.
     #[command(after_long_help = "Examples:\n  animdb show Croquet\n  animdb show walk --kind motion --json")]
     Show {
-        /// The object's name (`animdb ls` lists them).
-        #[arg(value_name = "NAME", add = ArgValueCompleter::new(db_names))]
-        name: String,
-        /// Which object, where a scene, a model and a motion share the name.
-        #[arg(long, value_enum)]
-        kind: Option<KindArg>,
+        #[command(flatten)]
+        object: ObjectArgs,
         /// Print one JSON object instead of text (docs/JSON.md).
         #[arg(long)]
         json: bool,
@@ -200,12 +207,8 @@ pub enum Command {
         after_long_help = "Examples:\n  animdb export Croquet -o croquet.wrl\n  animdb export walk --kind motion -o - | animdb check -"
     )]
     Export {
-        /// The object's name (`animdb ls` lists them).
-        #[arg(value_name = "NAME", add = ArgValueCompleter::new(db_names))]
-        name: String,
-        /// Which object, where a scene, a model and a motion share the name.
-        #[arg(long, value_enum)]
-        kind: Option<KindArg>,
+        #[command(flatten)]
+        object: ObjectArgs,
         /// The file to write (`-` for standard output).
         #[arg(short, long, value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
         output: PathBuf,
@@ -218,12 +221,8 @@ pub enum Command {
     /// Remove an object and all its versions.
     #[command(after_long_help = "Example:\n  animdb rm old_walk --kind motion")]
     Rm {
-        /// The object's name (`animdb ls` lists them).
-        #[arg(value_name = "NAME", add = ArgValueCompleter::new(db_names))]
-        name: String,
-        /// Which object, where a scene, a model and a motion share the name (required then).
-        #[arg(long, value_enum)]
-        kind: Option<KindArg>,
+        #[command(flatten)]
+        object: ObjectArgs,
         /// Print one JSON object instead of text (docs/JSON.md).
         #[arg(long)]
         json: bool,
@@ -427,8 +426,11 @@ pub enum Command {
     /// The terminal's size, colours and graphics (sixel asked of the terminal itself, tmux and SSH
     /// seen through), the database's path, schema version and contents, the keymap and theme files
     /// found: what to paste into a bug report, or read when the preview is not what you expected.
-    #[command(after_long_help = "Examples:\n  animdb doctor\n  animdb doctor --db studio.db")]
+    #[command(after_long_help = "Examples:\n  animdb doctor\n  animdb doctor --db studio.db --json")]
     Doctor {
+        /// Print one JSON object, an object a section, instead of text (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         db: DbArgs,
     },
@@ -504,7 +506,7 @@ impl Command {
             | Command::Weights { db, .. }
             | Command::Run { db, .. }
             | Command::Render { db, .. }
-            | Command::Doctor { db }
+            | Command::Doctor { db, .. }
             | Command::Tui { db, .. }
             | Command::SampleDb { db, .. }
             | Command::Info { db, .. }

@@ -108,7 +108,8 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
                 .ok_or_else(|| format!("error: --meta takes key=value (key of letters, digits, _), not {m:?}"))
         })
         .collect::<Result<_, _>>()?;
-    let mut store = open(args)?;
+    // Nothing to store, no database opened (or made): not one of the files is there.
+    let mut store = if a.files.iter().any(|f| f.exists()) { Some(open(args)?) } else { None };
     let opts = ImportOptions {
         name: a.name,
         meta,
@@ -122,10 +123,16 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
     for (k, f) in a.files.iter().enumerate() {
         bar.set_message(f.display().to_string());
         let at = if n > 1 { format!("[{}/{n}] ", k + 1) } else { String::new() };
-        let done = import_file(&mut store, f, &opts);
+        let done = match store.as_mut() {
+            Some(store) => import_file(store, f, &opts),
+            None => Err(animdb::db::import::ImportError::Read(animdb::vrml::ReadError::Io {
+                path: f.clone(),
+                source: std::fs::metadata(f).err().unwrap_or_else(|| std::io::ErrorKind::NotFound.into()),
+            })),
+        };
         bar.inc(1);
-        match done {
-            Ok(imp) => {
+        match (done, store.as_ref()) {
+            (Ok(imp), Some(store)) => {
                 if !a.quiet && !a.json {
                     for w in &imp.warnings {
                         say(w.to_string());
@@ -140,14 +147,14 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
                     report.push(FileImport {
                         file: f.display().to_string(),
                         status: if imp.unchanged() { "unchanged" } else { "stored" },
-                        scene: scene.map(|s| info(s).and_then(|i| json::record(&store, &i))).transpose()?,
+                        scene: scene.map(|s| info(s).and_then(|i| json::record(store, &i))).transpose()?,
                         models,
                         motions,
                         stored: imp
                             .objects
                             .iter()
                             .filter(|o| o.made)
-                            .map(|o| info(o).and_then(|i| json::record(&store, &i)))
+                            .map(|o| info(o).and_then(|i| json::record(store, &i)))
                             .collect::<Result<_, _>>()?,
                         warnings: imp.warnings.iter().map(|w| w.render(Form::Line)).collect(),
                         error: None,
@@ -169,7 +176,8 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
                     ));
                 }
             }
-            Err(e) => {
+            (Ok(_), None) => unreachable!("an import without a store"),
+            (Err(e), _) => {
                 failed += 1;
                 if a.json {
                     report.push(FileImport {

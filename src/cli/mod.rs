@@ -78,7 +78,7 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
     let kind = |k: Option<args::KindArg>| k.map(animdb::db::Kind::from);
     match command {
         Command::Tui { scene, keys, theme, .. } => tui(&db, scene, keys, theme),
-        Command::Doctor { .. } => doctor::doctor(&db),
+        Command::Doctor { json, .. } => doctor::doctor(&db, json),
         Command::Check { files, quiet, json } => files::check(&files, quiet, json),
         Command::Fmt { file } => files::fmt(&file),
         Command::Info { source, json, .. } => files::info(&source, &db, json),
@@ -88,7 +88,7 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
         }
         Command::Ls { kind: k, json, .. } => db::ls(&db, kind(k), json),
         Command::Query { query, json, .. } => db::run_query(&db, &query, json),
-        Command::Show { name, kind: k, json, .. } => db::show(&db, &name, kind(k), json),
+        Command::Show { object, json, .. } => db::show(&db, &object.name, kind(object.kind), json),
         Command::Render {
             source,
             time,
@@ -140,8 +140,10 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
             targets: &target,
             trail: trail.as_deref(),
         }),
-        Command::Export { name, kind: k, output, json, .. } => db::export_cmd(&db, &name, kind(k), &output, json),
-        Command::Rm { name, kind: k, json, .. } => db::rm(&db, &name, kind(k), json),
+        Command::Export { object, output, json, .. } => {
+            db::export_cmd(&db, &object.name, kind(object.kind), &output, json)
+        }
+        Command::Rm { object, json, .. } => db::rm(&db, &object.name, kind(object.kind), json),
         Command::Weights { set, json, .. } => db::weights(&db, &set, json),
         Command::Run { scripts, output, scene, keep_clocks, json, check, quiet, .. } => ops::run(ops::RunArgs {
             scripts: &scripts,

@@ -48,7 +48,26 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
     let mut sources = Vec::new();
     for p in a.scripts {
         let (name, text) = read_source(p)?;
-        let stmts = parse_script(&text).map_err(|e| e.diagnostic(&name, &text).to_string())?;
+        let stmts = match parse_script(&text) {
+            Ok(stmts) => stmts,
+            Err(e) if a.json => {
+                // Nothing ran; what is wrong is the one record, as a failed statement's would be.
+                let d = e.diagnostic(&name, &text);
+                tell!("{d}");
+                let failed = Logged {
+                    file: name.clone(),
+                    line: e.line,
+                    col: e.col,
+                    statement: String::new(),
+                    result: None,
+                    notes: Vec::new(),
+                    error: Some(d.render(animdb::diagnostic::Form::Line)),
+                };
+                super::json::print(&[failed])?;
+                return Ok(ExitCode::FAILURE);
+            }
+            Err(e) => return Err(e.diagnostic(&name, &text).to_string()),
+        };
         parsed.extend(stmts.iter().map(|s| (name.clone(), s.clone())));
         sources.push((name, text, stmts));
     }
