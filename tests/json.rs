@@ -320,3 +320,45 @@ fn run_is_one_record_a_statement() {
     assert!(ran[2]["error"].as_str().unwrap().contains("nosuch"), "{}", ran[2]);
     assert_eq!(ran[2]["line"], 3);
 }
+
+#[test]
+fn render_reports_the_png_as_read_back() {
+    let l = lib();
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("c.png");
+    let (v, o) = json(&[
+        "render",
+        "Croquet",
+        "--frames",
+        "3",
+        "--size",
+        "64x48",
+        "-o",
+        png.to_str().unwrap(),
+        "--json",
+        "--db",
+        &l.db,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    has_exactly(&v, &["file", "width", "height", "frames", "bytes", "times"]);
+    assert_eq!((v["width"].as_u64(), v["height"].as_u64(), v["frames"].as_u64()), (Some(64), Some(48), Some(3)));
+    assert_eq!(v["bytes"].as_u64().unwrap(), std::fs::metadata(&png).unwrap().len());
+    assert_eq!(v["times"].as_array().unwrap().len(), 3);
+    let o = animdb(&["render", "Croquet", "--braille", "--json", "--db", &l.db]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--json reports the PNG written with -o FILE"));
+}
+
+#[test]
+fn sample_db_says_what_it_wrote_and_stored() {
+    let dir = tempfile::tempdir().unwrap();
+    let (v, _) = json(&["sample-db", "--write", dir.path().join("lib").to_str().unwrap(), "--json"]);
+    has_exactly(&v, &["dir", "files"]);
+    assert!(v["files"].as_array().unwrap().iter().any(|f| f == "catalog.toml"));
+    let db = dir.path().join("s.db");
+    let (v, _) = json(&["sample-db", "--seed", "--json", "--db", db.to_str().unwrap()]);
+    has_exactly(&v, &["database", "objects"]);
+    let objects = v["objects"].as_array().unwrap();
+    assert!(objects.len() > 30);
+    objects.iter().for_each(record);
+}

@@ -418,6 +418,9 @@ pub enum Command {
         /// ghost's path too.
         #[arg(long, value_name = "NODE")]
         trail: Option<String>,
+        /// With -o FILE: print what the PNG holds, read back from it, as JSON (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         db: DbArgs,
     },
@@ -463,6 +466,9 @@ pub enum Command {
         /// Store it in the database (--db): names already there get a new version.
         #[arg(long)]
         seed: bool,
+        /// Print what was written or stored as JSON (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         db: DbArgs,
     },

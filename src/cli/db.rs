@@ -415,10 +415,18 @@ pub fn export_cmd(
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn seed(args: &DbArgs) -> Result<ExitCode, String> {
+pub fn seed(args: &DbArgs, as_json: bool) -> Result<ExitCode, String> {
     // Opened as --empty: a database made now would otherwise be seeded twice.
     let mut store = open(&DbArgs { db: args.db.clone(), empty: true })?;
     animdb::sample::seed(&mut store).map_err(err)?;
+    if as_json {
+        // What the database holds now, read from it.
+        let objects = store.list(None).map_err(err)?;
+        return json::print(&serde_json::json!({
+            "database": store.path().display().to_string(),
+            "objects": json::records(&store, &objects)?,
+        }));
+    }
     tell!("stored the sample library in {}", store.path().display());
     Ok(ExitCode::SUCCESS)
 }

@@ -111,6 +111,7 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
             ghost,
             target,
             trail,
+            json,
             ..
         } => render::render(render::RenderArgs {
             source: &source,
@@ -139,6 +140,7 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
             ghost: ghost.as_deref(),
             targets: &target,
             trail: trail.as_deref(),
+            json,
         }),
         Command::Export { object, output, json, .. } => {
             db::export_cmd(&db, &object.name, kind(object.kind), &output, json)
@@ -173,14 +175,17 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
         Command::Map { source, target, pairs, mirror, json, .. } => {
             motion::map_cmd((&source, &target), &db, &pairs, mirror, json)
         }
-        Command::SampleDb { write: Some(write), .. } => match animdb::sample::write_dir(&write) {
+        Command::SampleDb { write: Some(write), json: as_json, .. } => match animdb::sample::write_dir(&write) {
+            Ok(names) if as_json => {
+                json::print(&serde_json::json!({ "dir": write.display().to_string(), "files": names }))
+            }
             Ok(names) => {
                 tell!("wrote {} files to {}", names.len(), write.display());
                 Ok(ExitCode::SUCCESS)
             }
             Err(e) => Err(format!("error: cannot write {}: {e}", write.display())),
         },
-        Command::SampleDb { write: None, .. } => db::seed(&db),
+        Command::SampleDb { write: None, json, .. } => db::seed(&db, json),
         Command::Completions { shell } => complete::completions(shell),
         Command::Man { command, dir } => complete::man(command.as_deref(), dir.as_deref()),
     }

@@ -47,6 +47,7 @@ pub struct RenderArgs<'a> {
     pub ghost: Option<&'a str>,
     pub targets: &'a [String],
     pub trail: Option<&'a str>,
+    pub json: bool,
 }
 
 fn scene_of(source: &str, db: &DbArgs) -> Result<Scene, String> {
@@ -102,6 +103,10 @@ fn union(a: Option<Bounds>, b: Option<Bounds>) -> Option<Bounds> {
 }
 
 pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
+    // The report is of a file: a picture on standard output leaves no room for it.
+    if a.json && (a.output != Some(Output::Png) || a.file == Some(Path::new("-"))) {
+        return Err("error: --json reports the PNG written with -o FILE; give -o a file".into());
+    }
     if !a.time.is_finite() {
         return Err(format!("error: --time {}: expected a number of seconds", a.time));
     }
@@ -247,8 +252,27 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
             if let Some(b) = bar {
                 b.finish_and_clear();
             }
-            let what = if times.len() > 1 { format!("{} frames", times.len()) } else { format!("t = {} s", times[0]) };
-            tell!("wrote {} ({w}x{h}, {what})", path.display());
+            // What the file holds, read back from it.
+            let got = animdb::render::png::written(path)
+                .map_err(|e| format!("error: {} does not read back as PNG: {e}", path.display()))?;
+            if a.json {
+                #[derive(serde::Serialize)]
+                struct Drawn<'a> {
+                    file: String,
+                    #[serde(flatten)]
+                    png: animdb::render::png::Written,
+                    bytes: u64,
+                    /// The scene times drawn, in seconds.
+                    times: &'a [f64],
+                }
+                let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+                return super::json::print(&Drawn { file: path.display().to_string(), png: got, bytes, times: &times });
+            }
+            let what = match got.frames {
+                1 => format!("t = {} s", times[0]),
+                n => format!("{n} frames"),
+            };
+            tell!("wrote {} ({}x{}, {what})", path.display(), got.width, got.height);
         }
         Output::Sixel => {
             let opts = SixelOptions { transparent: a.transparent, tmux: std::env::var_os("TMUX").is_some() };

@@ -60,3 +60,37 @@ pub fn encode_to<W: std::io::Write>(
     }
     writer.finish().map_err(err)
 }
+
+/// What a PNG file holds, read from the file: for reports of what was written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Written {
+    pub width: u32,
+    pub height: u32,
+    /// 1 for a still picture.
+    pub frames: u32,
+}
+
+/// Reads the header of the PNG at `path` (and its animation control, if any).
+pub fn written(path: &std::path::Path) -> Result<Written, String> {
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().map_err(|e| e.to_string())?;
+    let info = reader.info();
+    let frames = info.animation_control().map_or(1, |a| a.num_frames);
+    Ok(Written { width: info.width, height: info.height, frames })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn what_is_written_is_read_back() {
+        let dir = tempfile::tempdir().unwrap();
+        for count in [1usize, 3] {
+            let path = dir.path().join(format!("{count}.png"));
+            let frames = (0..count).map(|_| Ok(Pixmap::new(8, 5).unwrap()));
+            encode_to(std::fs::File::create(&path).unwrap(), (8, 5), count, 10.0, frames).unwrap();
+            assert_eq!(written(&path).unwrap(), Written { width: 8, height: 5, frames: count as u32 });
+        }
+    }
+}

@@ -584,7 +584,10 @@ fn command_pane(f: &mut Frame, app: &App, area: Rect) {
             Ok(made) => {
                 (format!("   (Enter: accept → {})", made.lines().next().unwrap_or("")), Style::default().fg(DIM))
             }
-            Err(e) => (format!("   error: {e}"), Style::default().fg(ERROR)),
+            Err(e) => {
+                let said = animdb::diagnostic::Diagnostic::error(e.as_str()).render(animdb::diagnostic::Form::Line);
+                (format!("   {said}"), Style::default().fg(ERROR))
+            }
         };
         lines.push(Line::from(vec![
             Span::styled(format!("  ▸ {}", p.text()), Style::default().fg(PENDING)),
