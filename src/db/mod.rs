@@ -8,7 +8,9 @@ pub mod export;
 pub mod import;
 pub mod index;
 pub mod meta;
+pub mod postgres;
 pub mod query;
+pub mod rank;
 pub mod schema;
 pub mod sqlite;
 
@@ -154,6 +156,9 @@ pub enum DbError {
     TooNew { path: String, found: i64, supported: i64 },
     #[error("{path}: cannot open the database: {source}")]
     Open { path: String, source: rusqlite::Error },
+    /// A PostgreSQL server's refusal or a lost connection, said as the user can act on it.
+    #[error("{0}")]
+    Server(String),
     #[error("database error: {0}")]
     Sqlite(#[from] rusqlite::Error),
     #[error("schema migration failed: {0}")]

@@ -1,11 +1,11 @@
 //! The [`Store`] on an SQLite file (rusqlite, bundled SQLite, WAL).
 
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use rusqlite::{Connection, OptionalExtension, params};
 
-use super::index::{KindIndex, MetaIndex};
+use super::index::MetaIndex;
 use super::meta::{ATTRIBUTES, MetaEntry, Origin};
 use super::query::{self, Query};
 use super::{
@@ -223,45 +223,11 @@ fn link_children(
     Ok(())
 }
 
-/// Every object that contains `id`, directly or not, each after all of its own children among them.
-fn containers_bottom_up(tx: &rusqlite::Transaction, id: ObjectId) -> Result<Vec<ObjectId>> {
-    let mut parents_of = tx.prepare_cached("SELECT parent FROM contains WHERE child = ?1")?;
-    // The longest way up from `id` to each container orders them: a container comes after every
-    // container below it.
-    let mut depth: HashMap<ObjectId, usize> = HashMap::new();
-    let mut frontier = vec![(id, 0usize)];
-    while let Some((at, d)) = frontier.pop() {
-        let ups: Vec<i64> = parents_of.query_map([at.0], |r| r.get(0))?.collect::<rusqlite::Result<_>>()?;
-        for p in ups.into_iter().map(ObjectId) {
-            // Containment has no cycles (an object cannot hold itself); the bound keeps a damaged
-            // file from looping.
-            if p != id && depth.get(&p).is_none_or(|old| *old < d + 1) && d < 64 {
-                depth.insert(p, d + 1);
-                frontier.push((p, d + 1));
-            }
-        }
-    }
-    let mut out: Vec<(usize, ObjectId)> = depth.into_iter().map(|(p, d)| (d, p)).collect();
-    out.sort();
-    Ok(out.into_iter().map(|(_, p)| p).collect())
-}
-
-/// A score in the ranking heap: higher first, then the older object (lower id), so the order is stable.
-#[derive(PartialEq)]
-struct Ranked(f64, std::cmp::Reverse<ObjectId>);
-
-impl Eq for Ranked {}
-
-impl PartialOrd for Ranked {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Ranked {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
-    }
+/// The objects that contain `id` directly.
+fn parents_in(conn: &Connection, id: ObjectId) -> Result<Vec<ObjectId>> {
+    let mut st = conn.prepare_cached("SELECT parent FROM contains WHERE child = ?1")?;
+    let rows = st.query_map([id.0], |r| r.get(0).map(ObjectId))?;
+    Ok(rows.collect::<rusqlite::Result<_>>()?)
 }
 
 impl SqliteStore {
@@ -473,52 +439,7 @@ impl Store for SqliteStore {
         };
         let w = self.weight_map()?;
         let ix = self.index()?;
-        let empty = KindIndex::default();
-        let objects = ix.kinds.get(&q.kind).unwrap_or(&empty);
-        let (scores, _) = objects.eval(filter, &w);
-        // Best first without sorting everything: only the top of the heap is ever looked at.
-        let mut ranked: BinaryHeap<Ranked> = scores
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| **s > 0.0)
-            .map(|(k, s)| Ranked(*s as f64, std::cmp::Reverse(objects.ids[k])))
-            .collect();
-        let mut picked: Vec<(ObjectId, f64, Option<ObjectId>)> = Vec::new();
-        if q.kind == Kind::Scene {
-            while picked.len() < limit {
-                let Some(Ranked(s, std::cmp::Reverse(id))) = ranked.pop() else { break };
-                picked.push((id, s, None));
-            }
-        } else {
-            // The paper's order: the scenes are searched first (they carry their contents' metadata);
-            // objects inside matching scenes come first, then those found on their own.
-            let scenes = ix.kinds.get(&Kind::Scene).unwrap_or(&empty);
-            let (scene_scores, _) = scenes.eval(filter, &w);
-            let scene_score = |p: ObjectId| scenes.position(p).map(|k| scene_scores[k as usize]).filter(|s| *s > 0.0);
-            let mut parents = self.conn.prepare_cached("SELECT parent FROM contains WHERE child = ?1")?;
-            let mut inside = Vec::new();
-            let mut alone = Vec::new();
-            while inside.len() < limit {
-                let Some(Ranked(s, std::cmp::Reverse(id))) = ranked.pop() else { break };
-                let mut best: Option<(ObjectId, f32)> = None;
-                for p in parents.query_map([id.0], |r| r.get::<_, i64>(0))? {
-                    let p = ObjectId(p?);
-                    if let Some(ps) = scene_score(p)
-                        && best.is_none_or(|(_, bs)| ps > bs)
-                    {
-                        best = Some((p, ps));
-                    }
-                }
-                match best {
-                    Some((scene, _)) => inside.push((id, s, Some(scene))),
-                    None if alone.len() < limit => alone.push((id, s, None)),
-                    None => {}
-                }
-            }
-            picked = inside;
-            picked.extend(alone);
-            picked.truncate(limit);
-        }
+        let picked = super::rank::pick(&ix, q.kind, filter, &w, limit, |id| parents_in(&self.conn, id))?;
         drop(ix);
         let mut ids: Vec<ObjectId> = picked.iter().map(|p| p.0).collect();
         ids.extend(picked.iter().filter_map(|p| p.2));
@@ -581,7 +502,7 @@ impl Store for SqliteStore {
         }
         // Up through the containers, each after everything it contains, so that each takes the key
         // anew from its children as linking them did.
-        for parent in containers_bottom_up(&tx, id)? {
+        for parent in super::rank::containers_bottom_up(id, |at| parents_in(&tx, at))? {
             tx.execute("DELETE FROM meta WHERE object = ?1 AND key = ?2 AND origin = 2", params![parent.0, key])?;
             tx.execute(
                 "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \

@@ -167,3 +167,39 @@ pub fn located(text: &str) -> String {
     }
     out.join("\n")
 }
+
+/// The test PostgreSQL server (`ANIMDB_TEST_PG`, as `.ci/postgres` prints it) and databases of
+/// each test's own on it.
+pub mod pg {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// The server's admin URL; `None` (the test says so and skips) without one, unless
+    /// `ANIMDB_REQUIRE_ORACLES` is set (CI starts one).
+    pub fn server() -> Option<String> {
+        match std::env::var("ANIMDB_TEST_PG") {
+            Ok(url) if !url.is_empty() => Some(url),
+            _ if std::env::var_os("ANIMDB_REQUIRE_ORACLES").is_some() => {
+                panic!("ANIMDB_REQUIRE_ORACLES is set but ANIMDB_TEST_PG names no PostgreSQL server")
+            }
+            _ => {
+                eprintln!("skipped: no PostgreSQL server (eval \"$(.ci/postgres)\" starts one)");
+                None
+            }
+        }
+    }
+
+    /// A new empty database on the server, named for this process and test.
+    pub fn fresh_database(admin: &str) -> String {
+        static NEXT: AtomicUsize = AtomicUsize::new(0);
+        let name = format!("animdb_t{}_{}", std::process::id(), NEXT.fetch_add(1, Ordering::Relaxed));
+        let mut c = postgres::Client::connect(admin, postgres::NoTls).expect("the test server answers");
+        c.batch_execute(&format!("CREATE DATABASE {name}")).expect("a test database");
+        name
+    }
+
+    /// The URL of database `name` on the server of `admin`.
+    pub fn url_of(admin: &str, name: &str) -> String {
+        let base = admin.rsplit_once('/').map(|(b, _)| b).unwrap_or(admin);
+        format!("{base}/{name}")
+    }
+}

@@ -1,0 +1,675 @@
+//! The [`Store`] on a PostgreSQL server (the `postgres` crate): a studio's library, shared by users on
+//! many machines. The same tables as the SQLite store's, in PostgreSQL's types; the same in-memory
+//! index serves ranked queries, read again when the `generation` counter says another client wrote.
+//!
+//! A write is one transaction; the newest version of a name is unique (a partial unique index), so
+//! two clients storing the same name at once cannot both make "the newest": the second waits for the
+//! first and then stores the next version, or fails whole.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+use ::postgres::error::SqlState;
+use ::postgres::{Client, NoTls, Row, Transaction};
+
+use super::index::MetaIndex;
+use super::meta::{ATTRIBUTES, MetaEntry, Origin};
+use super::query::{self, Query};
+use super::{
+    ChannelRow, ChildRef, DbError, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source, Store,
+};
+
+/// The schema, one entry a version: what brings a database from the version before to this one.
+const MIGRATIONS: &[&str] = &[r#"
+CREATE TABLE object (
+    id BIGSERIAL PRIMARY KEY,
+    kind TEXT NOT NULL CHECK (kind IN ('scene', 'model', 'motion')),
+    name TEXT NOT NULL,
+    version INTEGER NOT NULL CHECK (version >= 1),
+    latest BOOLEAN NOT NULL DEFAULT TRUE,
+    vrml TEXT NOT NULL,
+    created DOUBLE PRECISION NOT NULL,
+    -- Who stored it (the server's user, and the client's user and host), for the conflict message.
+    stored_by TEXT NOT NULL DEFAULT '',
+    UNIQUE (kind, name, version)
+);
+CREATE INDEX object_by_name ON object (name, kind, latest);
+CREATE INDEX object_latest ON object (kind, latest);
+CREATE UNIQUE INDEX object_one_newest ON object (kind, name) WHERE latest;
+
+CREATE TABLE contains (
+    parent BIGINT NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    child BIGINT NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    node TEXT,
+    PRIMARY KEY (parent, child)
+);
+CREATE INDEX contains_child ON contains (child);
+
+CREATE TABLE node (
+    object BIGINT NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    idx INTEGER NOT NULL,
+    parent INTEGER,
+    type TEXT NOT NULL,
+    def TEXT,
+    name TEXT,
+    PRIMARY KEY (object, idx)
+);
+
+CREATE TABLE channel (
+    id BIGSERIAL PRIMARY KEY,
+    object BIGINT NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    interpolator TEXT NOT NULL,
+    kind TEXT NOT NULL,
+    target TEXT NOT NULL,
+    field TEXT NOT NULL,
+    keys INTEGER NOT NULL
+);
+CREATE INDEX channel_object ON channel (object);
+
+CREATE TABLE meta (
+    id BIGSERIAL PRIMARY KEY,
+    object BIGINT NOT NULL REFERENCES object (id) ON DELETE CASCADE,
+    kind TEXT NOT NULL,
+    live BOOLEAN NOT NULL,
+    key TEXT NOT NULL,
+    text TEXT NOT NULL,
+    num DOUBLE PRECISION,
+    origin SMALLINT NOT NULL CHECK (origin IN (0, 1, 2)),
+    via BIGINT REFERENCES object (id) ON DELETE CASCADE
+);
+CREATE INDEX meta_object ON meta (object, key);
+CREATE INDEX meta_via ON meta (via) WHERE via IS NOT NULL;
+CREATE INDEX meta_live ON meta (kind) WHERE live;
+
+CREATE TABLE meta_key (key TEXT PRIMARY KEY);
+
+CREATE TABLE weight (
+    attribute TEXT PRIMARY KEY,
+    weight DOUBLE PRECISION NOT NULL CHECK (weight >= 0)
+);
+INSERT INTO weight (attribute, weight) VALUES
+    ('name', 3), ('category', 2), ('keywords', 1.5), ('type', 1.5), ('color', 1), ('size', 1), ('duration', 1);
+
+-- Every write transaction adds one: a client's in-memory index is stale when it differs.
+CREATE TABLE generation (n BIGINT NOT NULL);
+INSERT INTO generation (n) VALUES (0);
+"#];
+
+/// The schema version this build writes.
+pub fn latest_version() -> i64 {
+    MIGRATIONS.len() as i64
+}
+
+/// A library URL: `postgres://` or `postgresql://`.
+pub fn is_url(s: &str) -> bool {
+    s.starts_with("postgres://") || s.starts_with("postgresql://")
+}
+
+/// The URL as it may be shown: without its password.
+pub fn shown(url: &str) -> String {
+    match (url.find("://"), url.rfind('@')) {
+        (Some(scheme), Some(at)) if at > scheme => {
+            let user = &url[scheme + 3..at];
+            let user = user.split(':').next().unwrap_or(user);
+            format!("{}{user}@{}", &url[..scheme + 3], &url[at + 1..])
+        }
+        _ => url.to_string(),
+    }
+}
+
+pub struct PgStore {
+    client: RefCell<Client>,
+    url: String,
+    index: RefCell<Option<MetaIndex>>,
+}
+
+const INFO_COLS: &str = "o.id, o.kind, o.name, o.version, o.latest, o.created";
+
+fn info_row(r: &Row) -> ObjectInfo {
+    let kind: String = r.get(1);
+    ObjectInfo {
+        id: ObjectId(r.get(0)),
+        kind: Kind::parse(&kind).unwrap_or(Kind::Model),
+        name: r.get(2),
+        version: r.get::<_, i32>(3) as u32,
+        latest: r.get(4),
+        created: r.get(5),
+    }
+}
+
+fn now() -> f64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
+}
+
+/// Who this client is, as the conflict message names a writer: the server's user, the client's
+/// user and host.
+fn client_name(server_user: &str) -> String {
+    let user = std::env::var("USER").or_else(|_| std::env::var("LOGNAME")).unwrap_or_default();
+    let host = std::fs::read_to_string("/etc/hostname").map(|h| h.trim().to_string()).unwrap_or_default();
+    match (user.is_empty(), host.is_empty()) {
+        (false, false) => format!("{server_user} ({user}@{host})"),
+        (false, true) => format!("{server_user} ({user})"),
+        _ => server_user.to_string(),
+    }
+}
+
+/// What went wrong connecting, said so that the user can act on it.
+fn connect_error(url: &str, e: ::postgres::Error) -> DbError {
+    let at = shown(url);
+    let message = match e.code() {
+        Some(c) if *c == SqlState::INVALID_PASSWORD || *c == SqlState::INVALID_AUTHORIZATION_SPECIFICATION => format!(
+            "{at}: the server refused the user name or password; check the user and password in the URL (postgres://USER:PASSWORD@HOST/DB) or in ~/.pgpass"
+        ),
+        Some(c) if *c == SqlState::INVALID_CATALOG_NAME => {
+            let db = url.rsplit('/').next().unwrap_or("").split('?').next().unwrap_or("");
+            format!("{at}: the server has no database {db}; create it first (createdb {db}, or CREATE DATABASE {db})")
+        }
+        Some(_) => format!("{at}: {}", e.as_db_error().map(|d| d.message().to_string()).unwrap_or(e.to_string())),
+        None => {
+            let refused = std::error::Error::source(&e)
+                .and_then(|s| s.downcast_ref::<std::io::Error>())
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::ConnectionRefused);
+            if refused {
+                format!(
+                    "{at}: no PostgreSQL server answers there (connection refused): is it running, on that host and port?"
+                )
+            } else {
+                format!("{at}: cannot connect: {e}")
+            }
+        }
+    };
+    DbError::Server(message)
+}
+
+impl From<::postgres::Error> for DbError {
+    fn from(e: ::postgres::Error) -> DbError {
+        match e.as_db_error() {
+            Some(d) => DbError::Server(format!("the server said: {}", d.message())),
+            None => DbError::Server(format!("the connection to the server failed: {e}")),
+        }
+    }
+}
+
+impl PgStore {
+    /// Connects to the library at `url` and brings its schema up to date (made on first use). A
+    /// database of a newer schema is refused before anything is written to it.
+    pub fn open(url: &str) -> Result<PgStore> {
+        let mut client = Client::connect(url, NoTls).map_err(|e| connect_error(url, e))?;
+        {
+            let mut tx = client.transaction()?;
+            // One client migrates at a time; the others wait here and then find it done.
+            tx.execute("SELECT pg_advisory_xact_lock(7401001)", &[])?;
+            tx.execute("CREATE TABLE IF NOT EXISTS animdb_schema (version BIGINT NOT NULL)", &[])?;
+            let found: i64 = match tx.query_opt("SELECT version FROM animdb_schema", &[])? {
+                Some(r) => r.get(0),
+                None => {
+                    tx.execute("INSERT INTO animdb_schema (version) VALUES (0)", &[])?;
+                    0
+                }
+            };
+            if found > latest_version() {
+                return Err(DbError::TooNew { path: shown(url), found, supported: latest_version() });
+            }
+            for (k, m) in MIGRATIONS.iter().enumerate().skip(found as usize) {
+                tx.batch_execute(m)?;
+                tx.execute("UPDATE animdb_schema SET version = $1", &[&(k as i64 + 1)])?;
+            }
+            tx.commit()?;
+        }
+        Ok(PgStore { client: RefCell::new(client), url: url.to_string(), index: Default::default() })
+    }
+
+    /// The library's URL, without its password.
+    pub fn url(&self) -> String {
+        shown(&self.url)
+    }
+
+    /// A number that changes whenever any client commits a write: what the application watches to
+    /// show other users' changes.
+    pub fn data_version(&self) -> Result<i64> {
+        Ok(self.client.borrow_mut().query_one("SELECT n FROM generation", &[])?.get(0))
+    }
+
+    fn index(&self) -> Result<std::cell::Ref<'_, MetaIndex>> {
+        let version = self.data_version()?;
+        let stale = self.index.borrow().as_ref().is_none_or(|ix| ix.data_version != version);
+        if stale {
+            let mut ix = MetaIndex { data_version: version, ..MetaIndex::default() };
+            let rows =
+                self.client.borrow_mut().query("SELECT object, kind, key, text, num FROM meta WHERE live", &[])?;
+            for r in rows {
+                let Some(kind) = Kind::parse(r.get::<_, &str>(1)) else { continue };
+                let key: &str = r.get(2);
+                ix.kinds.entry(kind).or_default().push(ObjectId(r.get(0)), key, r.get::<_, String>(3), r.get(4));
+            }
+            *self.index.borrow_mut() = Some(ix);
+        }
+        Ok(std::cell::Ref::map(self.index.borrow(), |ix| ix.as_ref().expect("built above")))
+    }
+
+    fn infos(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, ObjectInfo>> {
+        let raw: Vec<i64> = ids.iter().map(|i| i.0).collect();
+        let rows = self
+            .client
+            .borrow_mut()
+            .query(&format!("SELECT {INFO_COLS} FROM object o WHERE o.id = ANY($1)"), &[&raw])?;
+        Ok(rows.iter().map(|r| (ObjectId(r.get(0)), info_row(r))).collect())
+    }
+
+    fn related(&self, sql: &str, id: ObjectId) -> Result<Vec<ObjectInfo>> {
+        Ok(self.client.borrow_mut().query(sql, &[&id.0])?.iter().map(info_row).collect())
+    }
+
+    /// A write transaction: every one counts in `generation`, so other clients see it.
+    fn write(&mut self) -> Result<Transaction<'_>> {
+        *self.index.get_mut() = None;
+        let mut tx = self.client.get_mut().transaction()?;
+        tx.execute("UPDATE generation SET n = n + 1", &[])?;
+        Ok(tx)
+    }
+}
+
+fn parents_in(tx: &mut Transaction, id: ObjectId) -> Result<Vec<ObjectId>> {
+    Ok(tx.query("SELECT parent FROM contains WHERE child = $1", &[&id.0])?.iter().map(|r| ObjectId(r.get(0))).collect())
+}
+
+fn note_keys<'k>(tx: &mut Transaction, keys: impl IntoIterator<Item = &'k str>) -> Result<()> {
+    let mut seen: Vec<&str> = keys.into_iter().collect();
+    seen.sort_unstable();
+    seen.dedup();
+    tx.execute("INSERT INTO meta_key (key) SELECT * FROM UNNEST($1::text[]) ON CONFLICT DO NOTHING", &[&seen])?;
+    Ok(())
+}
+
+fn same_own_meta(tx: &mut Transaction, id: ObjectId, meta: &[MetaEntry]) -> Result<bool> {
+    let rows = tx.query("SELECT key, text FROM meta WHERE object = $1 AND origin = 0 AND key <> 'name'", &[&id.0])?;
+    let mut stored: Vec<(String, String)> = rows.iter().map(|r| (r.get(0), r.get(1))).collect();
+    let mut given: Vec<(String, String)> = meta
+        .iter()
+        .filter(|m| m.origin == Origin::Own && m.key != "name")
+        .map(|m| (m.key.clone(), m.text.clone()))
+        .collect();
+    stored.sort();
+    given.sort();
+    Ok(stored == given)
+}
+
+fn link_children(
+    tx: &mut Transaction,
+    id: ObjectId,
+    children: &[(ChildRef, Option<String>)],
+    batch_ids: &[ObjectId],
+) -> Result<()> {
+    for (child, node) in children {
+        let cid = match child {
+            ChildRef::Stored(c) => *c,
+            ChildRef::Batch(k) if *k < batch_ids.len() => batch_ids[*k],
+            ChildRef::Batch(k) => return Err(DbError::Invalid(format!("batch child {k} comes after its container"))),
+        };
+        let linked = cid != id
+            && tx.execute(
+                "INSERT INTO contains (parent, child, node) VALUES ($1, $2, $3) ON CONFLICT DO NOTHING",
+                &[&id.0, &cid.0, node],
+            )? > 0;
+        if linked {
+            tx.execute(
+                "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
+                 SELECT $1::bigint, o.kind, o.latest, m.key, m.text, m.num, 2, $2::bigint FROM meta m, object o \
+                 WHERE m.object = $2::bigint AND o.id = $1::bigint ORDER BY m.id",
+                &[&id.0, &cid.0],
+            )?;
+        }
+    }
+    Ok(())
+}
+
+fn meta_row(r: &Row) -> MetaEntry {
+    MetaEntry { key: r.get(0), text: r.get(1), num: r.get(2), origin: Origin::from_code(r.get::<_, i16>(3) as i64) }
+}
+
+impl Store for PgStore {
+    fn put_batch(&mut self, batch: Vec<NewObject>) -> Result<Vec<ObjectId>> {
+        let server_user: String = self.client.get_mut().query_one("SELECT current_user", &[])?.get(0);
+        let by = client_name(&server_user);
+        let mut tx = self.write()?;
+        let mut ids: Vec<ObjectId> = Vec::with_capacity(batch.len());
+        for obj in &batch {
+            let kind = obj.kind.as_str();
+            // The name's newest row is locked, so that a writer storing the same name waits for this one.
+            let newest = tx.query_opt(
+                "SELECT id, version, vrml = $3 FROM object WHERE kind = $1 AND name = $2 AND latest FOR UPDATE",
+                &[&kind, &obj.name, &obj.vrml],
+            )?;
+            if let Some(r) = &newest {
+                let (existing, same): (i64, bool) = (r.get(0), r.get(2));
+                if same && same_own_meta(&mut tx, ObjectId(existing), &obj.meta)? {
+                    let id = ObjectId(existing);
+                    link_children(&mut tx, id, &obj.children, &ids)?;
+                    ids.push(id);
+                    continue;
+                }
+            }
+            let version: i32 = tx
+                .query_one(
+                    "SELECT COALESCE(MAX(version), 0) + 1 FROM object WHERE kind = $1 AND name = $2",
+                    &[&kind, &obj.name],
+                )?
+                .get(0);
+            if newest.is_some() {
+                tx.execute(
+                    "UPDATE meta SET live = FALSE WHERE object IN (SELECT id FROM object WHERE kind = $1 AND name = $2 AND latest)",
+                    &[&kind, &obj.name],
+                )?;
+                tx.execute(
+                    "UPDATE object SET latest = FALSE WHERE kind = $1 AND name = $2 AND latest",
+                    &[&kind, &obj.name],
+                )?;
+            }
+            let id = ObjectId(
+                tx.query_one(
+                    "INSERT INTO object (kind, name, version, latest, vrml, created, stored_by) \
+                     VALUES ($1, $2, $3, TRUE, $4, $5, $6) RETURNING id",
+                    &[&kind, &obj.name, &version, &obj.vrml, &now(), &by],
+                )?
+                .get(0),
+            );
+            let idx: Vec<i32> = obj.nodes.iter().map(|n| n.index as i32).collect();
+            let parent: Vec<Option<i32>> = obj.nodes.iter().map(|n| n.parent.map(|p| p as i32)).collect();
+            let types: Vec<&str> = obj.nodes.iter().map(|n| n.node_type.as_str()).collect();
+            let defs: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.def.as_deref()).collect();
+            let names: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.name.as_deref()).collect();
+            tx.execute(
+                "INSERT INTO node (object, idx, parent, type, def, name) \
+                 SELECT $1::bigint, * FROM UNNEST($2::int[], $3::int[], $4::text[], $5::text[], $6::text[])",
+                &[&id.0, &idx, &parent, &types, &defs, &names],
+            )?;
+            let c = &obj.channels;
+            let interp: Vec<&str> = c.iter().map(|c| c.interpolator.as_str()).collect();
+            let ckind: Vec<&str> = c.iter().map(|c| c.kind.as_str()).collect();
+            let target: Vec<&str> = c.iter().map(|c| c.target.as_str()).collect();
+            let field: Vec<&str> = c.iter().map(|c| c.field.as_str()).collect();
+            let keys: Vec<i32> = c.iter().map(|c| c.keys as i32).collect();
+            tx.execute(
+                "INSERT INTO channel (object, interpolator, kind, target, field, keys) \
+                 SELECT $1::bigint, i, k, t, f, n \
+                 FROM UNNEST($2::text[], $3::text[], $4::text[], $5::text[], $6::int[]) WITH ORDINALITY AS u(i, k, t, f, n, o) ORDER BY o",
+                &[&id.0, &interp, &ckind, &target, &field, &keys],
+            )?;
+            let own = std::iter::once(MetaEntry::text("name", obj.name.clone(), Origin::Own))
+                .chain(obj.meta.iter().filter(|m| m.key != "name").cloned())
+                .collect::<Vec<_>>();
+            let mkey: Vec<&str> = own.iter().map(|m| m.key.as_str()).collect();
+            let mtext: Vec<&str> = own.iter().map(|m| m.text.as_str()).collect();
+            let mnum: Vec<Option<f64>> = own.iter().map(|m| m.num).collect();
+            let morigin: Vec<i16> = own.iter().map(|m| m.origin.code() as i16).collect();
+            tx.execute(
+                "INSERT INTO meta (object, kind, live, key, text, num, origin) \
+                 SELECT $1::bigint, $2::text, TRUE, k, t, n, o FROM UNNEST($3::text[], $4::text[], $5::float8[], $6::int2[]) \
+                 WITH ORDINALITY AS u(k, t, n, o, i) ORDER BY i",
+                &[&id.0, &kind, &mkey, &mtext, &mnum, &morigin],
+            )?;
+            note_keys(&mut tx, mkey.iter().copied())?;
+            link_children(&mut tx, id, &obj.children, &ids)?;
+            ids.push(id);
+        }
+        tx.commit().map_err(|e| match e.code() {
+            Some(c) if *c == SqlState::UNIQUE_VIOLATION => DbError::Invalid(
+                "another client stored one of these names at the same moment: nothing was stored; try again".into(),
+            ),
+            _ => e.into(),
+        })?;
+        Ok(ids)
+    }
+
+    fn find(&self, kind: Option<Kind>, name: &str) -> Result<Option<ObjectInfo>> {
+        let kinds: Vec<Kind> = kind.map(|k| vec![k]).unwrap_or(Kind::ALL.to_vec());
+        let mut client = self.client.borrow_mut();
+        for exact in [true, false] {
+            let cmp = if exact { "o.name = $2" } else { "lower(o.name) = lower($2)" };
+            let sql = format!(
+                "SELECT {INFO_COLS} FROM object o WHERE o.kind = $1 AND o.latest AND {cmp} ORDER BY o.name LIMIT 1"
+            );
+            for k in &kinds {
+                if let Some(r) = client.query_opt(&sql, &[&k.as_str(), &name])? {
+                    return Ok(Some(info_row(&r)));
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    fn load(&self, id: ObjectId) -> Result<Object> {
+        let Source { info, vrml, channels, children, parents } = self.source(id)?;
+        let rows = self
+            .client
+            .borrow_mut()
+            .query("SELECT idx, parent, type, def, name FROM node WHERE object = $1 ORDER BY idx", &[&id.0])?;
+        let nodes = rows
+            .iter()
+            .map(|r| NodeRow {
+                index: r.get::<_, i32>(0) as u32,
+                parent: r.get::<_, Option<i32>>(1).map(|p| p as u32),
+                node_type: r.get(2),
+                def: r.get(3),
+                name: r.get(4),
+            })
+            .collect();
+        Ok(Object { info, vrml, nodes, channels, meta: self.meta(id)?, children, parents })
+    }
+
+    fn source(&self, id: ObjectId) -> Result<Source> {
+        let (info, vrml) = {
+            let mut client = self.client.borrow_mut();
+            let row = client
+                .query_opt(&format!("SELECT {INFO_COLS}, o.vrml FROM object o WHERE o.id = $1"), &[&id.0])?
+                .ok_or_else(|| DbError::Invalid(format!("no object with id {}", id.0)))?;
+            (info_row(&row), row.get::<_, String>(6))
+        };
+        let channels = self
+            .client
+            .borrow_mut()
+            .query(
+                "SELECT interpolator, kind, target, field, keys FROM channel WHERE object = $1 ORDER BY id",
+                &[&id.0],
+            )?
+            .iter()
+            .map(|r| ChannelRow {
+                interpolator: r.get(0),
+                kind: r.get(1),
+                target: r.get(2),
+                field: r.get(3),
+                keys: r.get::<_, i32>(4) as u32,
+            })
+            .collect();
+        Ok(Source {
+            info,
+            vrml,
+            channels,
+            children: self.related(
+                &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = $1 ORDER BY o.kind, o.name"),
+                id,
+            )?,
+            parents: self.related(
+                &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.parent WHERE c.child = $1 ORDER BY o.kind, o.name"),
+                id,
+            )?,
+        })
+    }
+
+    fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>> {
+        let rows = self.client.borrow_mut().query(
+            &format!(
+                "SELECT {INFO_COLS} FROM object o WHERE o.latest AND ($1::text IS NULL OR o.kind = $1) \
+                 ORDER BY CASE o.kind WHEN 'scene' THEN 0 WHEN 'model' THEN 1 ELSE 2 END, lower(o.name), o.name COLLATE \"C\""
+            ),
+            &[&kind.map(|k| k.as_str())],
+        )?;
+        Ok(rows.iter().map(info_row).collect())
+    }
+
+    fn info(&self, id: ObjectId) -> Result<ObjectInfo> {
+        self.infos(&[id])?.remove(&id).ok_or_else(|| DbError::Invalid(format!("no object has the id {}", id.0)))
+    }
+
+    fn meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
+        let rows = self
+            .client
+            .borrow_mut()
+            .query("SELECT key, text, num, origin FROM meta WHERE object = $1 ORDER BY id", &[&id.0])?;
+        Ok(rows.iter().map(meta_row).collect())
+    }
+
+    fn history(&self, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>> {
+        let rows = self.client.borrow_mut().query(
+            &format!("SELECT {INFO_COLS} FROM object o WHERE o.kind = $1 AND o.name = $2 ORDER BY o.version"),
+            &[&kind.as_str(), &name],
+        )?;
+        Ok(rows.iter().map(info_row).collect())
+    }
+
+    fn remove(&mut self, kind: Option<Kind>, name: &str) -> Result<usize> {
+        let mut tx = self.write()?;
+        let n = tx.execute(
+            "DELETE FROM object WHERE name = $1 AND ($2::text IS NULL OR kind = $2)",
+            &[&name, &kind.map(|k| k.as_str())],
+        )?;
+        tx.commit()?;
+        Ok(n as usize)
+    }
+
+    fn query(&self, q: &Query) -> Result<Vec<Hit>> {
+        let known = self.attributes()?;
+        query::check_attributes(q, &known)?;
+        let limit = q.limit.unwrap_or(usize::MAX);
+        let Some(filter) = &q.filter else {
+            let mut hits: Vec<Hit> =
+                self.list(Some(q.kind))?.into_iter().map(|o| Hit { object: o, score: 1.0, scene: None }).collect();
+            hits.truncate(limit);
+            return Ok(hits);
+        };
+        let w: HashMap<String, f64> = self.weights()?.into_iter().collect();
+        let picked = {
+            let ix = self.index()?;
+            super::rank::pick(&ix, q.kind, filter, &w, limit, |id| {
+                let rows = self.client.borrow_mut().query("SELECT parent FROM contains WHERE child = $1", &[&id.0])?;
+                Ok(rows.iter().map(|r| ObjectId(r.get(0))).collect())
+            })?
+        };
+        let mut ids: Vec<ObjectId> = picked.iter().map(|p| p.0).collect();
+        ids.extend(picked.iter().filter_map(|p| p.2));
+        let infos = self.infos(&ids)?;
+        Ok(picked
+            .into_iter()
+            .filter_map(|(id, score, scene)| {
+                Some(Hit {
+                    object: infos.get(&id)?.clone(),
+                    score,
+                    scene: scene.and_then(|s| infos.get(&s)).map(|i| i.name.clone()),
+                })
+            })
+            .collect())
+    }
+
+    fn weights(&self) -> Result<Vec<(String, f64)>> {
+        let rows = self.client.borrow_mut().query("SELECT attribute, weight FROM weight ORDER BY attribute", &[])?;
+        Ok(rows.iter().map(|r| (r.get(0), r.get(1))).collect())
+    }
+
+    fn set_weight(&mut self, attribute: &str, weight: f64) -> Result<()> {
+        if !(weight.is_finite() && weight >= 0.0) {
+            return Err(DbError::Invalid(format!("a weight is a number from 0 up, not {weight}")));
+        }
+        let known = self.attributes()?;
+        if !known.iter().any(|k| k == attribute) {
+            return Err(query::QueryError::UnknownAttribute {
+                name: attribute.into(),
+                suggestion: crate::vrml::error::suggest(attribute, known.iter().map(String::as_str)),
+                known,
+            }
+            .into());
+        }
+        let mut tx = self.write()?;
+        tx.execute(
+            "INSERT INTO weight (attribute, weight) VALUES ($1, $2) ON CONFLICT (attribute) DO UPDATE SET weight = $2",
+            &[&attribute, &weight],
+        )?;
+        tx.commit()?;
+        Ok(())
+    }
+
+    fn set_attribute(&mut self, id: ObjectId, key: &str, value: Option<&str>) -> Result<()> {
+        let entry =
+            match value {
+                Some(v) => Some(MetaEntry::parse_pair(&format!("{key}={v}")).ok_or_else(|| {
+                    DbError::Invalid(format!("{key:?} is not an attribute name (letters, digits, _)"))
+                })?),
+                None => None,
+            };
+        let key = key.trim().to_lowercase();
+        if key == "name" {
+            return Err(DbError::Invalid(
+                "the name is not an attribute to set: store the object under another name".into(),
+            ));
+        }
+        let info = self.info(id)?;
+        let derived: bool = self
+            .client
+            .get_mut()
+            .query_one(
+                "SELECT EXISTS (SELECT 1 FROM meta WHERE object = $1 AND key = $2 AND origin = 1)",
+                &[&id.0, &key],
+            )?
+            .get(0);
+        if derived {
+            return Err(DbError::Invalid(format!(
+                "{key} of {} is derived from its scene graph; it changes when the graph does",
+                info.name
+            )));
+        }
+        let mut tx = self.write()?;
+        tx.execute("DELETE FROM meta WHERE object = $1 AND key = $2 AND origin = 0", &[&id.0, &key])?;
+        if let Some(e) = &entry {
+            tx.execute(
+                "INSERT INTO meta (object, kind, live, key, text, num, origin) \
+                 SELECT id, kind, latest, $2::text, $3::text, $4::float8, 0 FROM object WHERE id = $1",
+                &[&id.0, &key, &e.text, &e.num],
+            )?;
+            note_keys(&mut tx, [key.as_str()])?;
+        }
+        for parent in super::rank::containers_bottom_up(id, |at| parents_in(&mut tx, at))? {
+            tx.execute("DELETE FROM meta WHERE object = $1 AND key = $2 AND origin = 2", &[&parent.0, &key])?;
+            tx.execute(
+                "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
+                 SELECT c.parent, o.kind, o.latest, m.key, m.text, m.num, 2, c.child \
+                 FROM contains c JOIN meta m ON m.object = c.child JOIN object o ON o.id = c.parent \
+                 WHERE c.parent = $1 AND m.key = $2 ORDER BY m.id",
+                &[&parent.0, &key],
+            )?;
+        }
+        tx.commit()?;
+        Ok(())
+    }
+
+    fn attributes(&self) -> Result<Vec<String>> {
+        let mut out: Vec<String> = ATTRIBUTES.iter().map(|(a, _)| a.to_string()).collect();
+        for r in self.client.borrow_mut().query("SELECT key FROM meta_key ORDER BY key", &[])? {
+            let k: String = r.get(0);
+            if !out.contains(&k) {
+                out.push(k);
+            }
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_url_is_shown_without_its_password() {
+        assert_eq!(shown("postgres://anna:s3cret@db.studio:5432/lib"), "postgres://anna@db.studio:5432/lib");
+        assert_eq!(shown("postgres://db.studio/lib"), "postgres://db.studio/lib");
+        assert!(is_url("postgresql://x/y") && !is_url("lib.db"));
+    }
+}

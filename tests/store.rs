@@ -1,0 +1,254 @@
+//! One conformance suite for every store (issue 17): each behaviour below is one function over
+//! `&mut dyn Store`, run on an SQLite file and on a database of a real PostgreSQL server (the one
+//! `ANIMDB_TEST_PG` names; `.ci/postgres` starts one). Without a server the PostgreSQL half says so
+//! and is skipped, unless `ANIMDB_REQUIRE_ORACLES` is set (CI).
+
+mod common;
+
+use animdb::db::import::{ImportOptions, import_file, save_scene};
+use animdb::db::meta::{MetaEntry, Origin};
+use animdb::db::postgres::PgStore;
+use animdb::db::query::parse_query;
+use animdb::db::{ChildRef, Kind, NewObject, SqliteStore, Store, export};
+
+/// The sample library stored in `s`.
+fn seeded(s: &mut dyn Store) {
+    animdb::sample::seed(s).unwrap();
+}
+
+fn names(s: &dyn Store, kind: Kind) -> Vec<String> {
+    s.list(Some(kind)).unwrap().into_iter().map(|o| o.name).collect()
+}
+
+fn own(s: &dyn Store, kind: Kind, name: &str, key: &str) -> Option<String> {
+    let o = s.find(Some(kind), name).unwrap()?;
+    s.meta(o.id).unwrap().into_iter().find(|m| m.key == key && m.origin != Origin::Propagated).map(|m| m.text)
+}
+
+// --- The behaviours --------------------------------------------------------------------------------
+
+fn the_sample_library_is_stored_whole(s: &mut dyn Store) {
+    seeded(s);
+    assert!(names(s, Kind::Scene).contains(&"Croquet".to_string()));
+    assert!(names(s, Kind::Model).contains(&"dog".to_string()));
+    assert!(names(s, Kind::Motion).contains(&"walking".to_string()));
+    // One dog in three scenes.
+    let dog = s.find(Some(Kind::Model), "dog").unwrap().unwrap();
+    assert_eq!(s.load(dog.id).unwrap().parents.len(), 3);
+    // Names are listed without regard to case.
+    let models = names(s, Kind::Model);
+    let mut sorted = models.clone();
+    sorted.sort_by_key(|n| n.to_lowercase());
+    assert_eq!(models, sorted);
+}
+
+fn an_import_is_stored_once_and_a_change_is_a_new_version(s: &mut dyn Store) {
+    let Some(nancy) = common::nancy() else { return };
+    let opts = ImportOptions { name: Some("walker".into()), ..Default::default() };
+    let first = import_file(s, &nancy, &opts).unwrap();
+    assert!(first.objects.iter().all(|o| o.made));
+    let again = import_file(s, &nancy, &opts).unwrap();
+    assert!(again.unchanged(), "the same file again stores nothing");
+    let changed = ImportOptions { meta: vec![MetaEntry::text("mood", "calm", Origin::Own)], ..opts };
+    import_file(s, &nancy, &changed).unwrap();
+    let history = s.history(Kind::Scene, "walker").unwrap();
+    assert_eq!(history.iter().map(|h| (h.version, h.latest)).collect::<Vec<_>>(), [(1, false), (2, true)]);
+    assert_eq!(own(s, Kind::Scene, "walker", "mood").as_deref(), Some("calm"));
+}
+
+fn what_a_scene_holds_is_carried_up_to_it(s: &mut dyn Store) {
+    seeded(s);
+    let croquet = s.find(Some(Kind::Scene), "Croquet").unwrap().unwrap();
+    let o = s.load(croquet.id).unwrap();
+    assert!(o.children.iter().any(|c| c.name == "ball1"));
+    let carried: Vec<&MetaEntry> = o.meta.iter().filter(|m| m.origin == Origin::Propagated).collect();
+    assert!(carried.iter().any(|m| m.key == "name" && m.text == "ball1"), "{carried:?}");
+    // An attribute set on a model is carried up to every scene holding it.
+    let dog = s.find(Some(Kind::Model), "dog").unwrap().unwrap();
+    s.set_attribute(dog.id, "mood", Some("playful")).unwrap();
+    let wagging = s.find(Some(Kind::Scene), "Dog_Wagging").unwrap().unwrap();
+    let up = s.meta(wagging.id).unwrap();
+    assert!(up.iter().any(|m| m.key == "mood" && m.text == "playful" && m.origin == Origin::Propagated));
+    s.set_attribute(dog.id, "mood", None).unwrap();
+    assert!(!s.meta(wagging.id).unwrap().iter().any(|m| m.key == "mood"));
+}
+
+/// The queries whose order and scores every store must give alike.
+const QUERIES: &[&str] = &[
+    "QUERY MODEL WHERE category = 'animal'",
+    "QUERY MODEL WHERE category ~ 'anmal' OR size < 0.5 LIMIT 5",
+    "QUERY MOTION WHERE duration > 1 AND type = 'skeletal'",
+    "QUERY SCENE WHERE name ~ 'dog'",
+    "QUERY MODEL",
+];
+
+fn ranked(s: &dyn Store) -> Vec<Vec<(String, String, Option<String>)>> {
+    QUERIES
+        .iter()
+        .map(|q| {
+            let hits = s.query(&parse_query(q).unwrap()).unwrap();
+            hits.into_iter().map(|h| (h.object.name, format!("{:.9}", h.score), h.scene)).collect()
+        })
+        .collect()
+}
+
+fn ranked_queries_give_the_sqlite_store_s_order_and_scores(s: &mut dyn Store) {
+    seeded(s);
+    let dir = tempfile::tempdir().unwrap();
+    let mut reference = SqliteStore::open(&dir.path().join("ref.db"), true).unwrap();
+    seeded(&mut reference);
+    let (got, want) = (ranked(s), ranked(&reference));
+    for (k, q) in QUERIES.iter().enumerate() {
+        assert_eq!(got[k], want[k], "{q}");
+    }
+    assert!(!got[0].is_empty());
+    // Weights change the order on every store alike.
+    s.set_weight("category", 5.0).unwrap();
+    reference.set_weight("category", 5.0).unwrap();
+    assert_eq!(ranked(s), ranked(&reference));
+}
+
+fn remove_takes_every_version(s: &mut dyn Store) {
+    seeded(s);
+    let n = s.remove(Some(Kind::Scene), "Tennis").unwrap();
+    assert_eq!(n, 1);
+    assert!(s.find(Some(Kind::Scene), "Tennis").unwrap().is_none());
+    assert!(s.find(Some(Kind::Model), "court").unwrap().is_some(), "what it held stays");
+}
+
+fn an_export_reads_back_as_the_stored_scene(s: &mut dyn Store) {
+    seeded(s);
+    let walking = s.find(Some(Kind::Motion), "walking").unwrap().unwrap();
+    let scene = export::assemble(s, walking.id).unwrap();
+    let text = animdb::vrml::write(&scene);
+    let back = animdb::vrml::read_str(&text).unwrap();
+    assert_eq!(animdb::vrml::write(&back.scene), text);
+    assert!(!animdb::scene::motion::motions(&back.scene).is_empty(), "the motion plays on its model");
+}
+
+fn a_saved_scene_is_stored_in_one_transaction(s: &mut dyn Store) {
+    seeded(s);
+    // The session saves through `save_scene`: all of its objects, or none.
+    let croquet = s_find_scene(s, "Croquet");
+    let scene = export::assemble(s, croquet).unwrap();
+    let before = s.list(None).unwrap().len();
+    save_scene(s, "croquet_copy", &scene, None).unwrap();
+    assert_eq!(s.list(None).unwrap().len(), before + 1, "a new scene; its models are the same objects");
+    // A batch that fails part way (its second object names a container's child that comes after
+    // it) leaves nothing of the first behind.
+    let object = |name: &str, children| NewObject {
+        kind: Kind::Model,
+        name: name.into(),
+        vrml: "#VRML V2.0 utf8\nGroup { }\n".into(),
+        nodes: Vec::new(),
+        channels: Vec::new(),
+        meta: Vec::new(),
+        children,
+    };
+    let batch = vec![object("half_first", Vec::new()), object("half_second", vec![(ChildRef::Batch(5), None)])];
+    assert!(s.put_batch(batch).is_err());
+    assert!(s.find(None, "half_first").unwrap().is_none(), "the batch's first object was kept");
+    assert_eq!(s.list(None).unwrap().len(), before + 1);
+}
+
+fn s_find_scene(s: &dyn Store, name: &str) -> animdb::db::ObjectId {
+    s.find(Some(Kind::Scene), name).unwrap().unwrap().id
+}
+
+// --- The stores ------------------------------------------------------------------------------------
+
+/// A database of its own on the test server, dropped with it.
+struct PgLib {
+    store: Option<PgStore>,
+    admin: String,
+    name: String,
+}
+
+impl Drop for PgLib {
+    fn drop(&mut self) {
+        self.store = None;
+        if let Ok(mut c) = postgres::Client::connect(&self.admin, postgres::NoTls) {
+            let _ = c.batch_execute(&format!("DROP DATABASE IF EXISTS {} WITH (FORCE)", self.name));
+        }
+    }
+}
+
+fn pg_lib() -> Option<PgLib> {
+    let admin = common::pg::server()?;
+    let name = common::pg::fresh_database(&admin);
+    let url = common::pg::url_of(&admin, &name);
+    let store = PgStore::open(&url).unwrap_or_else(|e| panic!("{e}"));
+    Some(PgLib { store: Some(store), admin, name })
+}
+
+macro_rules! on_every_store {
+    ($($behaviour:ident),* $(,)?) => {
+        mod sqlite {
+            $(
+                #[test]
+                fn $behaviour() {
+                    let dir = tempfile::tempdir().unwrap();
+                    let mut s = animdb::db::SqliteStore::open(&dir.path().join("lib.db"), true).unwrap();
+                    super::$behaviour(&mut s);
+                }
+            )*
+        }
+        mod postgresql {
+            $(
+                #[test]
+                fn $behaviour() {
+                    let Some(mut lib) = super::pg_lib() else { return };
+                    super::$behaviour(lib.store.as_mut().unwrap());
+                }
+            )*
+        }
+    };
+}
+
+on_every_store!(
+    the_sample_library_is_stored_whole,
+    an_import_is_stored_once_and_a_change_is_a_new_version,
+    what_a_scene_holds_is_carried_up_to_it,
+    ranked_queries_give_the_sqlite_store_s_order_and_scores,
+    remove_takes_every_version,
+    an_export_reads_back_as_the_stored_scene,
+    a_saved_scene_is_stored_in_one_transaction,
+);
+
+// --- Connection errors a user can act on -------------------------------------------------------------
+
+fn refused(url: &str) -> String {
+    match PgStore::open(url) {
+        Ok(_) => panic!("{url} opened"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_server_that_is_not_there_is_said_so() {
+    let e = refused("postgres://animdb:secret@127.0.0.1:1/lib");
+    assert!(e.contains("no PostgreSQL server answers there (connection refused)"), "{e}");
+    assert!(e.contains("postgres://animdb@127.0.0.1:1/lib") && !e.contains("secret"), "{e}");
+}
+
+#[test]
+fn a_wrong_password_a_missing_database_and_a_newer_schema_are_each_said() {
+    let Some(admin) = common::pg::server() else { return };
+    let wrong = admin.replacen(":animdb@", ":not-the-password@", 1);
+    assert_ne!(wrong, admin, "the test server's URL has the password animdb");
+    let e = refused(&wrong);
+    assert!(e.contains("refused the user name or password") && !e.contains("not-the-password"), "{e}");
+
+    let e = refused(&common::pg::url_of(&admin, "no_such_library"));
+    assert!(e.contains("the server has no database no_such_library") && e.contains("createdb no_such_library"), "{e}");
+
+    let lib = pg_lib().unwrap();
+    let url = common::pg::url_of(&lib.admin, &lib.name);
+    let mut c = postgres::Client::connect(&url, postgres::NoTls).unwrap();
+    c.batch_execute("UPDATE animdb_schema SET version = 99").unwrap();
+    let e = refused(&url);
+    assert!(e.contains("schema version 99, newer than this animdb") && e.contains("upgrade animdb"), "{e}");
+    // Nothing was changed by the refusal.
+    let v: i64 = c.query_one("SELECT version FROM animdb_schema", &[]).unwrap().get(0);
+    assert_eq!(v, 99);
+}
