@@ -58,7 +58,7 @@ fn frames(c: &mut Criterion) {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let store = common::sample_store(&dir);
+    let store = std::cell::RefCell::new(animdb::db::library::Library::Sqlite(common::sample_store(&dir).into_inner()));
     let mut app = tui::app::App::new(&store, None);
     app.run_text(&text);
     assert_eq!(app.accepted.len(), 22, "Table 3 ran: {:?}", app.message);
@@ -92,7 +92,7 @@ fn frames(c: &mut Criterion) {
     // shows the result follows.
     let mut rt = tui::app::App::new(&store, None);
     rt.run_text(&text);
-    rt.worker = Some(tui::worker::Worker::start(store.borrow().path().to_path_buf()));
+    rt.worker = Some(tui::worker::Worker::start(store.borrow().location()));
     let settle = |app: &mut tui::app::App| {
         while app.pending.as_ref().is_some_and(|p| p.previewing) {
             app.step();

@@ -35,14 +35,14 @@ pub fn completions(shell: clap_complete::Shell) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The names of the objects of the database completion would use: `ANIMDB_DB`, else the user's
-/// default. Opened for reading; a database that is not there is not made.
+/// The names of the objects of the database completion would use: `ANIMDB_DB` (a file or a server),
+/// else the user's default. Opened for reading; a database file that is not there is not made.
 fn stored_names(current: &str) -> Vec<CompletionCandidate> {
-    let path = std::env::var_os("ANIMDB_DB").map(Into::into).unwrap_or_else(super::db::default_db_path);
-    if !path.is_file() {
+    let location = std::env::var("ANIMDB_DB").unwrap_or_else(|_| super::db::default_db_path().display().to_string());
+    if !animdb::db::postgres::is_url(&location) && !std::path::Path::new(&location).is_file() {
         return Vec::new();
     }
-    let Ok(store) = animdb::db::SqliteStore::open(&path, false) else { return Vec::new() };
+    let Ok(store) = animdb::db::library::Library::open(&location, false) else { return Vec::new() };
     let Ok(list) = animdb::db::Store::list(&store, None) else { return Vec::new() };
     let mut seen = std::collections::BTreeMap::new();
     for o in list.iter().filter(|o| o.name.starts_with(current)) {

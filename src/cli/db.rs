@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use animdb::db::import::{ImportOptions, import_file};
+use animdb::db::library::Library;
 use animdb::db::meta::{ATTRIBUTES, MetaEntry};
 use animdb::db::{self, Kind, Origin, SqliteStore, Store, export, query};
 use animdb::diagnostic::Form;
@@ -32,8 +33,31 @@ pub fn default_db_path() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("animdb.db"))
 }
 
-pub fn open(args: &DbArgs) -> Result<SqliteStore, String> {
-    let path = args.db.clone().unwrap_or_else(default_db_path);
+/// Where the library is, as `--db` or `ANIMDB_DB` says (a file's path or a PostgreSQL URL).
+pub fn location(args: &DbArgs) -> String {
+    args.db.clone().unwrap_or_else(default_db_path).to_string_lossy().into_owned()
+}
+
+pub fn open(args: &DbArgs) -> Result<Library, String> {
+    let location = location(args);
+    if db::postgres::is_url(&location) {
+        let mut lib = Library::open(&location, true).map_err(err)?;
+        match (lib.made_now(), args.empty) {
+            // A server database animdb had never used: seeded as a new file would be.
+            (true, false) => animdb::sample::seed(&mut lib)
+                .map_err(|e| format!("error: seeding {} with the sample library: {e}", lib.location()))?,
+            (false, true) => {
+                tell!("warning: --empty has no effect: {} holds a library already", lib.location())
+            }
+            _ => {}
+        }
+        return Ok(lib);
+    }
+    open_file(args, Path::new(&location)).map(Library::Sqlite)
+}
+
+fn open_file(args: &DbArgs, path: &Path) -> Result<SqliteStore, String> {
+    let path = path.to_path_buf();
     let fresh = !path.exists() || std::fs::metadata(&path).map(|m| m.len() == 0).unwrap_or(true);
     if fresh && let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("error: cannot create {}: {e}", dir.display()))?;
@@ -281,7 +305,7 @@ pub fn run_query(args: &DbArgs, text: &str, as_json: bool) -> Result<ExitCode, S
     Ok(ExitCode::SUCCESS)
 }
 
-fn find(store: &SqliteStore, kind: Option<Kind>, name: &str) -> Result<db::ObjectInfo, String> {
+fn find(store: &Library, kind: Option<Kind>, name: &str) -> Result<db::ObjectInfo, String> {
     store.find(kind, name).map_err(err)?.ok_or_else(|| {
         err(db::DbError::NotFound { kind, name: name.into(), suggestion: db::suggest_name(store, kind, name) })
     })
@@ -423,11 +447,11 @@ pub fn seed(args: &DbArgs, as_json: bool) -> Result<ExitCode, String> {
         // What the database holds now, read from it.
         let objects = store.list(None).map_err(err)?;
         return json::print(&serde_json::json!({
-            "database": store.path().display().to_string(),
+            "database": store.location(),
             "objects": json::records(&store, &objects)?,
         }));
     }
-    tell!("stored the sample library in {}", store.path().display());
+    tell!("stored the sample library in {}", store.location());
     Ok(ExitCode::SUCCESS)
 }
 

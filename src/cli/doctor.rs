@@ -114,16 +114,44 @@ pub fn doctor(args: &DbArgs, as_json: bool) -> Result<ExitCode, String> {
         r.item("note", "standard output is not a terminal: no probe; the application's preview would be braille");
     }
     r.section("database");
-    let path = args.db.clone().unwrap_or_else(super::db::default_db_path);
+    let location = super::db::location(args);
+    if animdb::db::postgres::is_url(&location) {
+        server_library(&mut r, &location);
+    } else {
+        file_library(&mut r, std::path::Path::new(&location));
+    }
+    configuration(&mut r);
+    r.print(as_json)
+}
+
+/// A library on a PostgreSQL server: where, whether it answers, its schema and contents.
+fn server_library(r: &mut Report, url: &str) {
+    r.item("server", animdb::db::postgres::shown(url));
+    match animdb::db::postgres::PgStore::open(url) {
+        Ok(s) => {
+            let version = s.schema_version().map(|v| v.to_string()).unwrap_or_else(|e| e.to_string());
+            r.item(
+                "schema",
+                format!("version {version} (this animdb knows up to {})", animdb::db::postgres::latest_version()),
+            );
+            let objects =
+                animdb::db::Store::list(&s, None).map(|l| l.len().to_string()).unwrap_or_else(|e| e.to_string());
+            r.item("objects", objects);
+        }
+        Err(e) => r.item("note", e.to_string()),
+    }
+}
+
+fn file_library(r: &mut Report, path: &std::path::Path) {
     r.item("path", path.display().to_string());
-    match std::fs::metadata(&path) {
+    match std::fs::metadata(path) {
         Ok(m) => {
             r.item("size", format!("{} bytes", m.len()));
-            match animdb::db::schema::open_for_reading(&path) {
+            match animdb::db::schema::open_for_reading(path) {
                 Ok(c) => {
                     r.item(
                         "access",
-                        if !animdb::db::schema::read_only_file(&path) {
+                        if !animdb::db::schema::read_only_file(path) {
                             "read and write"
                         } else {
                             "read only (you may not write the file or its folder)"
@@ -146,6 +174,9 @@ pub fn doctor(args: &DbArgs, as_json: bool) -> Result<ExitCode, String> {
         }
         Err(_) => r.item("note", "not made yet: the first run makes it and stores the sample library"),
     }
+}
+
+fn configuration(r: &mut Report) {
     r.section("configuration");
     let config = directories::ProjectDirs::from("", "", "animdb").map(|d| d.config_dir().to_path_buf());
     match &config {
@@ -189,5 +220,4 @@ pub fn doctor(args: &DbArgs, as_json: bool) -> Result<ExitCode, String> {
             animdb::render::cells::ColorDepth::None => "none (NO_COLOR)",
         },
     );
-    r.print(as_json)
 }

@@ -219,7 +219,21 @@ fn tui(
     }
     let store = db::open(args)?;
     // The `:` line's history lives beside the database.
-    let history = args.db.clone().unwrap_or_else(db::default_db_path).with_extension("history");
+    let history = history_file(&db::location(args));
     crate::tui::run(store, scene, Some(history), keymap, theme)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Where the `:` line's history of the library at `location` is kept: beside a library file; in the
+/// user's data directory for a library on a server.
+fn history_file(location: &str) -> PathBuf {
+    if !animdb::db::postgres::is_url(location) {
+        return PathBuf::from(location).with_extension("history");
+    }
+    let name: String = animdb::db::postgres::shown(location)
+        .chars()
+        .map(|c| if c.is_alphanumeric() || c == '.' || c == '_' { c } else { '%' })
+        .collect();
+    let dir = directories::ProjectDirs::from("", "", "animdb").map(|d| d.data_dir().join("history"));
+    dir.unwrap_or_else(|| PathBuf::from(".")).join(format!("{name}.history"))
 }

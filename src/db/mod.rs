@@ -7,6 +7,7 @@
 pub mod export;
 pub mod import;
 pub mod index;
+pub mod library;
 pub mod meta;
 pub mod postgres;
 pub mod query;

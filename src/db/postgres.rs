@@ -121,6 +121,8 @@ pub struct PgStore {
     client: RefCell<Client>,
     url: String,
     index: RefCell<Option<MetaIndex>>,
+    /// Whether this open made the schema (the database had never held a library).
+    made_now: bool,
 }
 
 const INFO_COLS: &str = "o.id, o.kind, o.name, o.version, o.latest, o.created";
@@ -195,7 +197,7 @@ impl PgStore {
     /// database of a newer schema is refused before anything is written to it.
     pub fn open(url: &str) -> Result<PgStore> {
         let mut client = Client::connect(url, NoTls).map_err(|e| connect_error(url, e))?;
-        {
+        let found = {
             let mut tx = client.transaction()?;
             // One client migrates at a time; the others wait here and then find it done.
             tx.execute("SELECT pg_advisory_xact_lock(7401001)", &[])?;
@@ -215,13 +217,33 @@ impl PgStore {
                 tx.execute("UPDATE animdb_schema SET version = $1", &[&(k as i64 + 1)])?;
             }
             tx.commit()?;
-        }
-        Ok(PgStore { client: RefCell::new(client), url: url.to_string(), index: Default::default() })
+            found
+        };
+        Ok(PgStore {
+            client: RefCell::new(client),
+            url: url.to_string(),
+            index: Default::default(),
+            made_now: found == 0,
+        })
+    }
+
+    pub fn made_now(&self) -> bool {
+        self.made_now
+    }
+
+    /// The schema version the library is at.
+    pub fn schema_version(&self) -> Result<i64> {
+        Ok(self.client.borrow_mut().query_one("SELECT version FROM animdb_schema", &[])?.get(0))
     }
 
     /// The library's URL, without its password.
     pub fn url(&self) -> String {
         shown(&self.url)
+    }
+
+    /// The URL as given, password and all: for opening the library again in this process.
+    pub fn full_url(&self) -> &str {
+        &self.url
     }
 
     /// A number that changes whenever any client commits a write: what the application watches to

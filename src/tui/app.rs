@@ -8,7 +8,8 @@ use std::path::PathBuf;
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
-use animdb::db::{SqliteStore, Store};
+use animdb::db::Store;
+use animdb::db::library::Library;
 use animdb::ops::ast::{Path, Statement};
 use animdb::ops::journal::{Entry, Journal, Log};
 use animdb::ops::parse_script;
@@ -206,7 +207,7 @@ pub struct Accepted {
 }
 
 pub struct App<'s> {
-    pub store: &'s RefCell<SqliteStore>,
+    pub store: &'s RefCell<Library>,
     pub session: Session<'s>,
     pub journal: Journal,
     pub accepted: Vec<Accepted>,
@@ -269,7 +270,7 @@ pub struct App<'s> {
 }
 
 impl<'s> App<'s> {
-    pub fn new(store: &'s RefCell<SqliteStore>, history_file: Option<PathBuf>) -> App<'s> {
+    pub fn new(store: &'s RefCell<Library>, history_file: Option<PathBuf>) -> App<'s> {
         let history = history_file
             .as_ref()
             .and_then(|p| std::fs::read_to_string(p).ok())

@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 
 use crossterm::event::{self, Event, KeyEventKind};
 
-use animdb::db::SqliteStore;
+use animdb::db::library::Library;
 
 /// How often an idle application looks whether another process changed the library.
 const WATCH: Duration = Duration::from_secs(2);
@@ -32,7 +32,7 @@ const FPS: f64 = 24.0;
 
 /// Runs the application on `store` until the user quits, opening `scene` first if given.
 pub fn run(
-    store: SqliteStore,
+    store: Library,
     scene: Option<String>,
     history: Option<PathBuf>,
     keymap: keymap::Keymap,
@@ -46,9 +46,9 @@ pub fn run(
         std::env::var("NO_COLOR").ok().as_deref(),
         std::env::var("COLORTERM").ok().as_deref(),
     );
-    let db_path = store.borrow().path().to_path_buf();
-    app.worker = Some(worker::Worker::start(db_path.clone()));
-    app.keep_session_in(&session_log(&db_path));
+    let location = store.borrow().location();
+    app.worker = Some(worker::Worker::start(location_of(&store.borrow())));
+    app.keep_session_in(&session_log(&location));
     if let Some(s) = scene.filter(|_| app.mode == app::Mode::Normal) {
         // A file is read into the session; anything else names a stored scene.
         let st = if std::path::Path::new(&s).is_file() {
@@ -112,15 +112,25 @@ fn watch_for_hangup() {
     });
 }
 
-/// Where the session on the database at `db` is kept while it runs: the user's own data directory
-/// (each user of a shared library has their own), a file named after the database's path.
-fn session_log(db: &std::path::Path) -> PathBuf {
-    let db = std::fs::canonicalize(db).unwrap_or_else(|_| db.to_path_buf());
-    let name: String = db
-        .to_string_lossy()
-        .chars()
-        .map(|c| if c.is_alphanumeric() || c == '.' || c == '_' { c } else { '%' })
-        .collect();
+/// Where the worker opens the library again: a file by its path, a server by its URL (with the
+/// password the user gave, which [`Library::location`] leaves out).
+fn location_of(lib: &Library) -> String {
+    match lib {
+        Library::Sqlite(s) => s.path().display().to_string(),
+        Library::Postgres(p) => p.full_url().to_string(),
+    }
+}
+
+/// Where the session on the library at `location` is kept while it runs: the user's own data
+/// directory (each user of a shared library has their own), a file named after the library's path
+/// or URL.
+fn session_log(location: &str) -> PathBuf {
+    let shown = match std::fs::canonicalize(location) {
+        Ok(p) => p.to_string_lossy().into_owned(),
+        Err(_) => location.to_string(),
+    };
+    let name: String =
+        shown.chars().map(|c| if c.is_alphanumeric() || c == '.' || c == '_' { c } else { '%' }).collect();
     let dir = directories::ProjectDirs::from("", "", "animdb").map(|d| d.data_dir().join("sessions"));
     dir.unwrap_or_else(|| PathBuf::from(".")).join(format!("{name}.log"))
 }

@@ -8,11 +8,12 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
 use super::app::{App, Tab};
+use animdb::db::library::Library;
 
-fn store(dir: &tempfile::TempDir) -> RefCell<animdb::db::SqliteStore> {
+fn store(dir: &tempfile::TempDir) -> RefCell<Library> {
     let mut s = animdb::db::SqliteStore::open(&dir.path().join("t.db"), true).unwrap();
     animdb::sample::seed(&mut s).unwrap();
-    RefCell::new(s)
+    RefCell::new(Library::Sqlite(s))
 }
 
 fn screen(app: &mut App, w: u16, h: u16) -> String {
@@ -546,7 +547,7 @@ fn poses(s: &animdb::scene::Scene) -> Vec<(String, [f64; 3])> {
 }
 
 /// The scene `app` works on is the one `lines` typed at the `:` line make: the same poses.
-fn same_as_typed(app: &App, db: &RefCell<animdb::db::SqliteStore>, lines: &[String]) {
+fn same_as_typed(app: &App, db: &RefCell<Library>, lines: &[String]) {
     let mut typed = App::new(db, None);
     typed.run_text(&lines.join("; "));
     same_poses(app.current().unwrap().1, typed.current().unwrap().1);

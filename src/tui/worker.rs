@@ -8,10 +8,9 @@
 //! statements and scenes can, so those are what go between.
 
 use std::cell::RefCell;
-use std::path::PathBuf;
 use std::sync::mpsc::{self, Receiver, Sender};
 
-use animdb::db::SqliteStore;
+use animdb::db::library::Library;
 use animdb::ops::ast::Statement;
 use animdb::ops::session::{Session, Value};
 use animdb::scene::Scene;
@@ -69,7 +68,7 @@ pub struct Worker {
 
 impl Worker {
     /// Starts the thread on the database at `db`.
-    pub fn start(db: PathBuf) -> Worker {
+    pub fn start(db: String) -> Worker {
         let (send, requests) = mpsc::channel::<Request>();
         let (answers, receive) = mpsc::channel::<Answer>();
         std::thread::spawn(move || serve(&db, requests, answers));
@@ -100,8 +99,8 @@ impl Worker {
     }
 }
 
-fn serve(db: &std::path::Path, requests: Receiver<Request>, answers: Sender<Answer>) {
-    let Ok(store) = SqliteStore::open(db, false) else { return };
+fn serve(db: &str, requests: Receiver<Request>, answers: Sender<Answer>) {
+    let Ok(store) = Library::open(db, false) else { return };
     let store = RefCell::new(store);
     let mut session = Session::new(&store);
     let mut applied: Vec<Statement> = Vec::new();
@@ -157,10 +156,10 @@ mod tests {
     fn the_mirror_follows_the_journal_and_only_the_newest_request_is_answered() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("w.db");
-        let mut s = SqliteStore::open(&path, true).unwrap();
+        let mut s = animdb::db::SqliteStore::open(&path, true).unwrap();
         animdb::sample::seed(&mut s).unwrap();
         drop(s);
-        let mut w = Worker::start(path);
+        let mut w = Worker::start(path.display().to_string());
         let done = sts("OPEN Dog_kicking");
         w.ask(&done, &sts("EDIT dog POSITION (1, 0, 0) OF Dog_kicking"));
         let a = wait(&mut w);
