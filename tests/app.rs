@@ -652,7 +652,7 @@ fn doctor_says_what_it_finds_and_what_it_will_use() {
         "tmux",
         "ssh",
         "not a terminal",
-        "schema           version 1",
+        "schema           version 2",
         "integrity        ok",
         "objects          37",
         "keymap",

@@ -132,7 +132,7 @@ fn a_saved_scene_is_stored_in_one_transaction(s: &mut dyn Store) {
     let croquet = s_find_scene(s, "Croquet");
     let scene = export::assemble(s, croquet).unwrap();
     let before = s.list(None).unwrap().len();
-    save_scene(s, "croquet_copy", &scene, None).unwrap();
+    save_scene(s, "croquet_copy", &scene, None, None).unwrap();
     assert_eq!(s.list(None).unwrap().len(), before + 1, "a new scene; its models are the same objects");
     // A batch that fails part way (its second object names a container's child that comes after
     // it) leaves nothing of the first behind.
@@ -252,3 +252,116 @@ fn a_wrong_password_a_missing_database_and_a_newer_schema_are_each_said() {
     let v: i64 = c.query_one("SELECT version FROM animdb_schema", &[]).unwrap().get(0);
     assert_eq!(v, 99);
 }
+
+// --- Several writers ---------------------------------------------------------------------------------
+
+/// Croquet as stored, with a mark of its own (a DEF name on an unnamed node): a change that makes a
+/// new version.
+fn croquet_marked(s: &dyn Store, mark: &str) -> (u32, animdb::Scene) {
+    let read = s.find(Some(Kind::Scene), "Croquet").unwrap().unwrap();
+    let mut scene = export::assemble(s, read.id).unwrap();
+    scene.nodes.iter_mut().find(|n| n.def.is_none()).expect("an unnamed node").def = Some(mark.into());
+    (read.version, scene)
+}
+
+fn writers_of_different_names_both_store(a: &mut dyn Store, b: &mut dyn Store) {
+    seeded(a);
+    let (_, scene) = croquet_marked(a, "mark");
+    save_scene(a, "by_a", &scene, None, None).unwrap();
+    save_scene(b, "by_b", &scene, None, None).unwrap();
+    assert!(
+        a.find(Some(Kind::Scene), "by_b").unwrap().is_some() && b.find(Some(Kind::Scene), "by_a").unwrap().is_some()
+    );
+}
+
+fn of_two_writers_from_one_version_the_second_is_told_who_came_first(a: &mut dyn Store, b: &mut dyn Store) {
+    seeded(a);
+    let (read, for_a) = croquet_marked(a, "by_a");
+    let (read_b, for_b) = croquet_marked(b, "by_b");
+    assert_eq!(read, read_b);
+    save_scene(a, "Croquet", &for_a, None, Some(read)).unwrap();
+    match save_scene(b, "Croquet", &for_b, None, Some(read)) {
+        Err(animdb::db::DbError::Conflict { read: r, version, by, .. }) => {
+            assert_eq!((r, version), (read, read + 1));
+            assert!(!by.is_empty(), "the writer who came first is named");
+        }
+        other => panic!("the second writer stored over the first: {:?}", other.map(|i| i.objects.len())),
+    }
+    let history = b.history(Kind::Scene, "Croquet").unwrap();
+    assert_eq!(history.len(), 2, "nothing of the second writer's was stored");
+    let newest = animdb::vrml::write(&export::assemble(b, history[1].id).unwrap());
+    assert!(newest.contains("by_a") && !newest.contains("by_b"), "{newest}");
+}
+
+/// Two writers from one version at the same moment, each on its own connection: exactly one stores.
+fn at_once(make: &(dyn Fn() -> Box<dyn Store + Send> + Sync)) {
+    let mut first = make();
+    seeded(&mut *first);
+    let (read, a) = croquet_marked(&*first, "at_once_a");
+    let (_, b) = croquet_marked(&*first, "at_once_b");
+    drop(first);
+    let barrier = std::sync::Barrier::new(2);
+    let stored: Vec<bool> = std::thread::scope(|s| {
+        let runs: Vec<_> = [&a, &b]
+            .into_iter()
+            .map(|scene| {
+                let barrier = &barrier;
+                s.spawn(move || {
+                    let mut store = make();
+                    barrier.wait();
+                    save_scene(&mut *store, "Croquet", scene, None, Some(read)).is_ok()
+                })
+            })
+            .collect();
+        runs.into_iter().map(|r| r.join().unwrap()).collect()
+    });
+    assert_eq!(stored.iter().filter(|ok| **ok).count(), 1, "{stored:?}");
+    let check = make();
+    assert_eq!(check.history(Kind::Scene, "Croquet").unwrap().len(), 2);
+}
+
+macro_rules! with_two_clients {
+    ($($behaviour:ident),* $(,)?) => {
+        mod two_sqlite_clients {
+            $(
+                #[test]
+                fn $behaviour() {
+                    let dir = tempfile::tempdir().unwrap();
+                    let path = dir.path().join("lib.db");
+                    let mut a = animdb::db::SqliteStore::open(&path, true).unwrap();
+                    let mut b = animdb::db::SqliteStore::open(&path, true).unwrap();
+                    super::$behaviour(&mut a, &mut b);
+                }
+            )*
+            #[test]
+            fn at_once() {
+                let dir = tempfile::tempdir().unwrap();
+                let path = dir.path().join("lib.db");
+                super::at_once(&|| Box::new(animdb::db::SqliteStore::open(&path, true).unwrap()));
+            }
+        }
+        mod two_postgresql_clients {
+            $(
+                #[test]
+                fn $behaviour() {
+                    let Some(lib) = super::pg_lib() else { return };
+                    let url = crate::common::pg::url_of(&lib.admin, &lib.name);
+                    let mut a = animdb::db::postgres::PgStore::open(&url).unwrap();
+                    let mut b = animdb::db::postgres::PgStore::open(&url).unwrap();
+                    super::$behaviour(&mut a, &mut b);
+                }
+            )*
+            #[test]
+            fn at_once() {
+                let Some(lib) = super::pg_lib() else { return };
+                let url = crate::common::pg::url_of(&lib.admin, &lib.name);
+                super::at_once(&|| Box::new(animdb::db::postgres::PgStore::open(&url).unwrap()));
+            }
+        }
+    };
+}
+
+with_two_clients!(
+    writers_of_different_names_both_store,
+    of_two_writers_from_one_version_the_second_is_told_who_came_first
+);

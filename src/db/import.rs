@@ -344,10 +344,15 @@ pub fn import_scene(
     source: Option<&str>,
     own: &[MetaEntry],
 ) -> Result<Imported> {
-    put(store, batch_for_scene(name, scene, source, own, &Naming::default()), source)
+    put(store, batch_for_scene(name, scene, source, own, &Naming::default()), source, None)
 }
 
-fn put(store: &mut dyn Store, batch: SceneBatch, source: Option<&str>) -> Result<Imported> {
+fn put(
+    store: &mut dyn Store,
+    batch: SceneBatch,
+    source: Option<&str>,
+    expect: Option<&super::Expect>,
+) -> Result<Imported> {
     within(&batch.objects, super::MAX_OBJECT_BYTES)?;
     let warnings = batch
         .warning()
@@ -366,7 +371,7 @@ fn put(store: &mut dyn Store, batch: SceneBatch, source: Option<&str>) -> Result
         .iter()
         .map(|o| Ok((o.kind, o.name.clone(), store.find(Some(o.kind), &o.name)?.map(|i| i.id))))
         .collect::<Result<Vec<_>>>()?;
-    let ids = store.put_batch(batch.objects)?;
+    let ids = store.put_batch_expecting(batch.objects, expect)?;
     Ok(Imported {
         source: source.map(str::to_string),
         objects: before
@@ -389,7 +394,16 @@ fn within(objects: &[NewObject], limit: usize) -> Result<()> {
 /// Stores a scene a session made as the next version of `name` (SAVE … TO DATABASE), in one transaction:
 /// each object keeps the own metadata (category, keywords, …) of the stored object it is a new version
 /// of, which the scene graph does not carry. Derived metadata is worked out afresh.
-pub fn save_scene(store: &mut dyn Store, name: &str, scene: &Scene, source: Option<&str>) -> Result<Imported> {
+/// Stores `scene` as the next version of `name`, with its models and motions, in one transaction;
+/// with `read`, only if the newest stored version is still that one ([`super::DbError::Conflict`]
+/// else).
+pub fn save_scene(
+    store: &mut dyn Store,
+    name: &str,
+    scene: &Scene,
+    source: Option<&str>,
+    read: Option<u32>,
+) -> Result<Imported> {
     let mut batch = batch_for_scene(name, scene, source, &[], &Naming::default());
     for o in &mut batch.objects {
         let Some(prev) = store.find(Some(o.kind), &o.name)? else { continue };
@@ -399,7 +413,8 @@ pub fn save_scene(store: &mut dyn Store, name: &str, scene: &Scene, source: Opti
             }
         }
     }
-    put(store, batch, source)
+    let expect = read.map(|version| super::Expect { kind: Kind::Scene, name: name.to_string(), version });
+    put(store, batch, source, expect.as_ref())
 }
 
 /// Reads a VRML97 or BVH file and stores what it holds.

@@ -8,7 +8,7 @@ use std::path::Path;
 use super::meta::MetaEntry;
 use super::postgres::{self, PgStore};
 use super::query::Query;
-use super::{Hit, Kind, NewObject, Object, ObjectId, ObjectInfo, Result, Source, SqliteStore, Store};
+use super::{Expect, Hit, Kind, NewObject, Object, ObjectId, ObjectInfo, Result, Source, SqliteStore, Store};
 
 pub enum Library {
     Sqlite(SqliteStore),
@@ -67,8 +67,8 @@ macro_rules! each {
 }
 
 impl Store for Library {
-    fn put_batch(&mut self, batch: Vec<NewObject>) -> Result<Vec<ObjectId>> {
-        each!(self, s => s.put_batch(batch))
+    fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>> {
+        each!(self, s => s.put_batch_expecting(batch, expect))
     }
     fn find(&self, kind: Option<Kind>, name: &str) -> Result<Option<ObjectInfo>> {
         each!(self, s => s.find(kind, name))

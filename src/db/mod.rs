@@ -78,6 +78,26 @@ pub struct ChannelRow {
     pub keys: u32,
 }
 
+/// The version of a name a writer read, and so expects to be the newest when it stores the next.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expect {
+    pub kind: Kind,
+    pub name: String,
+    pub version: u32,
+}
+
+/// Who writes, as a conflict names them: the user and the machine.
+pub fn writer() -> String {
+    let user = std::env::var("USER").or_else(|_| std::env::var("LOGNAME")).unwrap_or_default();
+    let host = std::fs::read_to_string("/etc/hostname").map(|h| h.trim().to_string()).unwrap_or_default();
+    match (user.is_empty(), host.is_empty()) {
+        (false, false) => format!("{user}@{host}"),
+        (false, true) => user,
+        (true, false) => format!("someone on {host}"),
+        (true, true) => String::new(),
+    }
+}
+
 /// A child of an object in a batch: one stored before, or one of the same batch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ChildRef {
@@ -157,6 +177,13 @@ pub enum DbError {
     TooNew { path: String, found: i64, supported: i64 },
     #[error("{path}: cannot open the database: {source}")]
     Open { path: String, source: rusqlite::Error },
+    /// Another writer stored `name` again after this one read `read`.
+    #[error(
+        "{name} was stored again since it was read: version {version} {}{}, over the version {read} read here",
+        age(*created),
+        if by.is_empty() { String::new() } else { format!(" by {by}") }
+    )]
+    Conflict { kind: Kind, name: String, read: u32, version: u32, created: f64, by: String },
     /// A PostgreSQL server's refusal or a lost connection, said as the user can act on it.
     #[error("{0}")]
     Server(String),
@@ -192,7 +219,14 @@ pub type Result<T> = std::result::Result<T, DbError>;
 pub trait Store {
     /// Stores a batch of objects in one transaction: all of them or none. An object whose kind and name
     /// are stored already becomes that name's next version; the earlier ones stay as history.
-    fn put_batch(&mut self, batch: Vec<NewObject>) -> Result<Vec<ObjectId>>;
+    fn put_batch(&mut self, batch: Vec<NewObject>) -> Result<Vec<ObjectId>> {
+        self.put_batch_expecting(batch, None)
+    }
+
+    /// [`Store::put_batch`], refused whole with [`DbError::Conflict`] where the newest version of
+    /// `expect`'s name is no longer the one its writer read: checked inside the write's transaction,
+    /// so that of two writers from one version exactly one stores.
+    fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>>;
 
     /// The newest version of the object called `name` (of `kind`, or of any kind).
     fn find(&self, kind: Option<Kind>, name: &str) -> Result<Option<ObjectInfo>>;

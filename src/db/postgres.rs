@@ -16,7 +16,8 @@ use super::index::MetaIndex;
 use super::meta::{ATTRIBUTES, MetaEntry, Origin};
 use super::query::{self, Query};
 use super::{
-    ChannelRow, ChildRef, DbError, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source, Store,
+    ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source,
+    Store,
 };
 
 /// The schema, one entry a version: what brings a database from the version before to this one.
@@ -143,15 +144,12 @@ fn now() -> f64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
 }
 
-/// Who this client is, as the conflict message names a writer: the server's user, the client's
-/// user and host.
+/// Who this client is, as the conflict message names a writer: the server's user, and the
+/// client's user and host.
 fn client_name(server_user: &str) -> String {
-    let user = std::env::var("USER").or_else(|_| std::env::var("LOGNAME")).unwrap_or_default();
-    let host = std::fs::read_to_string("/etc/hostname").map(|h| h.trim().to_string()).unwrap_or_default();
-    match (user.is_empty(), host.is_empty()) {
-        (false, false) => format!("{server_user} ({user}@{host})"),
-        (false, true) => format!("{server_user} ({user})"),
-        _ => server_user.to_string(),
+    match super::writer() {
+        w if w.is_empty() => server_user.to_string(),
+        w => format!("{server_user} ({w})"),
     }
 }
 
@@ -160,7 +158,7 @@ fn connect_error(url: &str, e: ::postgres::Error) -> DbError {
     let at = shown(url);
     let message = match e.code() {
         Some(c) if *c == SqlState::INVALID_PASSWORD || *c == SqlState::INVALID_AUTHORIZATION_SPECIFICATION => format!(
-            "{at}: the server refused the user name or password; check the user and password in the URL (postgres://USER:PASSWORD@HOST/DB) or in ~/.pgpass"
+            "{at}: the server refused the user name or password; check the user and password in the URL (postgres://USER:PASSWORD@HOST/DB)"
         ),
         Some(c) if *c == SqlState::INVALID_CATALOG_NAME => {
             let db = url.rsplit('/').next().unwrap_or("").split('?').next().unwrap_or("");
@@ -350,10 +348,32 @@ fn meta_row(r: &Row) -> MetaEntry {
 }
 
 impl Store for PgStore {
-    fn put_batch(&mut self, batch: Vec<NewObject>) -> Result<Vec<ObjectId>> {
+    fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>> {
         let server_user: String = self.client.get_mut().query_one("SELECT current_user", &[])?.get(0);
         let by = client_name(&server_user);
         let mut tx = self.write()?;
+        if let Some(e) = expect {
+            // The newest row is locked first: a writer of the same name waits here for this one, and
+            // then reads (anew, as READ COMMITTED does for each statement) what that one stored.
+            tx.query(
+                "SELECT 1 FROM object WHERE kind = $1 AND name = $2 AND latest FOR UPDATE",
+                &[&e.kind.as_str(), &e.name],
+            )?;
+            let newest = tx.query_opt(
+                "SELECT version, created, stored_by FROM object WHERE kind = $1 AND name = $2 AND latest",
+                &[&e.kind.as_str(), &e.name],
+            )?;
+            if let Some(r) = newest.filter(|r| r.get::<_, i32>(0) as u32 > e.version) {
+                return Err(DbError::Conflict {
+                    kind: e.kind,
+                    name: e.name.clone(),
+                    read: e.version,
+                    version: r.get::<_, i32>(0) as u32,
+                    created: r.get(1),
+                    by: r.get(2),
+                });
+            }
+        }
         let mut ids: Vec<ObjectId> = Vec::with_capacity(batch.len());
         for obj in &batch {
             let kind = obj.kind.as_str();
@@ -377,16 +397,16 @@ impl Store for PgStore {
                     &[&kind, &obj.name],
                 )?
                 .get(0);
-            if newest.is_some() {
-                tx.execute(
-                    "UPDATE meta SET live = FALSE WHERE object IN (SELECT id FROM object WHERE kind = $1 AND name = $2 AND latest)",
-                    &[&kind, &obj.name],
-                )?;
-                tx.execute(
-                    "UPDATE object SET latest = FALSE WHERE kind = $1 AND name = $2 AND latest",
-                    &[&kind, &obj.name],
-                )?;
-            }
+            // Always: a writer that waited for another's lock finds that one's newest row here, which
+            // its first read could not see.
+            tx.execute(
+                "UPDATE meta SET live = FALSE WHERE object IN (SELECT id FROM object WHERE kind = $1 AND name = $2 AND latest)",
+                &[&kind, &obj.name],
+            )?;
+            tx.execute(
+                "UPDATE object SET latest = FALSE WHERE kind = $1 AND name = $2 AND latest",
+                &[&kind, &obj.name],
+            )?;
             let id = ObjectId(
                 tx.query_one(
                     "INSERT INTO object (kind, name, version, latest, vrml, created, stored_by) \

@@ -80,13 +80,16 @@ INSERT INTO weight (attribute, weight) VALUES
     ('name', 3), ('category', 2), ('keywords', 1.5), ('type', 1.5), ('color', 1), ('size', 1), ('duration', 1);
 "#;
 
+/// Who stored each version (user@host), for the message a writer gets when another stored first.
+const V2: &str = "ALTER TABLE object ADD COLUMN stored_by TEXT NOT NULL DEFAULT '';";
+
 pub fn migrations() -> Migrations<'static> {
-    Migrations::new(vec![M::up(V1)])
+    Migrations::new(vec![M::up(V1), M::up(V2)])
 }
 
 /// The schema version this build writes.
 pub fn latest_version() -> i64 {
-    1
+    2
 }
 
 const SQLITE_MAGIC: &[u8] = b"SQLite format 3\0";
@@ -144,8 +147,10 @@ pub fn open(path: &Path, create: bool) -> Result<Connection> {
     // instead of a temporary file written page by page.
     conn.pragma_update(None, "temp_store", "MEMORY")?;
     if conn.is_readonly(rusqlite::MAIN_DB)? {
-        // Read as it is: nothing is migrated or switched, and every write says why it cannot be.
-        if found < latest_version() {
+        // Read as it is: nothing is migrated or switched, and every write says why it cannot be. A
+        // library of an older version reads as well (what later versions add is for writing: who
+        // stored a version); an empty file holds nothing to read.
+        if found == 0 {
             return Err(DbError::Invalid(format!(
                 "{shown} is read-only for you and {}: it cannot be made ready without writing to it; copy it somewhere you may write (cp {shown} mine.db; animdb --db mine.db …) or ask its owner to open it once",
                 if found == 0 {
@@ -251,6 +256,27 @@ mod tests {
     #[test]
     fn migrations_are_valid() {
         migrations().validate().unwrap();
+    }
+
+    /// A library made by the first schema is brought to the latest on open, its objects kept.
+    #[test]
+    fn a_version_1_library_is_migrated_and_keeps_what_it_holds() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("v1.db");
+        {
+            let mut conn = Connection::open(&path).unwrap();
+            Migrations::new(vec![M::up(V1)]).to_latest(&mut conn).unwrap();
+            conn.execute_batch(
+                "INSERT INTO object (kind, name, version, latest, vrml, created) VALUES ('model', 'old', 1, 1, '', 0)",
+            )
+            .unwrap();
+        }
+        let conn = open(&path, false).unwrap();
+        let v: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0)).unwrap();
+        assert_eq!(v, latest_version());
+        let (name, by): (String, String) =
+            conn.query_row("SELECT name, stored_by FROM object", [], |r| Ok((r.get(0)?, r.get(1)?))).unwrap();
+        assert_eq!((name.as_str(), by.as_str()), ("old", ""));
     }
 
     #[test]

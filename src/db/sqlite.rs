@@ -9,7 +9,8 @@ use super::index::MetaIndex;
 use super::meta::{ATTRIBUTES, MetaEntry, Origin};
 use super::query::{self, Query};
 use super::{
-    ChannelRow, ChildRef, DbError, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source, Store,
+    ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source,
+    Store,
 };
 
 pub struct SqliteStore {
@@ -253,9 +254,29 @@ impl SqliteStore {
 pub const BUSY: std::time::Duration = std::time::Duration::from_secs(30);
 
 impl Store for SqliteStore {
-    fn put_batch(&mut self, batch: Vec<NewObject>) -> Result<Vec<ObjectId>> {
+    fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>> {
         self.changed();
         let tx = self.write()?;
+        // Under the write lock (BEGIN IMMEDIATE), so no other writer can come between check and store.
+        if let Some(e) = expect {
+            let newest = tx
+                .prepare_cached(
+                    "SELECT version, created, stored_by FROM object WHERE kind = ?1 AND name = ?2 AND latest = 1",
+                )?
+                .query_row(params![e.kind.as_str(), e.name], |r| Ok((r.get::<_, u32>(0)?, r.get(1)?, r.get(2)?)))
+                .optional()?;
+            if let Some((version, created, by)) = newest.filter(|n| n.0 > e.version) {
+                return Err(DbError::Conflict {
+                    kind: e.kind,
+                    name: e.name.clone(),
+                    read: e.version,
+                    version,
+                    created,
+                    by,
+                });
+            }
+        }
+        let by = super::writer();
         let mut ids: Vec<ObjectId> = Vec::with_capacity(batch.len());
         for obj in &batch {
             // The same model in another scene is the same object: an identical newest version is reused.
@@ -282,9 +303,9 @@ impl Store for SqliteStore {
                     .execute(params![obj.kind.as_str(), obj.name])?;
             }
             tx.prepare_cached(
-                "INSERT INTO object (kind, name, version, latest, vrml, created) VALUES (?1, ?2, ?3, 1, ?4, ?5)",
+                "INSERT INTO object (kind, name, version, latest, vrml, created, stored_by) VALUES (?1, ?2, ?3, 1, ?4, ?5, ?6)",
             )?
-            .execute(params![obj.kind.as_str(), obj.name, version, obj.vrml, now()])?;
+            .execute(params![obj.kind.as_str(), obj.name, version, obj.vrml, now(), by])?;
             let id = ObjectId(tx.last_insert_rowid());
             {
                 let mut st = tx.prepare_cached(

@@ -836,21 +836,25 @@ impl<'s> Session<'s> {
                 let s = self.graph(&scene.to_string())?;
                 let name = scene.to_string();
                 // No lost update: the stored scene must still be the version this session read.
+                // Checked here for the preview, and again by the store inside the save's transaction,
+                // where no other writer can come between.
                 let read = self.read_versions.borrow().get(&name).copied();
                 let latest = self.store.borrow().find(Some(Kind::Scene), &name).ok().flatten();
                 if let (Some(read), Some(latest)) = (read, &latest)
                     && latest.version > read
                 {
-                    let ago = crate::db::age(latest.created);
-                    return Err(ExecError::Other(format!(
-                        "{name} was stored again since this session read it (version {} of {ago}, over the version {read} read here): saving would lose that change. Keep yours under another name (a statement … SAVE AS {name}_2, then SAVE {name}_2 TO DATABASE), or OPEN {name} again and redo the change on it",
-                        latest.version
-                    )));
+                    return Err(lost_update(&name, read, latest.version, latest.created, ""));
                 }
                 if !self.dry {
                     let mut store = self.store.borrow_mut();
-                    crate::db::import::save_scene(&mut *store, &name, &s, Some("animdb session"))
-                        .map_err(|e| ExecError::Other(e.to_string()))?;
+                    crate::db::import::save_scene(&mut *store, &name, &s, Some("animdb session"), read).map_err(
+                        |e| match e {
+                            crate::db::DbError::Conflict { read, version, created, by, .. } => {
+                                lost_update(&name, read, version, created, &by)
+                            }
+                            e => ExecError::Other(e.to_string()),
+                        },
+                    )?;
                     if let Ok(Some(now)) = store.find(Some(Kind::Scene), &name) {
                         self.read_versions.borrow_mut().insert(name.clone(), now.version);
                     }
@@ -1082,4 +1086,13 @@ fn present_during(scene: &mut Scene, id: NodeId, t0: f64, t1: f64) {
     let route = |from, ff: &str, to, tf: &str| Route { from, from_field: ff.into(), to, to_field: tf.into() };
     scene.statements.push(SceneStatement::Route(route(clock, "fraction_changed", pi, "set_fraction")));
     scene.statements.push(SceneStatement::Route(route(pi, "value_changed", id, "set_scale")));
+}
+
+/// What a SAVE over a version stored after this session read its own says, and how to go on.
+fn lost_update(name: &str, read: u32, version: u32, created: f64, by: &str) -> ExecError {
+    let ago = crate::db::age(created);
+    let by = if by.is_empty() { String::new() } else { format!(" by {by}") };
+    ExecError::Other(format!(
+        "{name} was stored again since this session read it (version {version}{by}, {ago}, over the version {read} read here): saving would lose that change. Keep yours under another name (a statement … SAVE AS {name}_2, then SAVE {name}_2 TO DATABASE), or OPEN {name} again and redo the change on it"
+    ))
 }
