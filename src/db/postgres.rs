@@ -14,7 +14,7 @@ use ::postgres::{Client, NoTls, Row, Transaction};
 
 use super::index::MetaIndex;
 use super::meta::{ATTRIBUTES, MetaEntry, Origin};
-use super::query::{self, Query};
+use super::query::Query;
 use super::{
     ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source,
     Store,
@@ -303,15 +303,7 @@ fn note_keys<'k>(tx: &mut Transaction, keys: impl IntoIterator<Item = &'k str>) 
 
 fn same_own_meta(tx: &mut Transaction, id: ObjectId, meta: &[MetaEntry]) -> Result<bool> {
     let rows = tx.query("SELECT key, text FROM meta WHERE object = $1 AND origin = 0 AND key <> 'name'", &[&id.0])?;
-    let mut stored: Vec<(String, String)> = rows.iter().map(|r| (r.get(0), r.get(1))).collect();
-    let mut given: Vec<(String, String)> = meta
-        .iter()
-        .filter(|m| m.origin == Origin::Own && m.key != "name")
-        .map(|m| (m.key.clone(), m.text.clone()))
-        .collect();
-    stored.sort();
-    given.sort();
-    Ok(stored == given)
+    Ok(super::rank::same_own(rows.iter().map(|r| (r.get(0), r.get(1))).collect(), meta))
 }
 
 fn link_children(
@@ -580,36 +572,19 @@ impl Store for PgStore {
     }
 
     fn query(&self, q: &Query) -> Result<Vec<Hit>> {
-        let known = self.attributes()?;
-        query::check_attributes(q, &known)?;
-        let limit = q.limit.unwrap_or(usize::MAX);
-        let Some(filter) = &q.filter else {
-            let mut hits: Vec<Hit> =
-                self.list(Some(q.kind))?.into_iter().map(|o| Hit { object: o, score: 1.0, scene: None }).collect();
-            hits.truncate(limit);
-            return Ok(hits);
-        };
-        let w: HashMap<String, f64> = self.weights()?.into_iter().collect();
-        let picked = {
-            let ix = self.index()?;
-            super::rank::pick(&ix, q.kind, filter, &w, limit, |id| {
-                let rows = self.client.borrow_mut().query("SELECT parent FROM contains WHERE child = $1", &[&id.0])?;
-                Ok(rows.iter().map(|r| ObjectId(r.get(0))).collect())
-            })?
-        };
-        let mut ids: Vec<ObjectId> = picked.iter().map(|p| p.0).collect();
-        ids.extend(picked.iter().filter_map(|p| p.2));
-        let infos = self.infos(&ids)?;
-        Ok(picked
-            .into_iter()
-            .filter_map(|(id, score, scene)| {
-                Some(Hit {
-                    object: infos.get(&id)?.clone(),
-                    score,
-                    scene: scene.and_then(|s| infos.get(&s)).map(|i| i.name.clone()),
+        super::rank::answer(
+            self,
+            q,
+            |filter, w, limit| {
+                let ix = self.index()?;
+                super::rank::pick(&ix, q.kind, filter, w, limit, |id| {
+                    let rows =
+                        self.client.borrow_mut().query("SELECT parent FROM contains WHERE child = $1", &[&id.0])?;
+                    Ok(rows.iter().map(|r| ObjectId(r.get(0))).collect())
                 })
-            })
-            .collect())
+            },
+            |ids| self.infos(ids),
+        )
     }
 
     fn weights(&self) -> Result<Vec<(String, f64)>> {
@@ -618,18 +593,7 @@ impl Store for PgStore {
     }
 
     fn set_weight(&mut self, attribute: &str, weight: f64) -> Result<()> {
-        if !(weight.is_finite() && weight >= 0.0) {
-            return Err(DbError::Invalid(format!("a weight is a number from 0 up, not {weight}")));
-        }
-        let known = self.attributes()?;
-        if !known.iter().any(|k| k == attribute) {
-            return Err(query::QueryError::UnknownAttribute {
-                name: attribute.into(),
-                suggestion: crate::vrml::error::suggest(attribute, known.iter().map(String::as_str)),
-                known,
-            }
-            .into());
-        }
+        super::rank::check_weight(self.attributes()?, attribute, weight)?;
         let mut tx = self.write()?;
         tx.execute(
             "INSERT INTO weight (attribute, weight) VALUES ($1, $2) ON CONFLICT (attribute) DO UPDATE SET weight = $2",
@@ -640,19 +604,7 @@ impl Store for PgStore {
     }
 
     fn set_attribute(&mut self, id: ObjectId, key: &str, value: Option<&str>) -> Result<()> {
-        let entry =
-            match value {
-                Some(v) => Some(MetaEntry::parse_pair(&format!("{key}={v}")).ok_or_else(|| {
-                    DbError::Invalid(format!("{key:?} is not an attribute name (letters, digits, _)"))
-                })?),
-                None => None,
-            };
-        let key = key.trim().to_lowercase();
-        if key == "name" {
-            return Err(DbError::Invalid(
-                "the name is not an attribute to set: store the object under another name".into(),
-            ));
-        }
+        let (key, entry) = super::rank::attribute_change(key, value)?;
         let info = self.info(id)?;
         let derived: bool = self
             .client
@@ -663,10 +615,7 @@ impl Store for PgStore {
             )?
             .get(0);
         if derived {
-            return Err(DbError::Invalid(format!(
-                "{key} of {} is derived from its scene graph; it changes when the graph does",
-                info.name
-            )));
+            return Err(super::rank::derived(&key, &info.name));
         }
         let mut tx = self.write()?;
         tx.execute("DELETE FROM meta WHERE object = $1 AND key = $2 AND origin = 0", &[&id.0, &key])?;

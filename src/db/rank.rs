@@ -1,12 +1,14 @@
-//! What a ranked query returns, and in which order containers take carried-up metadata: the parts of
-//! a store that are the same whatever holds the rows (SQLite, PostgreSQL). Each store gives the
-//! metadata index and a way to ask what contains an object.
+//! The rules every store keeps alike, whatever holds the rows (SQLite, PostgreSQL): what a ranked
+//! query returns and in which order, in which order containers take carried-up metadata, which
+//! weights and attributes a user may set. Each store gives the rows: its metadata index, what
+//! contains an object, who objects are.
 
 use std::collections::{BinaryHeap, HashMap};
 
 use super::index::{KindIndex, MetaIndex};
-use super::query::Filter;
-use super::{Kind, ObjectId, Result};
+use super::meta::MetaEntry;
+use super::query::{self, Filter, Query};
+use super::{DbError, Hit, Kind, ObjectId, ObjectInfo, Result, Store};
 
 /// A score in the ranking heap: higher first, then the older object (lower id), so the order is stable.
 #[derive(PartialEq)]
@@ -105,4 +107,92 @@ pub fn containers_bottom_up(
     let mut out: Vec<(usize, ObjectId)> = depth.into_iter().map(|(p, d)| (d, p)).collect();
     out.sort();
     Ok(out.into_iter().map(|(_, p)| p).collect())
+}
+
+/// A query's answer on `store`: with no condition, the newest objects of the kind; else the picks
+/// `ranked` makes (from the store's index and containment), with who they are (`infos`, read in one
+/// go). What both stores answer alike, whatever holds the rows.
+pub fn answer(
+    store: &dyn Store,
+    q: &Query,
+    ranked: impl FnOnce(&Filter, &HashMap<String, f64>, usize) -> Result<Vec<(ObjectId, f64, Option<ObjectId>)>>,
+    infos: impl FnOnce(&[ObjectId]) -> Result<HashMap<ObjectId, ObjectInfo>>,
+) -> Result<Vec<Hit>> {
+    let known = store.attributes()?;
+    query::check_attributes(q, &known)?;
+    let limit = q.limit.unwrap_or(usize::MAX);
+    let Some(filter) = &q.filter else {
+        let mut hits: Vec<Hit> =
+            store.list(Some(q.kind))?.into_iter().map(|o| Hit { object: o, score: 1.0, scene: None }).collect();
+        hits.truncate(limit);
+        return Ok(hits);
+    };
+    let weights: HashMap<String, f64> = store.weights()?.into_iter().collect();
+    let picked = ranked(filter, &weights, limit)?;
+    let mut ids: Vec<ObjectId> = picked.iter().map(|p| p.0).collect();
+    ids.extend(picked.iter().filter_map(|p| p.2));
+    let infos = infos(&ids)?;
+    Ok(picked
+        .into_iter()
+        .filter_map(|(id, score, scene)| {
+            Some(Hit {
+                object: infos.get(&id)?.clone(),
+                score,
+                scene: scene.and_then(|s| infos.get(&s)).map(|i| i.name.clone()),
+            })
+        })
+        .collect())
+}
+
+/// Whether `weight` may be given to `attribute`, one of the `known` ones.
+pub fn check_weight(known: Vec<String>, attribute: &str, weight: f64) -> Result<()> {
+    if !(weight.is_finite() && weight >= 0.0) {
+        return Err(DbError::Invalid(format!("a weight is a number from 0 up, not {weight}")));
+    }
+    if !known.iter().any(|k| k == attribute) {
+        return Err(query::QueryError::UnknownAttribute {
+            name: attribute.into(),
+            suggestion: crate::vrml::error::suggest(attribute, known.iter().map(String::as_str)),
+            known,
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// The attribute `key` (lowercased) and the value a user sets it to (`None`: removed), or why it is
+/// not one a user sets.
+pub fn attribute_change(key: &str, value: Option<&str>) -> Result<(String, Option<MetaEntry>)> {
+    let entry = match value {
+        Some(v) => Some(
+            MetaEntry::parse_pair(&format!("{key}={v}"))
+                .ok_or_else(|| DbError::Invalid(format!("{key:?} is not an attribute name (letters, digits, _)")))?,
+        ),
+        None => None,
+    };
+    let key = key.trim().to_lowercase();
+    if key == "name" {
+        return Err(DbError::Invalid(
+            "the name is not an attribute to set: store the object under another name".into(),
+        ));
+    }
+    Ok((key, entry))
+}
+
+/// Why a derived attribute is not set by hand.
+pub fn derived(key: &str, name: &str) -> DbError {
+    DbError::Invalid(format!("{key} of {name} is derived from its scene graph; it changes when the graph does"))
+}
+
+/// Whether the user-given values `stored` (key and text, the name aside) are exactly those of `meta`:
+/// an object stored again with the same graph and these is the same object.
+pub fn same_own(mut stored: Vec<(String, String)>, meta: &[MetaEntry]) -> bool {
+    let mut given: Vec<(String, String)> = meta
+        .iter()
+        .filter(|m| m.origin == super::meta::Origin::Own && m.key != "name")
+        .map(|m| (m.key.clone(), m.text.clone()))
+        .collect();
+    stored.sort();
+    given.sort();
+    stored == given
 }

@@ -7,7 +7,7 @@ use rusqlite::{Connection, OptionalExtension, params};
 
 use super::index::MetaIndex;
 use super::meta::{ATTRIBUTES, MetaEntry, Origin};
-use super::query::{self, Query};
+use super::query::Query;
 use super::{
     ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source,
     Store,
@@ -112,10 +112,6 @@ impl SqliteStore {
         Ok(())
     }
 
-    fn weight_map(&self) -> Result<HashMap<String, f64>> {
-        Ok(self.weights()?.into_iter().collect())
-    }
-
     /// A number that changes when another connection (another process, another user) commits to the
     /// database (SQLite's `PRAGMA data_version`): what the application watches to show their changes.
     pub fn data_version(&self) -> Result<i64> {
@@ -187,16 +183,8 @@ fn note_keys<'k>(tx: &rusqlite::Transaction, keys: impl IntoIterator<Item = &'k 
 /// Whether a stored object has exactly these user-given values (its name aside).
 fn same_own_meta(tx: &rusqlite::Transaction, id: ObjectId, meta: &[MetaEntry]) -> Result<bool> {
     let mut st = tx.prepare_cached("SELECT key, text FROM meta WHERE object = ?1 AND origin = 0 AND key <> 'name'")?;
-    let mut stored: Vec<(String, String)> =
-        st.query_map([id.0], |r| Ok((r.get(0)?, r.get(1)?)))?.collect::<rusqlite::Result<_>>()?;
-    let mut given: Vec<(String, String)> = meta
-        .iter()
-        .filter(|m| m.origin == Origin::Own && m.key != "name")
-        .map(|m| (m.key.clone(), m.text.clone()))
-        .collect();
-    stored.sort();
-    given.sort();
-    Ok(stored == given)
+    let stored = st.query_map([id.0], |r| Ok((r.get(0)?, r.get(1)?)))?.collect::<rusqlite::Result<_>>()?;
+    Ok(super::rank::same_own(stored, meta))
 }
 
 /// Records what an object contains and carries the contents' metadata up to it, so a search finds it.
@@ -449,32 +437,15 @@ impl Store for SqliteStore {
     }
 
     fn query(&self, q: &Query) -> Result<Vec<Hit>> {
-        let known = self.attributes()?;
-        query::check_attributes(q, &known)?;
-        let limit = q.limit.unwrap_or(usize::MAX);
-        let Some(filter) = &q.filter else {
-            let mut hits: Vec<Hit> =
-                self.list(Some(q.kind))?.into_iter().map(|o| Hit { object: o, score: 1.0, scene: None }).collect();
-            hits.truncate(limit);
-            return Ok(hits);
-        };
-        let w = self.weight_map()?;
-        let ix = self.index()?;
-        let picked = super::rank::pick(&ix, q.kind, filter, &w, limit, |id| parents_in(&self.conn, id))?;
-        drop(ix);
-        let mut ids: Vec<ObjectId> = picked.iter().map(|p| p.0).collect();
-        ids.extend(picked.iter().filter_map(|p| p.2));
-        let infos = self.infos(&ids)?;
-        Ok(picked
-            .into_iter()
-            .filter_map(|(id, score, scene)| {
-                Some(Hit {
-                    object: infos.get(&id)?.clone(),
-                    score,
-                    scene: scene.and_then(|s| infos.get(&s)).map(|i| i.name.clone()),
-                })
-            })
-            .collect())
+        super::rank::answer(
+            self,
+            q,
+            |filter, w, limit| {
+                let ix = self.index()?;
+                super::rank::pick(&ix, q.kind, filter, w, limit, |id| parents_in(&self.conn, id))
+            },
+            |ids| self.infos(ids),
+        )
     }
 
     fn weights(&self) -> Result<Vec<(String, f64)>> {
@@ -484,19 +455,7 @@ impl Store for SqliteStore {
     }
 
     fn set_attribute(&mut self, id: ObjectId, key: &str, value: Option<&str>) -> Result<()> {
-        let entry =
-            match value {
-                Some(v) => Some(MetaEntry::parse_pair(&format!("{key}={v}")).ok_or_else(|| {
-                    DbError::Invalid(format!("{key:?} is not an attribute name (letters, digits, _)"))
-                })?),
-                None => None,
-            };
-        let key = key.trim().to_lowercase();
-        if key == "name" {
-            return Err(DbError::Invalid(
-                "the name is not an attribute to set: store the object under another name".into(),
-            ));
-        }
+        let (key, entry) = super::rank::attribute_change(key, value)?;
         let info =
             self.infos(&[id])?.remove(&id).ok_or_else(|| DbError::Invalid(format!("no object with id {}", id.0)))?;
         let derived: bool = self.conn.query_row(
@@ -505,10 +464,7 @@ impl Store for SqliteStore {
             |r| r.get(0),
         )?;
         if derived {
-            return Err(DbError::Invalid(format!(
-                "{key} of {} is derived from its scene graph; it changes when the graph does",
-                info.name
-            )));
+            return Err(super::rank::derived(&key, &info.name));
         }
         self.changed();
         let tx = self.write()?;
@@ -538,18 +494,7 @@ impl Store for SqliteStore {
     }
 
     fn set_weight(&mut self, attribute: &str, weight: f64) -> Result<()> {
-        if !(weight.is_finite() && weight >= 0.0) {
-            return Err(DbError::Invalid(format!("a weight is a number from 0 up, not {weight}")));
-        }
-        let known = self.attributes()?;
-        if !known.iter().any(|k| k == attribute) {
-            return Err(query::QueryError::UnknownAttribute {
-                name: attribute.into(),
-                suggestion: crate::vrml::error::suggest(attribute, known.iter().map(String::as_str)),
-                known,
-            }
-            .into());
-        }
+        super::rank::check_weight(self.attributes()?, attribute, weight)?;
         let tx = self.write()?;
         tx.execute(
             "INSERT INTO weight (attribute, weight) VALUES (?1, ?2) ON CONFLICT (attribute) DO UPDATE SET weight = ?2",
