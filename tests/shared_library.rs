@@ -88,3 +88,68 @@ fn the_application_opens_on_a_server() {
     // The session log and the `:` history live in the user's data directory, not beside a URL.
     assert!(!std::path::Path::new("postgres:").exists());
 }
+
+/// A file of `n` top-level models: an import long enough to be killed in the middle of.
+fn many_models(dir: &std::path::Path, n: usize) -> std::path::PathBuf {
+    let mut text = String::from("#VRML V2.0 utf8\n");
+    for k in 0..n {
+        text += &format!("DEF M{k} Transform {{ translation {k} 0 0 children Shape {{ geometry Box {{ }} }} }}\n");
+    }
+    let p = dir.join("many.wrl");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn a_client_killed_in_the_middle_of_a_write_leaves_nothing_of_it() {
+    let Some(server) = Server::new() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    assert!(animdb(&["ls", "--db", &server.url]).status.success());
+    let before = stdout(&animdb(&["ls", "--db", &server.url])).lines().count();
+    let file = many_models(dir.path(), 4000);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_animdb"))
+        .args(["import", file.to_str().unwrap(), "-q", "--db", &server.url])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Killed once its transaction is open on the server (or when it has ended, if it was quicker).
+    let mut watch = postgres::Client::connect(&server.url, postgres::NoTls).unwrap();
+    let writing = |c: &mut postgres::Client| -> i64 {
+        c.query_one(
+            "SELECT count(*) FROM pg_stat_activity WHERE datname = current_database() AND pid <> pg_backend_pid() AND xact_start IS NOT NULL",
+            &[],
+        )
+        .unwrap()
+        .get(0)
+    };
+    let start = std::time::Instant::now();
+    let mut caught = false;
+    while start.elapsed() < std::time::Duration::from_secs(30) {
+        if writing(&mut watch) > 0 {
+            caught = true;
+            break;
+        }
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    // The server ends the dead client's transaction: nothing of it stays.
+    let start = std::time::Instant::now();
+    while writing(&mut watch) > 0 && start.elapsed() < std::time::Duration::from_secs(20) {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let after = stdout(&animdb(&["ls", "--db", &server.url])).lines().count();
+    let stored = after - before;
+    // All of the file (its scene and as many models as a scene stores apart), or nothing.
+    assert!(stored == 0 || stored > 4000, "{stored} objects of a write that was killed");
+    eprintln!("killed {} its transaction: {stored} objects stored", if caught { "in" } else { "after" });
+    if caught {
+        assert_eq!(stored, 0, "killed in its transaction, the import left {stored} objects");
+    }
+    let o = animdb(&["check", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
