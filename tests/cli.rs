@@ -216,9 +216,14 @@ fn man_pages_for_animdb_and_each_command() {
     let dir = tempfile::tempdir().unwrap();
     let o = animdb(&["man", "--dir", dir.path().to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let n = subcommands().len();
     let written = std::fs::read_dir(dir.path()).unwrap().count();
-    assert_eq!(written, n + 1, "a page for animdb and one a command");
+    assert!(stderr(&o).contains(&format!("wrote {written} manual pages")), "{}", stderr(&o));
+    for c in subcommands() {
+        assert!(dir.path().join(format!("animdb-{c}.1")).exists(), "a page for {c}");
+    }
+    // And for the commands under a command, which `man` also prints as they are typed.
+    assert!(dir.path().join("animdb-db-copy.1").exists());
+    assert!(stdout(&animdb(&["man", "db", "copy"])).contains(".TH animdb-db-copy 1"));
     // The page reads as a manual page: groff formats it without a warning.
     if let Some(groff) = common::oracle("groff") {
         let o = Command::new(groff)

@@ -153,3 +153,84 @@ fn a_client_killed_in_the_middle_of_a_write_leaves_nothing_of_it() {
     let o = animdb(&["check", file.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// Rows of each table of an SQLite library, counted by SQL.
+fn rows_of(file: &std::path::Path) -> Vec<i64> {
+    let c = rusqlite::Connection::open(file).unwrap();
+    ["object", "node", "channel", "contains", "meta", "meta_key", "weight"]
+        .iter()
+        .map(|t| c.query_row(&format!("SELECT COUNT(*) FROM {t}"), [], |r| r.get(0)).unwrap())
+        .collect()
+}
+
+#[test]
+fn db_copy_moves_a_library_to_a_server_and_back() {
+    let Some(server) = Server::new() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.db"), dir.path().join("b.db"));
+    let (a_s, b_s, url) = (a.to_str().unwrap(), b.to_str().unwrap(), server.url.as_str());
+    for args in [vec!["weights", "category=2.5"], vec!["rm", "Tennis", "--kind", "scene"]] {
+        let mut args = args.clone();
+        args.extend(["--db", a_s]);
+        assert!(animdb(&args).status.success(), "{args:?}");
+    }
+    let want = rows_of(&a);
+
+    let o = animdb(&["db", "copy", a_s, url]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = stderr(&o);
+    let expected = format!(
+        "copied {} objects ({} versions) from {a_s} to {}: {} nodes, {} channels, {} containments, {} metadata rows, {} metadata keys and {} weights, each read back",
+        want[0],
+        want[0],
+        animdb::db::postgres::shown(url),
+        want[1],
+        want[2],
+        want[3],
+        want[4],
+        want[5],
+        want[6]
+    );
+    assert!(said.contains(&expected), "{said}\nwanted: {expected}");
+    assert!(!said.contains(":animdb@"), "the password shows: {said}");
+
+    let o = animdb(&["db", "copy", url, b_s, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let counts: Vec<i64> = ["versions", "nodes", "channels", "contains", "meta", "keys", "weights"]
+        .iter()
+        .map(|k| j[k].as_i64().unwrap())
+        .collect();
+    assert_eq!(counts, want, "{j}");
+    assert_eq!(rows_of(&b), want);
+    for args in [vec!["ls"], vec!["weights"], vec!["show", "dog"], vec!["query", "MODEL WHERE category ~ 'animl'"]] {
+        let on = |db: &str| {
+            let mut a = args.clone();
+            a.extend(["--db", db]);
+            stdout(&animdb(&a))
+        };
+        assert_eq!(on(url), on(a_s), "{args:?}");
+        assert_eq!(on(b_s), on(a_s), "{args:?}");
+    }
+
+    // Into a library that holds objects: refused, and it is left as it was.
+    let listed = stdout(&animdb(&["ls", "--db", url]));
+    let o = animdb(&["db", "copy", a_s, url]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains(&format!("holds {} object versions already", want[0])), "{}", stderr(&o));
+    assert_eq!(stdout(&animdb(&["ls", "--db", url])), listed);
+
+    // From a database animdb never used: said, and nothing is made on either side.
+    let unused = common::pg::fresh_database(&server.admin);
+    let unused_url = common::pg::url_of(&server.admin, &unused);
+    let c = dir.path().join("c.db");
+    let o = animdb(&["db", "copy", &unused_url, c.to_str().unwrap()]);
+    assert!(!o.status.success() && stderr(&o).contains("holds no animdb library"), "{}", stderr(&o));
+    assert!(!c.exists(), "a library was made for a copy that failed");
+    let mut client = postgres::Client::connect(&unused_url, postgres::NoTls).unwrap();
+    let made: bool = client.query_one("SELECT to_regclass('animdb_schema') IS NOT NULL", &[]).unwrap().get(0);
+    assert!(!made, "animdb's tables were made in a database it only read");
+    drop(client);
+    let mut admin = postgres::Client::connect(&server.admin, postgres::NoTls).unwrap();
+    admin.batch_execute(&format!("DROP DATABASE {unused} WITH (FORCE)")).unwrap();
+}

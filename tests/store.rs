@@ -9,7 +9,7 @@ use animdb::db::import::{ImportOptions, import_file, save_scene};
 use animdb::db::meta::{MetaEntry, Origin};
 use animdb::db::postgres::PgStore;
 use animdb::db::query::parse_query;
-use animdb::db::{ChildRef, Kind, NewObject, SqliteStore, Store, export};
+use animdb::db::{ChildRef, Kind, NewObject, SqliteStore, Store, copy, export};
 
 /// The sample library stored in `s`.
 fn seeded(s: &mut dyn Store) {
@@ -213,6 +213,8 @@ on_every_store!(
     remove_takes_every_version,
     an_export_reads_back_as_the_stored_scene,
     a_saved_scene_is_stored_in_one_transaction,
+    a_copy_into_a_library_that_holds_objects_is_refused_and_changes_nothing,
+    a_restore_that_fails_part_way_leaves_the_library_as_it_was,
 );
 
 // --- Connection errors a user can act on -------------------------------------------------------------
@@ -365,3 +367,141 @@ with_two_clients!(
     writers_of_different_names_both_store,
     of_two_writers_from_one_version_the_second_is_told_who_came_first
 );
+
+// --- A library copied between stores (`animdb db copy`) ----------------------------------------------
+
+/// A library with something in every table: the sample, scenes of three versions, an attribute set
+/// on a model and carried up, a weight changed, and a key whose object was removed.
+fn rich(s: &mut dyn Store) {
+    seeded(s);
+    for mark in ["second", "third"] {
+        let (read, scene) = croquet_marked(s, mark);
+        save_scene(s, "Croquet", &scene, None, Some(read)).unwrap();
+    }
+    let dog = s.find(Some(Kind::Model), "dog").unwrap().unwrap();
+    s.set_attribute(dog.id, "mood", Some("playful")).unwrap();
+    s.set_weight("category", 2.5).unwrap();
+    let (_, scene) = croquet_marked(s, "gone");
+    save_scene(s, "gone", &scene, None, None).unwrap();
+    s.set_attribute(s_find_scene(s, "gone"), "only_on_gone", Some("1")).unwrap();
+    s.remove(Some(Kind::Scene), "gone").unwrap();
+}
+
+/// Every column of every table of an SQLite library, each table in a fixed order.
+fn tables(s: &SqliteStore) -> Vec<(&'static str, Vec<Vec<rusqlite::types::Value>>)> {
+    const TABLES: &[(&str, &str)] = &[
+        ("object", "SELECT id, kind, name, version, latest, vrml, created, stored_by FROM object ORDER BY id"),
+        ("contains", "SELECT parent, child, node FROM contains ORDER BY parent, child"),
+        ("node", "SELECT object, idx, parent, type, def, name FROM node ORDER BY object, idx"),
+        ("channel", "SELECT object, interpolator, kind, target, field, keys FROM channel ORDER BY object, rowid"),
+        ("meta", "SELECT object, kind, live, key, text, num, origin, via FROM meta ORDER BY object, rowid"),
+        ("meta_key", "SELECT key FROM meta_key ORDER BY key"),
+        ("weight", "SELECT attribute, weight FROM weight ORDER BY attribute"),
+    ];
+    let conn = s.connection();
+    TABLES
+        .iter()
+        .map(|(name, sql)| {
+            let mut st = conn.prepare(sql).unwrap();
+            let n = st.column_count();
+            let rows = st
+                .query_map([], |r| (0..n).map(|k| r.get::<_, rusqlite::types::Value>(k)).collect())
+                .unwrap()
+                .collect::<rusqlite::Result<Vec<Vec<_>>>>()
+                .unwrap();
+            (*name, rows)
+        })
+        .collect()
+}
+
+/// Every version of every object, as the store gives it (scene graph, channels, metadata in its
+/// order, containment), with the weights and the attributes a query may name.
+fn everything(s: &dyn Store) -> serde_json::Value {
+    let mut objects = Vec::new();
+    for o in s.list(None).unwrap() {
+        for v in s.history(o.kind, &o.name).unwrap() {
+            objects.push(serde_json::to_value(s.load(v.id).unwrap()).unwrap());
+        }
+    }
+    serde_json::json!({ "objects": objects, "weights": s.weights().unwrap(), "attributes": s.attributes().unwrap() })
+}
+
+#[test]
+fn a_library_copied_to_a_server_and_back_is_the_same_row_for_row() {
+    let Some(mut server) = pg_lib() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let mut source = SqliteStore::open(&dir.path().join("source.db"), true).unwrap();
+    rich(&mut source);
+    let before = tables(&source);
+    for (name, rows) in &before {
+        assert!(!rows.is_empty(), "the source has rows in {name}");
+    }
+    let pg = server.store.as_mut().unwrap();
+    let counts = copy::copy(&source, pg, &mut |_| ()).unwrap();
+    assert_eq!(counts.versions, before[0].1.len());
+    assert_eq!(counts.meta, before[4].1.len());
+    assert!(counts.versions > counts.objects, "old versions are copied too");
+
+    // On the server, every version of every object reads as it did from the file.
+    assert_eq!(everything(pg), everything(&source));
+    assert_eq!(ranked(pg), ranked(&source));
+
+    // And back into a new file: every column of every row as it was.
+    let mut back = SqliteStore::open(&dir.path().join("back.db"), true).unwrap();
+    assert_eq!(copy::copy(pg, &mut back, &mut |_| ()).unwrap(), counts);
+    let after = tables(&back);
+    for ((name, want), (_, got)) in before.iter().zip(&after) {
+        assert_eq!(got, want, "table {name}");
+    }
+
+    // Both copies go on as libraries: what is stored next gets an id of its own.
+    for s in [pg as &mut dyn Store, &mut back] {
+        let (read, scene) = croquet_marked(s, "after_the_copy");
+        save_scene(s, "Croquet", &scene, None, Some(read)).unwrap();
+        assert_eq!(s.history(Kind::Scene, "Croquet").unwrap().len(), 4);
+        let copied = |r: &Vec<rusqlite::types::Value>| match r[0] {
+            rusqlite::types::Value::Integer(id) => id,
+            _ => panic!("an id that is not an integer"),
+        };
+        let greatest = before[0].1.iter().map(copied).max().unwrap();
+        assert!(s_find_scene(s, "Croquet").0 > greatest);
+    }
+}
+
+fn a_copy_into_a_library_that_holds_objects_is_refused_and_changes_nothing(s: &mut dyn Store) {
+    seeded(s);
+    s.set_weight("size", 4.0).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut other = SqliteStore::open(&dir.path().join("other.db"), true).unwrap();
+    seeded(&mut other);
+    let before = everything(s);
+    let e = copy::copy(&other, s, &mut |_| ()).unwrap_err().to_string();
+    assert!(e.contains("holds 37 object versions already") && e.contains("nothing was copied"), "{e}");
+    assert_eq!(everything(s), before);
+}
+
+fn a_restore_that_fails_part_way_leaves_the_library_as_it_was(s: &mut dyn Store) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut source = SqliteStore::open(&dir.path().join("source.db"), true).unwrap();
+    seeded(&mut source);
+    let before = everything(s);
+    {
+        let mut restore = s.restore().unwrap();
+        let mut rows = 0;
+        let sent = source.dump(&mut |row| {
+            rows += 1;
+            // Past the objects, a metadata row of an object the copy never gave.
+            if let copy::Row::Meta { entry, via, .. } = row {
+                return restore.put(copy::Row::Meta { object: animdb::db::ObjectId(999_999), entry, via });
+            }
+            restore.put(row)
+        });
+        // Refused as it is put, or (a store that sends rows in chunks) as it is sent.
+        let e = sent.and_then(|()| restore.commit()).unwrap_err();
+        assert!(e.to_string().contains("999999"), "{e}");
+        assert!(rows > 100);
+    }
+    // The objects sent before it, and the weights cleared for the copy's, are not kept.
+    assert_eq!(everything(s), before);
+    assert!(s.list(None).unwrap().is_empty() && !s.weights().unwrap().is_empty());
+}

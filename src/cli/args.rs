@@ -454,6 +454,17 @@ pub enum Command {
         #[command(flatten)]
         db: DbArgs,
     },
+    /// Work on whole libraries: copy one between an SQLite file and a PostgreSQL server.
+    ///
+    /// A library is an SQLite file (the default, and `--db FILE`) or a database on a PostgreSQL
+    /// server (`--db postgres://USER@HOST/DB`). `db copy` moves one whole from either to the other.
+    #[command(after_long_help = "Examples:\n  \
+        animdb db copy ~/.local/share/animdb/animdb.db postgres://anna@db.studio/library\n  \
+        animdb db copy --help")]
+    Db {
+        #[command(subcommand)]
+        command: DbCommand,
+    },
     /// Write the sample library (VRML files and catalog) that the binary embeds, or store it.
     #[command(
         group(clap::ArgGroup::new("what").required(true).args(["write", "seed"])),
@@ -487,15 +498,41 @@ pub enum Command {
     },
     /// Print the manual page (roff), of animdb or of one of its commands, or write them all to a folder.
     #[command(
-        after_long_help = "Examples:\n  animdb man | man -l -\n  animdb man import | man -l -\n  animdb man --dir ~/.local/share/man/man1"
+        after_long_help = "Examples:\n  animdb man | man -l -\n  animdb man import | man -l -\n  animdb man db copy | man -l -\n  animdb man --dir ~/.local/share/man/man1"
     )]
     Man {
-        /// A command whose page to print (default: animdb's own page).
+        /// A command whose page to print, as typed after animdb (`import`, `db copy`; default:
+        /// animdb's own page).
         #[arg(value_name = "COMMAND")]
-        command: Option<String>,
-        /// Write animdb.1 and a page a command (animdb-import.1 …) into DIR.
+        command: Vec<String>,
+        /// Write animdb.1 and a page a command (animdb-import.1, animdb-db-copy.1 …) into DIR.
         #[arg(long, value_name = "DIR", value_hint = clap::ValueHint::DirPath, conflicts_with = "command")]
         dir: Option<PathBuf>,
+    },
+}
+
+#[derive(Subcommand)]
+pub enum DbCommand {
+    /// Copy a library whole into an empty one: an SQLite file to a PostgreSQL server, or back.
+    ///
+    /// Every version of every object (with who stored it and when), its scene graph, what contains
+    /// what, every metadata row, the metadata keys and the weights are copied, ids kept. The copy
+    /// is read back from TO before it is committed: it is there whole, or not at all. TO must hold
+    /// no object: a new file (made empty, not seeded), or a server database animdb has not used.
+    #[command(after_long_help = "Examples:
+  \
+        animdb db copy ~/.local/share/animdb/animdb.db postgres://anna@db.studio/library\n  \
+        animdb db copy postgres://anna@db.studio/library backup.db")]
+    Copy {
+        /// The library to copy: a database file or a postgres:// URL.
+        #[arg(value_name = "FROM", value_hint = clap::ValueHint::FilePath)]
+        from: String,
+        /// Where to copy it: a new database file or the postgres:// URL of an empty database.
+        #[arg(value_name = "TO", value_hint = clap::ValueHint::FilePath)]
+        to: String,
+        /// Print one JSON object instead of text (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -519,7 +556,12 @@ impl Command {
             | Command::Pose { db, .. }
             | Command::Retarget { db, .. }
             | Command::Map { db, .. } => Some(db),
-            Command::Check { .. } | Command::Fmt { .. } | Command::Completions { .. } | Command::Man { .. } => None,
+            // `db copy` names both of its libraries.
+            Command::Check { .. }
+            | Command::Fmt { .. }
+            | Command::Completions { .. }
+            | Command::Man { .. }
+            | Command::Db { .. } => None,
         }
     }
 }
@@ -582,6 +624,7 @@ mod tests {
                 "map" => &["x", "y"],
                 "sample-db" => &["--seed"],
                 "completions" => &["bash"],
+                "db" => &["copy", "a.db", "b.db"],
                 _ => &[],
             };
             if name == "help" {

@@ -63,31 +63,27 @@ pub fn db_names_or_files(current: &OsStr) -> Vec<CompletionCandidate> {
 }
 
 /// `animdb man [COMMAND]`, or every page into `--dir`.
-pub fn man(command: Option<&str>, dir: Option<&Path>) -> Result<ExitCode, String> {
+pub fn man(command: &[String], dir: Option<&Path>) -> Result<ExitCode, String> {
     let mut cmd = Cli::command().disable_help_subcommand(true);
     cmd.build();
     if let Some(dir) = dir {
         std::fs::create_dir_all(dir).map_err(|e| format!("error: cannot create {}: {e}", dir.display()))?;
-        clap_mangen::generate_to(Cli::command(), dir)
-            .map_err(|e| format!("error: writing into {}: {e}", dir.display()))?;
-        super::out::tell!("wrote {} manual pages to {}", cmd.get_subcommands().count() + 1, dir.display());
+        let written = write_pages(&cmd, dir).map_err(|e| format!("error: writing into {}: {e}", dir.display()))?;
+        super::out::tell!("wrote {} manual pages to {}", written, dir.display());
         return Ok(ExitCode::SUCCESS);
     }
-    let page = match command {
-        None => cmd,
-        Some(name) => {
-            let names: Vec<&str> = cmd.get_subcommands().map(|s| s.get_name()).collect();
-            match cmd.find_subcommand(name) {
-                Some(sub) => sub.clone(),
-                None => {
-                    let hint = animdb::vrml::error::suggest(name, names.iter().copied())
-                        .map(|s| format!("; did you mean {s}?"))
-                        .unwrap_or_default();
-                    return Err(format!("error: animdb has no command {name}{hint}"));
-                }
-            }
-        }
-    };
+    let mut page = cmd;
+    for name in command {
+        let names: Vec<String> = page.get_subcommands().map(|s| s.get_name().to_string()).collect();
+        let Some(sub) = page.find_subcommand(name).cloned() else {
+            let hint = animdb::vrml::error::suggest(name, names.iter().map(String::as_str))
+                .map(|s| format!("; did you mean {s}?"))
+                .unwrap_or_default();
+            let words = page.get_bin_name().unwrap_or("animdb").to_string();
+            return Err(format!("error: `{words}` has no command {name}{hint}"));
+        };
+        page = sub;
+    }
     let mut roff = Vec::new();
     clap_mangen::Man::new(page).render(&mut roff).map_err(|e| format!("error: {e}"))?;
     let mut out = std::io::stdout().lock();
@@ -95,4 +91,15 @@ pub fn man(command: Option<&str>, dir: Option<&Path>) -> Result<ExitCode, String
         super::out::fail("standard output", e);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The page of `cmd` and of each command under it, as clap_mangen names them (animdb-db-copy.1);
+/// returns how many files were written.
+fn write_pages(cmd: &clap::Command, dir: &Path) -> std::io::Result<usize> {
+    let mut written = 0;
+    for sub in cmd.get_subcommands().filter(|s| !s.is_hide_set()) {
+        written += write_pages(sub, dir)?;
+    }
+    clap_mangen::Man::new(cmd.clone()).generate_to(dir)?;
+    Ok(written + 1)
 }

@@ -3,6 +3,7 @@
 use out::tell;
 mod args;
 mod complete;
+mod copy;
 mod db;
 mod doctor;
 mod files;
@@ -186,8 +187,9 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
             Err(e) => Err(format!("error: cannot write {}: {e}", write.display())),
         },
         Command::SampleDb { write: None, json, .. } => db::seed(&db, json),
+        Command::Db { command: args::DbCommand::Copy { from, to, json } } => copy::copy(&from, &to, json),
         Command::Completions { shell } => complete::completions(shell),
-        Command::Man { command, dir } => complete::man(command.as_deref(), dir.as_deref()),
+        Command::Man { command, dir } => complete::man(&command, dir.as_deref()),
     }
 }
 

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use super::copy::{Restore, Row};
 use super::meta::MetaEntry;
 use super::postgres::{self, PgStore};
 use super::query::Query;
@@ -16,10 +17,12 @@ pub enum Library {
 }
 
 impl Library {
-    /// The library at `location`: a PostgreSQL URL, else an SQLite file (made when `create`).
+    /// The library at `location`: a PostgreSQL URL, else an SQLite file; made where there is none
+    /// when `create` (a file made is empty: seeding is the caller's).
     pub fn open(location: &str, create: bool) -> Result<Library> {
         if postgres::is_url(location) {
-            return Ok(Library::Postgres(PgStore::open(location)?));
+            let store = if create { PgStore::open(location)? } else { PgStore::open_existing(location)? };
+            return Ok(Library::Postgres(store));
         }
         Ok(Library::Sqlite(SqliteStore::open(Path::new(location), create)?))
     }
@@ -108,5 +111,11 @@ impl Store for Library {
     }
     fn attributes(&self) -> Result<Vec<String>> {
         each!(self, s => s.attributes())
+    }
+    fn dump(&self, sink: &mut dyn FnMut(Row) -> Result<()>) -> Result<()> {
+        each!(self, s => s.dump(sink))
+    }
+    fn restore(&mut self) -> Result<Box<dyn Restore + '_>> {
+        each!(self, s => s.restore())
     }
 }

@@ -4,6 +4,7 @@
 //! Callers use the [`Store`] trait; [`sqlite::SqliteStore`] implements it on an SQLite file. Another
 //! database (a server one) can implement the same trait without touching callers.
 
+pub mod copy;
 pub mod export;
 pub mod import;
 pub mod index;
@@ -266,6 +267,14 @@ pub trait Store {
 
     /// Every metadata attribute a query may name: the standard ones and those stored.
     fn attributes(&self) -> Result<Vec<String>>;
+
+    /// Every row the library holds, as [`copy::Row`] orders them, read in one snapshot (what
+    /// another writer commits meanwhile is not seen): what [`copy::copy`] reads.
+    fn dump(&self, sink: &mut dyn FnMut(copy::Row) -> Result<()>) -> Result<()>;
+
+    /// Begins taking [`Store::dump`]'s rows into this library, which must hold no object, in one
+    /// transaction that only [`copy::Restore::commit`] keeps.
+    fn restore(&mut self) -> Result<Box<dyn copy::Restore + '_>>;
 }
 
 /// How long ago a time in seconds since 1970 was, as a person says it ("3 min ago").

@@ -10,7 +10,7 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 
 use ::postgres::error::SqlState;
-use ::postgres::{Client, NoTls, Row, Transaction};
+use ::postgres::{Client, IsolationLevel, NoTls, Row, Transaction};
 
 use super::index::MetaIndex;
 use super::meta::{ATTRIBUTES, MetaEntry, Origin};
@@ -194,9 +194,25 @@ impl PgStore {
     /// Connects to the library at `url` and brings its schema up to date (made on first use). A
     /// database of a newer schema is refused before anything is written to it.
     pub fn open(url: &str) -> Result<PgStore> {
+        PgStore::connect(url, true)
+    }
+
+    /// [`PgStore::open`] of a database that holds a library already: one animdb never used is
+    /// refused and left as it is.
+    pub fn open_existing(url: &str) -> Result<PgStore> {
+        PgStore::connect(url, false)
+    }
+
+    fn connect(url: &str, create: bool) -> Result<PgStore> {
         let mut client = Client::connect(url, NoTls).map_err(|e| connect_error(url, e))?;
         let found = {
             let mut tx = client.transaction()?;
+            if !create && tx.query_one("SELECT to_regclass('animdb_schema') IS NULL", &[])?.get(0) {
+                return Err(DbError::Invalid(format!(
+                    "{}: this database holds no animdb library (animdb has never used it)",
+                    shown(url)
+                )));
+            }
             // One client migrates at a time; the others wait here and then find it done.
             tx.execute("SELECT pg_advisory_xact_lock(7401001)", &[])?;
             tx.execute("CREATE TABLE IF NOT EXISTS animdb_schema (version BIGINT NOT NULL)", &[])?;
@@ -643,13 +659,25 @@ impl Store for PgStore {
 
     fn attributes(&self) -> Result<Vec<String>> {
         let mut out: Vec<String> = ATTRIBUTES.iter().map(|(a, _)| a.to_string()).collect();
-        for r in self.client.borrow_mut().query("SELECT key FROM meta_key ORDER BY key", &[])? {
+        for r in self.client.borrow_mut().query("SELECT key FROM meta_key ORDER BY key COLLATE \"C\"", &[])? {
             let k: String = r.get(0);
             if !out.contains(&k) {
                 out.push(k);
             }
         }
         Ok(out)
+    }
+
+    fn dump(&self, sink: &mut dyn FnMut(super::copy::Row) -> Result<()>) -> Result<()> {
+        let mut client = self.client.borrow_mut();
+        let mut tx =
+            client.build_transaction().isolation_level(IsolationLevel::RepeatableRead).read_only(true).start()?;
+        super::copy::dump_pg(&mut tx, sink)
+    }
+
+    fn restore(&mut self) -> Result<Box<dyn super::copy::Restore + '_>> {
+        let tx = self.write()?;
+        Ok(Box::new(super::copy::PgRestore::begin(tx)?))
     }
 }
 

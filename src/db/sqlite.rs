@@ -515,4 +515,14 @@ impl Store for SqliteStore {
         }
         Ok(out)
     }
+
+    fn dump(&self, sink: &mut dyn FnMut(super::copy::Row) -> Result<()>) -> Result<()> {
+        super::copy::dump_sqlite(&self.conn, sink)
+    }
+
+    fn restore(&mut self) -> Result<Box<dyn super::copy::Restore + '_>> {
+        self.changed();
+        let tx = self.write()?;
+        Ok(Box::new(super::copy::SqliteRestore::begin(tx)?))
+    }
 }
