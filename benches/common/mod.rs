@@ -1,4 +1,6 @@
 //! What several benchmarks start from: the paper's Table 3 script and the sample library.
+// Each benchmark uses some of these.
+#![allow(dead_code)]
 
 use std::cell::RefCell;
 

@@ -407,7 +407,7 @@ pub fn save_scene(
     let mut batch = batch_for_scene(name, scene, source, &[], &Naming::default());
     for o in &mut batch.objects {
         let Some(prev) = store.find(Some(o.kind), &o.name)? else { continue };
-        for m in store.load(prev.id)?.meta.into_iter().filter(|m| m.origin == Origin::Own) {
+        for m in store.meta(prev.id)?.into_iter().filter(|m| m.origin == Origin::Own) {
             if !o.meta.iter().any(|e| e.key == m.key) {
                 o.meta.push(m);
             }

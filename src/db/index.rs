@@ -194,9 +194,16 @@ impl KindIndex {
     }
 }
 
-/// The whole in-memory index: one per kind, stamped with the database version it was read at.
+/// The whole in-memory index: one per kind, stamped with the database version it was read at,
+/// with the rest of what a ranked query reads, so that a query asks the database only who its
+/// answers are (a round trip each is what a server store pays for every read).
 #[derive(Default)]
 pub struct MetaIndex {
     pub data_version: i64,
     pub kinds: HashMap<Kind, KindIndex>,
+    /// The newest scenes holding each object, lowest id first: where a model or motion is found.
+    pub scenes_holding: HashMap<ObjectId, Vec<ObjectId>>,
+    pub weights: HashMap<String, f64>,
+    /// The attributes a query may name.
+    pub attributes: Vec<String>,
 }

@@ -11,6 +11,8 @@ use super::postgres::{self, PgStore};
 use super::query::Query;
 use super::{Expect, Hit, Kind, NewObject, Object, ObjectId, ObjectInfo, Result, Source, SqliteStore, Store};
 
+// A process holds one or two libraries: the size of the larger variant costs nothing worth a box.
+#[allow(clippy::large_enum_variant)]
 pub enum Library {
     Sqlite(SqliteStore),
     Postgres(PgStore),

@@ -32,17 +32,10 @@ impl Ord for Ranked {
 /// the matching scene it was found in. The paper's order: the scenes are searched first (they carry
 /// their contents' metadata); objects inside matching scenes come first, then those found on their
 /// own.
-pub fn pick(
-    ix: &MetaIndex,
-    kind: Kind,
-    filter: &Filter,
-    weights: &HashMap<String, f64>,
-    limit: usize,
-    mut parents_of: impl FnMut(ObjectId) -> Result<Vec<ObjectId>>,
-) -> Result<Vec<(ObjectId, f64, Option<ObjectId>)>> {
+fn pick(ix: &MetaIndex, kind: Kind, filter: &Filter, limit: usize) -> Vec<(ObjectId, f64, Option<ObjectId>)> {
     let empty = KindIndex::default();
     let objects = ix.kinds.get(&kind).unwrap_or(&empty);
-    let (scores, _) = objects.eval(filter, weights);
+    let (scores, _) = objects.eval(filter, &ix.weights);
     // Best first without sorting everything: only the top of the heap is ever looked at.
     let mut ranked: BinaryHeap<Ranked> = scores
         .iter()
@@ -56,17 +49,17 @@ pub fn pick(
             let Some(Ranked(s, std::cmp::Reverse(id))) = ranked.pop() else { break };
             picked.push((id, s, None));
         }
-        return Ok(picked);
+        return picked;
     }
     let scenes = ix.kinds.get(&Kind::Scene).unwrap_or(&empty);
-    let (scene_scores, _) = scenes.eval(filter, weights);
+    let (scene_scores, _) = scenes.eval(filter, &ix.weights);
     let scene_score = |p: ObjectId| scenes.position(p).map(|k| scene_scores[k as usize]).filter(|s| *s > 0.0);
     let mut inside = Vec::new();
     let mut alone = Vec::new();
     while inside.len() < limit {
         let Some(Ranked(s, std::cmp::Reverse(id))) = ranked.pop() else { break };
         let mut best: Option<(ObjectId, f32)> = None;
-        for p in parents_of(id)? {
+        for &p in ix.scenes_holding.get(&id).map(Vec::as_slice).unwrap_or_default() {
             if let Some(ps) = scene_score(p)
                 && best.is_none_or(|(_, bs)| ps > bs)
             {
@@ -81,7 +74,7 @@ pub fn pick(
     }
     inside.extend(alone);
     inside.truncate(limit);
-    Ok(inside)
+    inside
 }
 
 /// Every object that contains `id`, directly or not, each after all of its own children among them:
@@ -109,17 +102,16 @@ pub fn containers_bottom_up(
     Ok(out.into_iter().map(|(_, p)| p).collect())
 }
 
-/// A query's answer on `store`: with no condition, the newest objects of the kind; else the picks
-/// `ranked` makes (from the store's index and containment), with who they are (`infos`, read in one
-/// go). What both stores answer alike, whatever holds the rows.
+/// A query's answer on `store`: with no condition, the newest objects of the kind; else the best
+/// picks of the index `ix`, with who they are (`infos`, read in one go). What both stores answer
+/// alike, whatever holds the rows.
 pub fn answer(
     store: &dyn Store,
     q: &Query,
-    ranked: impl FnOnce(&Filter, &HashMap<String, f64>, usize) -> Result<Vec<(ObjectId, f64, Option<ObjectId>)>>,
+    ix: &MetaIndex,
     infos: impl FnOnce(&[ObjectId]) -> Result<HashMap<ObjectId, ObjectInfo>>,
 ) -> Result<Vec<Hit>> {
-    let known = store.attributes()?;
-    query::check_attributes(q, &known)?;
+    query::check_attributes(q, &ix.attributes)?;
     let limit = q.limit.unwrap_or(usize::MAX);
     let Some(filter) = &q.filter else {
         let mut hits: Vec<Hit> =
@@ -127,8 +119,7 @@ pub fn answer(
         hits.truncate(limit);
         return Ok(hits);
     };
-    let weights: HashMap<String, f64> = store.weights()?.into_iter().collect();
-    let picked = ranked(filter, &weights, limit)?;
+    let picked = pick(ix, q.kind, filter, limit);
     let mut ids: Vec<ObjectId> = picked.iter().map(|p| p.0).collect();
     ids.extend(picked.iter().filter_map(|p| p.2));
     let infos = infos(&ids)?;
@@ -142,6 +133,19 @@ pub fn answer(
             })
         })
         .collect())
+}
+
+/// The attributes a query may name: the standard ones, then every key `stored`, in byte order.
+pub fn attributes(stored: Vec<String>) -> Vec<String> {
+    let mut out: Vec<String> = super::meta::ATTRIBUTES.iter().map(|(a, _)| a.to_string()).collect();
+    let mut stored = stored;
+    stored.sort_unstable();
+    for k in stored {
+        if !out.contains(&k) {
+            out.push(k);
+        }
+    }
+    out
 }
 
 /// Whether `weight` may be given to `attribute`, one of the `known` ones.

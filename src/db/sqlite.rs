@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use rusqlite::{Connection, OptionalExtension, params};
 
 use super::index::MetaIndex;
-use super::meta::{ATTRIBUTES, MetaEntry, Origin};
+use super::meta::{MetaEntry, Origin};
 use super::query::Query;
 use super::{
     ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source,
@@ -67,7 +67,6 @@ impl SqliteStore {
     pub fn insert_meta(&mut self, rows: &[(ObjectId, MetaEntry)]) -> Result<()> {
         // Many rows to a statement: the per-statement work is most of an insert's cost.
         const CHUNK: usize = 64;
-        self.changed();
         let tx = self.write()?;
         {
             let mut kinds: HashMap<ObjectId, (&'static str, i64)> = HashMap::new();
@@ -131,12 +130,22 @@ impl SqliteStore {
                 let key = r.get_ref(2)?.as_str().unwrap_or("").to_string();
                 ix.kinds.entry(kind).or_default().push(ObjectId(r.get(0)?), &key, r.get(3)?, r.get(4)?);
             }
+            let mut st = self.conn.prepare_cached(
+                "SELECT c.child, c.parent FROM contains c JOIN object o ON o.id = c.parent \
+                 WHERE o.kind = 'scene' AND o.latest = 1 ORDER BY c.child, c.parent",
+            )?;
+            let mut rows = st.query([])?;
+            while let Some(r) = rows.next()? {
+                ix.scenes_holding.entry(ObjectId(r.get(0)?)).or_default().push(ObjectId(r.get(1)?));
+            }
+            ix.weights = self.weights()?.into_iter().collect();
+            ix.attributes = self.attributes()?;
             *self.index.borrow_mut() = Some(ix);
         }
         Ok(std::cell::Ref::map(self.index.borrow(), |ix| ix.as_ref().expect("built above")))
     }
 
-    /// Writes make the in-memory index out of date.
+    /// Writes make the in-memory index out of date (every write begins in [`SqliteStore::write`]).
     fn changed(&mut self) {
         *self.index.get_mut() = None;
     }
@@ -228,6 +237,7 @@ impl SqliteStore {
         if self.read_only {
             return Err(DbError::ReadOnly { path });
         }
+        self.changed();
         self.conn.transaction_with_behavior(rusqlite::TransactionBehavior::Immediate).map_err(|e| match e {
             rusqlite::Error::SqliteFailure(f, _) if f.code == rusqlite::ErrorCode::DatabaseBusy => DbError::Invalid(format!(
                 "{path} is being written by another process and stayed locked for {} s: try again when it has finished",
@@ -243,7 +253,6 @@ pub const BUSY: std::time::Duration = std::time::Duration::from_secs(30);
 
 impl Store for SqliteStore {
     fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>> {
-        self.changed();
         let tx = self.write()?;
         // Under the write lock (BEGIN IMMEDIATE), so no other writer can come between check and store.
         if let Some(e) = expect {
@@ -426,7 +435,6 @@ impl Store for SqliteStore {
     }
 
     fn remove(&mut self, kind: Option<Kind>, name: &str) -> Result<usize> {
-        self.changed();
         let tx = self.write()?;
         let n = tx.execute(
             "DELETE FROM object WHERE name = ?1 AND (?2 IS NULL OR kind = ?2)",
@@ -437,15 +445,7 @@ impl Store for SqliteStore {
     }
 
     fn query(&self, q: &Query) -> Result<Vec<Hit>> {
-        super::rank::answer(
-            self,
-            q,
-            |filter, w, limit| {
-                let ix = self.index()?;
-                super::rank::pick(&ix, q.kind, filter, w, limit, |id| parents_in(&self.conn, id))
-            },
-            |ids| self.infos(ids),
-        )
+        super::rank::answer(self, q, &*self.index()?, |ids| self.infos(ids))
     }
 
     fn weights(&self) -> Result<Vec<(String, f64)>> {
@@ -466,7 +466,6 @@ impl Store for SqliteStore {
         if derived {
             return Err(super::rank::derived(&key, &info.name));
         }
-        self.changed();
         let tx = self.write()?;
         tx.execute("DELETE FROM meta WHERE object = ?1 AND key = ?2 AND origin = 0", params![id.0, key])?;
         if let Some(e) = &entry {
@@ -505,15 +504,9 @@ impl Store for SqliteStore {
     }
 
     fn attributes(&self) -> Result<Vec<String>> {
-        let mut out: Vec<String> = ATTRIBUTES.iter().map(|(a, _)| a.to_string()).collect();
-        let mut st = self.conn.prepare_cached("SELECT key FROM meta_key ORDER BY key")?;
-        for k in st.query_map([], |r| r.get::<_, String>(0))? {
-            let k = k?;
-            if !out.contains(&k) {
-                out.push(k);
-            }
-        }
-        Ok(out)
+        let mut st = self.conn.prepare_cached("SELECT key FROM meta_key")?;
+        let keys = st.query_map([], |r| r.get::<_, String>(0))?.collect::<rusqlite::Result<_>>()?;
+        Ok(super::rank::attributes(keys))
     }
 
     fn dump(&self, sink: &mut dyn FnMut(super::copy::Row) -> Result<()>) -> Result<()> {
@@ -521,7 +514,6 @@ impl Store for SqliteStore {
     }
 
     fn restore(&mut self) -> Result<Box<dyn super::copy::Restore + '_>> {
-        self.changed();
         let tx = self.write()?;
         Ok(Box::new(super::copy::SqliteRestore::begin(tx)?))
     }

@@ -10,10 +10,13 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 
 use ::postgres::error::SqlState;
-use ::postgres::{Client, IsolationLevel, NoTls, Row, Transaction};
+use ::postgres::{Client, IsolationLevel, NoTls, Row};
+
+mod prepared;
+use prepared::{Prepared, PreparedTx};
 
 use super::index::MetaIndex;
-use super::meta::{ATTRIBUTES, MetaEntry, Origin};
+use super::meta::{MetaEntry, Origin};
 use super::query::Query;
 use super::{
     ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source,
@@ -119,11 +122,13 @@ pub fn shown(url: &str) -> String {
 }
 
 pub struct PgStore {
-    client: RefCell<Client>,
+    client: RefCell<Prepared>,
     url: String,
     index: RefCell<Option<MetaIndex>>,
     /// Whether this open made the schema (the database had never held a library).
     made_now: bool,
+    /// Who this client is, as stored with each version it writes.
+    by: String,
 }
 
 const INFO_COLS: &str = "o.id, o.kind, o.name, o.version, o.latest, o.created";
@@ -233,11 +238,14 @@ impl PgStore {
             tx.commit()?;
             found
         };
+        let server_user: String = client.query_one("SELECT current_user", &[])?.get(0);
+        let by = client_name(&server_user);
         Ok(PgStore {
-            client: RefCell::new(client),
+            client: RefCell::new(Prepared::new(client)),
             url: url.to_string(),
             index: Default::default(),
             made_now: found == 0,
+            by,
         })
     }
 
@@ -278,6 +286,16 @@ impl PgStore {
                 let key: &str = r.get(2);
                 ix.kinds.entry(kind).or_default().push(ObjectId(r.get(0)), key, r.get::<_, String>(3), r.get(4));
             }
+            let rows = self.client.borrow_mut().query(
+                "SELECT c.child, c.parent FROM contains c JOIN object o ON o.id = c.parent \
+                 WHERE o.kind = 'scene' AND o.latest ORDER BY c.child, c.parent",
+                &[],
+            )?;
+            for r in rows {
+                ix.scenes_holding.entry(ObjectId(r.get(0))).or_default().push(ObjectId(r.get(1)));
+            }
+            ix.weights = self.weights()?.into_iter().collect();
+            ix.attributes = self.attributes()?;
             *self.index.borrow_mut() = Some(ix);
         }
         Ok(std::cell::Ref::map(self.index.borrow(), |ix| ix.as_ref().expect("built above")))
@@ -297,7 +315,7 @@ impl PgStore {
     }
 
     /// A write transaction: every one counts in `generation`, so other clients see it.
-    fn write(&mut self) -> Result<Transaction<'_>> {
+    fn write(&mut self) -> Result<PreparedTx<'_>> {
         *self.index.get_mut() = None;
         let mut tx = self.client.get_mut().transaction()?;
         tx.execute("UPDATE generation SET n = n + 1", &[])?;
@@ -305,11 +323,11 @@ impl PgStore {
     }
 }
 
-fn parents_in(tx: &mut Transaction, id: ObjectId) -> Result<Vec<ObjectId>> {
+fn parents_in(tx: &mut PreparedTx, id: ObjectId) -> Result<Vec<ObjectId>> {
     Ok(tx.query("SELECT parent FROM contains WHERE child = $1", &[&id.0])?.iter().map(|r| ObjectId(r.get(0))).collect())
 }
 
-fn note_keys<'k>(tx: &mut Transaction, keys: impl IntoIterator<Item = &'k str>) -> Result<()> {
+fn note_keys<'k>(tx: &mut PreparedTx, keys: impl IntoIterator<Item = &'k str>) -> Result<()> {
     let mut seen: Vec<&str> = keys.into_iter().collect();
     seen.sort_unstable();
     seen.dedup();
@@ -317,13 +335,13 @@ fn note_keys<'k>(tx: &mut Transaction, keys: impl IntoIterator<Item = &'k str>) 
     Ok(())
 }
 
-fn same_own_meta(tx: &mut Transaction, id: ObjectId, meta: &[MetaEntry]) -> Result<bool> {
+fn same_own_meta(tx: &mut PreparedTx, id: ObjectId, meta: &[MetaEntry]) -> Result<bool> {
     let rows = tx.query("SELECT key, text FROM meta WHERE object = $1 AND origin = 0 AND key <> 'name'", &[&id.0])?;
     Ok(super::rank::same_own(rows.iter().map(|r| (r.get(0), r.get(1))).collect(), meta))
 }
 
 fn link_children(
-    tx: &mut Transaction,
+    tx: &mut PreparedTx,
     id: ObjectId,
     children: &[(ChildRef, Option<String>)],
     batch_ids: &[ObjectId],
@@ -357,8 +375,7 @@ fn meta_row(r: &Row) -> MetaEntry {
 
 impl Store for PgStore {
     fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>> {
-        let server_user: String = self.client.get_mut().query_one("SELECT current_user", &[])?.get(0);
-        let by = client_name(&server_user);
+        let by = self.by.clone();
         let mut tx = self.write()?;
         if let Some(e) = expect {
             // The newest row is locked first: a writer of the same name waits here for this one, and
@@ -588,19 +605,7 @@ impl Store for PgStore {
     }
 
     fn query(&self, q: &Query) -> Result<Vec<Hit>> {
-        super::rank::answer(
-            self,
-            q,
-            |filter, w, limit| {
-                let ix = self.index()?;
-                super::rank::pick(&ix, q.kind, filter, w, limit, |id| {
-                    let rows =
-                        self.client.borrow_mut().query("SELECT parent FROM contains WHERE child = $1", &[&id.0])?;
-                    Ok(rows.iter().map(|r| ObjectId(r.get(0))).collect())
-                })
-            },
-            |ids| self.infos(ids),
-        )
+        super::rank::answer(self, q, &*self.index()?, |ids| self.infos(ids))
     }
 
     fn weights(&self) -> Result<Vec<(String, f64)>> {
@@ -658,26 +663,24 @@ impl Store for PgStore {
     }
 
     fn attributes(&self) -> Result<Vec<String>> {
-        let mut out: Vec<String> = ATTRIBUTES.iter().map(|(a, _)| a.to_string()).collect();
-        for r in self.client.borrow_mut().query("SELECT key FROM meta_key ORDER BY key COLLATE \"C\"", &[])? {
-            let k: String = r.get(0);
-            if !out.contains(&k) {
-                out.push(k);
-            }
-        }
-        Ok(out)
+        let rows = self.client.borrow_mut().query("SELECT key FROM meta_key", &[])?;
+        Ok(super::rank::attributes(rows.iter().map(|r| r.get(0)).collect()))
     }
 
     fn dump(&self, sink: &mut dyn FnMut(super::copy::Row) -> Result<()>) -> Result<()> {
         let mut client = self.client.borrow_mut();
-        let mut tx =
-            client.build_transaction().isolation_level(IsolationLevel::RepeatableRead).read_only(true).start()?;
+        let mut tx = client
+            .client()
+            .build_transaction()
+            .isolation_level(IsolationLevel::RepeatableRead)
+            .read_only(true)
+            .start()?;
         super::copy::dump_pg(&mut tx, sink)
     }
 
     fn restore(&mut self) -> Result<Box<dyn super::copy::Restore + '_>> {
         let tx = self.write()?;
-        Ok(Box::new(super::copy::PgRestore::begin(tx)?))
+        Ok(Box::new(super::copy::PgRestore::begin(tx.into_inner())?))
     }
 }
 
