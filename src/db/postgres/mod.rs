@@ -10,6 +10,7 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 
 use ::postgres::error::SqlState;
+use ::postgres::fallible_iterator::FallibleIterator;
 use ::postgres::{Client, IsolationLevel, NoTls, Row};
 
 mod prepared;
@@ -279,12 +280,17 @@ impl PgStore {
         let stale = self.index.borrow().as_ref().is_none_or(|ix| ix.data_version != version);
         if stale {
             let mut ix = MetaIndex { data_version: version, ..MetaIndex::default() };
-            let rows =
-                self.client.borrow_mut().query("SELECT object, kind, key, text, num FROM meta WHERE live", &[])?;
-            for r in rows {
-                let Some(kind) = Kind::parse(r.get::<_, &str>(1)) else { continue };
-                let key: &str = r.get(2);
-                ix.kinds.entry(kind).or_default().push(ObjectId(r.get(0)), key, r.get::<_, String>(3), r.get(4));
+            {
+                // Streamed a row at a time: the rows of 100,000 objects' metadata, held at once as
+                // the driver's rows, took more memory than the index built from them.
+                let mut client = self.client.borrow_mut();
+                let sql = "SELECT object, kind, key, text, num FROM meta WHERE live";
+                let mut rows = client.client().query_raw(sql, std::iter::empty::<i32>())?;
+                while let Some(r) = rows.next()? {
+                    let Some(kind) = Kind::parse(r.get::<_, &str>(1)) else { continue };
+                    let key: &str = r.get(2);
+                    ix.kinds.entry(kind).or_default().push(ObjectId(r.get(0)), key, r.get::<_, String>(3), r.get(4));
+                }
             }
             let rows = self.client.borrow_mut().query(
                 "SELECT c.child, c.parent FROM contains c JOIN object o ON o.id = c.parent \
