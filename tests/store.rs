@@ -437,7 +437,7 @@ fn a_library_copied_to_a_server_and_back_is_the_same_row_for_row() {
         assert!(!rows.is_empty(), "the source has rows in {name}");
     }
     let pg = server.store.as_mut().unwrap();
-    let counts = copy::copy(&source, pg, &mut |_| ()).unwrap();
+    let counts = copy::copy(&source, pg, &mut |_, _| ()).unwrap();
     assert_eq!(counts.versions, before[0].1.len());
     assert_eq!(counts.meta, before[4].1.len());
     assert!(counts.versions > counts.objects, "old versions are copied too");
@@ -448,7 +448,7 @@ fn a_library_copied_to_a_server_and_back_is_the_same_row_for_row() {
 
     // And back into a new file: every column of every row as it was.
     let mut back = SqliteStore::open(&dir.path().join("back.db"), true).unwrap();
-    assert_eq!(copy::copy(pg, &mut back, &mut |_| ()).unwrap(), counts);
+    assert_eq!(copy::copy(pg, &mut back, &mut |_, _| ()).unwrap(), counts);
     let after = tables(&back);
     for ((name, want), (_, got)) in before.iter().zip(&after) {
         assert_eq!(got, want, "table {name}");
@@ -475,7 +475,7 @@ fn a_copy_into_a_library_that_holds_objects_is_refused_and_changes_nothing(s: &m
     let mut other = SqliteStore::open(&dir.path().join("other.db"), true).unwrap();
     seeded(&mut other);
     let before = everything(s);
-    let e = copy::copy(&other, s, &mut |_| ()).unwrap_err().to_string();
+    let e = copy::copy(&other, s, &mut |_, _| ()).unwrap_err().to_string();
     assert!(e.contains("holds 37 object versions already") && e.contains("nothing was copied"), "{e}");
     assert_eq!(everything(s), before);
 }

@@ -23,7 +23,7 @@ pub fn copy(from: &str, to: &str, as_json: bool) -> Result<ExitCode, String> {
         return Err(format!("error: {from} is both FROM and TO: copy a library into another"));
     }
     let source = Library::open(from, false).map_err(|e| format!("error: {e}"))?;
-    let bar = super::progress::counter("object versions");
+    let bar = super::progress::counter("rows");
     bar.set_message(format!("{} → {}", source.location(), shown(to)));
     let counts = if !is_url(to) && new_file(Path::new(to)) {
         into_new_file(&source, Path::new(to), &bar)?
@@ -52,8 +52,19 @@ pub fn copy(from: &str, to: &str, as_json: bool) -> Result<ExitCode, String> {
 }
 
 fn run(source: &Library, target: &mut Library, bar: &indicatif::ProgressBar) -> Result<Counts, String> {
-    copy::copy(source, target, &mut |c| bar.set_position(c.versions as u64))
-        .map_err(|e| format!("error: copying into {}: {e}", target.location()))
+    let mut stage = None;
+    copy::copy(source, target, &mut |now, c| {
+        if stage != Some(now) {
+            stage = Some(now);
+            let doing = match now {
+                copy::Stage::Sending => "copying",
+                copy::Stage::ReadingBack => "reading the copy back",
+            };
+            bar.set_prefix(doing);
+        }
+        bar.set_position(c.rows() as u64)
+    })
+    .map_err(|e| format!("error: copying into {}: {e}", target.location()))
 }
 
 /// A new file is made under another name and put in place once the copy is committed: a copy that

@@ -29,8 +29,9 @@ pub fn say_above(bar: &ProgressBar, line: &str) {
 /// A count of `what` done, where how many there will be is not known before the end.
 pub fn counter(what: &str) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-    let style = ProgressStyle::with_template(&format!("{{spinner}} {{pos}} {what}  {{elapsed}}  {{wide_msg}}"))
-        .unwrap_or_else(|_| ProgressStyle::default_spinner());
+    let style =
+        ProgressStyle::with_template(&format!("{{spinner}} {{prefix}} {{pos}} {what}  {{elapsed}}  {{wide_msg}}"))
+            .unwrap_or_else(|_| ProgressStyle::default_spinner());
     let bar = bar.with_style(style).with_finish(ProgressFinish::AndClear);
     bar.enable_steady_tick(Duration::from_millis(200));
     bar

@@ -60,6 +60,13 @@ pub trait Restore {
     fn commit(self: Box<Self>) -> Result<()>;
 }
 
+/// Where a copy is: sending the rows, or reading them back from the destination.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    Sending,
+    ReadingBack,
+}
+
 /// How many rows of each table a library holds.
 #[derive(Debug, Default, Clone, PartialEq, Eq, serde::Serialize)]
 pub struct Counts {
@@ -77,6 +84,13 @@ pub struct Counts {
 
 /// The tables, as a copy's messages name them.
 const TABLES: [&str; 7] = ["object", "node", "channel", "containment", "metadata", "metadata key", "weight"];
+
+impl Counts {
+    /// Rows of every table.
+    pub fn rows(&self) -> usize {
+        self.versions + self.nodes + self.channels + self.contains + self.meta + self.keys + self.weights
+    }
+}
 
 /// The rows seen, counted and hashed a table each: two stores that give equal tallies gave the
 /// same rows.
@@ -153,21 +167,24 @@ impl Tally {
 
 /// Copies the library `from` into `to`, which must hold no object (a new file, a server database
 /// animdb has not used, or one whose objects were all removed): its keys and weights become
-/// `from`'s. `progress` hears of each object version copied. Returns what `to` holds, as read back
-/// from it before the copy was committed.
-pub fn copy(from: &dyn Store, to: &mut dyn Store, progress: &mut dyn FnMut(&Counts)) -> Result<Counts> {
+/// `from`'s. `progress` hears how many rows were sent, then how many read back, every thousand or so. Returns what
+/// `to` holds, as read back from it before the copy was committed.
+pub fn copy(from: &dyn Store, to: &mut dyn Store, progress: &mut dyn FnMut(Stage, &Counts)) -> Result<Counts> {
     let mut restore = to.restore()?;
     let mut sent = Tally::default();
     from.dump(&mut |row| {
         sent.add(&row);
-        if matches!(row, Row::Object(_)) {
-            progress(&sent.counts);
+        if sent.counts.rows() % 1024 == 1 {
+            progress(Stage::Sending, &sent.counts);
         }
         restore.put(row)
     })?;
     let mut back = Tally::default();
     restore.dump(&mut |row| {
         back.add(&row);
+        if back.counts.rows() % 1024 == 1 {
+            progress(Stage::ReadingBack, &back.counts);
+        }
         Ok(())
     })?;
     if let Some(how) = sent.differs(&back) {
