@@ -255,6 +255,37 @@ fn a_wrong_password_a_missing_database_and_a_newer_schema_are_each_said() {
     assert_eq!(v, 99);
 }
 
+/// A connection the server ended (a restart, an administrator) is opened again by the next read,
+/// and the next write begins on the new one.
+#[test]
+fn a_connection_the_server_closed_is_opened_again() {
+    let Some(mut lib) = pg_lib() else { return };
+    let s = lib.store.as_mut().unwrap();
+    seeded(s);
+    let before = ranked(s);
+    let mut admin = postgres::Client::connect(&lib.admin, postgres::NoTls).unwrap();
+    // The pids first: a condition beside pg_terminate_backend may be weighed after it.
+    let ended: Vec<i32> = admin
+        .query("SELECT pid FROM pg_stat_activity WHERE datname = $1", &[&lib.name])
+        .unwrap()
+        .iter()
+        .map(|r| r.get(0))
+        .collect();
+    assert_eq!(ended.len(), 1, "the store has one connection");
+    admin.execute("SELECT pg_terminate_backend($1)", &[&ended[0]]).unwrap();
+    // Gone from the server before the store is asked anything.
+    while admin.query("SELECT 1 FROM pg_stat_activity WHERE pid = $1", &[&ended[0]]).unwrap().len() == 1 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert_eq!(names(s, Kind::Scene), names(s, Kind::Scene));
+    assert_eq!(ranked(s), before);
+    s.set_weight("size", 2.0).unwrap();
+    assert!(s.weights().unwrap().contains(&("size".to_string(), 2.0)));
+    let now: i64 =
+        admin.query_one("SELECT COUNT(*) FROM pg_stat_activity WHERE datname = $1", &[&lib.name]).unwrap().get(0);
+    assert_eq!(now, 1, "one new connection, not one a call");
+}
+
 // --- Several writers ---------------------------------------------------------------------------------
 
 /// Croquet as stored, with a mark of its own (a DEF name on an unnamed node): a change that makes a

@@ -11,7 +11,7 @@ use std::collections::HashMap;
 
 use ::postgres::error::SqlState;
 use ::postgres::fallible_iterator::FallibleIterator;
-use ::postgres::{Client, IsolationLevel, NoTls, Row};
+use ::postgres::{IsolationLevel, Row};
 
 mod prepared;
 use prepared::{Prepared, PreparedTx};
@@ -210,7 +210,7 @@ impl PgStore {
     }
 
     fn connect(url: &str, create: bool) -> Result<PgStore> {
-        let mut client = Client::connect(url, NoTls).map_err(|e| connect_error(url, e))?;
+        let mut client = prepared::connect(url).map_err(|e| connect_error(url, e))?;
         let found = {
             let mut tx = client.transaction()?;
             if !create && tx.query_one("SELECT to_regclass('animdb_schema') IS NULL", &[])?.get(0) {
@@ -242,7 +242,7 @@ impl PgStore {
         let server_user: String = client.query_one("SELECT current_user", &[])?.get(0);
         let by = client_name(&server_user);
         Ok(PgStore {
-            client: RefCell::new(Prepared::new(client)),
+            client: RefCell::new(Prepared::new(client, url)),
             url: url.to_string(),
             index: Default::default(),
             made_now: found == 0,
@@ -285,7 +285,7 @@ impl PgStore {
                 // the driver's rows, took more memory than the index built from them.
                 let mut client = self.client.borrow_mut();
                 let sql = "SELECT object, kind, key, text, num FROM meta WHERE live";
-                let mut rows = client.client().query_raw(sql, std::iter::empty::<i32>())?;
+                let mut rows = client.client()?.query_raw(sql, std::iter::empty::<i32>())?;
                 while let Some(r) = rows.next()? {
                     let Some(kind) = Kind::parse(r.get::<_, &str>(1)) else { continue };
                     let key: &str = r.get(2);
@@ -676,7 +676,7 @@ impl Store for PgStore {
     fn dump(&self, sink: &mut dyn FnMut(super::copy::Row) -> Result<()>) -> Result<()> {
         let mut client = self.client.borrow_mut();
         let mut tx = client
-            .client()
+            .client()?
             .build_transaction()
             .isolation_level(IsolationLevel::RepeatableRead)
             .read_only(true)
