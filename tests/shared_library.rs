@@ -234,3 +234,42 @@ fn db_copy_moves_a_library_to_a_server_and_back() {
     let mut admin = postgres::Client::connect(&server.admin, postgres::NoTls).unwrap();
     admin.batch_execute(&format!("DROP DATABASE {unused} WITH (FORCE)")).unwrap();
 }
+
+/// The application goes on when the server ends its connections (a restart): the next query is
+/// answered on a new one, and no error is shown.
+#[test]
+fn the_application_goes_on_when_the_server_ends_its_connections() {
+    let Some(server) = Server::new() else { return };
+    if !common::pty::available() {
+        return;
+    }
+    assert!(animdb(&["ls", "--db", &server.url]).status.success());
+    let app = common::pty::Link::open(110, 30, None, &[], "", &format!("--db {} tui", server.url), b"1 Query");
+    // Both of its connections (the application's and its watcher's) once open.
+    let mut admin = postgres::Client::connect(&server.admin, postgres::NoTls).unwrap();
+    let pids = |admin: &mut postgres::Client| -> Vec<i32> {
+        let rows = admin.query("SELECT pid FROM pg_stat_activity WHERE datname = $1", &[&server.name]).unwrap();
+        rows.iter().map(|r| r.get(0)).collect()
+    };
+    let began = std::time::Instant::now();
+    while pids(&mut admin).len() < 2 && began.elapsed() < std::time::Duration::from_secs(10) {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let ended = pids(&mut admin);
+    assert_eq!(ended.len(), 2, "the application and its watcher are connected");
+    for pid in &ended {
+        admin.execute("SELECT pg_terminate_backend($1)", &[pid]).unwrap();
+    }
+    while pids(&mut admin).iter().any(|p| ended.contains(p)) {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let from = app.len();
+    app.key(b"\r");
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    app.key(b"animal\r");
+    let answered = app.wait_from(from, "accept → 1.000 model dog".as_bytes(), std::time::Duration::from_secs(20));
+    let shown = String::from_utf8_lossy(&app.bytes()[from..]).into_owned();
+    assert!(answered.is_some(), "no answer after the server ended the connections: {shown}");
+    assert!(!shown.contains("connection"), "{shown}");
+    app.key(b"q");
+}
