@@ -214,7 +214,7 @@ fn query(c: &mut Criterion) {
         // The same library on the server, row for row: `db copy`'s path.
         let mut pg = places.empty(On::Postgres, "");
         let t = Instant::now();
-        let copied = animdb::db::copy::copy(&libraries[0].1, &mut pg, &mut |_, _| ()).unwrap();
+        let copied = animdb::db::copy::copy(&libraries[0].1, &mut pg, false, &mut |_, _| ()).unwrap();
         eprintln!("copied the 100k library to the server in {:.1} s ({copied:?})", t.elapsed().as_secs_f64());
         libraries.push((On::Postgres, pg));
     }

@@ -218,7 +218,15 @@ fn db_copy_moves_a_library_to_a_server_and_back() {
     let o = animdb(&["db", "copy", a_s, url]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains(&format!("holds {} object versions already", want[0])), "{}", stderr(&o));
+    assert!(stderr(&o).contains("help: --replace"), "{}", stderr(&o));
     assert_eq!(stdout(&animdb(&["ls", "--db", url])), listed);
+    // With --replace: the sample library (seeded in a new file) takes its place.
+    let seeded = dir.path().join("seeded.db");
+    assert!(animdb(&["ls", "--db", seeded.to_str().unwrap()]).status.success());
+    let o = animdb(&["db", "copy", seeded.to_str().unwrap(), url, "--replace"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&animdb(&["ls", "--db", url])), stdout(&animdb(&["ls", "--db", seeded.to_str().unwrap()])));
+    assert_ne!(stdout(&animdb(&["ls", "--db", url])), listed, "Tennis is back");
 
     // From a database animdb never used: said, and nothing is made on either side.
     let unused = common::pg::fresh_database(&server.admin);

@@ -468,7 +468,7 @@ fn a_library_copied_to_a_server_and_back_is_the_same_row_for_row() {
         assert!(!rows.is_empty(), "the source has rows in {name}");
     }
     let pg = server.store.as_mut().unwrap();
-    let counts = copy::copy(&source, pg, &mut |_, _| ()).unwrap();
+    let counts = copy::copy(&source, pg, false, &mut |_, _| ()).unwrap();
     assert_eq!(counts.versions, before[0].1.len());
     assert_eq!(counts.meta, before[4].1.len());
     assert!(counts.versions > counts.objects, "old versions are copied too");
@@ -479,7 +479,7 @@ fn a_library_copied_to_a_server_and_back_is_the_same_row_for_row() {
 
     // And back into a new file: every column of every row as it was.
     let mut back = SqliteStore::open(&dir.path().join("back.db"), true).unwrap();
-    assert_eq!(copy::copy(pg, &mut back, &mut |_, _| ()).unwrap(), counts);
+    assert_eq!(copy::copy(pg, &mut back, false, &mut |_, _| ()).unwrap(), counts);
     let after = tables(&back);
     for ((name, want), (_, got)) in before.iter().zip(&after) {
         assert_eq!(got, want, "table {name}");
@@ -506,18 +506,24 @@ fn a_copy_into_a_library_that_holds_objects_is_refused_and_changes_nothing(s: &m
     let mut other = SqliteStore::open(&dir.path().join("other.db"), true).unwrap();
     seeded(&mut other);
     let before = everything(s);
-    let e = copy::copy(&other, s, &mut |_, _| ()).unwrap_err().to_string();
+    let e = copy::copy(&other, s, false, &mut |_, _| ()).unwrap_err().to_string();
     assert!(e.contains("holds 37 object versions already") && e.contains("nothing was copied"), "{e}");
     assert_eq!(everything(s), before);
+    // Asked to replace them, it does: what it holds is the copy's, its weights too.
+    copy::copy(&other, s, true, &mut |_, _| ()).unwrap();
+    assert_ne!(everything(s), before);
+    assert_eq!(everything(s), everything(&other));
 }
 
 fn a_restore_that_fails_part_way_leaves_the_library_as_it_was(s: &mut dyn Store) {
+    seeded(s);
+    s.set_weight("size", 4.0).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let mut source = SqliteStore::open(&dir.path().join("source.db"), true).unwrap();
     seeded(&mut source);
     let before = everything(s);
     {
-        let mut restore = s.restore().unwrap();
+        let mut restore = s.restore(true).unwrap();
         let mut rows = 0;
         let sent = source.dump(&mut |row| {
             rows += 1;
@@ -532,7 +538,9 @@ fn a_restore_that_fails_part_way_leaves_the_library_as_it_was(s: &mut dyn Store)
         assert!(e.to_string().contains("999999"), "{e}");
         assert!(rows > 100);
     }
-    // The objects sent before it, and the weights cleared for the copy's, are not kept.
+    // What it held, removed to be replaced, is there again; the objects sent before the bad row
+    // and the weights cleared for the copy's are not kept.
     assert_eq!(everything(s), before);
-    assert!(s.list(None).unwrap().is_empty() && !s.weights().unwrap().is_empty());
+    assert_eq!(s.list(None).unwrap().len(), 37);
+    assert!(s.weights().unwrap().contains(&("size".to_string(), 4.0)));
 }

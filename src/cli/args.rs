@@ -518,7 +518,8 @@ pub enum DbCommand {
     /// Every version of every object (with who stored it and when), its scene graph, what contains
     /// what, every metadata row, the metadata keys and the weights are copied, ids kept. The copy
     /// is read back from TO before it is committed: it is there whole, or not at all. TO must hold
-    /// no object: a new file (made empty, not seeded), or a server database animdb has not used.
+    /// no object (a new file, made empty, not seeded; a server database animdb has not used),
+    /// unless --replace is given.
     #[command(after_long_help = "Examples:
   \
         animdb db copy ~/.local/share/animdb/animdb.db postgres://anna@db.studio/library\n  \
@@ -530,6 +531,10 @@ pub enum DbCommand {
         /// Where to copy it: a new database file or the postgres:// URL of an empty database.
         #[arg(value_name = "TO", value_hint = clap::ValueHint::FilePath)]
         to: String,
+        /// Replace what TO holds with the copy (in the copy's transaction: a copy that fails leaves
+        /// TO as it was). Without it, a TO that holds objects is refused.
+        #[arg(long)]
+        replace: bool,
         /// Print one JSON object instead of text (docs/JSON.md).
         #[arg(long)]
         json: bool,

@@ -3,6 +3,7 @@
 use std::path::Path;
 use std::process::ExitCode;
 
+use animdb::db::DbError;
 use animdb::db::copy::{self, Counts};
 use animdb::db::library::Library;
 use animdb::db::postgres::is_url;
@@ -18,7 +19,7 @@ struct Copied {
     counts: Counts,
 }
 
-pub fn copy(from: &str, to: &str, as_json: bool) -> Result<ExitCode, String> {
+pub fn copy(from: &str, to: &str, replace: bool, as_json: bool) -> Result<ExitCode, String> {
     if same_library(from, to) {
         return Err(format!("error: {from} is both FROM and TO: copy a library into another"));
     }
@@ -29,7 +30,7 @@ pub fn copy(from: &str, to: &str, as_json: bool) -> Result<ExitCode, String> {
         into_new_file(&source, Path::new(to), &bar)?
     } else {
         let mut target = Library::open(to, true).map_err(|e| format!("error: {e}"))?;
-        run(&source, &mut target, &bar)?
+        run(&source, &mut target, replace, &bar)?
     };
     bar.finish_and_clear();
     let (from, to) = (source.location(), shown(to));
@@ -51,9 +52,9 @@ pub fn copy(from: &str, to: &str, as_json: bool) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn run(source: &Library, target: &mut Library, bar: &indicatif::ProgressBar) -> Result<Counts, String> {
+fn run(source: &Library, target: &mut Library, replace: bool, bar: &indicatif::ProgressBar) -> Result<Counts, String> {
     let mut stage = None;
-    copy::copy(source, target, &mut |now, c| {
+    copy::copy(source, target, replace, &mut |now, c| {
         if stage != Some(now) {
             stage = Some(now);
             let doing = match now {
@@ -64,7 +65,13 @@ fn run(source: &Library, target: &mut Library, bar: &indicatif::ProgressBar) -> 
         }
         bar.set_position(c.rows() as u64)
     })
-    .map_err(|e| format!("error: copying into {}: {e}", target.location()))
+    .map_err(|e| {
+        let help = match e {
+            DbError::NotEmpty { .. } => "\n  help: --replace replaces what it holds with the copy, in one transaction",
+            _ => "",
+        };
+        format!("error: copying into {}: {e}{help}", target.location())
+    })
 }
 
 /// A new file is made under another name and put in place once the copy is committed: a copy that
@@ -77,7 +84,7 @@ fn into_new_file(source: &Library, path: &Path, bar: &indicatif::ProgressBar) ->
     let making = path.with_file_name(format!(".{name}.{}.making", std::process::id()));
     let made = (|| {
         let mut target = Library::open(&making.to_string_lossy(), true).map_err(|e| format!("error: {e}"))?;
-        let counts = run(source, &mut target, bar)?;
+        let counts = run(source, &mut target, false, bar)?;
         // Closing checkpoints the write-ahead log into the file, so that the file alone is whole.
         drop(target);
         std::fs::hard_link(&making, path).map_err(|e| match e.kind() {

@@ -187,7 +187,9 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
             Err(e) => Err(format!("error: cannot write {}: {e}", write.display())),
         },
         Command::SampleDb { write: None, json, .. } => db::seed(&db, json),
-        Command::Db { command: args::DbCommand::Copy { from, to, json } } => copy::copy(&from, &to, json),
+        Command::Db { command: args::DbCommand::Copy { from, to, replace, json } } => {
+            copy::copy(&from, &to, replace, json)
+        }
         Command::Completions { shell } => complete::completions(shell),
         Command::Man { command, dir } => complete::man(&command, dir.as_deref()),
     }

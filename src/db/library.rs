@@ -117,7 +117,7 @@ impl Store for Library {
     fn dump(&self, sink: &mut dyn FnMut(Row) -> Result<()>) -> Result<()> {
         each!(self, s => s.dump(sink))
     }
-    fn restore(&mut self) -> Result<Box<dyn Restore + '_>> {
-        each!(self, s => s.restore())
+    fn restore(&mut self, replace: bool) -> Result<Box<dyn Restore + '_>> {
+        each!(self, s => s.restore(replace))
     }
 }

@@ -206,6 +206,12 @@ pub enum DbError {
         limit / 1_000_000
     )]
     TooBig { kind: Kind, name: String, bytes: usize, limit: usize },
+    /// A copy into a library that holds objects, not asked to replace them.
+    #[error(
+        "the library to copy into holds {objects} object {} already: a copy goes into an empty one (a new file, or a server database animdb has not used); nothing was copied",
+        if *objects == 1 { "version" } else { "versions" }
+    )]
+    NotEmpty { objects: i64 },
     #[error("{0}")]
     Invalid(String),
 }
@@ -272,9 +278,10 @@ pub trait Store {
     /// another writer commits meanwhile is not seen): what [`copy::copy`] reads.
     fn dump(&self, sink: &mut dyn FnMut(copy::Row) -> Result<()>) -> Result<()>;
 
-    /// Begins taking [`Store::dump`]'s rows into this library, which must hold no object, in one
-    /// transaction that only [`copy::Restore::commit`] keeps.
-    fn restore(&mut self) -> Result<Box<dyn copy::Restore + '_>>;
+    /// Begins taking [`Store::dump`]'s rows into this library, in one transaction that only
+    /// [`copy::Restore::commit`] keeps. The library must hold no object, unless `replace`: then
+    /// what it holds goes, in the same transaction.
+    fn restore(&mut self, replace: bool) -> Result<Box<dyn copy::Restore + '_>>;
 }
 
 /// How long ago a time in seconds since 1970 was, as a person says it ("3 min ago").

@@ -513,8 +513,8 @@ impl Store for SqliteStore {
         super::copy::dump_sqlite(&self.conn, sink)
     }
 
-    fn restore(&mut self) -> Result<Box<dyn super::copy::Restore + '_>> {
+    fn restore(&mut self, replace: bool) -> Result<Box<dyn super::copy::Restore + '_>> {
         let tx = self.write()?;
-        Ok(Box::new(super::copy::SqliteRestore::begin(tx)?))
+        Ok(Box::new(super::copy::SqliteRestore::begin(tx, replace)?))
     }
 }

@@ -166,11 +166,16 @@ impl Tally {
 }
 
 /// Copies the library `from` into `to`, which must hold no object (a new file, a server database
-/// animdb has not used, or one whose objects were all removed): its keys and weights become
-/// `from`'s. `progress` hears how many rows were sent, then how many read back, every thousand or so. Returns what
+/// animdb has not used, or one whose objects were all removed) unless `replace` (its objects then
+/// go, in the copy's transaction): its keys and weights become `from`'s. `progress` hears how many rows were sent, then how many read back, every thousand or so. Returns what
 /// `to` holds, as read back from it before the copy was committed.
-pub fn copy(from: &dyn Store, to: &mut dyn Store, progress: &mut dyn FnMut(Stage, &Counts)) -> Result<Counts> {
-    let mut restore = to.restore()?;
+pub fn copy(
+    from: &dyn Store,
+    to: &mut dyn Store,
+    replace: bool,
+    progress: &mut dyn FnMut(Stage, &Counts),
+) -> Result<Counts> {
+    let mut restore = to.restore(replace)?;
     let mut sent = Tally::default();
     from.dump(&mut |row| {
         sent.add(&row);
@@ -196,12 +201,9 @@ pub fn copy(from: &dyn Store, to: &mut dyn Store, progress: &mut dyn FnMut(Stage
     Ok(back.counts)
 }
 
-/// The error of a restore into a library that holds objects.
+/// The error of a restore into a library that holds objects, not asked to replace them.
 pub(crate) fn not_empty(objects: i64) -> DbError {
-    DbError::Invalid(format!(
-        "the library to copy into holds {objects} object {} already: a copy goes into an empty one (a new file, or a server database animdb has not used); nothing was copied",
-        if objects == 1 { "version" } else { "versions" }
-    ))
+    DbError::NotEmpty { objects }
 }
 
 /// A kind as stored, refused where it is none of the three.

@@ -102,13 +102,15 @@ pub(crate) struct PgRestore<'a> {
 }
 
 impl<'a> PgRestore<'a> {
-    pub(crate) fn begin(mut tx: Transaction<'a>) -> Result<PgRestore<'a>> {
+    pub(crate) fn begin(mut tx: Transaction<'a>, replace: bool) -> Result<PgRestore<'a>> {
         tx.batch_execute("LOCK TABLE object, contains, node, channel, meta, meta_key, weight IN EXCLUSIVE MODE")?;
         let objects: i64 = tx.query_one("SELECT COUNT(*) FROM object", &[])?.get(0);
-        if objects > 0 {
+        if objects > 0 && !replace {
             return Err(not_empty(objects));
         }
-        tx.batch_execute("DELETE FROM meta_key; DELETE FROM weight;")?;
+        // What an object holds goes with it (ON DELETE CASCADE). Not TRUNCATE: that would stop
+        // every reader until the copy is committed; these go on reading the library as it was.
+        tx.batch_execute("DELETE FROM object; DELETE FROM meta_key; DELETE FROM weight;")?;
         Ok(PgRestore {
             tx,
             kinds: HashMap::new(),

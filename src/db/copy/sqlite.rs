@@ -99,13 +99,15 @@ pub(crate) struct SqliteRestore<'a> {
 }
 
 impl<'a> SqliteRestore<'a> {
-    /// Begins on a write transaction of an empty library: its keys and weights go, the copy's come.
-    pub(crate) fn begin(tx: rusqlite::Transaction<'a>) -> Result<SqliteRestore<'a>> {
+    /// Begins on a write transaction of an empty library (or, with `replace`, of one emptied here):
+    /// its keys and weights go, the copy's come.
+    pub(crate) fn begin(tx: rusqlite::Transaction<'a>, replace: bool) -> Result<SqliteRestore<'a>> {
         let objects: i64 = tx.query_row("SELECT COUNT(*) FROM object", [], |r| r.get(0))?;
-        if objects > 0 {
+        if objects > 0 && !replace {
             return Err(not_empty(objects));
         }
-        tx.execute_batch("DELETE FROM meta_key; DELETE FROM weight;")?;
+        // What an object holds goes with it (ON DELETE CASCADE).
+        tx.execute_batch("DELETE FROM object; DELETE FROM meta_key; DELETE FROM weight;")?;
         Ok(SqliteRestore { tx, kinds: HashMap::new() })
     }
 }

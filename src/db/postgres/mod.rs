@@ -684,9 +684,9 @@ impl Store for PgStore {
         super::copy::dump_pg(&mut tx, sink)
     }
 
-    fn restore(&mut self) -> Result<Box<dyn super::copy::Restore + '_>> {
+    fn restore(&mut self, replace: bool) -> Result<Box<dyn super::copy::Restore + '_>> {
         let tx = self.write()?;
-        Ok(Box::new(super::copy::PgRestore::begin(tx.into_inner())?))
+        Ok(Box::new(super::copy::PgRestore::begin(tx.into_inner(), replace)?))
     }
 }
 
