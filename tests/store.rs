@@ -108,6 +108,39 @@ fn ranked_queries_give_the_sqlite_store_s_order_and_scores(s: &mut dyn Store) {
     assert_eq!(ranked(s), ranked(&reference));
 }
 
+/// What every stored object holds, without what differs between two libraries stored alike (ids,
+/// times): its graph's rows, channels, metadata in its order, what it contains and where.
+fn contents(s: &dyn Store) -> serde_json::Value {
+    let mut out = Vec::new();
+    for o in s.list(None).unwrap() {
+        let mut object = serde_json::to_value(s.load(o.id).unwrap()).unwrap();
+        let names = |v: &serde_json::Value| -> Vec<serde_json::Value> {
+            v.as_array().unwrap().iter().map(|i| i["name"].clone()).collect()
+        };
+        let (children, parents) = (names(&object["children"]), names(&object["parents"]));
+        object["info"] = serde_json::json!([o.kind, o.name, o.version, o.latest]);
+        object["children"] = children.into();
+        object["parents"] = parents.into();
+        out.push(object);
+    }
+    out.into()
+}
+
+fn every_object_holds_what_it_holds_on_the_sqlite_store(s: &mut dyn Store) {
+    seeded(s);
+    let dir = tempfile::tempdir().unwrap();
+    let mut reference = SqliteStore::open(&dir.path().join("ref.db"), true).unwrap();
+    seeded(&mut reference);
+    // A scene of a new version over models stored before, and an attribute carried up.
+    for s in [&mut *s, &mut reference as &mut dyn Store] {
+        let (read, scene) = croquet_marked(s, "again");
+        save_scene(s, "Croquet", &scene, None, Some(read)).unwrap();
+        let dog = s.find(Some(Kind::Model), "dog").unwrap().unwrap();
+        s.set_attribute(dog.id, "mood", Some("playful")).unwrap();
+    }
+    assert_eq!(contents(s), contents(&reference));
+}
+
 fn remove_takes_every_version(s: &mut dyn Store) {
     seeded(s);
     let n = s.remove(Some(Kind::Scene), "Tennis").unwrap();
@@ -210,6 +243,7 @@ on_every_store!(
     an_import_is_stored_once_and_a_change_is_a_new_version,
     what_a_scene_holds_is_carried_up_to_it,
     ranked_queries_give_the_sqlite_store_s_order_and_scores,
+    every_object_holds_what_it_holds_on_the_sqlite_store,
     remove_takes_every_version,
     an_export_reads_back_as_the_stored_scene,
     a_saved_scene_is_stored_in_one_transaction,

@@ -206,7 +206,8 @@ fn link_children(
     let mut link = tx.prepare_cached("INSERT OR IGNORE INTO contains (parent, child, node) VALUES (?1, ?2, ?3)")?;
     let mut up = tx.prepare_cached(
         "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
-         SELECT ?1, o.kind, o.latest, m.key, m.text, m.num, 2, ?2 FROM meta m, object o WHERE m.object = ?2 AND o.id = ?1",
+         SELECT ?1, o.kind, o.latest, m.key, m.text, m.num, 2, ?2 FROM meta m, object o WHERE m.object = ?2 AND o.id = ?1 \
+         ORDER BY m.key, m.rowid",
     )?;
     for (child, node) in children {
         let cid = match child {
@@ -484,7 +485,7 @@ impl Store for SqliteStore {
                 "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
                  SELECT c.parent, o.kind, o.latest, m.key, m.text, m.num, 2, c.child \
                  FROM contains c JOIN meta m ON m.object = c.child JOIN object o ON o.id = c.parent \
-                 WHERE c.parent = ?1 AND m.key = ?2",
+                 WHERE c.parent = ?1 AND m.key = ?2 ORDER BY c.child, m.rowid",
                 params![parent.0, key],
             )?;
         }

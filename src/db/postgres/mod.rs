@@ -352,26 +352,33 @@ fn link_children(
     children: &[(ChildRef, Option<String>)],
     batch_ids: &[ObjectId],
 ) -> Result<()> {
+    let mut ids = Vec::with_capacity(children.len());
+    let mut nodes = Vec::with_capacity(children.len());
     for (child, node) in children {
-        let cid = match child {
-            ChildRef::Stored(c) => *c,
-            ChildRef::Batch(k) if *k < batch_ids.len() => batch_ids[*k],
+        ids.push(match child {
+            ChildRef::Stored(c) => c.0,
+            ChildRef::Batch(k) if *k < batch_ids.len() => batch_ids[*k].0,
             ChildRef::Batch(k) => return Err(DbError::Invalid(format!("batch child {k} comes after its container"))),
-        };
-        let linked = cid != id
-            && tx.execute(
-                "INSERT INTO contains (parent, child, node) VALUES ($1, $2, $3) ON CONFLICT DO NOTHING",
-                &[&id.0, &cid.0, node],
-            )? > 0;
-        if linked {
-            tx.execute(
-                "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
-                 SELECT $1::bigint, o.kind, o.latest, m.key, m.text, m.num, 2, $2::bigint FROM meta m, object o \
-                 WHERE m.object = $2::bigint AND o.id = $1::bigint ORDER BY m.id",
-                &[&id.0, &cid.0],
-            )?;
-        }
+        });
+        nodes.push(node.as_deref());
     }
+    if ids.is_empty() {
+        return Ok(());
+    }
+    // One statement for all of them (a round trip each was most of a scene's store): the children
+    // not linked before are linked, the first place of each kept, and their metadata carried up
+    // child by child in the children's order, each child's by key (as both stores keep it).
+    tx.execute(
+        "WITH u AS (SELECT c, n, k FROM UNNEST($2::bigint[], $3::text[]) WITH ORDINALITY AS u(c, n, k) WHERE c <> $1), \
+         linked AS (INSERT INTO contains (parent, child, node) SELECT $1, c, n FROM u ORDER BY k \
+                    ON CONFLICT DO NOTHING RETURNING child), \
+         first AS (SELECT c, MIN(k) AS k FROM u GROUP BY c) \
+         INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
+         SELECT $1, o.kind, o.latest, m.key, m.text, m.num, 2, m.object \
+         FROM linked l JOIN first f ON f.c = l.child JOIN meta m ON m.object = l.child JOIN object o ON o.id = $1 \
+         ORDER BY f.k, m.key COLLATE \"C\", m.id",
+        &[&id.0, &ids, &nodes],
+    )?;
     Ok(())
 }
 
@@ -451,23 +458,28 @@ impl Store for PgStore {
             let types: Vec<&str> = obj.nodes.iter().map(|n| n.node_type.as_str()).collect();
             let defs: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.def.as_deref()).collect();
             let names: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.name.as_deref()).collect();
-            tx.execute(
-                "INSERT INTO node (object, idx, parent, type, def, name) \
-                 SELECT $1::bigint, * FROM UNNEST($2::int[], $3::int[], $4::text[], $5::text[], $6::text[])",
-                &[&id.0, &idx, &parent, &types, &defs, &names],
-            )?;
+            // Nothing sent for nothing: each statement is a round trip.
+            if !idx.is_empty() {
+                tx.execute(
+                    "INSERT INTO node (object, idx, parent, type, def, name) \
+                     SELECT $1::bigint, * FROM UNNEST($2::int[], $3::int[], $4::text[], $5::text[], $6::text[])",
+                    &[&id.0, &idx, &parent, &types, &defs, &names],
+                )?;
+            }
             let c = &obj.channels;
             let interp: Vec<&str> = c.iter().map(|c| c.interpolator.as_str()).collect();
             let ckind: Vec<&str> = c.iter().map(|c| c.kind.as_str()).collect();
             let target: Vec<&str> = c.iter().map(|c| c.target.as_str()).collect();
             let field: Vec<&str> = c.iter().map(|c| c.field.as_str()).collect();
             let keys: Vec<i32> = c.iter().map(|c| c.keys as i32).collect();
-            tx.execute(
-                "INSERT INTO channel (object, interpolator, kind, target, field, keys) \
-                 SELECT $1::bigint, i, k, t, f, n \
-                 FROM UNNEST($2::text[], $3::text[], $4::text[], $5::text[], $6::int[]) WITH ORDINALITY AS u(i, k, t, f, n, o) ORDER BY o",
-                &[&id.0, &interp, &ckind, &target, &field, &keys],
-            )?;
+            if !keys.is_empty() {
+                tx.execute(
+                    "INSERT INTO channel (object, interpolator, kind, target, field, keys) \
+                     SELECT $1::bigint, i, k, t, f, n \
+                     FROM UNNEST($2::text[], $3::text[], $4::text[], $5::text[], $6::int[]) WITH ORDINALITY AS u(i, k, t, f, n, o) ORDER BY o",
+                    &[&id.0, &interp, &ckind, &target, &field, &keys],
+                )?;
+            }
             let own = std::iter::once(MetaEntry::text("name", obj.name.clone(), Origin::Own))
                 .chain(obj.meta.iter().filter(|m| m.key != "name").cloned())
                 .collect::<Vec<_>>();
@@ -660,7 +672,7 @@ impl Store for PgStore {
                 "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
                  SELECT c.parent, o.kind, o.latest, m.key, m.text, m.num, 2, c.child \
                  FROM contains c JOIN meta m ON m.object = c.child JOIN object o ON o.id = c.parent \
-                 WHERE c.parent = $1 AND m.key = $2 ORDER BY m.id",
+                 WHERE c.parent = $1 AND m.key = $2 ORDER BY c.child, m.id",
                 &[&parent.0, &key],
             )?;
         }
