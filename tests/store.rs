@@ -311,7 +311,8 @@ fn a_connection_the_server_closed_is_opened_again() {
     while admin.query("SELECT 1 FROM pg_stat_activity WHERE pid = $1", &[&ended[0]]).unwrap().len() == 1 {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    assert_eq!(names(s, Kind::Scene), names(s, Kind::Scene));
+    // The first read after: sent again on a new connection, not failed.
+    assert!(names(s, Kind::Scene).contains(&"Croquet".to_string()));
     assert_eq!(ranked(s), before);
     s.set_weight("size", 2.0).unwrap();
     assert!(s.weights().unwrap().contains(&("size".to_string(), 2.0)));
@@ -533,12 +534,18 @@ fn a_library_copied_to_a_server_and_back_is_the_same_row_for_row() {
     }
 }
 
-fn a_copy_into_a_library_that_holds_objects_is_refused_and_changes_nothing(s: &mut dyn Store) {
+/// `s` seeded, with a weight of its own, and the sample library in a file of its own beside it.
+fn seeded_beside_another(s: &mut dyn Store) -> (tempfile::TempDir, SqliteStore) {
     seeded(s);
     s.set_weight("size", 4.0).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let mut other = SqliteStore::open(&dir.path().join("other.db"), true).unwrap();
     seeded(&mut other);
+    (dir, other)
+}
+
+fn a_copy_into_a_library_that_holds_objects_is_refused_and_changes_nothing(s: &mut dyn Store) {
+    let (_dir, other) = seeded_beside_another(s);
     let before = everything(s);
     let e = copy::copy(&other, s, false, &mut |_, _| ()).unwrap_err().to_string();
     assert!(e.contains("holds 37 object versions already") && e.contains("nothing was copied"), "{e}");
@@ -550,11 +557,7 @@ fn a_copy_into_a_library_that_holds_objects_is_refused_and_changes_nothing(s: &m
 }
 
 fn a_restore_that_fails_part_way_leaves_the_library_as_it_was(s: &mut dyn Store) {
-    seeded(s);
-    s.set_weight("size", 4.0).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let mut source = SqliteStore::open(&dir.path().join("source.db"), true).unwrap();
-    seeded(&mut source);
+    let (_dir, source) = seeded_beside_another(s);
     let before = everything(s);
     {
         let mut restore = s.restore(true).unwrap();
