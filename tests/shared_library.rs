@@ -117,7 +117,7 @@ fn a_client_killed_in_the_middle_of_a_write_leaves_nothing_of_it() {
     let mut watch = postgres::Client::connect(&server.url, postgres::NoTls).unwrap();
     let writing = |c: &mut postgres::Client| -> i64 {
         c.query_one(
-            "SELECT count(*) FROM pg_stat_activity WHERE datname = current_database() AND pid <> pg_backend_pid() AND xact_start IS NOT NULL",
+            "SELECT count(*) FROM pg_stat_activity WHERE datname = current_database() AND pid <> pg_backend_pid() AND xact_start IS NOT NULL AND backend_type = 'client backend'",
             &[],
         )
         .unwrap()
@@ -152,6 +152,17 @@ fn a_client_killed_in_the_middle_of_a_write_leaves_nothing_of_it() {
     }
     let o = animdb(&["check", file.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// A line without its "3 s ago": the time it says stays.
+fn without_age(line: &str) -> String {
+    match line.find(" ago") {
+        Some(end) => {
+            let start = line[..end].rfind("  ").unwrap_or(0);
+            format!("{}{}", &line[..start], &line[end + 4..])
+        }
+        None => line.to_string(),
+    }
 }
 
 /// Rows of each table of an SQLite library, counted by SQL.
@@ -207,7 +218,8 @@ fn db_copy_moves_a_library_to_a_server_and_back() {
         let on = |db: &str| {
             let mut a = args.clone();
             a.extend(["--db", db]);
-            stdout(&animdb(&a))
+            // How long ago a version was stored moves on between two runs; when it was does not.
+            stdout(&animdb(&a)).lines().map(without_age).collect::<Vec<_>>().join("\n")
         };
         assert_eq!(on(url), on(a_s), "{args:?}");
         assert_eq!(on(b_s), on(a_s), "{args:?}");
@@ -256,7 +268,12 @@ fn the_application_goes_on_when_the_server_ends_its_connections() {
     // Both of its connections (the application's and its watcher's) once open.
     let mut admin = postgres::Client::connect(&server.admin, postgres::NoTls).unwrap();
     let pids = |admin: &mut postgres::Client| -> Vec<i32> {
-        let rows = admin.query("SELECT pid FROM pg_stat_activity WHERE datname = $1", &[&server.name]).unwrap();
+        let rows = admin
+            .query(
+                "SELECT pid FROM pg_stat_activity WHERE datname = $1 AND backend_type = 'client backend'",
+                &[&server.name],
+            )
+            .unwrap();
         rows.iter().map(|r| r.get(0)).collect()
     };
     let began = std::time::Instant::now();

@@ -300,7 +300,7 @@ fn a_connection_the_server_closed_is_opened_again() {
     let mut admin = postgres::Client::connect(&lib.admin, postgres::NoTls).unwrap();
     // The pids first: a condition beside pg_terminate_backend may be weighed after it.
     let ended: Vec<i32> = admin
-        .query("SELECT pid FROM pg_stat_activity WHERE datname = $1", &[&lib.name])
+        .query("SELECT pid FROM pg_stat_activity WHERE datname = $1 AND backend_type = 'client backend'", &[&lib.name])
         .unwrap()
         .iter()
         .map(|r| r.get(0))
@@ -316,8 +316,13 @@ fn a_connection_the_server_closed_is_opened_again() {
     assert_eq!(ranked(s), before);
     s.set_weight("size", 2.0).unwrap();
     assert!(s.weights().unwrap().contains(&("size".to_string(), 2.0)));
-    let now: i64 =
-        admin.query_one("SELECT COUNT(*) FROM pg_stat_activity WHERE datname = $1", &[&lib.name]).unwrap().get(0);
+    let now: i64 = admin
+        .query_one(
+            "SELECT COUNT(*) FROM pg_stat_activity WHERE datname = $1 AND backend_type = 'client backend'",
+            &[&lib.name],
+        )
+        .unwrap()
+        .get(0);
     assert_eq!(now, 1, "one new connection, not one a call");
 }
 

@@ -3,8 +3,9 @@
 //! row in its order, the keys ever stored and the weights — row for row, ids kept.
 //!
 //! The source is read as [`Row`]s in one snapshot ([`Store::dump`]); the destination, which must hold
-//! no object, takes them in one transaction ([`Store::restore`]), reads them back inside it, and
-//! commits only when what it reads is what was sent: a copy is whole or not there.
+//! no object unless asked to replace them, takes them in one transaction ([`Store::restore`]), reads
+//! them back inside it, and commits only when what it reads is what was sent: a copy is whole or not
+//! there, and a destination replaced is replaced whole or left as it was.
 
 mod postgres;
 mod sqlite;
