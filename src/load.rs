@@ -68,10 +68,20 @@ pub enum Format {
     Bvh { frames: usize, frame_time: f64, scale: f64 },
 }
 
-/// A scene from a VRML97 or BVH file.
+/// A scene from a VRML97 or BVH file. VRML is read as it comes (see [`vrml::stream`]), not held whole.
 pub fn read_scene(path: &Path, opts: &LoadOptions) -> Result<Loaded, ReadError> {
-    let bytes = std::fs::read(path).map_err(|source| ReadError::Io { path: path.to_path_buf(), source })?;
-    read_scene_bytes(&bytes, path, opts)
+    use std::io::Read;
+    let io = |source| ReadError::Io { path: path.to_path_buf(), source };
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    // Enough to tell BVH by its first word, past any blank lines.
+    let mut head = Vec::new();
+    (&mut file).take(4096).read_to_end(&mut head).map_err(io)?;
+    if is_bvh(&head) {
+        file.read_to_end(&mut head).map_err(io)?;
+        return read_scene_bytes(&head, path, opts);
+    }
+    let parsed = vrml::read_from(std::io::Cursor::new(head).chain(file), Some(path), &opts.vrml, true)?;
+    Ok(Loaded { parsed, format: Format::Vrml })
 }
 
 /// The same, of bytes read elsewhere (standard input); `path` names them in messages and is where

@@ -344,3 +344,37 @@ fn rendering_more_frames_takes_more_time_not_more_memory() {
     // Held, the 32 frames more would be 46 MB of pixels; streamed, they cost nothing.
     assert!(many < few + 12_000_000, "8 frames peaked at {few} bytes, 40 at {many}");
 }
+
+/// `check` reads a file a run of statements at a time: what it holds beyond the scene graph is
+/// not the file. 8 MB of Transforms (three nodes and four fields a line, the densest a scene
+/// graph is for its text) peak below 7.5 times the file above what a file of one line takes;
+/// holding the text whole besides made it 8.5 times.
+#[test]
+fn checking_a_big_file_holds_its_scene_graph_not_its_text() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = |k: usize| {
+        format!(
+            "DEF T{k} Transform {{ translation {} {} 0 children Shape {{ geometry Box {{ size 0.5 0.5 0.5 }} }} }}\n",
+            k % 1000,
+            k / 1000
+        )
+    };
+    let big = dir.path().join("big.wrl");
+    let text: String = std::iter::once("#VRML V2.0 utf8\n".to_string()).chain((0..80_000).map(line)).collect();
+    std::fs::write(&big, &text).unwrap();
+    let small = dir.path().join("small.wrl");
+    std::fs::write(&small, format!("#VRML V2.0 utf8\n{}", line(0))).unwrap();
+    let peak = |f: &Path| {
+        let r = bounded_by(&["check", f.to_str().unwrap()], SCRIPT_DEADLINE, PEAK_BYTES);
+        assert!(r.ok, "{}", r.err);
+        r.peak
+    };
+    let (base, held) = (peak(&small), peak(&big));
+    let ratio = (held - base) as f64 / text.len() as f64;
+    assert!(
+        ratio < 7.5,
+        "{} bytes of text took {} bytes more than one line: {ratio:.2} times",
+        text.len(),
+        held - base
+    );
+}

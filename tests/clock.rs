@@ -34,7 +34,7 @@ fn assert_plays_the_same(scene: &Scene, clocked: &Scene, length: f64) {
         for ((n, p), (m, q)) in a.iter().zip(&b) {
             // A scene read back numbers its nodes anew: compare what they are.
             assert_eq!(scene.node(*n).def, clocked.node(*m).def);
-            assert_eq!(scene.node(*n).type_name, clocked.node(*m).type_name);
+            assert_eq!(scene.node(*n).type_name(), clocked.node(*m).type_name());
             worst = worst.max((p - q).norm());
         }
     }

@@ -213,3 +213,75 @@ fn browser_tolerances_give_warnings_not_errors() {
     let again = vrml::read_str(&vrml::write(&parsed.scene)).unwrap();
     assert!(again.scene == parsed.scene);
 }
+
+/// A big file is read a run of whole statements at a time, not held whole: what is said of its far
+/// lines, of a statement bigger than the runs and of a line longer than them, is said as of a small
+/// file holding only that line.
+#[test]
+fn what_is_said_far_into_a_big_file_is_located_as_in_a_small_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain =
+        |k: usize| format!("DEF T{k} Transform {{ translation {k} 0 0 children Shape {{ geometry Box {{ }} }} }}\n");
+    let odd = |k: usize| format!("DEF W{k} Transform {{ translation {k} 0 0 colour 1 0 0 }}\n");
+    // A mesh of 3 MB: one statement bigger than a block.
+    let mesh = format!(
+        "Shape {{ geometry PointSet {{ coord Coordinate {{ point [ {} ] }} }} }}\n",
+        "0.125 0.5 1, ".repeat(250_000)
+    );
+    // 2.5 MB of Transforms on one line, a warning near its end.
+    let long: String = (0..30_000).map(|k| if k == 29_000 { odd(k) } else { plain(k) }.replace('\n', " ")).collect();
+    let mut text = String::from("#VRML V2.0 utf8\n");
+    let mut expected = Vec::new();
+    let mut nodes = 0;
+    for k in 0..120_000 {
+        if k == 50_000 {
+            text += &mesh;
+            nodes += 3;
+        }
+        if k == 70_000 {
+            expected.push((text.lines().count() + 1, long.find("colour").unwrap() + 1));
+            text += &long;
+            text += "\n";
+            nodes += 29_999 * 3 + 1;
+        }
+        if k % 10_007 == 5 {
+            let line = odd(k);
+            expected.push((text.lines().count() + 1, line.find("colour").unwrap() + 1));
+            text += &line;
+            nodes += 1;
+        } else {
+            text += &plain(k);
+            nodes += 3;
+        }
+    }
+    assert!(text.len() > 12 << 20, "{} bytes", text.len());
+    let p = file(&dir, "big.wrl", text.as_bytes());
+    let parsed = vrml::read_file(&p, &ReadOptions::default()).unwrap();
+    let got: Vec<(usize, usize)> = parsed.warnings.iter().map(|w| (w.line, w.col)).collect();
+    assert_eq!(got, expected);
+    // Each quotes its own line (of the long line, the part around the place).
+    let lines: Vec<&str> = text.lines().collect();
+    for w in &parsed.warnings {
+        assert_eq!(w.excerpt, animdb::diagnostic::Excerpt::of_line(lines[w.line - 1].as_bytes(), 0, w.col - 1));
+        assert!(w.message.starts_with("Transform has no field colour"), "{}", w.message);
+    }
+    assert_eq!(parsed.scene.nodes.len(), nodes);
+    // The same text gzipped is read the same way, as it inflates.
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    gz.write_all(text.as_bytes()).unwrap();
+    let z = file(&dir, "big.wrl.gz", &gz.finish().unwrap());
+    let inflated = vrml::read_file(&z, &ReadOptions::default()).unwrap();
+    assert!(inflated.scene == parsed.scene);
+    assert_eq!(inflated.warnings.iter().map(|w| (w.line, w.col)).collect::<Vec<_>>(), expected);
+    // An error far in is located as a warning is.
+    let broken = text.replacen(
+        "DEF T100000 Transform { translation 100000 0 0",
+        "DEF T100000 Transform { translation 100000 0",
+        1,
+    );
+    let line = broken.lines().position(|l| l.starts_with("DEF T100000 ")).unwrap() + 1;
+    let err = vrml::read_bytes(broken.as_bytes(), None, &ReadOptions::default()).unwrap_err();
+    let e = err.syntax().unwrap();
+    assert_eq!((e.line, e.col), (line, "DEF T100000 Transform { translation 100000 0 ".len() + 1), "{err}");
+    assert!(err.to_string().contains("children"), "the line is quoted: {err}");
+}

@@ -61,7 +61,7 @@ fn table3_up_to_the_falling_ball() {
     // Without SAVE AS, EDIT changed Maggie_on_Bed_dog in place: the dog's group became a Transform.
     let dog = graph(&s, "Maggie_on_Bed_dog");
     let g = dog.find_def("Dog_Wagging").unwrap();
-    assert_eq!(dog.node(g).type_name, "Transform");
+    assert_eq!(dog.node(g).type_name(), "Transform");
     assert_eq!(dog.field_value(g, "scale").unwrap().as_vec3(), Some([0.6, 0.6, 0.6]));
     let ball = graph(&s, "green_ball");
     assert_eq!(ball.roots().len(), 1);

@@ -90,7 +90,7 @@ pub fn node_rows(scene: &Scene) -> Vec<NodeRow> {
         rows.push(NodeRow {
             index,
             parent,
-            node_type: n.type_name.to_string(),
+            node_type: n.type_name().to_string(),
             def: n.def.clone(),
             name: n.field("name").and_then(|v| v.as_str()).map(str::to_string),
         });
@@ -125,7 +125,7 @@ pub fn model_roots(scene: &Scene) -> Vec<NodeId> {
         .into_iter()
         .filter(|id| {
             let label =
-                scene.node(*id).label().map(str::to_string).unwrap_or_else(|| scene.node(*id).type_name.to_string());
+                scene.node(*id).label().map(str::to_string).unwrap_or_else(|| scene.node(*id).type_name().to_string());
             top.contains(&label)
         })
         .collect();

@@ -462,18 +462,18 @@ fn write_rotation_keys(scene: &mut Scene, m: &Motion, node: NodeId, keys: &[f32]
             n.def = Some(unique_name(&base, &mut taken));
             let id = scene.add_node(n);
             scene.statements.push(Statement::Node(id));
-            scene.statements.push(Statement::Route(Route {
+            scene.statements.push(Statement::Route(Box::new(Route {
                 from: m.sensor,
                 from_field: "fraction_changed".into(),
                 to: id,
                 to_field: "set_fraction".into(),
-            }));
-            scene.statements.push(Statement::Route(Route {
+            })));
+            scene.statements.push(Statement::Route(Box::new(Route {
                 from: id,
                 from_field: "value_changed".into(),
                 to: node,
                 to_field: "set_rotation".into(),
-            }));
+            })));
             id
         }
     };

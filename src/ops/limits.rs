@@ -39,7 +39,7 @@ pub fn check(scene: &Scene) -> Result<(), LimitError> {
         for f in &node.fields {
             numbers = numbers.saturating_add(count(&f.value));
             if let Some(bad) = first_not_finite(&f.value) {
-                let name = node.def.clone().unwrap_or_else(|| node.type_name.to_string());
+                let name = node.def.clone().unwrap_or_else(|| node.type_name().to_string());
                 return Err(LimitError::NotFinite { value: bad, field: f.name.to_string(), node: name });
             }
             if f.name == "cycleInterval"

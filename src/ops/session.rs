@@ -442,7 +442,7 @@ impl<'s> Session<'s> {
                 if !edit::make_transformable(&mut s, id) {
                     return Err(ExecError::Other(format!(
                         "{object} is a {}, which has no position, size or orientation",
-                        s.node(id).type_name
+                        s.node(id).type_name()
                     )));
                 }
                 // The values move, scale and turn the object from where it is (see LANGUAGE.md).
@@ -1084,8 +1084,8 @@ fn present_during(scene: &mut Scene, id: NodeId, t0: f64, t1: f64) {
     scene.statements.push(SceneStatement::Node(clock));
     scene.statements.push(SceneStatement::Node(pi));
     let route = |from, ff: &str, to, tf: &str| Route { from, from_field: ff.into(), to, to_field: tf.into() };
-    scene.statements.push(SceneStatement::Route(route(clock, "fraction_changed", pi, "set_fraction")));
-    scene.statements.push(SceneStatement::Route(route(pi, "value_changed", id, "set_scale")));
+    scene.statements.push(SceneStatement::Route(Box::new(route(clock, "fraction_changed", pi, "set_fraction"))));
+    scene.statements.push(SceneStatement::Route(Box::new(route(pi, "value_changed", id, "set_scale"))));
 }
 
 /// What a SAVE over a version stored after this session read its own says, and how to go on.

@@ -315,18 +315,18 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, mut d: [f64; 3], window: O
                 to,
                 to_field: tf.into(),
             };
-            scene.statements.push(crate::scene::Statement::Route(route(
+            scene.statements.push(crate::scene::Statement::Route(Box::new(route(
                 m.sensor,
                 "fraction_changed",
                 id,
                 "set_fraction",
-            )));
-            scene.statements.push(crate::scene::Statement::Route(route(
+            ))));
+            scene.statements.push(crate::scene::Statement::Route(Box::new(route(
                 id,
                 "value_changed",
                 target,
                 "set_translation",
-            )));
+            ))));
         }
     }
     left_out
@@ -475,8 +475,8 @@ pub fn join(scene: &mut Scene, first: &Motion, second: &Motion, t0: f64, t1: f64
         let id = scene.add_node(n);
         scene.statements.push(Statement::Node(id));
         let route = |from, ff: &str, to, tf: &str| Route { from, from_field: ff.into(), to, to_field: tf.into() };
-        scene.statements.push(Statement::Route(route(clock, "fraction_changed", id, "set_fraction")));
-        scene.statements.push(Statement::Route(route(id, "value_changed", node, &format!("set_{field}"))));
+        scene.statements.push(Statement::Route(Box::new(route(clock, "fraction_changed", id, "set_fraction"))));
+        scene.statements.push(Statement::Route(Box::new(route(id, "value_changed", node, &format!("set_{field}")))));
     }
     clock
 }

@@ -89,7 +89,7 @@ pub fn attach_motion(target: &mut Scene, motion: &Scene, bindings: &[Binding], m
     }
     for r in motion.routes() {
         let r = copier.route(r, target);
-        target.statements.push(Statement::Route(r));
+        target.statements.push(Statement::Route(Box::new(r)));
         out.routes += 1;
     }
     let motion_defs = motion.def_index();
@@ -100,12 +100,12 @@ pub fn attach_motion(target: &mut Scene, motion: &Scene, bindings: &[Binding], m
         };
         match find_target(target, model, &b.target) {
             Some(node) => {
-                target.statements.push(Statement::Route(Route {
+                target.statements.push(Statement::Route(Box::new(Route {
                     from: interp,
                     from_field: "value_changed".into(),
                     to: node,
                     to_field: format!("set_{}", b.field),
-                }));
+                })));
                 out.routes += 1;
             }
             None => out.unmatched.push(b.clone()),

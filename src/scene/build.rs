@@ -50,12 +50,12 @@ impl Builder {
     }
 
     pub fn route(&mut self, from: NodeId, from_field: &str, to: NodeId, to_field: &str) {
-        self.scene.statements.push(Statement::Route(Route {
+        self.scene.statements.push(Statement::Route(Box::new(Route {
             from,
             from_field: from_field.into(),
             to,
             to_field: to_field.into(),
-        }));
+        })));
     }
 
     /// Adds `child` to the MFNode field `field` of `parent` (creating the field if it is not written).

@@ -6,7 +6,7 @@ use std::collections::HashSet;
 use super::attach::{def_names, unique_name};
 use super::extract::Copier;
 use super::hanim::HAnim;
-use super::{Builtin, Field, FieldValue, NodeBody, NodeId, NodeKind, Scene, Statement};
+use super::{Builtin, Field, FieldValue, NodeId, NodeKind, Scene, Statement};
 
 /// Nodes named `name` (DEF, or H-Anim `name`) anywhere under `root` (or in the whole scene).
 pub fn find_all(scene: &Scene, root: Option<NodeId>, name: &str) -> Vec<NodeId> {
@@ -73,8 +73,8 @@ pub fn remove_all(scene: &mut Scene, ids: &[NodeId]) {
     };
     scene.statements.retain(keep);
     for k in 0..scene.nodes.len() {
-        if let Some(body) = scene.nodes[k].body.take() {
-            let NodeBody { decls, mut inner } = *body;
+        if !scene.nodes[k].inner().is_empty() {
+            let (decls, mut inner) = scene.nodes[k].take_body();
             inner.retain(keep);
             scene.nodes[k].set_body(decls, inner);
         }
@@ -95,7 +95,7 @@ pub fn insert(into: &mut Scene, from: &Scene, parent: Option<NodeId>) -> Vec<Nod
     }
     for r in from.routes() {
         let r = c.route(r, into);
-        into.statements.push(Statement::Route(r));
+        into.statements.push(Statement::Route(Box::new(r)));
     }
     match parent {
         None => {
@@ -128,8 +128,7 @@ pub fn make_transformable(scene: &mut Scene, id: NodeId) -> bool {
         return false;
     }
     let node = scene.node_mut(id);
-    node.type_name = "Transform".into();
-    node.kind = NodeKind::Builtin(Builtin::Transform);
+    node.set_kind("Transform", NodeKind::Builtin(Builtin::Transform));
     node.fields.retain(|f| matches!(&*f.name, "children" | "bboxCenter" | "bboxSize"));
     true
 }

@@ -31,19 +31,19 @@ impl<'a> Copier<'a> {
             k => k,
         };
         // Reserve the id first so the copy keeps the file order (parents before children).
-        let new = into.add_node(super::Node::new(src.type_name.clone(), kind));
+        let new = into.add_node(super::Node::new(src.type_name(), kind));
         self.nodes.insert(id, new);
         let mut node = src;
         node.kind = kind;
         for f in &mut node.fields {
             f.value = self.value(&f.value, into);
         }
-        if let Some(body) = &mut node.body {
-            for d in &mut body.decls {
-                d.value = d.value.as_ref().map(|v| self.value(v, into));
-            }
-            body.inner = body.inner.iter().map(|s| self.statement(s, into)).collect();
+        let (mut decls, inner) = node.take_body();
+        for d in &mut decls {
+            d.value = d.value.as_ref().map(|v| self.value(v, into));
         }
+        let inner = inner.iter().map(|s| self.statement(s, into)).collect();
+        node.set_body(decls, inner);
         *into.node_mut(new) = node;
         new
     }
@@ -73,7 +73,7 @@ impl<'a> Copier<'a> {
     fn statement(&mut self, s: &Statement, into: &mut Scene) -> Statement {
         match s {
             Statement::Node(id) => Statement::Node(self.node(*id, into)),
-            Statement::Route(r) => Statement::Route(self.route(r, into)),
+            Statement::Route(r) => Statement::Route(Box::new(self.route(r, into))),
             Statement::Proto(p) => Statement::Proto(self.proto(*p, into)),
         }
     }
@@ -143,12 +143,12 @@ pub fn subscene_among(from: &Scene, roots: &[NodeId], routes: &[&Route]) -> Scen
     }
     for r in routes {
         if let (Some(a), Some(b)) = (c.mapped(r.from), c.mapped(r.to)) {
-            into.statements.push(Statement::Route(Route {
+            into.statements.push(Statement::Route(Box::new(Route {
                 from: a,
                 from_field: r.from_field.clone(),
                 to: b,
                 to_field: r.to_field.clone(),
-            }));
+            })));
         }
     }
     into

@@ -117,7 +117,9 @@ pub struct Route {
 pub enum Statement {
     /// A node (a `USE` at statement level names an existing node again).
     Node(NodeId),
-    Route(Route),
+    /// Boxed: a file of two million Transforms is two million statements, and a ROUTE inline made
+    /// each of them 56 bytes instead of 16.
+    Route(Box<Route>),
     Proto(ProtoId),
 }
 
@@ -145,21 +147,23 @@ impl Field {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Node {
-    /// The type name as written (`Transform`, `Joint`, `hanim_Joint`, …): a built-in's name is
-    /// borrowed from the schema, so that a million Transforms do not hold a million copies of it.
-    pub type_name: Cow<'static, str>,
+    /// What the type name resolved to; the name itself is [`Node::type_name`].
     pub kind: NodeKind,
     pub def: Option<String>,
     /// The fields written in the file, in file order; a field not written has its default.
     pub fields: Vec<Field>,
-    /// A Script's interface and the statements inside a body, boxed together: nearly every node has
-    /// neither, and then they cost 8 bytes where two lists cost 48. Set through [`Node::set_body`],
-    /// which keeps `None` for an empty body (so that equal nodes compare equal).
-    pub body: Option<Box<NodeBody>>,
+    /// A Script's interface, the statements inside a body and the type name of a node that is not
+    /// built in, boxed together: nearly every node has none of them, and then they cost 8 bytes
+    /// where they cost 72. Set through [`Node::set_body`] and [`Node::set_kind`], which keep `None`
+    /// for nothing (so that equal nodes compare equal).
+    body: Option<Box<NodeBody>>,
 }
 
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct NodeBody {
+struct NodeBody {
+    /// The type name as written, of a node whose kind does not name it (a PROTO instance, an
+    /// unknown type).
+    type_name: Option<Box<str>>,
     /// A Script's own interface (`eventIn SFTime touched`, `field SFNode x USE y`).
     pub decls: Vec<InterfaceDecl>,
     /// ROUTE and PROTO statements written inside the node's body.
@@ -168,12 +172,35 @@ pub struct NodeBody {
 
 impl Node {
     pub fn new(type_name: impl AsRef<str>, kind: NodeKind) -> Node {
-        let written = type_name.as_ref();
-        let type_name = match kind {
-            NodeKind::Builtin(b) if b.name() == written => Cow::Borrowed(b.name()),
-            _ => Cow::Owned(written.to_string()),
+        let mut node = Node { kind, def: None, fields: Vec::new(), body: None };
+        node.set_kind(type_name.as_ref(), kind);
+        node
+    }
+
+    /// The type name as written (`Transform`, `Joint`, `hanim_Joint`, …).
+    pub fn type_name(&self) -> &str {
+        match (self.body.as_ref().and_then(|b| b.type_name.as_deref()), self.kind) {
+            (Some(written), _) => written,
+            (None, NodeKind::Builtin(b)) => b.name(),
+            (None, _) => "",
+        }
+    }
+
+    /// Makes the node one of type `type_name`, resolved as `kind` (a Group made a Transform).
+    pub fn set_kind(&mut self, type_name: &str, kind: NodeKind) {
+        self.kind = kind;
+        let written = match kind {
+            // A built-in's name is its kind's: a million Transforms do not hold a million copies of it.
+            NodeKind::Builtin(b) if b.name() == type_name => None,
+            _ => Some(type_name.into()),
         };
-        Node { type_name, kind, def: None, fields: Vec::new(), body: None }
+        let (decls, inner) = self.body.take().map(|b| (b.decls, b.inner)).unwrap_or_default();
+        self.set_parts(written, decls, inner);
+    }
+
+    fn set_parts(&mut self, type_name: Option<Box<str>>, decls: Vec<InterfaceDecl>, inner: Vec<Statement>) {
+        let empty = type_name.is_none() && decls.is_empty() && inner.is_empty();
+        self.body = (!empty).then(|| Box::new(NodeBody { type_name, decls, inner }));
     }
 
     pub fn decls(&self) -> &[InterfaceDecl] {
@@ -184,8 +211,17 @@ impl Node {
         self.body.as_ref().map_or(&[], |b| &b.inner)
     }
 
+    /// Sets a Script's interface and the statements inside the body.
     pub fn set_body(&mut self, decls: Vec<InterfaceDecl>, inner: Vec<Statement>) {
-        self.body = (!decls.is_empty() || !inner.is_empty()).then(|| Box::new(NodeBody { decls, inner }));
+        let written = self.body.take().and_then(|b| b.type_name);
+        self.set_parts(written, decls, inner);
+    }
+
+    /// Takes the interface and the statements out of the body (to rebuild them).
+    pub fn take_body(&mut self) -> (Vec<InterfaceDecl>, Vec<Statement>) {
+        let Some(b) = self.body.take() else { return Default::default() };
+        self.set_parts(b.type_name, Vec::new(), Vec::new());
+        (b.decls, b.inner)
     }
 
     pub fn field(&self, name: &str) -> Option<&FieldValue> {
@@ -200,7 +236,7 @@ impl Node {
     }
 
     pub fn hanim(&self) -> Option<hanim::HAnim> {
-        hanim::HAnim::from_type_name(&self.type_name)
+        hanim::HAnim::from_type_name(self.type_name())
     }
 
     /// The name a user knows the node by: the DEF name, else an H-Anim `name` field.
@@ -313,7 +349,7 @@ impl Scene {
     /// target.to_field`.
     pub fn route_channel(&mut self, clock: NodeId, interpolator: NodeId, target: NodeId, to_field: &str) {
         let route = |from, from_field: &str, to, to_field: &str| {
-            Statement::Route(Route { from, from_field: from_field.into(), to, to_field: to_field.into() })
+            Statement::Route(Box::new(Route { from, from_field: from_field.into(), to, to_field: to_field.into() }))
         };
         self.statements.push(route(clock, "fraction_changed", interpolator, "set_fraction"));
         self.statements.push(route(interpolator, "value_changed", target, to_field));
@@ -325,7 +361,7 @@ impl Scene {
         let inner = self.reachable().into_iter().flat_map(|id| self.node(id).inner().iter());
         top.chain(inner)
             .filter_map(|s| match s {
-                Statement::Route(r) => Some(r),
+                Statement::Route(r) => Some(&**r),
                 _ => None,
             })
             .collect()

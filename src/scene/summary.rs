@@ -61,7 +61,7 @@ fn label(scene: &Scene, id: NodeId) -> String {
     n.def
         .clone()
         .or_else(|| n.field("name").and_then(|v| v.as_str()).map(str::to_string))
-        .unwrap_or_else(|| n.type_name.to_string())
+        .unwrap_or_else(|| n.type_name().to_string())
 }
 
 /// Nodes that hold nothing to look at: bindables, sensors, interpolators, scripts, info.
@@ -109,7 +109,7 @@ pub fn models(scene: &Scene) -> Vec<ModelInfo> {
             let humanoid = scene.node(id).hanim() == Some(HAnim::Humanoid);
             (shapes > 0 || humanoid).then(|| ModelInfo {
                 name: label(scene, id),
-                node_type: scene.node(id).type_name.to_string(),
+                node_type: scene.node(id).type_name().to_string(),
                 shapes,
             })
         })
@@ -237,7 +237,7 @@ pub fn pose(scene: &Scene, t: f64, motion: Option<&Motion>) -> PoseReport {
         let entry = NodePosition {
             name: label(scene, p.node),
             def: node.def.clone(),
-            node_type: node.type_name.to_string(),
+            node_type: node.type_name().to_string(),
             position: crate::decimal::vec_of_f32([w.x, w.y, w.z]),
         };
         if is_joint {

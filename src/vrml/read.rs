@@ -1,15 +1,15 @@
 //! The VRML97 reader: bytes (plain or gzip) to a [`Scene`], with located errors and warnings.
 
-use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use super::defs::Defs;
 use super::error::{ReadError, SyntaxError, SyntaxErrorKind, Warning, locate, locate_all, suggest};
 use super::lex::{
     PErr, PResult, commit, describe, expected, float32, float64, hard, ident, int32, peek, peek_number, peek_word,
     skip_ws, string, sym,
 };
-use super::source;
+use super::{source, stream};
 use crate::scene::{
     Access, Builtin, Field, FieldType, FieldValue, GenericItem, Image, InterfaceDecl, Node, NodeId, NodeKind, Proto,
     ProtoBody, ProtoId, Route, Scene, Statement, schema,
@@ -42,22 +42,18 @@ pub struct Parsed {
 
 /// Reads a `.wrl` or gzip-compressed `.wrl(.gz)` file. Inline urls that name missing files give warnings.
 pub fn read_file(path: &Path, opts: &ReadOptions) -> Result<Parsed, ReadError> {
-    let bytes = std::fs::read(path).map_err(|source| ReadError::Io { path: path.to_path_buf(), source })?;
-    read_bytes_at(&bytes, path, opts)
+    let file = std::fs::File::open(path).map_err(|source| ReadError::Io { path: path.to_path_buf(), source })?;
+    read_from(file, Some(path), opts, true)
 }
 
 /// Reads the bytes of the file at `path` (already read), resolving Inline urls beside it.
 pub fn read_bytes_at(bytes: &[u8], path: &Path, opts: &ReadOptions) -> Result<Parsed, ReadError> {
-    let text = inflate(bytes, Some(path), opts)?;
-    let (mut parsed, inline_sites) = parse_text(&text, Some(path.to_path_buf()), opts)?;
-    check_inlines(&mut parsed, path, &text, inline_sites);
-    Ok(parsed)
+    read_from(bytes, Some(path), opts, true)
 }
 
 /// Reads VRML97 from bytes (gzip detected by its magic bytes); `origin` names the file in messages.
 pub fn read_bytes(bytes: &[u8], origin: Option<&Path>, opts: &ReadOptions) -> Result<Parsed, ReadError> {
-    let text = inflate(bytes, origin, opts)?;
-    parse_text(&text, origin.map(Path::to_path_buf), opts).map(|(p, _)| p)
+    read_from(bytes, origin, opts, false)
 }
 
 /// Reads VRML97 text held in memory.
@@ -65,51 +61,140 @@ pub fn read_str(text: &str) -> Result<Parsed, ReadError> {
     read_bytes(text.as_bytes(), None, &ReadOptions::default())
 }
 
-fn inflate<'b>(
-    bytes: &'b [u8],
+/// Reads VRML97 as it comes from `src` (gzip detected by its magic bytes), never holding more of the
+/// text than the statements being read (see [`super::stream`]). With `inlines`, the Inline urls
+/// that name files missing beside `origin` are warned about.
+pub fn read_from(
+    mut src: impl std::io::Read,
     origin: Option<&Path>,
     opts: &ReadOptions,
-) -> Result<std::borrow::Cow<'b, [u8]>, ReadError> {
-    source::inflate(bytes, opts.max_inflated).map_err(|kind| {
-        let file = origin.map(Path::to_path_buf);
-        ReadError::Syntax(Box::new(SyntaxError { file, line: 1, col: 1, kind, excerpt: Default::default() }))
-    })
-}
-
-type InlineSites = Vec<(NodeId, usize)>;
-
-fn parse_text(src: &[u8], file: Option<PathBuf>, opts: &ReadOptions) -> Result<(Parsed, InlineSites), ReadError> {
-    let located = |e: PErr| {
-        let offset = src.len() - e.rest_len.min(src.len());
-        let (line, col, excerpt) = locate(src, offset);
-        ReadError::Syntax(Box::new(SyntaxError { file: file.clone(), line, col, kind: e.kind, excerpt }))
+    inlines: bool,
+) -> Result<Parsed, ReadError> {
+    let file = origin.map(Path::to_path_buf);
+    let at_start = |kind| {
+        ReadError::Syntax(Box::new(SyntaxError {
+            file: file.clone(),
+            line: 1,
+            col: 1,
+            kind,
+            excerpt: Default::default(),
+        }))
     };
-    let body = header(src).map_err(located)?;
-    let mut r = Reader::new(src, opts.max_depth);
-    r.max_nodes = opts.max_nodes;
-    match r.statements(body, None) {
-        Ok((_, stmts)) => r.scene.statements = stmts,
-        Err(nom::Err::Error(e)) | Err(nom::Err::Failure(e)) => return Err(located(e)),
-        Err(nom::Err::Incomplete(_)) => {
-            return Err(located(PErr {
-                rest_len: 0,
-                kind: SyntaxErrorKind::UnexpectedEof { expected: "more input".into() },
-            }));
+    let io = |source| ReadError::Io { path: file.clone().unwrap_or_else(|| "<input>".into()), source };
+    let mut magic = [0u8; 2];
+    let mut got = 0;
+    while got < 2 {
+        match src.read(&mut magic[got..]) {
+            Ok(0) => break,
+            Ok(n) => got += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(io(e)),
         }
     }
-    r.check_interpolators();
-    let offsets: Vec<usize> = r.warnings.iter().map(|(off, _)| *off).collect();
-    let warnings = locate_all(src, &offsets)
-        .into_iter()
-        .zip(std::mem::take(&mut r.warnings))
-        .map(|((line, col, excerpt), (_, message))| Warning { file: file.clone(), line, col, message, excerpt })
-        .collect();
-    Ok((Parsed { scene: r.scene, warnings }, r.inline_sites))
+    let src = std::io::Read::chain(&magic[..got], src);
+    let (parsed, inline_sites) = if source::is_gzip(&magic[..got]) {
+        let inflated = flate2::read::MultiGzDecoder::new(src);
+        parse_pieces(stream::Pieces::new(inflated, Some(opts.max_inflated)), file.clone(), opts).map_err(
+            |e| match e {
+                Failed::Read(e) => e,
+                Failed::Stopped(stream::Stop::TooLarge) => {
+                    at_start(SyntaxErrorKind::GzipTooLarge { limit: opts.max_inflated })
+                }
+                Failed::Stopped(stream::Stop::Io(e)) => {
+                    at_start(SyntaxErrorKind::CorruptGzip { reason: e.to_string() })
+                }
+            },
+        )?
+    } else {
+        parse_pieces(stream::Pieces::new(src, None), file.clone(), opts).map_err(|e| match e {
+            Failed::Read(e) => e,
+            Failed::Stopped(stream::Stop::Io(e)) => io(e),
+            Failed::Stopped(stream::Stop::TooLarge) => unreachable!("plain text is read without a limit"),
+        })?
+    };
+    let mut parsed = parsed;
+    if inlines && let Some(path) = origin {
+        check_inlines(&mut parsed, path, inline_sites);
+    }
+    Ok(parsed)
 }
 
-fn check_inlines(parsed: &mut Parsed, path: &Path, src: &[u8], sites: InlineSites) {
+enum Failed {
+    Read(ReadError),
+    Stopped(stream::Stop),
+}
+
+/// An Inline and where it was written.
+type InlineSites = Vec<(NodeId, Located)>;
+type Located = (usize, usize, crate::diagnostic::Excerpt);
+
+/// What the statements of the file build, run after run, with warnings located as each run ends
+/// (while its lines are held).
+fn parse_pieces<R: std::io::Read>(
+    mut pieces: stream::Pieces<R>,
+    file: Option<PathBuf>,
+    opts: &ReadOptions,
+) -> Result<(Parsed, InlineSites), Failed> {
+    let mut st = State::new(opts.max_depth);
+    st.max_nodes = opts.max_nodes;
+    let mut warnings = Vec::new();
+    let mut inline_sites = Vec::new();
+    let mut first = true;
+    while pieces.fill().map_err(Failed::Stopped)? {
+        let (text, run, (_, line0)) = (pieces.text(), pieces.run(), pieces.origin());
+        let place = |off: usize| {
+            let (line, col, excerpt) = locate(text, off);
+            (line + line0 - 1, col, excerpt)
+        };
+        let located = |e: PErr| {
+            let (line, col, excerpt) = place(run.end - e.rest_len.min(run.end));
+            Failed::Read(ReadError::Syntax(Box::new(SyntaxError {
+                file: file.clone(),
+                line,
+                col,
+                kind: e.kind,
+                excerpt,
+            })))
+        };
+        let mut body = &text[run.clone()];
+        if std::mem::take(&mut first) {
+            body = header(body).map_err(&located)?;
+        }
+        let mut r = Reader { src: &text[..run.end], line0, st: &mut st };
+        match r.statements(body, None) {
+            Ok((_, stmts)) => r.st.scene.statements.extend(stmts),
+            Err(nom::Err::Error(e)) | Err(nom::Err::Failure(e)) => return Err(located(e)),
+            Err(nom::Err::Incomplete(_)) => {
+                return Err(located(PErr {
+                    rest_len: 0,
+                    kind: SyntaxErrorKind::UnexpectedEof { expected: "more input".into() },
+                }));
+            }
+        }
+        let offsets: Vec<usize> = st.warnings.iter().map(|(off, _)| *off).collect();
+        let places = locate_all(text, &offsets);
+        for ((line, col, excerpt), (_, message)) in places.into_iter().zip(std::mem::take(&mut st.warnings)) {
+            warnings.push(Warning { file: file.clone(), line: line + line0 - 1, col, message, excerpt });
+        }
+        inline_sites.extend(std::mem::take(&mut st.inline_sites).into_iter().map(|(id, off)| (id, place(off))));
+        pieces.advance();
+    }
+    if first {
+        // Nothing at all: the header is missing.
+        return Err(Failed::Read(ReadError::Syntax(Box::new(SyntaxError {
+            file,
+            line: 1,
+            col: 1,
+            kind: SyntaxErrorKind::BadHeader { found: String::new() },
+            excerpt: Default::default(),
+        }))));
+    }
+    Ok((Parsed { scene: st.scene, warnings }, inline_sites))
+}
+
+fn check_inlines(parsed: &mut Parsed, path: &Path, sites: InlineSites) {
     let dir = path.parent().unwrap_or(Path::new("."));
-    for (id, off) in sites {
+    for (id, (line, col, excerpt)) in sites {
         let urls: Vec<String> = parsed
             .scene
             .field_value(id, "url")
@@ -120,7 +205,6 @@ fn check_inlines(parsed: &mut Parsed, path: &Path, src: &[u8], sites: InlineSite
             continue;
         }
         if !local.iter().any(|u| dir.join(u.trim_start_matches("file://")).exists()) {
-            let (line, col, excerpt) = locate(src, off);
             parsed.warnings.push(Warning {
                 file: Some(path.to_path_buf()),
                 line,
@@ -151,32 +235,59 @@ fn header(src: &[u8]) -> Result<&[u8], PErr> {
 }
 
 #[derive(Default)]
-struct Scope<'a> {
-    /// DEF names borrowed from the text read (owned only where it was not UTF-8): a million DEFs
-    /// held a million copies of their names.
-    defs: HashMap<Cow<'a, str>, NodeId>,
+struct Scope {
+    defs: Defs,
     protos: HashMap<String, ProtoId>,
     /// The interface of the PROTO whose body this scope is, for checking `IS`.
     interface: Option<Vec<InterfaceDecl>>,
 }
 
-struct Reader<'a> {
-    src: &'a [u8],
+/// What reading the file has built so far, kept from one run of statements to the next.
+struct State {
     scene: Scene,
+    /// Warnings of the run being read, at offsets in its text.
     warnings: Vec<(usize, String)>,
     depth: usize,
     max_depth: usize,
-    scopes: Vec<Scope<'a>>,
+    scopes: Vec<Scope>,
     inline_sites: Vec<(NodeId, usize)>,
-    interpolator_sites: Vec<(NodeId, usize)>,
     /// Unknown node types already warned about (once per type is enough).
     unknown_types: std::collections::HashSet<String>,
     /// By node: how many nodes it stands for once every USE below it is expanded (itself included),
     /// as drawing and evaluating the scene will place them.
-    instances: Vec<u64>,
+    /// (Within the budget, a count fits in 32 bits.)
+    instances: Vec<u32>,
     /// The same for the body of each PROTO.
     proto_instances: Vec<u64>,
+    /// What the top-level statements read so far stand for together.
+    top_total: u64,
     max_nodes: usize,
+}
+
+impl State {
+    fn new(max_depth: usize) -> Self {
+        State {
+            scene: Scene::default(),
+            warnings: Vec::new(),
+            depth: 0,
+            max_depth,
+            scopes: vec![Scope::default()],
+            inline_sites: Vec::new(),
+            unknown_types: Default::default(),
+            instances: Vec::new(),
+            proto_instances: Vec::new(),
+            top_total: 0,
+            max_nodes: ReadOptions::default().max_nodes,
+        }
+    }
+}
+
+/// Reads one run of statements: `src` ends where the run does (offsets are counted from its start).
+struct Reader<'a> {
+    src: &'a [u8],
+    /// The line `src` starts on.
+    line0: usize,
+    st: &'a mut State,
 }
 
 /// How many instances a file may make through USE beyond its own nodes: `DEF L20 Transform {
@@ -185,30 +296,13 @@ struct Reader<'a> {
 pub const MAX_EXTRA_INSTANCES: u64 = 1_000_000;
 
 impl<'a> Reader<'a> {
-    fn new(src: &'a [u8], max_depth: usize) -> Self {
-        Reader {
-            src,
-            scene: Scene::default(),
-            warnings: Vec::new(),
-            depth: 0,
-            max_depth,
-            scopes: vec![Scope::default()],
-            inline_sites: Vec::new(),
-            interpolator_sites: Vec::new(),
-            unknown_types: Default::default(),
-            instances: Vec::new(),
-            proto_instances: Vec::new(),
-            max_nodes: ReadOptions::default().max_nodes,
-        }
-    }
-
     fn instances_of(&self, id: NodeId) -> u64 {
-        self.instances.get(id.0 as usize).copied().unwrap_or(1)
+        self.st.instances.get(id.0 as usize).map_or(1, |&n| u64::from(n))
     }
 
     /// Past the budget of instances, an error at the node that went past it.
     fn within_budget<'i>(&self, at: &'i [u8], count: u64, together: bool) -> PResult<'i, ()> {
-        let limit = self.scene.nodes.len() as u64 + MAX_EXTRA_INSTANCES;
+        let limit = self.st.scene.nodes.len() as u64 + MAX_EXTRA_INSTANCES;
         if count > limit {
             return hard(at, SyntaxErrorKind::TooManyInstances { count, limit: MAX_EXTRA_INSTANCES, together });
         }
@@ -221,26 +315,30 @@ impl<'a> Reader<'a> {
 
     fn warn(&mut self, i: &[u8], msg: String) {
         let off = self.offset(i);
-        self.warnings.push((off, msg));
+        self.st.warnings.push((off, msg));
     }
 
-    fn scope(&mut self) -> &mut Scope<'a> {
-        self.scopes.last_mut().expect("there is always a scope")
+    fn scope(&mut self) -> &mut Scope {
+        self.st.scopes.last_mut().expect("there is always a scope")
     }
 
     fn lookup_proto(&self, name: &str) -> Option<ProtoId> {
-        self.scopes.iter().rev().find_map(|s| s.protos.get(name).copied())
+        self.st.scopes.iter().rev().find_map(|s| s.protos.get(name).copied())
     }
 
     /// Statements up to the end of input, or up to (not including) the byte `until`.
     fn statements(&mut self, mut i: &'a [u8], until: Option<u8>) -> PResult<'a, Vec<Statement>> {
         let mut out = Vec::new();
-        // What these statements' nodes stand for together: a file of many `USE` of one big node.
-        let mut total = 0u64;
+        // What these statements' nodes stand for together: a file of many `USE` of one big node
+        // (the top level's counted on from the runs read before).
+        let mut total = if until.is_none() { self.st.top_total } else { 0 };
         loop {
             i = skip_ws(i);
             match (i.first(), until) {
-                (None, None) => return Ok((i, out)),
+                (None, None) => {
+                    self.st.top_total = total;
+                    return Ok((i, out));
+                }
                 (None, Some(c)) => return expected(i, &format!("`{}`", c as char)),
                 (Some(&b), Some(c)) if b == c => return Ok((i, out)),
                 _ => {}
@@ -260,7 +358,7 @@ impl<'a> Reader<'a> {
         match word {
             b"PROTO" => self.proto(rest).map(|(r, p)| (r, Statement::Proto(p))),
             b"EXTERNPROTO" => self.externproto(rest).map(|(r, p)| (r, Statement::Proto(p))),
-            b"ROUTE" => self.route(rest).map(|(r, rt)| (r, Statement::Route(rt))),
+            b"ROUTE" => self.route(rest).map(|(r, rt)| (r, Statement::Route(Box::new(rt)))),
             _ => self.node_statement(i).map(|(r, n)| (r, Statement::Node(n))),
         }
     }
@@ -272,10 +370,11 @@ impl<'a> Reader<'a> {
             b"USE" => {
                 let (rest2, name) = commit(ident(rest), rest, "the DEF name after USE")?;
                 let name = String::from_utf8_lossy(name);
-                match self.scopes.last().and_then(|s| s.defs.get(&*name)) {
-                    Some(&id) => Ok((rest2, id)),
+                let defs = &self.st.scopes.last().expect("there is always a scope").defs;
+                match defs.get(&self.st.scene, &name) {
+                    Some(id) => Ok((rest2, id)),
                     None => {
-                        let suggestion = suggest(&name, self.scopes.last().unwrap().defs.keys().map(|k| &**k));
+                        let suggestion = suggest(&name, defs.names(&self.st.scene));
                         hard(skip_ws(rest), SyntaxErrorKind::UnknownDef { name: name.into_owned(), suggestion })
                     }
                 }
@@ -283,8 +382,9 @@ impl<'a> Reader<'a> {
             b"DEF" => {
                 let (rest2, name) = commit(ident(rest), rest, "a name after DEF")?;
                 let name = String::from_utf8_lossy(name);
-                let (rest3, id) = self.node(rest2, Some(name.to_string()))?;
-                self.scope().defs.insert(name, id);
+                let (rest3, id) = self.node(rest2, Some(name.into_owned()))?;
+                let st = &mut *self.st;
+                st.scopes.last_mut().expect("there is always a scope").defs.insert(&st.scene, id);
                 Ok((rest3, id))
             }
             _ => self.node(i, None),
@@ -309,7 +409,7 @@ impl<'a> Reader<'a> {
             if matches!(tname.as_str(), "IS" | "TO" | "NULL" | "TRUE" | "FALSE") {
                 return expected(start, "a node type");
             }
-            if self.unknown_types.insert(tname.clone()) {
+            if self.st.unknown_types.insert(tname.clone()) {
                 let known = Builtin::ALL.iter().map(|b| b.name());
                 let hint = suggest(&tname, known).map(|s| format!(" (did you mean {s}?)")).unwrap_or_default();
                 self.warn(
@@ -323,22 +423,20 @@ impl<'a> Reader<'a> {
         let Ok((mut i, ())) = sym(b'{')(open) else {
             return expected(open, &format!("`{{` after the node type {tname}"));
         };
-        self.depth += 1;
-        if self.depth > self.max_depth {
-            return hard(start, SyntaxErrorKind::TooDeep { limit: self.max_depth });
+        self.st.depth += 1;
+        if self.st.depth > self.st.max_depth {
+            return hard(start, SyntaxErrorKind::TooDeep { limit: self.st.max_depth });
         }
-        if self.scene.nodes.len() >= self.max_nodes {
-            return hard(start, SyntaxErrorKind::TooManyNodes { limit: self.max_nodes });
+        if self.st.scene.nodes.len() >= self.st.max_nodes {
+            return hard(start, SyntaxErrorKind::TooManyNodes { limit: self.st.max_nodes });
         }
         let mut node = Node::new(&tname, kind);
         node.def = def;
         // The node takes its id before its children do, so ids follow the order of the file.
-        let id = self.scene.add_node(Node::new(String::new(), kind));
+        let id = self.st.scene.add_node(Node::new("Group", NodeKind::Builtin(Builtin::Group)));
         let (mut inner, mut decls) = (Vec::new(), Vec::new());
-        match kind {
-            NodeKind::Builtin(Builtin::Inline) => self.inline_sites.push((id, self.offset(start))),
-            NodeKind::Builtin(b) if b.is_interpolator() => self.interpolator_sites.push((id, self.offset(start))),
-            _ => {}
+        if kind == NodeKind::Builtin(Builtin::Inline) {
+            self.st.inline_sites.push((id, self.offset(start)));
         }
         loop {
             i = skip_ws(i);
@@ -348,13 +446,14 @@ impl<'a> Reader<'a> {
             }
             if i.is_empty() {
                 let (line, _, _) = locate(self.src, self.offset(start));
+                let line = line + self.line0 - 1;
                 return expected(i, &format!("`}}` closing the {tname} opened on line {line}"));
             }
             let (rest, fname) = commit(ident(i), i, &format!("a field of {tname} or `}}`"))?;
             match fname {
                 b"ROUTE" => {
                     let (r, rt) = self.route(rest)?;
-                    inner.push(Statement::Route(rt));
+                    inner.push(Statement::Route(Box::new(rt)));
                     i = r;
                     continue;
                 }
@@ -393,7 +492,7 @@ impl<'a> Reader<'a> {
             node.fields.push(Field::new(&fname_s, value));
             i = r;
         }
-        self.depth -= 1;
+        self.st.depth -= 1;
         node.fields.shrink_to_fit();
         node.set_body(decls, inner);
         let mut count = 1u64;
@@ -401,15 +500,18 @@ impl<'a> Reader<'a> {
             f.value.for_each_node(|c| count = count.saturating_add(self.instances_of(c)));
         }
         if let NodeKind::Proto(p) = kind {
-            count = count.saturating_add(self.proto_instances.get(p.0 as usize).copied().unwrap_or(0));
+            count = count.saturating_add(self.st.proto_instances.get(p.0 as usize).copied().unwrap_or(0));
         }
         self.within_budget(start, count, false)?;
         let at = id.0 as usize;
-        if self.instances.len() <= at {
-            self.instances.resize(at + 1, 1);
+        if self.st.instances.len() <= at {
+            self.st.instances.resize(at + 1, 1);
         }
-        self.instances[at] = count;
-        *self.scene.node_mut(id) = node;
+        self.st.instances[at] = u32::try_from(count).unwrap_or(u32::MAX);
+        *self.st.scene.node_mut(id) = node;
+        if matches!(kind, NodeKind::Builtin(b) if b.is_interpolator()) {
+            self.check_interpolator(id, start);
+        }
         Ok((i, id))
     }
 
@@ -427,7 +529,7 @@ impl<'a> Reader<'a> {
             let (r, _) = ident(i)?;
             let (r, target) = commit(ident(r), r, "an interface field name after IS")?;
             let target = String::from_utf8_lossy(target).into_owned();
-            match self.scopes.last().and_then(|s| s.interface.as_ref()) {
+            match self.st.scopes.last().and_then(|s| s.interface.as_ref()) {
                 None => self.warn(at, format!("`{fname} IS {target}` outside a PROTO body")),
                 Some(iface) if !iface.iter().any(|d| d.name == target) => {
                     let names: Vec<String> = iface.iter().map(|d| d.name.clone()).collect();
@@ -442,7 +544,7 @@ impl<'a> Reader<'a> {
         }
         let decl = match node.kind {
             NodeKind::Builtin(b) => schema::decl(b, fname).map(|d| (d.access, d.field_type)),
-            NodeKind::Proto(p) => self.scene.proto(p).decl(fname).map(|d| (d.access, d.field_type)),
+            NodeKind::Proto(p) => self.st.scene.proto(p).decl(fname).map(|d| (d.access, d.field_type)),
             NodeKind::Unknown => None,
         }
         .or_else(|| decls.iter().find(|d| d.name == fname).map(|d| (d.access, d.field_type)));
@@ -451,7 +553,7 @@ impl<'a> Reader<'a> {
             let base = crate::scene::eval::event_base(fname);
             let exposed = match node.kind {
                 NodeKind::Builtin(b) => schema::decl(b, base).map(|d| d.access),
-                NodeKind::Proto(p) => self.scene.proto(p).decl(base).map(|d| d.access),
+                NodeKind::Proto(p) => self.st.scene.proto(p).decl(base).map(|d| d.access),
                 NodeKind::Unknown => None,
             };
             (base != fname && exposed == Some(Access::ExposedField)).then(|| {
@@ -462,23 +564,23 @@ impl<'a> Reader<'a> {
             Some((access @ (Access::EventIn | Access::EventOut), _)) => hard(
                 skip_ws(at),
                 SyntaxErrorKind::EventGivenValue {
-                    node: node.type_name.to_string(),
+                    node: node.type_name().to_string(),
                     field: fname.into(),
                     access: access.keyword(),
                 },
             ),
-            Some((_, ft)) => self.value(i, ft, &node.type_name, fname),
+            Some((_, ft)) => self.value(i, ft, node.type_name(), fname),
             None => {
                 if node.kind != NodeKind::Unknown {
                     let names: Vec<String> = match node.kind {
                         NodeKind::Builtin(b) => schema::interface(b).iter().map(|d| d.name.clone()).collect(),
-                        NodeKind::Proto(p) => self.scene.proto(p).interface.iter().map(|d| d.name.clone()).collect(),
+                        NodeKind::Proto(p) => self.st.scene.proto(p).interface.iter().map(|d| d.name.clone()).collect(),
                         NodeKind::Unknown => Vec::new(),
                     };
                     let hint = suggest(fname, names.iter().map(String::as_str))
                         .map(|s| format!(" (did you mean {s}?)"))
                         .unwrap_or_default();
-                    self.warn(at, format!("{} has no field {fname}{hint}; kept as written", node.type_name));
+                    self.warn(at, format!("{} has no field {fname}{hint}; kept as written", node.type_name()));
                 }
                 self.generic(i)
             }
@@ -742,14 +844,14 @@ impl<'a> Reader<'a> {
         };
         // A PROTO's body nests as a node does, and counts against the same limit: PROTOs declared
         // inside PROTOs ten thousand deep are as much a danger to the stack as nodes are.
-        self.depth += 1;
-        if self.depth > self.max_depth {
-            return hard(start, SyntaxErrorKind::TooDeep { limit: self.max_depth });
+        self.st.depth += 1;
+        if self.st.depth > self.st.max_depth {
+            return hard(start, SyntaxErrorKind::TooDeep { limit: self.st.max_depth });
         }
-        self.scopes.push(Scope { interface: Some(iface.clone()), ..Scope::default() });
+        self.st.scopes.push(Scope { interface: Some(iface.clone()), ..Scope::default() });
         let body = stacker::maybe_grow(64 * 1024, 1024 * 1024, || self.statements(r, Some(b'}')));
-        self.scopes.pop();
-        self.depth -= 1;
+        self.st.scopes.pop();
+        self.st.depth -= 1;
         let (r, stmts) = body?;
         let r = &skip_ws(r)[1..];
         // An instance is drawn as its body's first node.
@@ -761,10 +863,10 @@ impl<'a> Reader<'a> {
             })
             .unwrap_or(0);
         let id = self.register_proto(Proto { name, interface: iface, body: ProtoBody::Inline(stmts) });
-        if self.proto_instances.len() <= id.0 as usize {
-            self.proto_instances.resize(id.0 as usize + 1, 0);
+        if self.st.proto_instances.len() <= id.0 as usize {
+            self.st.proto_instances.resize(id.0 as usize + 1, 0);
         }
-        self.proto_instances[id.0 as usize] = body_count;
+        self.st.proto_instances[id.0 as usize] = body_count;
         Ok((r, id))
     }
 
@@ -781,8 +883,8 @@ impl<'a> Reader<'a> {
 
     fn register_proto(&mut self, p: Proto) -> ProtoId {
         let name = p.name.clone();
-        self.scene.protos.push(p);
-        let id = ProtoId((self.scene.protos.len() - 1) as u32);
+        self.st.scene.protos.push(p);
+        let id = ProtoId((self.st.scene.protos.len() - 1) as u32);
         self.scope().protos.insert(name, id);
         id
     }
@@ -796,13 +898,13 @@ impl<'a> Reader<'a> {
         }
         let (r, (to, to_field)) = self.route_end(r, "the destination node of the ROUTE")?;
         for (id, field, at) in [(from, &from_field, i), (to, &to_field, r)] {
-            let node = self.scene.node(id);
+            let node = self.st.scene.node(id);
             if node.kind == NodeKind::Unknown {
                 continue;
             }
             let base = crate::scene::eval::event_base(field);
-            if self.scene.decl_of(id, field).is_none() && self.scene.decl_of(id, base).is_none() {
-                let msg = format!("ROUTE: {} has no field or event {field}", node.type_name);
+            if self.st.scene.decl_of(id, field).is_none() && self.st.scene.decl_of(id, base).is_none() {
+                let msg = format!("ROUTE: {} has no field or event {field}", node.type_name());
                 self.warn(at, msg);
             }
         }
@@ -816,37 +918,28 @@ impl<'a> Reader<'a> {
             return expected(r, &format!("`.` and an event name after {name_s}"));
         };
         let (r, field) = commit(ident(r), r, "an event name")?;
-        let Some(&id) = self.scopes.last().and_then(|s| s.defs.get(name_s.as_str())) else {
-            let suggestion = suggest(&name_s, self.scopes.last().unwrap().defs.keys().map(|k| &**k));
+        let defs = &self.st.scopes.last().expect("there is always a scope").defs;
+        let Some(id) = defs.get(&self.st.scene, &name_s) else {
+            let suggestion = suggest(&name_s, defs.names(&self.st.scene));
             return hard(skip_ws(i), SyntaxErrorKind::UnknownRouteNode { name: name_s, suggestion });
         };
         Ok((r, (id, String::from_utf8_lossy(field).into_owned())))
     }
 
-    /// Interpolators whose key and keyValue counts differ are played on the shorter of the two, as browsers
-    /// do; say so.
-    fn check_interpolators(&mut self) {
-        for (id, off) in std::mem::take(&mut self.interpolator_sites) {
-            let keys = self.scene.field_value(id, "key").map(|v| v.len()).unwrap_or(0);
-            let values = self.scene.field_value(id, "keyValue").map(|v| v.len()).unwrap_or(0);
-            let per_key = match self.scene.node(id).builtin() {
-                Some(Builtin::CoordinateInterpolator | Builtin::NormalInterpolator) if keys > 0 => values / keys.max(1),
-                _ => 1,
-            };
-            let mismatch = match self.scene.node(id).builtin() {
-                Some(Builtin::CoordinateInterpolator | Builtin::NormalInterpolator) => {
-                    keys > 0 && !values.is_multiple_of(keys)
-                }
-                _ => keys != values,
-            };
-            if mismatch {
-                let name = self.scene.node(id).def.clone().unwrap_or_else(|| self.scene.node(id).type_name.to_string());
-                let used = keys.min(values / per_key.max(1));
-                self.warnings.push((
-                    off,
-                    format!("{name} has {keys} keys but {values} keyValues; the first {used} of each are used"),
-                ));
-            }
+    /// An interpolator whose key and keyValue counts differ is played on the shorter of the two, as
+    /// browsers do; say so.
+    fn check_interpolator(&mut self, id: NodeId, at: &[u8]) {
+        let scene = &self.st.scene;
+        let keys = scene.field_value(id, "key").map(|v| v.len()).unwrap_or(0);
+        let values = scene.field_value(id, "keyValue").map(|v| v.len()).unwrap_or(0);
+        let coordinates =
+            matches!(scene.node(id).builtin(), Some(Builtin::CoordinateInterpolator | Builtin::NormalInterpolator));
+        let per_key = if coordinates && keys > 0 { values / keys } else { 1 };
+        let mismatch = if coordinates { keys > 0 && !values.is_multiple_of(keys) } else { keys != values };
+        if mismatch {
+            let name = scene.node(id).def.clone().unwrap_or_else(|| scene.node(id).type_name().to_string());
+            let used = keys.min(values / per_key.max(1));
+            self.warn(at, format!("{name} has {keys} keys but {values} keyValues; the first {used} of each are used"));
         }
     }
 }
@@ -887,7 +980,8 @@ fn rotation(i: &[u8]) -> PResult<'_, [f32; 4]> {
 /// Reads the built-in node table (`scene/schema.txt`): `Name [ interface ]` entries.
 pub fn parse_schema(text: &str) -> Result<Vec<(String, Vec<InterfaceDecl>)>, String> {
     let src = text.as_bytes();
-    let mut r = Reader::new(src, 8);
+    let mut st = State::new(8);
+    let mut r = Reader { src, line0: 1, st: &mut st };
     let mut i = src;
     let mut out = Vec::new();
     loop {

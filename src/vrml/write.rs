@@ -155,7 +155,7 @@ impl<'s> Writer<'s> {
         if let Some(name) = self.name_of(id) {
             let _ = write!(self.out, "DEF {name} ");
         }
-        let _ = write!(self.out, "{} {{", node.type_name);
+        let _ = write!(self.out, "{} {{", node.type_name());
         if node.fields.is_empty() && node.decls().is_empty() && node.inner().is_empty() {
             self.out.push_str(" }");
             return;

@@ -69,9 +69,9 @@ impl GraphView {
             if shown && n.hanim() != Some(HAnim::Segment) {
                 let label = match (&n.def, n.field("name").and_then(|v| v.as_str())) {
                     (Some(d), Some(h)) if d != h => format!("{h} [{d}]"),
-                    (Some(d), _) => format!("{d}  {}", n.type_name),
+                    (Some(d), _) => format!("{d}  {}", n.type_name()),
                     (None, Some(h)) => h.to_string(),
-                    (None, None) => n.type_name.to_string(),
+                    (None, None) => n.type_name().to_string(),
                 };
                 let label = animdb::text::inert_line(&label).into_owned();
                 self.rows.push(Row { depth, label, name: name_of(scene, id), what, id: Some(id) });
