@@ -78,7 +78,7 @@ fn outline(scene: &Scene, t: f64, name: &str) -> Vec<nalgebra::Vector3<f64>> {
         .iter()
         .position(|p| {
             let n = scene.node(p.node);
-            n.def.as_deref() == Some(name) || n.field("name").and_then(|v| v.as_str()) == Some(name)
+            n.def == Some(name) || n.field("name").and_then(|v| v.as_str()) == Some(name)
         })
         .unwrap_or_else(|| panic!("no {name}"));
     animdb::scene::bounds::world_points(&ev, &pl, Some(k))

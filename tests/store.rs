@@ -333,7 +333,11 @@ fn a_connection_the_server_closed_is_opened_again() {
 fn croquet_marked(s: &dyn Store, mark: &str) -> (u32, animdb::Scene) {
     let read = s.find(Some(Kind::Scene), "Croquet").unwrap().unwrap();
     let mut scene = export::assemble(s, read.id).unwrap();
-    scene.nodes.iter_mut().find(|n| n.def.is_none()).expect("an unnamed node").def = Some(mark.into());
+    let unnamed = (0..scene.nodes.len() as u32)
+        .map(animdb::scene::NodeId)
+        .find(|&id| scene.node(id).def.is_none())
+        .expect("an unnamed node");
+    scene.node_mut(unnamed).def = Some(mark.into());
     (read.version, scene)
 }
 

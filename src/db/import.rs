@@ -91,7 +91,7 @@ pub fn node_rows(scene: &Scene) -> Vec<NodeRow> {
             index,
             parent,
             node_type: n.type_name().to_string(),
-            def: n.def.clone(),
+            def: n.def.map(str::to_string),
             name: n.field("name").and_then(|v| v.as_str()).map(str::to_string),
         });
         for c in scene.children_of(id) {
@@ -107,7 +107,7 @@ pub fn node_rows(scene: &Scene) -> Vec<NodeRow> {
 fn model_name(scene: &Scene, id: NodeId, scene_name: &str, k: usize) -> String {
     let n = scene.node(id);
     let hanim_name = n.field("name").and_then(|v| v.as_str()).filter(|s| !s.is_empty());
-    let def = n.def.as_deref().filter(|d| !d.is_empty());
+    let def = n.def.filter(|d| !d.is_empty());
     match (n.hanim(), hanim_name, def) {
         // A Humanoid DEFed as "Humanoid" is better known by its H-Anim name.
         (Some(HAnim::Humanoid), Some(name), Some(d)) if d.eq_ignore_ascii_case("humanoid") => name.to_string(),
@@ -176,10 +176,10 @@ pub fn channels(scene: &Scene, m: &Motion) -> Vec<ChannelRow> {
             } else {
                 None
             }
-            .or_else(|| node.def.clone())
+            .or_else(|| node.def.map(str::to_string))
             .unwrap_or_default();
             out.push(ChannelRow {
-                interpolator: scene.node(c.interpolator).def.clone().unwrap_or_default(),
+                interpolator: scene.node(c.interpolator).def.map(str::to_string).unwrap_or_default(),
                 kind: c.kind.name().to_string(),
                 target,
                 field: t.field.clone(),
@@ -306,7 +306,7 @@ pub fn batch_for_scene(
             .zip(&motion_index)
             .zip(&targets)
             .filter(|(_, ts)| ts.iter().any(|t| nodes.contains(t)))
-            .map(|((_, &i), _)| (ChildRef::Batch(i), scene.node(root).def.clone()))
+            .map(|((_, &i), _)| (ChildRef::Batch(i), scene.node(root).def.map(str::to_string)))
             .collect();
         batch.push(NewObject {
             kind: Kind::Model,
@@ -319,10 +319,15 @@ pub fn batch_for_scene(
         });
         model_index.push((batch.len() - 1, root));
     }
-    let mut children: Vec<(ChildRef, Option<String>)> =
-        model_index.iter().map(|(i, root)| (ChildRef::Batch(*i), scene.node(*root).def.clone())).collect();
+    let mut children: Vec<(ChildRef, Option<String>)> = model_index
+        .iter()
+        .map(|(i, root)| (ChildRef::Batch(*i), scene.node(*root).def.map(str::to_string)))
+        .collect();
     children.extend(
-        motion_index.iter().zip(&motions).map(|(i, m)| (ChildRef::Batch(*i), scene.node(m.sensor).def.clone())),
+        motion_index
+            .iter()
+            .zip(&motions)
+            .map(|(i, m)| (ChildRef::Batch(*i), scene.node(m.sensor).def.map(str::to_string))),
     );
     batch.push(NewObject {
         kind: Kind::Scene,

@@ -115,7 +115,11 @@ pub enum RetargetError {
 
 fn joint_name(scene: &Scene, id: NodeId) -> String {
     let n = scene.node(id);
-    n.field("name").and_then(|v| v.as_str()).map(str::to_string).or_else(|| n.def.clone()).unwrap_or_default()
+    n.field("name")
+        .and_then(|v| v.as_str())
+        .map(str::to_string)
+        .or_else(|| n.def.map(str::to_string))
+        .unwrap_or_default()
 }
 
 /// The joint above each joint in the scene graph (through Segments and grouping nodes), from one walk
@@ -451,7 +455,7 @@ fn write_rotation_keys(scene: &mut Scene, m: &Motion, node: NodeId, keys: &[f32]
     });
     let set = |n: &mut Node, name: &str, v: FieldValue| match n.fields.iter_mut().find(|f| f.name == name) {
         Some(f) => f.value = v,
-        None => n.fields.push(Field::new(name, v)),
+        None => n.push_field(Field::new(name, v)),
     };
     let interp = match existing {
         Some(c) => c.interpolator,
@@ -459,7 +463,7 @@ fn write_rotation_keys(scene: &mut Scene, m: &Motion, node: NodeId, keys: &[f32]
             let mut taken = crate::scene::attach::def_names(scene);
             let base = format!("{}XOI", joint_name(scene, node));
             let mut n = Node::new("OrientationInterpolator", NodeKind::Builtin(Builtin::OrientationInterpolator));
-            n.def = Some(unique_name(&base, &mut taken));
+            n.def = Some((unique_name(&base, &mut taken)).into());
             let id = scene.add_node(n);
             scene.statements.push(Statement::Node(id));
             scene.statements.push(Statement::Route(Box::new(Route {
@@ -477,9 +481,9 @@ fn write_rotation_keys(scene: &mut Scene, m: &Motion, node: NodeId, keys: &[f32]
             id
         }
     };
-    let n = scene.node_mut(interp);
-    set(n, "key", FieldValue::MFloat(keys.to_vec()));
-    set(n, "keyValue", FieldValue::MRotation(values));
+    let mut n = scene.node_mut(interp);
+    set(&mut n, "key", FieldValue::MFloat(keys.to_vec()));
+    set(&mut n, "keyValue", FieldValue::MRotation(values));
 }
 
 /// A frame at which a KEEP constraint does not hold.

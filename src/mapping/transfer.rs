@@ -159,11 +159,12 @@ pub fn transfer(source: &Scene, m: &Motion, target: &Scene, mapping: &Mapping, f
     let mut taken = def_names(&out);
     let keys = FieldValue::MFloat(fr.iter().map(|f| *f as f32).collect());
     let mut clock = Node::new("TimeSensor", NodeKind::Builtin(Builtin::TimeSensor));
-    clock.def = Some(unique_name(&format!("{}_Time", m.name), &mut taken));
+    clock.def = Some((unique_name(&format!("{}_Time", m.name), &mut taken)).into());
     clock.fields = vec![
         Field { name: "cycleInterval".into(), value: FieldValue::Time(m.duration) },
         Field { name: "loop".into(), value: FieldValue::Bool(m.looping) },
-    ];
+    ]
+    .into();
     let clock = out.add_node(clock);
     let mut group = vec![clock];
     let mut routes: Vec<(NodeId, NodeId, &str)> = Vec::new();
@@ -186,11 +187,12 @@ pub fn transfer(source: &Scene, m: &Motion, target: &Scene, mapping: &Mapping, f
             continue;
         }
         let mut oi = Node::new("OrientationInterpolator", NodeKind::Builtin(Builtin::OrientationInterpolator));
-        oi.def = Some(unique_name(&format!("{}XOI", j.name), &mut taken));
+        oi.def = Some((unique_name(&format!("{}XOI", j.name), &mut taken)).into());
         oi.fields = vec![
             Field { name: "key".into(), value: keys.clone() },
             Field { name: "keyValue".into(), value: FieldValue::MRotation(std::mem::take(&mut values[ti])) },
-        ];
+        ]
+        .into();
         let id = out.add_node(oi);
         group.push(id);
         routes.push((id, j.node, "set_rotation"));
@@ -206,17 +208,18 @@ pub fn transfer(source: &Scene, m: &Motion, target: &Scene, mapping: &Mapping, f
         })
         .collect();
     let mut pi = Node::new("PositionInterpolator", NodeKind::Builtin(Builtin::PositionInterpolator));
-    pi.def = Some(unique_name(&format!("{}XPI", t.joints[0].name), &mut taken));
+    pi.def = Some((unique_name(&format!("{}XPI", t.joints[0].name), &mut taken)).into());
     pi.fields = vec![
         Field { name: "key".into(), value: keys },
         Field { name: "keyValue".into(), value: FieldValue::MVec3f(root_values) },
-    ];
+    ]
+    .into();
     let pi = out.add_node(pi);
     group.push(pi);
     routes.push((pi, t.joints[0].node, "set_translation"));
     let mut g = Node::new("Group", NodeKind::Builtin(Builtin::Group));
-    g.def = Some(unique_name(&format!("{}_Animation", m.name), &mut taken));
-    g.fields = vec![Field { name: "children".into(), value: FieldValue::MNode(group) }];
+    g.def = Some((unique_name(&format!("{}_Animation", m.name), &mut taken)).into());
+    g.fields = vec![Field { name: "children".into(), value: FieldValue::MNode(group) }].into();
     let g = out.add_node(g);
     out.statements.push(Statement::Node(g));
     for (i, node, field) in routes {

@@ -35,11 +35,11 @@ pub fn check(scene: &Scene) -> Result<(), LimitError> {
         return Err(LimitError::Nodes(scene.nodes.len()));
     }
     let mut numbers = 0usize;
-    for node in &scene.nodes {
-        for f in &node.fields {
+    for node in scene.nodes.iter() {
+        for f in node.fields.iter() {
             numbers = numbers.saturating_add(count(&f.value));
             if let Some(bad) = first_not_finite(&f.value) {
-                let name = node.def.clone().unwrap_or_else(|| node.type_name().to_string());
+                let name = node.def.map(str::to_string).unwrap_or_else(|| node.type_name().to_string());
                 return Err(LimitError::NotFinite { value: bad, field: f.name.to_string(), node: name });
             }
             if f.name == "cycleInterval"
@@ -72,7 +72,7 @@ pub fn check_sum(target: &Scene, part: &Scene) -> Result<(), LimitError> {
 }
 
 fn numbers(scene: &Scene) -> usize {
-    scene.nodes.iter().flat_map(|n| &n.fields).fold(0usize, |sum, f| sum.saturating_add(count(&f.value)))
+    scene.nodes.iter().flat_map(|n| n.fields).fold(0usize, |sum, f| sum.saturating_add(count(&f.value)))
 }
 
 fn count(v: &FieldValue) -> usize {
@@ -137,7 +137,7 @@ mod tests {
         assert_eq!(check_sum(&big, &big), Err(LimitError::Nodes(2 * (MAX_NODES / 2 + 1))));
         let mut many = Scene::default();
         let mut n = crate::scene::Node::new("Coordinate", crate::scene::NodeKind::Unknown);
-        n.fields.push(crate::scene::Field::new("point", FieldValue::MFloat(vec![0.0; MAX_NUMBERS / 2 + 1])));
+        n.push_field(crate::scene::Field::new("point", FieldValue::MFloat(vec![0.0; MAX_NUMBERS / 2 + 1])));
         many.add_node(n);
         assert_eq!(check_sum(&many, &small), Ok(()));
         assert!(matches!(check_sum(&many, &many), Err(LimitError::Numbers(_))));

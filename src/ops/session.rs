@@ -320,7 +320,7 @@ impl<'s> Session<'s> {
         let scene = self.graph(&scene_name)?;
         let node = if nodes.is_empty() { None } else { self.node_in(&scene, &Path(nodes.to_vec()), &scene_name)? };
         let found = motion::motions(&scene).into_iter().find(|m| {
-            (m.name == path.last() || scene.node(m.sensor).def.as_deref() == Some(path.last()))
+            (m.name == path.last() || scene.node(m.sensor).def == Some(path.last()))
                 && node.is_none_or(|n| m.target_nodes().iter().any(|t| edit::subtree(&scene, n).contains(t)))
         });
         match found {
@@ -479,7 +479,7 @@ impl<'s> Session<'s> {
                 let ms = motion::motions(&s);
                 let m = ms
                     .iter()
-                    .filter(|m| m.name == motion.last() || s.node(m.sensor).def.as_deref() == Some(motion.last()))
+                    .filter(|m| m.name == motion.last() || s.node(m.sensor).def == Some(motion.last()))
                     .find(|m| node.is_none_or(|n| m.target_nodes().iter().any(|t| edit::subtree(&s, n).contains(t))))
                     .ok_or_else(|| {
                         let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
@@ -549,7 +549,7 @@ impl<'s> Session<'s> {
                         bindings.first().map(|b| b.target.clone()).filter(|t| bindings.iter().all(|b| &b.target == t));
                     if let Some(t) = single
                         && crate::scene::attach::find_target(&target, Some(m), &t).is_none()
-                        && let Some(def) = target.node(m).def.clone()
+                        && let Some(def) = target.node(m).def.map(str::to_string)
                     {
                         for b in &mut bindings {
                             b.target = def.clone();
@@ -571,9 +571,9 @@ impl<'s> Session<'s> {
                     from_where_it_is(&before, &mut target, sensor, t0, mv.body);
                     // The motion is known in the scene by the name it was used under.
                     let mut taken = crate::scene::attach::def_names(&target);
-                    taken.remove(target.node(sensor).def.as_deref().unwrap_or(""));
+                    taken.remove(target.node(sensor).def.unwrap_or(""));
                     target.node_mut(sensor).def =
-                        Some(crate::scene::attach::unique_name(&format!("{}_Time", motion.last()), &mut taken));
+                        Some(crate::scene::attach::unique_name(&format!("{}_Time", motion.last()), &mut taken).into());
                     if let Some(w) = when {
                         let (t0, t1) = self.window_seconds(w);
                         edit::set_field(&mut target, sensor, "startTime", FieldValue::Time(t0));
@@ -743,7 +743,7 @@ impl<'s> Session<'s> {
                 if mname != m.name {
                     let mut taken = crate::scene::attach::def_names(&out);
                     out.node_mut(m.sensor).def =
-                        Some(crate::scene::attach::unique_name(&format!("{mname}_Time"), &mut taken));
+                        Some(crate::scene::attach::unique_name(&format!("{mname}_Time"), &mut taken).into());
                 }
                 self.put(result.clone(), Value::Graph(out));
                 Ok(result)
@@ -887,7 +887,7 @@ impl<'s> Session<'s> {
 /// The motion called `name` (or whose TimeSensor is DEFed so) in `scene`, with a suggestion if none is.
 fn scene_motion(scene: &Scene, scene_name: &str, name: &str) -> Result<Motion, ExecError> {
     let ms = motion::motions(scene);
-    ms.iter().find(|m| m.name == name || scene.node(m.sensor).def.as_deref() == Some(name)).cloned().ok_or_else(|| {
+    ms.iter().find(|m| m.name == name || scene.node(m.sensor).def == Some(name)).cloned().ok_or_else(|| {
         let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
         ExecError::Unknown {
             what: "motion",
@@ -915,7 +915,7 @@ fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64, 
     for c in m.channels.iter().filter(|c| c.kind == crate::scene::Builtin::PositionInterpolator) {
         let Some(t) = c.targets.iter().find(|t| t.field == "translation") else { continue };
         let Some(at) = ev.value(t.node, "translation").and_then(|v| v.as_vec3()) else { continue };
-        let node = scene.node_mut(c.interpolator);
+        let mut node = scene.node_mut(c.interpolator);
         if let Some(FieldValue::MVec3f(vals)) =
             node.fields.iter_mut().find(|f| f.name == "keyValue").map(|f| &mut f.value)
             && let Some(first) = vals.first().copied()
@@ -995,7 +995,7 @@ fn extract_placed(scene: &Scene, id: NodeId, name: &str) -> Scene {
     roots.retain(|r| seen.insert(*r) && (*r == id || !inside.contains(r)));
     let mut part = subscene(scene, &roots);
     let Some(root) = part.roots().first().copied() else { return part };
-    part.node_mut(root).def = Some(name.to_string());
+    part.node_mut(root).def = Some((name.to_string()).into());
     let ev = crate::scene::eval::evaluate(scene, 0.0, &Default::default());
     let placements = ev.placements();
     let parent_world = placements
@@ -1011,14 +1011,15 @@ fn extract_placed(scene: &Scene, id: NodeId, name: &str) -> Scene {
     use crate::scene::{Builtin, Field, Node, NodeKind};
     let mut place = Node::new("Transform", NodeKind::Builtin(Builtin::Transform));
     let mut taken = crate::scene::attach::def_names(&part);
-    place.def = Some(crate::scene::attach::unique_name(&format!("{name}_place"), &mut taken));
+    place.def = Some((crate::scene::attach::unique_name(&format!("{name}_place"), &mut taken)).into());
     place.fields = vec![
         Field { name: "translation".into(), value: FieldValue::Vec3f(t) },
         Field { name: "rotation".into(), value: FieldValue::Rotation(r) },
         Field { name: "scale".into(), value: FieldValue::Vec3f(z) },
         Field { name: "scaleOrientation".into(), value: FieldValue::Rotation(so) },
         Field { name: "children".into(), value: FieldValue::MNode(vec![root]) },
-    ];
+    ]
+    .into();
     let place = part.add_node(place);
     for st in &mut part.statements {
         if matches!(st, SceneStatement::Node(n) if *n == root) {
@@ -1043,8 +1044,8 @@ fn wrap_scene(target: &mut Scene, part: &Scene, name: &str, parent: Option<NodeI
     });
     let roots = inner.roots();
     let mut group = crate::scene::Node::new("Group", crate::scene::NodeKind::Builtin(Builtin::Group));
-    group.def = Some(name.to_string());
-    group.fields.push(crate::scene::Field { name: "children".into(), value: FieldValue::MNode(roots) });
+    group.def = Some((name.to_string()).into());
+    group.push_field(crate::scene::Field { name: "children".into(), value: FieldValue::MNode(roots) });
     let g = inner.add_node(group);
     inner.statements.retain(|s| !matches!(s, SceneStatement::Node(_)));
     inner.statements.insert(0, SceneStatement::Node(g));
@@ -1071,15 +1072,15 @@ fn present_during(scene: &mut Scene, id: NodeId, t0: f64, t1: f64) {
     keys.extend([f0.max(0.0), f1, f1 + eps, 1.0]);
     vals.extend([shown, shown, [0.0; 3], [0.0; 3]]);
     let mut taken = crate::scene::attach::def_names(scene);
-    let base = scene.node(id).def.clone().unwrap_or_else(|| "node".into());
+    let base = scene.node(id).def.map(str::to_string).unwrap_or_else(|| "node".into());
     let mut clock = Node::new("TimeSensor", NodeKind::Builtin(Builtin::TimeSensor));
-    clock.def = Some(crate::scene::attach::unique_name(&format!("{base}_Presence"), &mut taken));
-    clock.fields.push(Field { name: "cycleInterval".into(), value: FieldValue::Time(total) });
+    clock.def = Some((crate::scene::attach::unique_name(&format!("{base}_Presence"), &mut taken)).into());
+    clock.push_field(Field { name: "cycleInterval".into(), value: FieldValue::Time(total) });
     let clock = scene.add_node(clock);
     let mut pi = Node::new("PositionInterpolator", NodeKind::Builtin(Builtin::PositionInterpolator));
-    pi.def = Some(crate::scene::attach::unique_name(&format!("{base}_PresenceXPI"), &mut taken));
-    pi.fields.push(Field { name: "key".into(), value: FieldValue::MFloat(keys) });
-    pi.fields.push(Field { name: "keyValue".into(), value: FieldValue::MVec3f(vals) });
+    pi.def = Some((crate::scene::attach::unique_name(&format!("{base}_PresenceXPI"), &mut taken)).into());
+    pi.push_field(Field { name: "key".into(), value: FieldValue::MFloat(keys) });
+    pi.push_field(Field { name: "keyValue".into(), value: FieldValue::MVec3f(vals) });
     let pi = scene.add_node(pi);
     scene.statements.push(SceneStatement::Node(clock));
     scene.statements.push(SceneStatement::Node(pi));

@@ -24,7 +24,7 @@ pub enum TimingError {
 fn set(node: &mut Node, name: &str, v: FieldValue) {
     match node.fields.iter_mut().find(|f| f.name == name) {
         Some(f) => f.value = v,
-        None => node.fields.push(crate::scene::Field::new(name, v)),
+        None => node.push_field(crate::scene::Field::new(name, v)),
     }
 }
 
@@ -37,9 +37,9 @@ fn set_duration(scene: &mut Scene, m: &Motion, d: f64) {
     let (start, stop) = (time(scene, "startTime").unwrap_or(0.0), time(scene, "stopTime").unwrap_or(0.0));
     if stop > start && m.duration > 0.0 {
         let stop = start + (stop - start) * d / m.duration;
-        set(scene.node_mut(m.sensor), "stopTime", FieldValue::Time(stop));
+        set(&mut scene.node_mut(m.sensor), "stopTime", FieldValue::Time(stop));
     }
-    set(scene.node_mut(m.sensor), "cycleInterval", FieldValue::Time(d));
+    set(&mut scene.node_mut(m.sensor), "cycleInterval", FieldValue::Time(d));
 }
 
 /// The value of an interpolator at fraction `f` of its own keys.
@@ -79,9 +79,9 @@ fn remap(scene: &mut Scene, m: &Motion, keys: &[f64], old: impl Fn(f64) -> f64) 
             continue;
         }
         let kv = key_values(c.kind, vals);
-        let node = scene.node_mut(c.interpolator);
-        set(node, "key", FieldValue::MFloat(keys.iter().map(|k| *k as f32).collect()));
-        set(node, "keyValue", kv);
+        let mut node = scene.node_mut(c.interpolator);
+        set(&mut node, "key", FieldValue::MFloat(keys.iter().map(|k| *k as f32).collect()));
+        set(&mut node, "keyValue", kv);
     }
 }
 
@@ -143,7 +143,7 @@ fn cross_fade_to_start(scene: &mut Scene, m: &Motion, keys: &[f64]) {
             })
             .collect();
         if vals.len() == keys.len() {
-            set(scene.node_mut(c.interpolator), "keyValue", key_values(c.kind, vals));
+            set(&mut scene.node_mut(c.interpolator), "keyValue", key_values(c.kind, vals));
         }
     }
 }
@@ -282,9 +282,9 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, mut d: [f64; 3], window: O
                     Some([v[0] + (d[0] * w) as f32, v[1] + (d[1] * w) as f32, v[2] + (d[2] * w) as f32])
                 })
                 .collect();
-            let node = scene.node_mut(c.interpolator);
-            set(node, "key", FieldValue::MFloat(keys.iter().map(|k| *k as f32).collect()));
-            set(node, "keyValue", FieldValue::MVec3f(vals));
+            let mut node = scene.node_mut(c.interpolator);
+            set(&mut node, "key", FieldValue::MFloat(keys.iter().map(|k| *k as f32).collect()));
+            set(&mut node, "keyValue", FieldValue::MVec3f(vals));
         }
         None => {
             // No position keys yet: a new interpolator from the node's own translation.
@@ -301,12 +301,12 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, mut d: [f64; 3], window: O
             let mut taken = crate::scene::attach::def_names(scene);
             let mut n =
                 Node::new("PositionInterpolator", crate::scene::NodeKind::Builtin(Builtin::PositionInterpolator));
-            n.def = Some(crate::scene::attach::unique_name(&format!("{}_JoinXPI", m.name), &mut taken));
-            n.fields.push(crate::scene::Field {
+            n.def = Some((crate::scene::attach::unique_name(&format!("{}_JoinXPI", m.name), &mut taken)).into());
+            n.push_field(crate::scene::Field {
                 name: "key".into(),
                 value: FieldValue::MFloat(keys.iter().map(|k| *k as f32).collect()),
             });
-            n.fields.push(crate::scene::Field { name: "keyValue".into(), value: FieldValue::MVec3f(vals) });
+            n.push_field(crate::scene::Field { name: "keyValue".into(), value: FieldValue::MVec3f(vals) });
             let id = scene.add_node(n);
             scene.statements.push(crate::scene::Statement::Node(id));
             let route = |from, ff: &str, to, tf: &str| crate::scene::Route {
@@ -453,9 +453,9 @@ pub fn join(scene: &mut Scene, first: &Motion, second: &Motion, t0: f64, t1: f64
     }
     let mut taken = crate::scene::attach::def_names(scene);
     let mut clock = Node::new("TimeSensor", NodeKind::Builtin(Builtin::TimeSensor));
-    clock.def = Some(crate::scene::attach::unique_name(&format!("{name}_Time"), &mut taken));
-    clock.fields.push(Field { name: "cycleInterval".into(), value: FieldValue::Time(total) });
-    clock.fields.push(Field { name: "loop".into(), value: FieldValue::Bool(first.looping && second.looping) });
+    clock.def = Some((crate::scene::attach::unique_name(&format!("{name}_Time"), &mut taken)).into());
+    clock.push_field(Field { name: "cycleInterval".into(), value: FieldValue::Time(total) });
+    clock.push_field(Field { name: "loop".into(), value: FieldValue::Bool(first.looping && second.looping) });
     let clock = scene.add_node(clock);
     scene.statements.push(Statement::Node(clock));
     let keys = FieldValue::MFloat(times.iter().map(|t| (t / total) as f32).collect());
@@ -465,13 +465,13 @@ pub fn join(scene: &mut Scene, first: &Motion, second: &Motion, t0: f64, t1: f64
             .field("name")
             .and_then(|v| v.as_str())
             .map(str::to_string)
-            .or_else(|| scene.node(node).def.clone())
+            .or_else(|| scene.node(node).def.map(str::to_string))
             .unwrap_or_default();
         let suffix = if kind == Builtin::OrientationInterpolator { "XOI" } else { "XPI" };
         let mut n = Node::new(kind.name(), NodeKind::Builtin(kind));
-        n.def = Some(crate::scene::attach::unique_name(&format!("{base}{suffix}"), &mut taken));
-        n.fields.push(Field { name: "key".into(), value: keys.clone() });
-        n.fields.push(Field { name: "keyValue".into(), value: key_values(kind, vals) });
+        n.def = Some((crate::scene::attach::unique_name(&format!("{base}{suffix}"), &mut taken)).into());
+        n.push_field(Field { name: "key".into(), value: keys.clone() });
+        n.push_field(Field { name: "keyValue".into(), value: key_values(kind, vals) });
         let id = scene.add_node(n);
         scene.statements.push(Statement::Node(id));
         let route = |from, ff: &str, to, tf: &str| Route { from, from_field: ff.into(), to, to_field: tf.into() };

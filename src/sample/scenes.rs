@@ -54,8 +54,7 @@ fn human(b: &mut Builder, name: &str, l: &Looks, at: [f64; 3]) -> Figure {
     if at != [0.0; 3] {
         b.scene
             .node_mut(f.root)
-            .fields
-            .push(crate::scene::Field { name: "translation".into(), value: v::vec3(at[0], at[1], at[2]) });
+            .push_field(crate::scene::Field { name: "translation".into(), value: v::vec3(at[0], at[1], at[2]) });
     }
     b.top(f.root);
     f

@@ -56,7 +56,7 @@ pub fn find_target(scene: &Scene, root: Option<NodeId>, name: &str) -> Option<No
         let n = scene.node(*id);
         n.hanim() == Some(HAnim::Joint) && n.field("name").and_then(|v| v.as_str()) == Some(name)
     });
-    joint_named.or_else(|| nodes.iter().copied().find(|id| scene.node(*id).def.as_deref() == Some(name)))
+    joint_named.or_else(|| nodes.iter().copied().find(|id| scene.node(*id).def == Some(name)))
 }
 
 /// The result of attaching a motion.
@@ -82,11 +82,7 @@ pub fn attach_motion(target: &mut Scene, motion: &Scene, bindings: &[Binding], m
         target.statements.push(Statement::Node(id));
         out.nodes.push(id);
     }
-    for k in first_new..target.nodes.len() {
-        if let Some(d) = target.nodes[k].def.clone() {
-            target.nodes[k].def = Some(unique_name(&d, &mut taken));
-        }
-    }
+    super::edit::rename_clashes(target, first_new, &mut taken);
     for r in motion.routes() {
         let r = copier.route(r, target);
         target.statements.push(Statement::Route(Box::new(r)));

@@ -38,7 +38,7 @@ impl Builder {
             None => Builtin::from_name(type_name).map(NodeKind::Builtin).unwrap_or(NodeKind::Unknown),
         };
         let mut node = Node::new(type_name, kind);
-        node.def = def.map(str::to_string);
+        node.def = def.map(Into::into);
         node.fields = fields.into_iter().map(|(n, v)| Field::new(n, v)).collect();
         self.scene.add_node(node)
     }
@@ -60,10 +60,10 @@ impl Builder {
 
     /// Adds `child` to the MFNode field `field` of `parent` (creating the field if it is not written).
     pub fn push_child(&mut self, parent: NodeId, field: &str, child: NodeId) {
-        let node = self.scene.node_mut(parent);
+        let mut node = self.scene.node_mut(parent);
         match node.fields.iter_mut().find(|f| f.name == field) {
             Some(Field { value: FieldValue::MNode(v), .. }) => v.push(child),
-            _ => node.fields.push(Field::new(field, FieldValue::MNode(vec![child]))),
+            _ => node.push_field(Field::new(field, FieldValue::MNode(vec![child]))),
         }
     }
 

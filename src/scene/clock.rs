@@ -206,15 +206,15 @@ pub fn one_clock(scene: &Scene) -> Scene {
     gone.dedup();
     let mut taken = def_names(scene);
     let old_names: HashMap<NodeId, String> =
-        gone.iter().filter_map(|id| Some((*id, scene.node(*id).def.clone()?))).collect();
+        gone.iter().filter_map(|id| Some((*id, scene.node(*id).def.map(str::to_string)?))).collect();
     super::edit::remove_all(&mut out, &gone);
     for name in old_names.values() {
         taken.remove(name);
     }
     let mut master = Node::new("TimeSensor", NodeKind::Builtin(Builtin::TimeSensor));
-    master.def = Some(unique_name("Clock", &mut taken));
-    master.fields.push(Field { name: "cycleInterval".into(), value: FieldValue::Time(length) });
-    master.fields.push(Field { name: "loop".into(), value: FieldValue::Bool(true) });
+    master.def = Some((unique_name("Clock", &mut taken)).into());
+    master.push_field(Field { name: "cycleInterval".into(), value: FieldValue::Time(length) });
+    master.push_field(Field { name: "loop".into(), value: FieldValue::Bool(true) });
     let master = out.add_node(master);
     out.statements.push(Statement::Node(master));
     let mut named: HashSet<NodeId> = HashSet::new();
@@ -228,15 +228,15 @@ pub fn one_clock(scene: &Scene) -> Scene {
             }
             _ => format!(
                 "{}_{}{}",
-                scene.node(d.node).def.clone().unwrap_or_else(|| "node".into()),
+                scene.node(d.node).def.map(str::to_string).unwrap_or_else(|| "node".into()),
                 d.field,
                 suffix(d.kind)
             ),
         };
         let mut node = Node::new(format!("{:?}", d.kind), NodeKind::Builtin(d.kind));
-        node.def = Some(unique_name(&base, &mut taken));
-        node.fields.push(Field { name: "key".into(), value: FieldValue::MFloat(key) });
-        node.fields.push(Field { name: "keyValue".into(), value: key_value });
+        node.def = Some((unique_name(&base, &mut taken)).into());
+        node.push_field(Field { name: "key".into(), value: FieldValue::MFloat(key) });
+        node.push_field(Field { name: "keyValue".into(), value: key_value });
         let id = out.add_node(node);
         out.statements.push(Statement::Node(id));
         out.route_channel(master, id, d.node, &d.to_field);

@@ -14,7 +14,7 @@ pub fn find_all(scene: &Scene, root: Option<NodeId>, name: &str) -> Vec<NodeId> 
         Some(r) => subtree(scene, r),
         None => scene.reachable(),
     };
-    let by_def: Vec<NodeId> = nodes.iter().copied().filter(|id| scene.node(*id).def.as_deref() == Some(name)).collect();
+    let by_def: Vec<NodeId> = nodes.iter().copied().filter(|id| scene.node(*id).def == Some(name)).collect();
     if !by_def.is_empty() {
         return by_def;
     }
@@ -61,8 +61,15 @@ pub fn remove(scene: &mut Scene, id: NodeId) {
 pub fn remove_all(scene: &mut Scene, ids: &[NodeId]) {
     let gone: HashSet<NodeId> = ids.iter().copied().collect();
     for k in 0..scene.nodes.len() {
-        for f in &mut scene.nodes[k].fields {
-            unlink(&mut f.value, &gone);
+        let id = NodeId(k as u32);
+        let mut linked = false;
+        for f in scene.node(id).fields {
+            f.value.for_each_node(|n| linked |= gone.contains(&n));
+        }
+        if linked {
+            for f in scene.node_mut(id).fields.iter_mut() {
+                unlink(&mut f.value, &gone);
+            }
         }
     }
     scene.statements.retain(|s| !matches!(s, Statement::Node(n) if gone.contains(n)));
@@ -73,10 +80,22 @@ pub fn remove_all(scene: &mut Scene, ids: &[NodeId]) {
     };
     scene.statements.retain(keep);
     for k in 0..scene.nodes.len() {
-        if !scene.nodes[k].inner().is_empty() {
-            let (decls, mut inner) = scene.nodes[k].take_body();
+        let id = NodeId(k as u32);
+        if !scene.node(id).inner().is_empty() {
+            let mut node = scene.node_mut(id);
+            let (decls, mut inner) = node.take_body();
             inner.retain(keep);
-            scene.nodes[k].set_body(decls, inner);
+            node.set_body(decls, inner);
+        }
+    }
+}
+
+/// Renames the nodes from `first` on whose DEF names are `taken` (a copy's that clash).
+pub(crate) fn rename_clashes(scene: &mut Scene, first: usize, taken: &mut HashSet<String>) {
+    for k in first..scene.nodes.len() {
+        let id = NodeId(k as u32);
+        if let Some(d) = scene.node(id).def.map(str::to_string) {
+            scene.node_mut(id).def = Some(unique_name(&d, taken).into());
         }
     }
 }
@@ -88,11 +107,7 @@ pub fn insert(into: &mut Scene, from: &Scene, parent: Option<NodeId>) -> Vec<Nod
     let first_new = into.nodes.len();
     let mut c = Copier::new(from);
     let roots: Vec<NodeId> = from.roots().into_iter().map(|r| c.node(r, into)).collect();
-    for k in first_new..into.nodes.len() {
-        if let Some(d) = into.nodes[k].def.clone() {
-            into.nodes[k].def = Some(unique_name(&d, &mut taken));
-        }
-    }
+    rename_clashes(into, first_new, &mut taken);
     for r in from.routes() {
         let r = c.route(r, into);
         into.statements.push(Statement::Route(Box::new(r)));
@@ -107,10 +122,10 @@ pub fn insert(into: &mut Scene, from: &Scene, parent: Option<NodeId>) -> Vec<Nod
         }
         Some(p) => {
             let field = if into.node(p).hanim() == Some(HAnim::Humanoid) { "humanoidBody" } else { "children" };
-            let node = into.node_mut(p);
+            let mut node = into.node_mut(p);
             match node.fields.iter_mut().find(|f| f.name == field) {
                 Some(Field { value: FieldValue::MNode(v), .. }) => v.extend(roots.iter().copied()),
-                _ => node.fields.push(Field { name: field.into(), value: FieldValue::MNode(roots.clone()) }),
+                _ => node.push_field(Field { name: field.into(), value: FieldValue::MNode(roots.clone()) }),
             }
         }
     }
@@ -127,17 +142,17 @@ pub fn make_transformable(scene: &mut Scene, id: NodeId) -> bool {
     if !matches!(node.builtin(), Some(Builtin::Group | Builtin::Anchor | Builtin::Collision | Builtin::Billboard)) {
         return false;
     }
-    let node = scene.node_mut(id);
+    let mut node = scene.node_mut(id);
     node.set_kind("Transform", NodeKind::Builtin(Builtin::Transform));
-    node.fields.retain(|f| matches!(&*f.name, "children" | "bboxCenter" | "bboxSize"));
+    node.retain_fields(|f| matches!(&*f.name, "children" | "bboxCenter" | "bboxSize"));
     true
 }
 
 pub fn set_field(scene: &mut Scene, id: NodeId, name: &str, value: FieldValue) {
-    let node = scene.node_mut(id);
+    let mut node = scene.node_mut(id);
     match node.fields.iter_mut().find(|f| f.name == name) {
         Some(f) => f.value = value,
-        None => node.fields.push(Field::new(name, value)),
+        None => node.push_field(Field::new(name, value)),
     }
 }
 

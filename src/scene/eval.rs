@@ -387,7 +387,7 @@ impl Evaluation<'_> {
             (_, NodeKind::Builtin(Builtin::LOD)) => self.nodes_of(id, "level", inst).into_iter().take(1).collect(),
             _ => {
                 let mut k = Vec::new();
-                for f in &node.fields {
+                for f in node.fields.iter() {
                     if let Some(v) = self.resolved(id, &f.name, inst) {
                         v.for_each_node(|c| k.push(c))
                     }

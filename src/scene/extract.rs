@@ -25,7 +25,7 @@ impl<'a> Copier<'a> {
         if let Some(&c) = self.nodes.get(&id) {
             return c;
         }
-        let src = self.from.node(id).clone();
+        let src = self.from.node(id).to_node();
         let kind = match src.kind {
             NodeKind::Proto(p) => NodeKind::Proto(self.proto(p, into)),
             k => k,
@@ -44,7 +44,7 @@ impl<'a> Copier<'a> {
         }
         let inner = inner.iter().map(|s| self.statement(s, into)).collect();
         node.set_body(decls, inner);
-        *into.node_mut(new) = node;
+        into.set_node(new, node);
         new
     }
 

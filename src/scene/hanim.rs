@@ -62,12 +62,12 @@ pub fn joints_under(scene: &Scene, root: NodeId) -> Vec<JointRef> {
                 .field("name")
                 .and_then(|v| v.as_str())
                 .map(str::to_string)
-                .or_else(|| node.def.clone())
+                .or_else(|| node.def.map(str::to_string))
                 .unwrap_or_else(|| format!("joint{}", out.len()));
-            out.push(JointRef { node: id, name, def: node.def.clone(), parent });
+            out.push(JointRef { node: id, name, def: node.def.map(str::to_string), parent });
             here = Some(out.len() - 1);
         }
-        for f in &node.fields {
+        for f in node.fields.iter() {
             // A Humanoid's `joints` / `segments` / `sites` lists only index the hierarchy; walking them
             // would make every joint a child of the Humanoid.
             if skip_joint_lists && matches!(&*f.name, "joints" | "segments" | "sites" | "viewpoints") {

@@ -16,6 +16,8 @@ pub mod hanim;
 pub mod math;
 pub mod mesh;
 pub mod motion;
+pub mod name;
+pub mod nodes;
 pub mod schema;
 pub mod summary;
 pub mod value;
@@ -23,6 +25,8 @@ pub mod value;
 use std::borrow::Cow;
 use std::collections::HashMap;
 
+pub use name::FieldName;
+pub use nodes::{NodeMut, NodeRef, Nodes};
 pub use schema::Builtin;
 pub use value::{FieldType, FieldValue, GenericItem, Image};
 
@@ -134,14 +138,13 @@ pub enum NodeKind {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Field {
-    /// Borrowed from the schema for a built-in node's field, as [`Node::type_name`].
-    pub name: Cow<'static, str>,
+    pub name: FieldName,
     pub value: FieldValue,
 }
 
 impl Field {
     pub fn new(name: &str, value: FieldValue) -> Field {
-        Field { name: schema::field_name(name), value }
+        Field { name: FieldName::new(name), value }
     }
 }
 
@@ -149,9 +152,11 @@ impl Field {
 pub struct Node {
     /// What the type name resolved to; the name itself is [`Node::type_name`].
     pub kind: NodeKind,
-    pub def: Option<String>,
-    /// The fields written in the file, in file order; a field not written has its default.
-    pub fields: Vec<Field>,
+    pub def: Option<Box<str>>,
+    /// The fields written in the file, in file order; a field not written has its default. A list
+    /// of its exact length (16 bytes, where a growable one is 24 and keeps room to grow): change it
+    /// through [`Node::push_field`] and [`Node::retain_fields`], or set it whole.
+    pub fields: Box<[Field]>,
     /// A Script's interface, the statements inside a body and the type name of a node that is not
     /// built in, boxed together: nearly every node has none of them, and then they cost 8 bytes
     /// where they cost 72. Set through [`Node::set_body`] and [`Node::set_kind`], which keep `None`
@@ -172,18 +177,18 @@ struct NodeBody {
 
 impl Node {
     pub fn new(type_name: impl AsRef<str>, kind: NodeKind) -> Node {
-        let mut node = Node { kind, def: None, fields: Vec::new(), body: None };
+        let mut node = Node { kind, def: None, fields: Box::default(), body: None };
         node.set_kind(type_name.as_ref(), kind);
         node
     }
 
-    /// The type name as written (`Transform`, `Joint`, `hanim_Joint`, …).
+    /// The node as a scene holds it.
+    pub fn view(&self) -> NodeRef<'_> {
+        NodeRef { kind: self.kind, def: self.def.as_deref(), fields: &self.fields, body: self.body.as_deref() }
+    }
+
     pub fn type_name(&self) -> &str {
-        match (self.body.as_ref().and_then(|b| b.type_name.as_deref()), self.kind) {
-            (Some(written), _) => written,
-            (None, NodeKind::Builtin(b)) => b.name(),
-            (None, _) => "",
-        }
+        self.view().type_name()
     }
 
     /// Makes the node one of type `type_name`, resolved as `kind` (a Group made a Transform).
@@ -204,11 +209,11 @@ impl Node {
     }
 
     pub fn decls(&self) -> &[InterfaceDecl] {
-        self.body.as_ref().map_or(&[], |b| &b.decls)
+        self.view().decls()
     }
 
     pub fn inner(&self) -> &[Statement] {
-        self.body.as_ref().map_or(&[], |b| &b.inner)
+        self.view().inner()
     }
 
     /// Sets a Script's interface and the statements inside the body.
@@ -224,7 +229,62 @@ impl Node {
         (b.decls, b.inner)
     }
 
+    pub fn push_field(&mut self, field: Field) {
+        let mut fields = std::mem::take(&mut self.fields).into_vec();
+        fields.push(field);
+        self.fields = fields.into_boxed_slice();
+    }
+
+    pub fn retain_fields(&mut self, keep: impl FnMut(&Field) -> bool) {
+        let mut fields = std::mem::take(&mut self.fields).into_vec();
+        fields.retain(keep);
+        self.fields = fields.into_boxed_slice();
+    }
+
+    /// Sets the field `name`, adding it when it is not written.
+    pub fn set_field(&mut self, name: &str, value: FieldValue) {
+        match self.fields.iter_mut().find(|f| f.name == name) {
+            Some(f) => f.value = value,
+            None => self.push_field(Field::new(name, value)),
+        }
+    }
+
     pub fn field(&self, name: &str) -> Option<&FieldValue> {
+        self.view().field(name)
+    }
+
+    pub fn builtin(&self) -> Option<Builtin> {
+        self.view().builtin()
+    }
+
+    pub fn hanim(&self) -> Option<hanim::HAnim> {
+        self.view().hanim()
+    }
+
+    pub fn label(&self) -> Option<&str> {
+        self.view().label()
+    }
+}
+
+impl<'a> NodeRef<'a> {
+    /// The type name as written (`Transform`, `Joint`, `hanim_Joint`, …).
+    pub fn type_name(&self) -> &'a str {
+        match (self.body.and_then(|b| b.type_name.as_deref()), self.kind) {
+            (Some(written), _) => written,
+            (None, NodeKind::Builtin(b)) => b.name(),
+            (None, _) => "",
+        }
+    }
+
+    pub fn decls(&self) -> &'a [InterfaceDecl] {
+        self.body.map_or(&[], |b| &b.decls)
+    }
+
+    pub fn inner(&self) -> &'a [Statement] {
+        self.body.map_or(&[], |b| &b.inner)
+    }
+
+    pub fn field(&self, name: &str) -> Option<&'a FieldValue> {
         self.fields.iter().find(|f| f.name == name).map(|f| &f.value)
     }
 
@@ -240,26 +300,42 @@ impl Node {
     }
 
     /// The name a user knows the node by: the DEF name, else an H-Anim `name` field.
-    pub fn label(&self) -> Option<&str> {
-        self.def.as_deref().or_else(|| self.field("name").and_then(|v| v.as_str()))
+    pub fn label(&self) -> Option<&'a str> {
+        self.def.or_else(|| self.field("name").and_then(|v| v.as_str()))
+    }
+
+    /// An owned copy, to change and store elsewhere.
+    pub fn to_node(&self) -> Node {
+        Node {
+            kind: self.kind,
+            def: self.def.map(Into::into),
+            fields: self.fields.into(),
+            body: self.body.map(|b| Box::new(b.clone())),
+        }
     }
 }
 
 /// A whole VRML97 world: the node arena, PROTO declarations, and the top-level statements.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Scene {
-    pub nodes: Vec<Node>,
+    pub nodes: Nodes,
     pub protos: Vec<Proto>,
     pub statements: Vec<Statement>,
 }
 
 impl Scene {
-    pub fn node(&self, id: NodeId) -> &Node {
-        &self.nodes[id.0 as usize]
+    pub fn node(&self, id: NodeId) -> NodeRef<'_> {
+        self.nodes.get(id)
     }
 
-    pub fn node_mut(&mut self, id: NodeId) -> &mut Node {
-        &mut self.nodes[id.0 as usize]
+    /// The node, to change: it is stored again when what this gives is dropped.
+    pub fn node_mut(&mut self, id: NodeId) -> NodeMut<'_> {
+        NodeMut::new(&mut self.nodes, id)
+    }
+
+    /// Stores `node` as node `id`, in the place of what was there.
+    pub fn set_node(&mut self, id: NodeId, node: Node) {
+        self.nodes.put(id, node);
     }
 
     pub fn proto(&self, id: ProtoId) -> &Proto {
@@ -267,8 +343,7 @@ impl Scene {
     }
 
     pub fn add_node(&mut self, node: Node) -> NodeId {
-        self.nodes.push(node);
-        NodeId((self.nodes.len() - 1) as u32)
+        self.nodes.push(node)
     }
 
     /// The nodes named by top-level statements, in order (without repeats from statement-level USE).
@@ -324,7 +399,7 @@ impl Scene {
     /// [`Scene::children_of`] without the list.
     pub fn for_each_child(&self, id: NodeId, mut f: impl FnMut(NodeId)) {
         let node = self.node(id);
-        for field in &node.fields {
+        for field in node.fields.iter() {
             field.value.for_each_node(&mut f);
         }
         for d in node.decls() {
@@ -337,7 +412,7 @@ impl Scene {
     /// The top-level DEF names and the nodes they name (a name DEFined twice names its last node).
     /// Nodes inside PROTO bodies live in their own name spaces and are not included.
     pub fn def_index(&self) -> HashMap<&str, NodeId> {
-        self.reachable().into_iter().filter_map(|id| self.node(id).def.as_deref().map(|d| (d, id))).collect()
+        self.reachable().into_iter().filter_map(|id| self.node(id).def.map(|d| (d, id))).collect()
     }
 
     pub fn find_def(&self, name: &str) -> Option<NodeId> {

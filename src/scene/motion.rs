@@ -113,7 +113,7 @@ pub fn motions(scene: &Scene) -> Vec<Motion> {
         if channels.is_empty() {
             continue;
         }
-        let name = node.def.as_deref().map(motion_name).unwrap_or_else(|| format!("motion{}", out.len() + 1));
+        let name = node.def.map(motion_name).unwrap_or_else(|| format!("motion{}", out.len() + 1));
         out.push(Motion {
             name,
             sensor: id,
@@ -129,7 +129,7 @@ pub fn motions(scene: &Scene) -> Vec<Motion> {
 pub fn find_motion<'m>(motions: &'m [Motion], scene: &Scene, name: &str) -> Option<&'m Motion> {
     motions.iter().find(|m| {
         m.name.eq_ignore_ascii_case(name)
-            || scene.node(m.sensor).def.as_deref().is_some_and(|d| d.eq_ignore_ascii_case(name))
+            || scene.node(m.sensor).def.is_some_and(|d| d.eq_ignore_ascii_case(name))
     })
 }
 

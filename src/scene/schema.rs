@@ -98,15 +98,9 @@ pub fn interface(b: Builtin) -> &'static [InterfaceDecl] {
     table().get(&b).map(|v| v.as_slice()).unwrap_or(&[])
 }
 
-/// `name` borrowed from the schema when some built-in node type has a field of that name, so that
-/// the fields of a million nodes hold no copies of their names; any other name is owned.
-pub fn field_name(name: &str) -> std::borrow::Cow<'static, str> {
-    static NAMES: OnceLock<foldhash::HashSet<&'static str>> = OnceLock::new();
-    let names = NAMES.get_or_init(|| table().values().flatten().map(|d| d.name.as_str()).collect());
-    match names.get(name) {
-        Some(known) => std::borrow::Cow::Borrowed(known),
-        None => std::borrow::Cow::Owned(name.to_string()),
-    }
+/// Every name a built-in node type gives a field (each as often as types give it).
+pub fn all_field_names() -> impl Iterator<Item = &'static str> {
+    table().values().flatten().map(|d| d.name.as_str())
 }
 
 pub fn decl(b: Builtin, name: &str) -> Option<&'static InterfaceDecl> {

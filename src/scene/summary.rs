@@ -59,7 +59,7 @@ pub struct MotionInfo {
 fn label(scene: &Scene, id: NodeId) -> String {
     let n = scene.node(id);
     n.def
-        .clone()
+        .map(str::to_string)
         .or_else(|| n.field("name").and_then(|v| v.as_str()).map(str::to_string))
         .unwrap_or_else(|| n.type_name().to_string())
 }
@@ -147,7 +147,7 @@ pub fn motion_info(scene: &Scene, m: &Motion) -> MotionInfo {
     }
     MotionInfo {
         name: m.name.clone(),
-        sensor: scene.node(m.sensor).def.clone(),
+        sensor: scene.node(m.sensor).def.map(str::to_string),
         duration: m.duration,
         looping: m.looping,
         keys: m.key_fractions(scene).len(),
@@ -173,12 +173,12 @@ pub fn info(scene: &Scene) -> Info {
             };
             HumanoidInfo {
                 name: label(scene, h),
-                def: scene.node(h).def.clone(),
+                def: scene.node(h).def.map(str::to_string),
                 joints: joints
                     .iter()
                     .map(|j| JointInfo {
                         name: j.name.clone(),
-                        def: j.def.clone(),
+                        def: j.def.as_deref().map(str::to_string),
                         parent: j.parent.map(|p| joints[p].name.clone()),
                         depth: depth(j.parent),
                     })
@@ -236,7 +236,7 @@ pub fn pose(scene: &Scene, t: f64, motion: Option<&Motion>) -> PoseReport {
         let w = ev.position(&p);
         let entry = NodePosition {
             name: label(scene, p.node),
-            def: node.def.clone(),
+            def: node.def.map(str::to_string),
             node_type: node.type_name().to_string(),
             position: crate::decimal::vec_of_f32([w.x, w.y, w.z]),
         };

@@ -435,7 +435,7 @@ impl<'s> App<'s> {
             Ink::Ghost,
         )];
         if let Some((_, after)) = &self.pending_scene
-            && let Some(e) = before.node(effector).def.as_deref().and_then(|d| after.find_def(d))
+            && let Some(e) = before.node(effector).def.and_then(|d| after.find_def(d))
         {
             trails.push((
                 animdb::render::Preview::new(after, &colors).path_of(e, &times, &Default::default()),

@@ -17,7 +17,7 @@ pub struct Defs {
 }
 
 fn name_of(scene: &Scene, id: NodeId) -> &str {
-    scene.node(id).def.as_deref().unwrap_or_default()
+    scene.node(id).def.unwrap_or_default()
 }
 
 impl Defs {

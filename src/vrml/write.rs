@@ -48,7 +48,7 @@ impl<'s> Writer<'s> {
     }
 
     fn name_of(&self, id: NodeId) -> Option<String> {
-        self.scene.node(id).def.clone().or_else(|| self.synthetic.get(&id).cloned())
+        self.scene.node(id).def.map(str::to_string).or_else(|| self.synthetic.get(&id).cloned())
     }
 
     fn indent(&mut self, level: usize) {
@@ -166,7 +166,7 @@ impl<'s> Writer<'s> {
             self.decl(d, level + 1);
             self.out.push('\n');
         }
-        for f in &node.fields {
+        for f in node.fields.iter() {
             self.indent(level + 1);
             // An unnamed field is a bare child of an Open Inventor node.
             if !f.name.is_empty() {

@@ -39,7 +39,7 @@ pub struct GraphView {
 
 fn name_of(scene: &Scene, id: NodeId) -> Option<String> {
     let n = scene.node(id);
-    n.def.clone().or_else(|| n.field("name").and_then(|v| v.as_str()).map(str::to_string))
+    n.def.map(str::to_string).or_else(|| n.field("name").and_then(|v| v.as_str()).map(str::to_string))
 }
 
 impl GraphView {
@@ -67,7 +67,7 @@ impl GraphView {
             // Shapes, appearances and geometry are the model's, not nodes a statement names.
             let shown = name_of(scene, id).is_some() || depth == 0;
             if shown && n.hanim() != Some(HAnim::Segment) {
-                let label = match (&n.def, n.field("name").and_then(|v| v.as_str())) {
+                let label = match (n.def, n.field("name").and_then(|v| v.as_str())) {
                     (Some(d), Some(h)) if d != h => format!("{h} [{d}]"),
                     (Some(d), _) => format!("{d}  {}", n.type_name()),
                     (None, Some(h)) => h.to_string(),
