@@ -43,7 +43,11 @@ fn checked(f: &Path, read: Result<Parsed, Box<animdb::diagnostic::Diagnostic>>) 
             Checked {
                 file,
                 ok: true,
-                nodes: s.reachable().len(),
+                nodes: {
+                    let mut n = 0;
+                    s.for_each_reachable(|_| n += 1);
+                    n
+                },
                 routes: s.routes().len(),
                 protos: s.protos.len(),
                 joints: hanim::humanoids(s).iter().map(|h| hanim::joints_under(s, *h).len()).sum(),

@@ -319,10 +319,8 @@ pub fn batch_for_scene(
         });
         model_index.push((batch.len() - 1, root));
     }
-    let mut children: Vec<(ChildRef, Option<String>)> = model_index
-        .iter()
-        .map(|(i, root)| (ChildRef::Batch(*i), scene.node(*root).def.map(str::to_string)))
-        .collect();
+    let mut children: Vec<(ChildRef, Option<String>)> =
+        model_index.iter().map(|(i, root)| (ChildRef::Batch(*i), scene.node(*root).def.map(str::to_string))).collect();
     children.extend(
         motion_index
             .iter()

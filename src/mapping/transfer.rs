@@ -219,7 +219,7 @@ pub fn transfer(source: &Scene, m: &Motion, target: &Scene, mapping: &Mapping, f
     routes.push((pi, t.joints[0].node, "set_translation"));
     let mut g = Node::new("Group", NodeKind::Builtin(Builtin::Group));
     g.def = Some((unique_name(&format!("{}_Animation", m.name), &mut taken)).into());
-    g.fields = vec![Field { name: "children".into(), value: FieldValue::MNode(group) }].into();
+    g.fields = vec![Field { name: "children".into(), value: FieldValue::MNode(group.into()) }].into();
     let g = out.add_node(g);
     out.statements.push(Statement::Node(g));
     for (i, node, field) in routes {

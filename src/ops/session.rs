@@ -9,7 +9,7 @@ use crate::scene::attach::{Binding, attach_motion};
 use crate::scene::edit;
 use crate::scene::extract::subscene;
 use crate::scene::motion::{self, Motion};
-use crate::scene::{FieldValue, NodeId, Scene, Statement as SceneStatement};
+use crate::scene::{FieldValue, NodeId, NodeList, Scene, Statement as SceneStatement};
 
 /// A motion as a value: its TimeSensor and interpolators, and what each interpolator drives, by name.
 #[derive(Debug, Clone)]
@@ -1017,7 +1017,7 @@ fn extract_placed(scene: &Scene, id: NodeId, name: &str) -> Scene {
         Field { name: "rotation".into(), value: FieldValue::Rotation(r) },
         Field { name: "scale".into(), value: FieldValue::Vec3f(z) },
         Field { name: "scaleOrientation".into(), value: FieldValue::Rotation(so) },
-        Field { name: "children".into(), value: FieldValue::MNode(vec![root]) },
+        Field { name: "children".into(), value: FieldValue::MNode(NodeList::One(root)) },
     ]
     .into();
     let place = part.add_node(place);
@@ -1045,7 +1045,7 @@ fn wrap_scene(target: &mut Scene, part: &Scene, name: &str, parent: Option<NodeI
     let roots = inner.roots();
     let mut group = crate::scene::Node::new("Group", crate::scene::NodeKind::Builtin(Builtin::Group));
     group.def = Some((name.to_string()).into());
-    group.push_field(crate::scene::Field { name: "children".into(), value: FieldValue::MNode(roots) });
+    group.push_field(crate::scene::Field { name: "children".into(), value: FieldValue::MNode(roots.into()) });
     let g = inner.add_node(group);
     inner.statements.retain(|s| !matches!(s, SceneStatement::Node(_)));
     inner.statements.insert(0, SceneStatement::Node(g));

@@ -63,7 +63,7 @@ impl Builder {
         let mut node = self.scene.node_mut(parent);
         match node.fields.iter_mut().find(|f| f.name == field) {
             Some(Field { value: FieldValue::MNode(v), .. }) => v.push(child),
-            _ => node.push_field(Field::new(field, FieldValue::MNode(vec![child]))),
+            _ => node.push_field(Field::new(field, FieldValue::MNode(super::NodeList::One(child)))),
         }
     }
 
@@ -101,6 +101,6 @@ pub mod v {
         FieldValue::Node(Some(id))
     }
     pub fn nodes(ids: Vec<super::NodeId>) -> FieldValue {
-        FieldValue::MNode(ids)
+        FieldValue::MNode(ids.into())
     }
 }

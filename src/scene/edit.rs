@@ -125,7 +125,10 @@ pub fn insert(into: &mut Scene, from: &Scene, parent: Option<NodeId>) -> Vec<Nod
             let mut node = into.node_mut(p);
             match node.fields.iter_mut().find(|f| f.name == field) {
                 Some(Field { value: FieldValue::MNode(v), .. }) => v.extend(roots.iter().copied()),
-                _ => node.push_field(Field { name: field.into(), value: FieldValue::MNode(roots.clone()) }),
+                _ => node.push_field(Field {
+                    name: field.into(),
+                    value: FieldValue::MNode(roots.iter().copied().collect()),
+                }),
             }
         }
     }

@@ -83,5 +83,11 @@ pub fn joints_under(scene: &Scene, root: NodeId) -> Vec<JointRef> {
 
 /// Every Humanoid node reachable in the scene.
 pub fn humanoids(scene: &Scene) -> Vec<NodeId> {
-    scene.reachable().into_iter().filter(|id| scene.node(*id).hanim() == Some(HAnim::Humanoid)).collect()
+    let mut out = Vec::new();
+    scene.for_each_reachable(|id| {
+        if scene.node(id).hanim() == Some(HAnim::Humanoid) {
+            out.push(id);
+        }
+    });
+    out
 }

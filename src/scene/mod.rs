@@ -17,6 +17,7 @@ pub mod math;
 pub mod mesh;
 pub mod motion;
 pub mod name;
+pub mod node_list;
 pub mod nodes;
 pub mod schema;
 pub mod summary;
@@ -26,6 +27,7 @@ use std::borrow::Cow;
 use std::collections::HashMap;
 
 pub use name::FieldName;
+pub use node_list::NodeList;
 pub use nodes::{NodeMut, NodeRef, Nodes};
 pub use schema::Builtin;
 pub use value::{FieldType, FieldValue, GenericItem, Image};
@@ -432,33 +434,44 @@ impl Scene {
 
     /// Every ROUTE of the top-level name space: top-level ones and those written inside node bodies.
     pub fn routes(&self) -> Vec<&Route> {
-        let top = self.statements.iter();
-        let inner = self.reachable().into_iter().flat_map(|id| self.node(id).inner().iter());
-        top.chain(inner)
-            .filter_map(|s| match s {
-                Statement::Route(r) => Some(&**r),
+        fn route(s: &Statement) -> Option<&Route> {
+            match s {
+                Statement::Route(r) => Some(r),
                 _ => None,
-            })
-            .collect()
+            }
+        }
+        let mut out: Vec<&Route> = self.statements.iter().filter_map(route).collect();
+        self.for_each_reachable(|id| out.extend(self.node(id).inner().iter().filter_map(route)));
+        out
     }
 
     /// Every node reachable from the top-level statements, each once, in depth-first file order.
     pub fn reachable(&self) -> Vec<NodeId> {
         let mut out = Vec::new();
-        let mut seen = vec![false; self.nodes.len()];
-        let mut stack: Vec<NodeId> = self.roots().into_iter().rev().collect();
-        let mut kids = Vec::new();
-        while let Some(id) = stack.pop() {
-            match seen.get_mut(id.0 as usize) {
-                Some(s) if !*s => *s = true,
-                _ => continue,
-            }
-            out.push(id);
-            // Children go on the stack last first, so that they come off it in file order.
-            kids.clear();
-            self.for_each_child(id, |c| kids.push(c));
-            stack.extend(kids.iter().rev());
-        }
+        self.for_each_reachable(|id| out.push(id));
         out
+    }
+
+    /// [`Scene::reachable`] without the list: a scene of six million nodes is counted, searched or
+    /// summed with a bit a node, where the list was 4 bytes a node and a flag 1 more.
+    pub fn for_each_reachable(&self, mut f: impl FnMut(NodeId)) {
+        let mut seen = vec![0u64; self.nodes.len().div_ceil(64)];
+        let (mut stack, mut kids) = (Vec::new(), Vec::new());
+        for s in &self.statements {
+            let Statement::Node(root) = s else { continue };
+            stack.push(*root);
+            while let Some(id) = stack.pop() {
+                let bit = 1u64 << (id.0 % 64);
+                match seen.get_mut(id.0 as usize / 64) {
+                    Some(word) if *word & bit == 0 => *word |= bit,
+                    _ => continue,
+                }
+                f(id);
+                // Children go on the stack last first, so that they come off it in file order.
+                kids.clear();
+                self.for_each_child(id, |c| kids.push(c));
+                stack.extend(kids.iter().rev());
+            }
+        }
     }
 }

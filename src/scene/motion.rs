@@ -90,12 +90,15 @@ pub fn motions(scene: &Scene) -> Vec<Motion> {
         from.entry(r.from).or_default().push(k);
     }
     let leaving = |id: NodeId| from.get(&id).into_iter().flatten().map(|&k| &routes[k]);
-    let mut out = Vec::new();
-    for id in scene.reachable() {
-        let node = scene.node(id);
-        if node.builtin() != Some(Builtin::TimeSensor) {
-            continue;
+    let mut sensors = Vec::new();
+    scene.for_each_reachable(|id| {
+        if scene.node(id).builtin() == Some(Builtin::TimeSensor) {
+            sensors.push(id);
         }
+    });
+    let mut out = Vec::new();
+    for id in sensors {
+        let node = scene.node(id);
         let mut channels = Vec::new();
         let mut seen = HashSet::new();
         for r in leaving(id).filter(|r| event_base(&r.from_field) == "fraction") {
@@ -128,8 +131,7 @@ pub fn motions(scene: &Scene) -> Vec<Motion> {
 /// The motion called `name` (its derived name, or its TimeSensor's DEF name), ignoring case.
 pub fn find_motion<'m>(motions: &'m [Motion], scene: &Scene, name: &str) -> Option<&'m Motion> {
     motions.iter().find(|m| {
-        m.name.eq_ignore_ascii_case(name)
-            || scene.node(m.sensor).def.is_some_and(|d| d.eq_ignore_ascii_case(name))
+        m.name.eq_ignore_ascii_case(name) || scene.node(m.sensor).def.is_some_and(|d| d.eq_ignore_ascii_case(name))
     })
 }
 

@@ -1,6 +1,6 @@
 //! Field types and typed field values of VRML97 (ISO/IEC 14772-1, clause 5).
 
-use super::NodeId;
+use super::{NodeId, NodeList};
 
 /// The VRML97 field types. `Generic` stands for a value whose type nobody declared (a field of a node type
 /// that is not VRML97); it is parsed by its shape and kept so the file round-trips.
@@ -148,7 +148,7 @@ pub enum FieldValue {
     MColor(Vec<[f32; 3]>),
     MFloat(Vec<f32>),
     MInt32(Vec<i32>),
-    MNode(Vec<NodeId>),
+    MNode(NodeList),
     MRotation(Vec<[f32; 4]>),
     MString(Vec<String>),
     MTime(Vec<f64>),
@@ -171,7 +171,6 @@ impl FieldValue {
             FieldValue::MColor(v) | FieldValue::MVec3f(v) => v.shrink_to_fit(),
             FieldValue::MFloat(v) => v.shrink_to_fit(),
             FieldValue::MInt32(v) => v.shrink_to_fit(),
-            FieldValue::MNode(v) => v.shrink_to_fit(),
             FieldValue::MRotation(v) => v.shrink_to_fit(),
             FieldValue::MString(v) => v.shrink_to_fit(),
             FieldValue::MTime(v) => v.shrink_to_fit(),

@@ -686,7 +686,7 @@ impl<'a> Reader<'a> {
                     loop {
                         r = skip_ws(r);
                         if r.first() == Some(&b']') {
-                            return Ok((&r[1..], FieldValue::MNode(out)));
+                            return Ok((&r[1..], FieldValue::MNode(out.into())));
                         }
                         if ident(r).is_err() {
                             return expected(r, &format!("a node or `]` in {field}"));
@@ -698,10 +698,12 @@ impl<'a> Reader<'a> {
                 }
                 if peek_word(i, b"NULL") {
                     let (r, _) = ident(i)?;
-                    return Ok((r, FieldValue::MNode(Vec::new())));
+                    return Ok((r, FieldValue::MNode(Default::default())));
                 }
                 match ident(i) {
-                    Ok(_) => self.node_statement(i).map(|(r, id)| (r, FieldValue::MNode(vec![id]))),
+                    Ok(_) => {
+                        self.node_statement(i).map(|(r, id)| (r, FieldValue::MNode(crate::scene::NodeList::One(id))))
+                    }
                     Err(_) => wrong(i),
                 }
             }
@@ -944,11 +946,7 @@ impl<'a> Reader<'a> {
         let per_key = if coordinates && keys > 0 { values / keys } else { 1 };
         let mismatch = if coordinates { keys > 0 && !values.is_multiple_of(keys) } else { keys != values };
         if mismatch {
-            let name = scene
-                .node(id)
-                .def
-                .map(str::to_string)
-                .unwrap_or_else(|| scene.node(id).type_name().to_string());
+            let name = scene.node(id).def.map(str::to_string).unwrap_or_else(|| scene.node(id).type_name().to_string());
             let used = keys.min(values / per_key.max(1));
             self.warn(at, format!("{name} has {keys} keys but {values} keyValues; the first {used} of each are used"));
         }
