@@ -2,7 +2,7 @@
 //! (top-level Transforms, one mesh, a warning on every line, a BVH of many joints), each command run
 //! as the real binary, timed by criterion, its peak memory taken from the kernel (`wait4`'s rusage)
 //! for that one process. The peer reads the same file in a process of its own, the same way: the
-//! `vrml97` crate for VRML, `bvh_anim` for BVH. Sizes: `ANIMDB_SCALE_MB=1,10` to run fewer;
+//! `vrml97` crate for VRML, `bvh_anim` for BVH. Sizes: `ANIMDB_SCALE_MB=1,10` to run fewer, shapes: `ANIMDB_SCALE_SHAPES=joints`;
 //! `ANIMDB_SCALE_ONCE=1` runs each command once instead (see [`once`]).
 
 #[path = "../tests/common/rusage.rs"]
@@ -124,14 +124,25 @@ fn generate(shape: Shape, bytes: usize, path: &Path) {
 
 /// Runs `cmd` to its end: how long it took and its peak resident memory in bytes, from the kernel's
 /// account of that process alone.
-#[expect(clippy::zombie_processes, reason = "reaped by wait4, in rusage::wait")]
 fn measured(cmd: &mut Command) -> (Duration, u64) {
+    let (took, peak, code) = ran(cmd);
+    assert_eq!(code, Some(0), "{cmd:?} failed");
+    (took, peak)
+}
+
+/// [`measured`], and how the command ended (a refusal is an answer too).
+#[expect(clippy::zombie_processes, reason = "reaped by wait4, in rusage::wait")]
+fn ran(cmd: &mut Command) -> (Duration, u64, Option<i32>) {
     let start = Instant::now();
     let child = cmd.stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).spawn().unwrap();
     let ended = rusage::wait(&child, true).unwrap();
-    let took = start.elapsed();
-    assert_eq!(ended.code, Some(0), "{cmd:?} failed");
-    (took, ended.peak)
+    (start.elapsed(), ended.peak, ended.code)
+}
+
+/// The shapes named by `ANIMDB_SCALE_SHAPES` (`transforms,joints`), else all of them.
+fn shapes() -> Vec<Shape> {
+    let Ok(names) = std::env::var("ANIMDB_SCALE_SHAPES") else { return Shape::ALL.to_vec() };
+    Shape::ALL.into_iter().filter(|s| names.split(',').any(|n| n.trim() == s.name())).collect()
 }
 
 fn animdb(args: &[&str]) -> Command {
@@ -169,7 +180,7 @@ fn sizes() -> Vec<usize> {
 fn scale(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     let mut peaks: Vec<String> = Vec::new();
-    for shape in Shape::ALL {
+    for shape in shapes() {
         let mut g = c.benchmark_group(format!("scale_{}", shape.name()));
         g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_millis(1));
         g.measurement_time(Duration::from_secs(5));
@@ -245,7 +256,7 @@ fn scale(c: &mut Criterion) {
 /// takes minutes there).
 fn once() {
     let dir = tempfile::tempdir().unwrap();
-    for shape in Shape::ALL {
+    for shape in shapes() {
         for mb in sizes() {
             let file: PathBuf = dir.path().join(format!("{}_{mb}.{}", shape.name(), shape.ext()));
             generate(shape, mb * 1_000_000, &file);
@@ -258,9 +269,10 @@ fn once() {
                 ("import", animdb(&["--db", db.to_str().unwrap(), "--empty", "import", f])),
                 (peer_name, peer(&file)),
             ] {
-                let (t, peak) = measured(&mut cmd);
+                let (t, peak, code) = ran(&mut cmd);
+                let refused = if code == Some(0) { String::new() } else { format!(" (refused: exit {code:?})") };
                 println!(
-                    "{} {what} {mb} MB: {:.2} s, peak {:.1} MB, {:.2}× the file",
+                    "{} {what} {mb} MB{refused}: {:.2} s, peak {:.1} MB, {:.2}× the file",
                     shape.name(),
                     t.as_secs_f64(),
                     peak as f64 / 1e6,

@@ -345,12 +345,13 @@ fn rendering_more_frames_takes_more_time_not_more_memory() {
     assert!(many < few + 12_000_000, "8 frames peaked at {few} bytes, 40 at {many}");
 }
 
-/// `check` reads a file a run of statements at a time: what it holds beyond the scene graph is
-/// not the file. 8 MB of Transforms (three nodes and four fields a line, the densest a scene
-/// graph is for its text) peak below 7.5 times the file above what a file of one line takes;
-/// holding the text whole besides made it 8.5 times.
+/// Issue 15's bound, on a file of the densest shape (three nodes and four fields a line of 100
+/// bytes): `check` holds no more than three times the file above what a file of one line takes. It
+/// reads the file a run of statements at a time and keeps the scene graph by columns; holding the
+/// text whole took one time more, the graph node by node (48 bytes a node, a heap block for its
+/// fields) three more.
 #[test]
-fn checking_a_big_file_holds_its_scene_graph_not_its_text() {
+fn checking_a_big_file_takes_less_than_three_times_its_size() {
     let dir = tempfile::tempdir().unwrap();
     let line = |k: usize| {
         format!(
@@ -372,7 +373,7 @@ fn checking_a_big_file_holds_its_scene_graph_not_its_text() {
     let (base, held) = (peak(&small), peak(&big));
     let ratio = (held - base) as f64 / text.len() as f64;
     assert!(
-        ratio < 7.5,
+        ratio < 3.0,
         "{} bytes of text took {} bytes more than one line: {ratio:.2} times",
         text.len(),
         held - base

@@ -14,6 +14,17 @@ use std::ops::Range;
 /// How much is read at a time.
 const BLOCK: usize = 1 << 20;
 
+/// The bytes that change what the scan is inside: comments, strings, braces and brackets.
+static SPECIAL: [bool; 256] = {
+    let mut t = [false; 256];
+    let mut k = 0;
+    while k < 6 {
+        t[b"#\"{}[]"[k] as usize] = true;
+        k += 1;
+    }
+    t
+};
+
 /// Why the text stopped coming.
 #[derive(Debug)]
 pub enum Stop {
@@ -84,18 +95,14 @@ impl<R: Read> Pieces<R> {
 
     fn read_block(&mut self) -> Result<(), Stop> {
         let old = self.buf.len();
-        self.buf.resize(old + BLOCK, 0);
-        let n = loop {
-            match self.src.read(&mut self.buf[old..]) {
-                Ok(n) => break n,
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-                Err(e) => {
-                    self.buf.truncate(old);
-                    return Err(Stop::Io(e));
-                }
+        // `read_to_end` fills the room it reserves without zeroing it first.
+        let n = match (&mut self.src).take(BLOCK as u64).read_to_end(&mut self.buf) {
+            Ok(n) => n,
+            Err(e) => {
+                self.buf.truncate(old);
+                return Err(Stop::Io(e));
             }
         };
-        self.buf.truncate(old + n);
         self.total += n as u64;
         if self.limit.is_some_and(|l| self.total > l) {
             return Err(Stop::TooLarge);
@@ -107,36 +114,53 @@ impl<R: Read> Pieces<R> {
         Ok(())
     }
 
+    /// Scans what was read since the last scan. The reader is fast (a mesh is read at hundreds of
+    /// megabytes a second), so the scan skips what cannot matter: runs of ordinary bytes through a
+    /// table, and the insides of comments and strings with `memchr`.
     fn scan_new(&mut self) {
         let mut s = self.scan;
-        for (k, &b) in self.buf[self.scanned..].iter().enumerate() {
+        let bytes = &self.buf[..];
+        let mut k = self.scanned;
+        while k < bytes.len() {
             if s.comment {
-                s.comment = b != b'\n' && b != b'\r';
-            } else if s.string {
-                match b {
-                    _ if s.escape => s.escape = false,
-                    b'\\' => s.escape = true,
-                    b'"' => s.string = false,
-                    _ => {}
+                match memchr::memchr2(b'\n', b'\r', &bytes[k..]) {
+                    Some(p) => (k, s.comment) = (k + p + 1, false),
+                    None => k = bytes.len(),
                 }
-            } else {
-                match b {
-                    b'#' => s.comment = true,
-                    b'"' => s.string = true,
-                    b'{' | b'[' => s.depth = s.depth.saturating_add(1),
-                    b']' => s.depth = s.depth.saturating_sub(1),
-                    b'}' => {
-                        s.depth = s.depth.saturating_sub(1);
-                        if s.depth == 0 {
-                            self.cut = self.scanned + k + 1;
-                        }
+                continue;
+            }
+            if s.string {
+                if s.escape {
+                    (k, s.escape) = (k + 1, false);
+                    continue;
+                }
+                match memchr::memchr2(b'"', b'\\', &bytes[k..]) {
+                    Some(p) if bytes[k + p] == b'"' => (k, s.string) = (k + p + 1, false),
+                    Some(p) => (k, s.escape) = (k + p + 1, true),
+                    None => k = bytes.len(),
+                }
+                continue;
+            }
+            while k < bytes.len() && !SPECIAL[bytes[k] as usize] {
+                k += 1;
+            }
+            let Some(&b) = bytes.get(k) else { break };
+            match b {
+                b'#' => s.comment = true,
+                b'"' => s.string = true,
+                b'{' | b'[' => s.depth = s.depth.saturating_add(1),
+                b']' => s.depth = s.depth.saturating_sub(1),
+                _ => {
+                    s.depth = s.depth.saturating_sub(1);
+                    if s.depth == 0 {
+                        self.cut = k + 1;
                     }
-                    _ => {}
                 }
             }
+            k += 1;
         }
         self.scan = s;
-        self.scanned = self.buf.len();
+        self.scanned = bytes.len();
     }
 
     /// What is held: the run handed out and the bytes around it (for quoting its lines).
@@ -157,8 +181,8 @@ impl<R: Read> Pieces<R> {
     /// The run has been read: its bytes are let go, but for the start of the line it ends on.
     pub fn advance(&mut self) {
         self.pos = self.cut;
-        let keep = self.buf[..self.pos].iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1);
-        self.line += self.buf[..keep].iter().filter(|&&b| b == b'\n').count();
+        let keep = memchr::memrchr(b'\n', &self.buf[..self.pos]).map_or(0, |p| p + 1);
+        self.line += memchr::memchr_iter(b'\n', &self.buf[..keep]).count();
         self.start += keep;
         self.buf.drain(..keep);
         self.pos -= keep;
@@ -200,6 +224,9 @@ mod tests {
     #[test]
     fn braces_in_strings_and_comments_do_not_end_a_statement() {
         let text = "#VRML V2.0 utf8\nWorldInfo { info [ \"}\\\"}\" ] # }\n title \"}\" }";
+        assert_eq!(runs(text), [text]);
+        // A node in a PROTO's interface is inside its brackets: the PROTO goes on to its body.
+        let text = "#VRML V2.0 utf8\nPROTO P [ field SFNode x Group { } ] { Group { } }";
         assert_eq!(runs(text), [text]);
     }
 
