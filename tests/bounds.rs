@@ -345,11 +345,24 @@ fn rendering_more_frames_takes_more_time_not_more_memory() {
     assert!(many < few + 12_000_000, "8 frames peaked at {few} bytes, 40 at {many}");
 }
 
+/// A file of `lines` written a line at a time: the test process never holds it, for a child's peak
+/// memory as the kernel counts it starts from the peak of the process that started it (an exec
+/// keeps the larger of the two).
+fn written(path: &Path, first: &str, lines: usize, line: impl Fn(usize) -> String) -> u64 {
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    std::io::Write::write_all(&mut out, first.as_bytes()).unwrap();
+    for k in 0..lines {
+        std::io::Write::write_all(&mut out, line(k).as_bytes()).unwrap();
+    }
+    drop(out);
+    std::fs::metadata(path).unwrap().len()
+}
+
 /// Issue 15's bound, on a file of the densest shape (three nodes and four fields a line of 100
-/// bytes): `check` holds no more than three times the file above what a file of one line takes. It
-/// reads the file a run of statements at a time and keeps the scene graph by columns; holding the
-/// text whole took one time more, the graph node by node (48 bytes a node, a heap block for its
-/// fields) three more.
+/// bytes): what `check` holds grows by less than three times what the file grows by (8 MB against
+/// 4 MB, so that what the program holds whatever its input drops out). It reads the file a run of
+/// statements at a time and keeps the scene graph by columns; holding the text whole took one time
+/// more, the graph node by node (48 bytes a node, a heap block for its fields) three more.
 #[test]
 fn checking_a_big_file_takes_less_than_three_times_its_size() {
     let dir = tempfile::tempdir().unwrap();
@@ -360,22 +373,28 @@ fn checking_a_big_file_takes_less_than_three_times_its_size() {
             k / 1000
         )
     };
-    let big = dir.path().join("big.wrl");
-    let text: String = std::iter::once("#VRML V2.0 utf8\n".to_string()).chain((0..80_000).map(line)).collect();
-    std::fs::write(&big, &text).unwrap();
-    let small = dir.path().join("small.wrl");
-    std::fs::write(&small, format!("#VRML V2.0 utf8\n{}", line(0))).unwrap();
-    let peak = |f: &Path| {
+    let peak = |lines: usize| {
+        let f = dir.path().join(format!("t{lines}.wrl"));
+        let size = written(&f, "#VRML V2.0 utf8\n", lines, line);
         let r = bounded_by(&["check", f.to_str().unwrap()], SCRIPT_DEADLINE, PEAK_BYTES);
         assert!(r.ok, "{}", r.err);
-        r.peak
+        (size, r.peak)
     };
-    let (base, held) = (peak(&small), peak(&big));
-    let ratio = (held - base) as f64 / text.len() as f64;
-    assert!(
-        ratio < 3.0,
-        "{} bytes of text took {} bytes more than one line: {ratio:.2} times",
-        text.len(),
-        held - base
-    );
+    let ((small, less), (big, more)) = (peak(40_000), peak(80_000));
+    let ratio = (more - less) as f64 / (big - small) as f64;
+    assert!(ratio < 3.0, "{} bytes more of text took {} bytes more: {ratio:.2} times", big - small, more - less);
+}
+
+/// A file that is not VRML97 at all is refused from its first bytes: 64 MB of something else on
+/// one line is not read to its end first (the reader holds whole statements, and such a file
+/// never ends one).
+#[test]
+fn a_big_file_that_is_not_vrml_is_refused_from_its_first_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("video.wrl");
+    let size = written(&f, "", 4_000_000, |_| "RIFF not a scene ".to_string());
+    let r = bounded(&["check", f.to_str().unwrap()]);
+    located(&r, &f, "not a VRML97 file");
+    assert!(r.err.contains("found `RIFF not a scene"), "{}", r.err);
+    assert!(r.peak < size / 2, "{} bytes to refuse {size}", r.peak);
 }

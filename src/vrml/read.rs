@@ -81,18 +81,26 @@ pub fn read_from(
         }))
     };
     let io = |source| ReadError::Io { path: file.clone().unwrap_or_else(|| "<input>".into()), source };
-    let mut magic = [0u8; 2];
+    // The gzip magic and the header line, with enough of the line to quote it: a file that is
+    // not VRML97 (a binary, a video) is refused from its first bytes, not read to its first `}`.
+    let mut head = [0u8; 1024];
     let mut got = 0;
-    while got < 2 {
-        match src.read(&mut magic[got..]) {
+    while got < head.len() {
+        match src.read(&mut head[got..]) {
             Ok(0) => break,
             Ok(n) => got += n,
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
             Err(e) => return Err(io(e)),
         }
     }
-    let src = std::io::Read::chain(&magic[..got], src);
-    let (parsed, inline_sites) = if source::is_gzip(&magic[..got]) {
+    let head = &head[..got];
+    let gzip = source::is_gzip(head);
+    if !gzip && let Err(e) = header(head) {
+        let (line, col, excerpt) = locate(head, 0);
+        return Err(ReadError::Syntax(Box::new(SyntaxError { file, line, col, kind: e.kind, excerpt })));
+    }
+    let src = std::io::Read::chain(head, src);
+    let (parsed, inline_sites) = if gzip {
         let inflated = flate2::read::MultiGzDecoder::new(src);
         parse_pieces(stream::Pieces::new(inflated, Some(opts.max_inflated)), file.clone(), opts).map_err(
             |e| match e {
