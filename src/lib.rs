@@ -13,6 +13,7 @@ pub mod db;
 pub mod decimal;
 pub mod diagnostic;
 pub mod ik;
+pub mod lint;
 pub mod load;
 pub mod mapping;
 pub mod ops;

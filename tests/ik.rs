@@ -180,12 +180,13 @@ mod retargeting {
         // At the last frame the hand is on the target, within a millimetre.
         let end = joint_pos(&r.scene, &m2, wrist, m2.duration);
         assert!((end - target).norm() < 1e-3, "{end} vs {target}");
-        // The first frame is the original.
+        // Played again (the written file's clock loops it), it starts where it ended: the hand leaves
+        // the target over the start.
         for j in ["r_shoulder", "r_elbow"] {
             let id = animdb::scene::attach::find_target(&s, None, j).unwrap();
-            assert!(rotation(&s, &m, id, 0.0).angle_to(&rotation(&r.scene, &m2, id, 0.0)) < 1e-5, "{j}");
+            let (first, last) = (rotation(&r.scene, &m2, id, 0.0), rotation(&r.scene, &m2, id, m2.duration));
+            assert!(first.angle_to(&last) < 1e-3, "{j} jumps {} rad where it starts again", first.angle_to(&last));
         }
-        assert!((joint_pos(&s, &m, wrist, 0.0) - joint_pos(&r.scene, &m2, wrist, 0.0)).norm() < 1e-5);
         // No jump larger than the original's largest.
         let ids: Vec<NodeId> = ["r_shoulder", "r_elbow"]
             .iter()

@@ -105,18 +105,26 @@ fn joint_world(s: &Scene, t: f64, name: &str, solo: Option<&str>) -> Vector3<f64
     Vector3::from(j.position)
 }
 
+/// Scene `scene_name` of `after`, written and read back, played as a browser plays it and judged
+/// against the same scene of `before` (issue 26's bounds).
+fn played(before: &Session, after: &Session, scene_name: &str, moved: &[&str]) -> animdb::lint::Report {
+    let back = |s: &Session| animdb::vrml::read_str(&generate::vrml(scene(s, scene_name))).unwrap().scene;
+    let moved: Vec<String> = moved.iter().map(|s| s.to_string()).collect();
+    animdb::lint::scene_against_source(&back(before), &back(after), &moved)
+}
+
 #[test]
-fn keep_holds_wherever_the_reach_allows_and_every_shortfall_is_listed() {
+fn keep_holds_where_it_can_without_a_jump_and_every_shortfall_is_listed() {
     let dir = tempfile::tempdir().unwrap();
     let store = std::cell::RefCell::new(sample_store(&dir));
     let text = "RETARGET Barmaid_wiping_table.wiping TO nothing (-0.15, 1.05, 0.38) EFFECTOR r_wrist";
+    let orig = run_script(&store, "OPEN Barmaid_wiping_table");
     let free = run_script(&store, text);
     let kept = run_script(&store, &format!("{text} KEEP r_elbow BELOW 1.10"));
     // Measured on the VRML as written, read back.
     let back = |s: &Session| animdb::vrml::read_str(&generate::vrml(scene(s, "Barmaid_wiping_table"))).unwrap().scene;
     let (free_s, kept_s) = (back(&free), back(&kept));
-    let (mut over, mut worst_jump, mut free_jump) = (0, 0.0f64, 0.0f64);
-    let (mut last, mut last_free) = (None::<f64>, None::<f64>);
+    let (mut over, mut held, mut could) = (Vec::new(), 0, 0);
     for k in 0..=60 {
         let t = k as f64 / 30.0 * 0.9999;
         let (s, e, w) = (
@@ -130,32 +138,45 @@ fn keep_holds_wherever_the_reach_allows_and_every_shortfall_is_listed() {
         let n = (w - s) / d;
         let along = (a * a - b * b + d * d) / (2.0 * d);
         let lowest = (s + n * along).y - (a * a - along * along).max(0.0).sqrt() * (1.0 - n.y * n.y).sqrt();
-        assert!(
-            e.y <= 1.10_f64.max(lowest + 0.002) + 1e-4,
-            "at {t:.3} s the elbow is at {:.4} (lowest {lowest:.4})",
-            e.y
-        );
-        assert!(e.y <= y_free + 1e-3, "at {t:.3} s KEEP raises the elbow: {:.4} vs {y_free:.4}", e.y);
+        assert!(e.y <= y_free.max(1.10) + 1e-3, "at {t:.3} s KEEP raises the elbow: {:.4} vs {y_free:.4}", e.y);
+        if lowest + 0.002 <= 1.10 {
+            could += 1;
+            if e.y <= 1.10 + 1e-3 {
+                held += 1;
+            }
+        }
         if e.y > 1.101 {
-            over += 1;
+            over.push(t);
         }
-        if let (Some(p), Some(q)) = (last, last_free) {
-            worst_jump = worst_jump.max((e.y - p).abs());
-            free_jump = free_jump.max((y_free - q).abs());
-        }
-        (last, last_free) = (Some(e.y), Some(y_free));
     }
-    assert!(
-        worst_jump <= free_jump + 0.002,
-        "the elbow jitters {worst_jump:.4} m a frame (without KEEP {free_jump:.4})"
-    );
-    // Every frame past the limit is in the result's notes, none left out.
-    let listed = kept.notes.iter().filter(|n| n.contains("past its limit")).count();
-    assert!(listed >= over, "{over} frames past the limit, {listed} listed: {:?}", kept.notes);
+    // Where the reach allows it, the elbow is held below in most frames: it gives way only where
+    // holding it would fold the arm across the body in one step (as the solution of each frame alone
+    // does, issue 26).
+    assert!(held * 10 >= could * 6, "held in {held} of {could} frames where the reach allows it");
+    // Played at 120 Hz, the arm moves as the wiping does: no thrash.
+    let report = played(&orig, &kept, "Barmaid_wiping_table", &[]);
+    assert!(report.passes(), "{}: {:?}", report.summary(), report.findings);
+    // Every frame past the limit lies in a stretch the notes give, none left out.
+    let stretches: Vec<(f64, f64)> = kept
+        .notes
+        .iter()
+        .filter(|n| n.contains("past its limit"))
+        .map(|n| {
+            let secs: Vec<f64> = n.split(' ').filter_map(|w| w.parse().ok()).collect();
+            if n.starts_with("from") { (secs[0], secs[1]) } else { (secs[0], secs[0]) }
+        })
+        .collect();
+    for t in over {
+        assert!(
+            stretches.iter().any(|(a, b)| t >= a - 0.02 && t <= b + 0.02),
+            "{t:.3} s is past the limit but in no stretch the notes give: {:?}",
+            kept.notes
+        );
+    }
 }
 
 #[test]
-fn the_correction_eases_out_after_the_contact_unless_held() {
+fn the_correction_eases_out_after_the_contact_and_hold_keeps_it_until_the_end() {
     let dir = tempfile::tempdir().unwrap();
     let store = std::cell::RefCell::new(sample_store(&dir));
     let text = "RETARGET Dog_kicking.kicking TO nothing (0.05, 0.35, 0.45) CONTACT 0.6s";
@@ -163,10 +184,20 @@ fn the_correction_eases_out_after_the_contact_unless_held() {
     let held = run_script(&store, &format!("{text} HOLD"));
     let orig = run_script(&store, "OPEN Dog_kicking");
     let paw = |s: &Session, t: f64| joint_world(scene(s, "Dog_kicking"), t, "fl_wrist", Some("kicking"));
-    let end = 1.4999;
-    assert!((paw(&eased, end) - paw(&orig, end)).norm() < 1e-3, "the paw goes back to its own path");
-    assert!((paw(&held, end) - paw(&orig, end)).norm() > 0.02, "HOLD keeps the correction");
     assert!((paw(&eased, 0.6) - paw(&held, 0.6)).norm() < 1e-3, "both reach at the contact");
+    assert!((paw(&eased, 1.2) - paw(&orig, 1.2)).norm() < 1e-3, "the paw goes back to its own path");
+    // Held, the paw stays at the target while the eased one has gone back down.
+    let target = Vector3::new(0.05, 0.35, 0.45);
+    let (h, e) = ((paw(&held, 0.85) - target).norm(), (paw(&eased, 0.85) - target).norm());
+    assert!(h < (paw(&held, 0.6) - target).norm() + 0.02 && h + 0.05 < e, "HOLD keeps the paw there: {h} vs {e}");
+    // Both end as the kick ends, so that played again (the file's clock loops) nothing jumps.
+    let end = 1.4999;
+    for s in [&eased, &held] {
+        let off = (paw(s, end) - paw(&orig, end)).norm();
+        assert!(off < 0.01, "the kick ends as it did, not {off} m from it");
+        let report = played(&orig, s, "Dog_kicking", &["fl_shoulder", "fl_elbow", "fl_wrist"]);
+        assert!(report.passes(), "{}: {:?}", report.summary(), report.findings);
+    }
 }
 
 #[test]

@@ -130,6 +130,37 @@ pub enum Command {
         #[command(flatten)]
         db: DbArgs,
     },
+    /// Play every motion as a browser does (at 120 Hz, between the keys) and say what looks wrong.
+    ///
+    /// A bone that turns more than --max-turn degrees in 1/120 s, a joint faster than --max-speed,
+    /// a jump at a loop's wrap, a foot's sole more than 1 cm below the floor (y = 0, or --floor).
+    /// Exits 1 when anything is found, so that a script or CI can stop on it.
+    #[command(after_long_help = "Examples:\n  animdb lint out.wrl\n  animdb lint wiping --json\n  \
+        animdb lint walk.bvh --motion Walk --max-turn 8")]
+    Lint {
+        /// A VRML97 (.wrl, .wrl.gz) or BVH file (`-` reads standard input), or the name of a scene,
+        /// model or motion in the database.
+        #[arg(value_name = "FILE|NAME", add = ArgValueCompleter::new(db_names_or_files))]
+        source: String,
+        /// Judge only this motion, played by itself from 0 (its name or its TimeSensor's DEF name);
+        /// by default each motion by itself, and then the whole scene on its own clocks.
+        #[arg(long, value_name = "NAME")]
+        motion: Option<String>,
+        /// The most a bone may turn in one step of 1/120 s, in degrees.
+        #[arg(long, value_name = "DEGREES", default_value_t = animdb::lint::Limits::ALONE.turn)]
+        max_turn: f64,
+        /// The fastest a joint or a moving object may go, in m/s.
+        #[arg(long, value_name = "M/S", default_value_t = animdb::lint::Limits::ALONE.speed)]
+        max_speed: f64,
+        /// The floor's height, in metres.
+        #[arg(long, allow_negative_numbers = true, value_name = "Y", default_value_t = 0.0)]
+        floor: f64,
+        /// Print one JSON object instead of text (docs/JSON.md).
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        db: DbArgs,
+    },
     /// Store VRML97 (.wrl, .wrl.gz) and BVH files in the database: a scene, its models and its motions each.
     ///
     /// Each file becomes a scene; each model in it (a top-level Transform or Humanoid) and each motion
@@ -559,6 +590,7 @@ impl Command {
             | Command::SampleDb { db, .. }
             | Command::Info { db, .. }
             | Command::Pose { db, .. }
+            | Command::Lint { db, .. }
             | Command::Retarget { db, .. }
             | Command::Map { db, .. } => Some(db),
             // `db copy` names both of its libraries.
@@ -623,7 +655,7 @@ mod tests {
             let extra: &[&str] = match name {
                 "check" | "fmt" | "info" | "import" | "run" => &["x"],
                 "pose" => &["x", "--time", "0"],
-                "query" | "show" | "rm" | "render" => &["x"],
+                "query" | "show" | "rm" | "render" | "lint" => &["x"],
                 "export" => &["x", "-o", "y"],
                 "retarget" => &["x", "--motion", "m", "--target", "0,0,0", "-o", "y"],
                 "map" => &["x", "y"],

@@ -8,6 +8,7 @@ mod db;
 mod doctor;
 mod files;
 mod json;
+mod lint;
 mod motion;
 mod ops;
 mod out;
@@ -84,6 +85,9 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
         Command::Fmt { file } => files::fmt(&file),
         Command::Info { source, json, .. } => files::info(&source, &db, json),
         Command::Pose { source, motion, time, json, .. } => files::pose(&source, &db, motion.as_deref(), time, json),
+        Command::Lint { source, motion, max_turn, max_speed, floor, json, .. } => {
+            lint::lint(&source, &db, lint::LintArgs { motion: motion.as_deref(), max_turn, max_speed, floor, json })
+        }
         Command::Import { files, name, meta, scale, quiet, json, .. } => {
             db::import(&db, db::ImportArgs { files: &files, name, meta: &meta, scale, quiet, json })
         }

@@ -259,6 +259,14 @@ impl Chain {
         j
     }
 
+    /// How far the chain reaches: from its first pivot through each next one to the effector.
+    pub fn length(&self) -> f64 {
+        let pivots = self.pivots();
+        let mut points: Vec<Vector3<f64>> = pivots.iter().map(|p| p.0).collect();
+        points.push(self.forward().1);
+        points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+    }
+
     /// World position of link `k`'s pivot.
     pub fn pivot(&self, k: usize) -> Vector3<f64> {
         self.pivots()[k].0

@@ -4,6 +4,7 @@
 pub mod chain;
 pub mod retarget;
 pub mod solve;
+pub mod weight;
 
 pub use chain::{Chain, ChainError, Link};
 pub use solve::{Secondary, Solution, SolveOptions, solve};

@@ -9,6 +9,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use super::chain::Chain;
 use super::solve::{Secondary, SolveOptions, solve};
+use super::weight::Weight;
 use crate::scene::attach::{find_target, unique_name};
 use crate::scene::eval::{EvalOptions, Evaluation, Placement, Prepared};
 use crate::scene::hanim::{self, HAnim};
@@ -220,9 +221,78 @@ pub fn contact_frame(path: &[Vector3<f64>]) -> usize {
     path.iter().rposition(|p| (p - first).norm() >= far - 1e-9).unwrap_or(path.len().saturating_sub(1))
 }
 
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
+/// The shortest a correction rises or falls over (seconds): quicker, and the limb would be flung.
+const SHORTEST_EASE: f64 = 0.25;
+
+/// The speed of the chain's tip the secondary tasks may add from one frame to the next (m/s), and
+/// the share of the motion's own move of it then: a little faster than the motion goes, so that what
+/// a KEEP or the posture asks is taken up as the motion goes, never in a jump.
+const TRUST_SPEED: f64 = 0.4;
+const TRUST_SHARE: f64 = 0.5;
+
+/// A frame whose secondary tasks turn a link more than this many trust regions (and at least
+/// JUMP_LEAST) from where the reach alone takes it from the frame before has jumped.
+const JUMP: f64 = 3.0;
+const JUMP_LEAST: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// A loop whose end turns no link more than this from its start has no seam (radians).
+const SEAM: f64 = 0.5 * std::f64::consts::PI / 180.0;
+
+/// A goal at the edge of the chain's reach or beyond it, pulled in along the line from its first
+/// pivot, smoothly, to at most its full length: a chain stretched straight has a free turn about its
+/// own line, where the solver, frame after frame, would wander; bent a little it keeps to one pose.
+/// Within 99 % of its length a goal is left as it is; past it the distance saturates at REACH of it.
+fn within_reach(chain: &Chain, goal: Vector3<f64>) -> Vector3<f64> {
+    let root = chain.pivot(0);
+    let (length, d) = (chain.length(), goal - root);
+    let (knee, room) = (length * 0.99, length * (REACH - 0.99));
+    let r = d.norm();
+    if r <= knee || room <= 0.0 {
+        return goal;
+    }
+    root + d * ((knee + room * ((r - knee) / room).tanh()) / r)
+}
+
+/// How far a chain is let stretch toward a target out of its reach: a share of its length.
+const REACH: f64 = 0.997;
+
+/// How far the last solved frame of a loop is from its first: the largest turn of any link.
+fn seam(solved: &[Vec<UnitQuaternion<f64>>]) -> f64 {
+    match (solved.first(), solved.last()) {
+        (Some(a), Some(b)) => a.iter().zip(b).map(|(p, q)| p.angle_to(q)).fold(0.0, f64::max),
+        _ => 0.0,
+    }
+}
+
+/// Blends the correction of a loop's last frames toward its first frame's over the last stretch of
+/// the cycle (SHORTEST_EASE or a quarter of it), each blended frame reaching its goal again from there.
+fn close_loop(
+    solved: &mut [Vec<UnitQuaternion<f64>>],
+    chains: &[Chain],
+    frames: &[FrameResult],
+    fr: &[f64],
+    duration: f64,
+    opts: &SolveOptions,
+) {
+    let n = solved.len();
+    let span = (SHORTEST_EASE / duration.max(1e-9)).min(0.25);
+    let first_correction: Vec<UnitQuaternion<f64>> =
+        solved[0].iter().zip(chains[0].rotations()).map(|(r, o)| r * o.inverse()).collect();
+    for k in 0..n {
+        let into = (fr[k] - (1.0 - span)) / span;
+        if into <= 0.0 {
+            continue;
+        }
+        let s = super::weight::smoothstep(into);
+        let orig = chains[k].rotations();
+        let wanted: Vec<UnitQuaternion<f64>> = first_correction.iter().zip(&orig).map(|(c, o)| c * o).collect();
+        let blended: Vec<UnitQuaternion<f64>> =
+            solved[k].iter().zip(&wanted).map(|(a, b)| math::slerp(a, b, s)).collect();
+        let mut chain = chains[k].clone();
+        chain.set_rotations(&blended);
+        solve(&mut chain, frames[k].goal, &[], opts);
+        solved[k] = chain.rotations();
+    }
 }
 
 /// The tip of the piece a limb-end joint carries: the point of the geometry below it that lies furthest
@@ -256,6 +326,13 @@ fn named_joint(scene: &Scene, name: &str) -> Result<NodeId, RetargetError> {
     })
 }
 
+/// Whether joint `p`, reached from its child `via`, is a skeleton's root that carries other limbs
+/// too (a humanoid's HumanoidRoot, a dog's pelvis): turning it would tip the whole figure off its
+/// feet, so a chain stops below it. The root of a lone arm (a robot's base) turns.
+fn carries_support(parents: &std::collections::HashMap<NodeId, NodeId>, p: NodeId, via: NodeId) -> bool {
+    !parents.contains_key(&p) && parents.iter().any(|(child, parent)| *parent == p && *child != via)
+}
+
 /// What a retarget needs before it knows its target: the limb, and each frame's chain in the motion's
 /// own posture, from one evaluation of the model per frame. Made once, it serves both the contact (which
 /// decides where a target is measured) and the retarget.
@@ -287,11 +364,11 @@ impl Plan {
         let parents = joint_parents(scene);
         for _ in 0..opts.chain_joints.max(1) {
             match parents.get(&root) {
-                Some(&p) => {
+                Some(&p) if !carries_support(&parents, p, root) => {
                     root = p;
                     chain_nodes.insert(0, p);
                 }
-                None => break,
+                _ => break,
             }
         }
         let chain_names = chain_nodes.iter().map(|n| joint_name(scene, *n)).collect();
@@ -385,51 +462,93 @@ pub fn retarget_planned(
         keep_tasks.push(Secondary::Height { link, below: k.below, y: k.height, weight: 4.0 });
     }
 
+    // A loop is moved whole: a weight rising within each cycle would jump back at its end. Else the
+    // correction rises to the contact and falls back after it (or holds), on the motion's cycle.
+    let shortest = (SHORTEST_EASE / m.duration.max(1e-9)).min(0.5);
+    let weight = Weight::new(fr[ck], fr[rise], shortest, opts.hold, m.looping);
+    // How far the secondary tasks may turn the chain from one frame to the next, as a move of a tip
+    // at the chain's full length.
+    let lever = chains[ck].length().max(0.05);
+    let closes = original.len() > 1 && (original[0] - original[original.len() - 1]).norm() < 1e-6;
+    let solve_opts = SolveOptions::default();
     let mut frames = Vec::new();
     let mut solved: Vec<Vec<UnitQuaternion<f64>>> = Vec::new();
     let mut correction: Option<Vec<UnitQuaternion<f64>>> = None;
-    let solve_opts = SolveOptions::default();
-    for (k, f) in fr.iter().enumerate() {
-        let mut chain = chains[k].clone();
-        let orig = chain.rotations();
-        // Warm start: the correction the previous frame needed, applied to this frame's posture.
-        if let Some(c) = &correction {
-            let start: Vec<UnitQuaternion<f64>> = c.iter().zip(&orig).map(|(c, o)| c * o).collect();
+    // A loop is solved round again from where its end left it, until its end meets its start.
+    let passes = if m.looping && closes { 3 } else { 1 };
+    for pass in 0..passes {
+        frames.clear();
+        solved.clear();
+        for (k, f) in fr.iter().enumerate() {
+            let mut chain = chains[k].clone();
+            let orig = chain.rotations();
+            // Each frame is solved from the one before: the correction it needed, applied to this
+            // frame's own posture, so that every frame keeps to the branch the one before took.
+            let start: Vec<UnitQuaternion<f64>> = match &correction {
+                Some(c) => c.iter().zip(&orig).map(|(c, o)| c * o).collect(),
+                None => orig.clone(),
+            };
             chain.set_rotations(&start);
+            // The secondary tasks may move the tip a little faster than the motion itself moves it.
+            let dt = if k == 0 { 0.0 } else { (f - fr[k - 1]) * m.duration };
+            let own = if k == 0 { 0.0 } else { (original[k] - original[k - 1]).norm() };
+            let reach = TRUST_SPEED * dt.max(1.0 / (4.0 * opts.fps)) + TRUST_SHARE * own;
+            let trust = correction.as_ref().map(|_| reach / lever);
+            let w = weight.at(*f);
+            // Up to the contact the path is moved by the offset (the limb arrives as it moved, a kick
+            // at the speed of its swing); held after it, the end effector stays on the target itself.
+            let held = opts.hold && !m.looping && *f > fr[ck];
+            let aim = if held { original[k] + (opts.target - original[k]) * w } else { original[k] + offset * w };
+            let goal = within_reach(&chains[k], aim);
+            let mut tasks = vec![Secondary::Posture { reference: orig.clone(), weight: opts.posture_weight }];
+            tasks.extend(keep_tasks.iter().cloned());
+            let settled = trust.is_none_or(|t| super::solve::deviation(&chain, &orig) <= t);
+            let sol = if w == 0.0 && keep_tasks.is_empty() && settled {
+                chain.set_rotations(&orig);
+                super::solve::Solution { iterations: 0, error: 0.0, reached: true }
+            } else {
+                let sol = solve(&mut chain, goal, &tasks, &SolveOptions { soft_trust: trust, ..solve_opts.clone() });
+                match trust {
+                    // A solution the secondary tasks carried far from what the reach alone needs from
+                    // the frame before (a KEEP met on another branch of the arm) has jumped: it is
+                    // solved again with them within the trust region, so the KEEP gives way, and the
+                    // frames after take it up again.
+                    Some(t) => {
+                        let mut reach_only = chains[k].clone();
+                        reach_only.set_rotations(&start);
+                        solve(&mut reach_only, goal, &[], &solve_opts);
+                        let own = super::solve::deviation(&reach_only, &start);
+                        if super::solve::deviation(&chain, &start) > own + (JUMP * t).max(JUMP_LEAST) {
+                            chain.set_rotations(&start);
+                            solve(&mut chain, goal, &tasks, &SolveOptions { trust, ..solve_opts.clone() })
+                        } else {
+                            sol
+                        }
+                    }
+                    None => sol,
+                }
+            };
+            let rots = chain.rotations();
+            correction = Some(rots.iter().zip(&orig).map(|(r, o)| r * o.inverse()).collect());
+            frames.push(FrameResult { fraction: *f, goal, error: sol.error, iterations: sol.iterations });
+            solved.push(rots);
         }
-        // A loop is moved whole: a weight rising within each cycle would jump back at its end. Else the
-        // correction rises to the contact and, unless held, falls back over as long as it rose (or to
-        // the end, for a contact at the start).
-        let rose = fr[ck] - fr[rise];
-        let fall = if rose > 1e-9 { rose } else { (1.0 - fr[ck]).max(1e-9) };
-        let w = if m.looping || k == ck || (k > ck && opts.hold) {
-            1.0
-        } else if k < ck {
-            smoothstep((*f - fr[rise]) / rose.max(1e-9))
-        } else {
-            1.0 - smoothstep((*f - fr[ck]) / fall)
-        };
-        let goal = original[k] + offset * w;
-        let mut tasks = vec![Secondary::Posture { reference: orig.clone(), weight: opts.posture_weight }];
-        tasks.extend(keep_tasks.iter().cloned());
-        let sol = if w == 0.0 && keep_tasks.is_empty() {
-            chain.set_rotations(&orig);
-            super::solve::Solution { iterations: 0, error: 0.0, reached: true }
-        } else {
-            solve(&mut chain, goal, &tasks, &solve_opts)
-        };
-        let rots = chain.rotations();
-        correction = Some(rots.iter().zip(&orig).map(|(r, o)| r * o.inverse()).collect());
-        frames.push(FrameResult { fraction: *f, goal, error: sol.error, iterations: sol.iterations });
-        solved.push(rots);
+        if pass + 1 < passes && seam(&solved) < SEAM {
+            break;
+        }
     }
     // The end of a loop is the instant it starts again: where the original comes back to where it
-    // began, the first frame's solved pose ends it too, so the written loop has no seam.
-    if m.looping && original.len() > 1 && (original[0] - original[original.len() - 1]).norm() < 1e-6 {
-        let first = solved[0].clone();
-        if let Some(last) = solved.last_mut() {
-            *last = first;
-        }
+    // began, the last frame must be the first. What is left between them is blended out over the end
+    // of the cycle and the reach solved again, so the written loop has no seam.
+    if m.looping && closes && seam(&solved) >= SEAM {
+        close_loop(&mut solved, chains, &frames, fr, m.duration, &solve_opts);
+    }
+    if m.looping
+        && closes
+        && let Some(first) = solved.first().cloned()
+        && let Some(last) = solved.last_mut()
+    {
+        *last = first;
     }
     let mut out = scene.clone();
     let keys: Vec<f32> = fr.iter().map(|f| *f as f32).collect();
@@ -504,6 +623,8 @@ pub struct Measured {
     pub contact: f64,
     /// How far the end effector is from the target then (metres).
     pub miss: f64,
+    /// Where the end effector is then, in the world.
+    pub at: Vector3<f64>,
     /// Every frame at which a KEEP does not hold (by more than a millimetre), in time order.
     pub keep: Vec<KeepMiss>,
 }
@@ -531,7 +652,8 @@ pub fn measure(
     let pl = ev.placements();
     let p = pl.iter().find(|p| p.node == end)?;
     let center = ev.resolved(end, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
-    let miss = (math::apply(&p.world, math::vec3(center) + effector.1) - target).norm();
+    let at = math::apply(&p.world, math::vec3(center) + effector.1);
+    let miss = (at - target).norm();
     let mut misses = Vec::new();
     let kept: Vec<(NodeId, &Keep)> =
         keep.iter().filter_map(|k| Some((find_target(scene, None, &k.joint)?, k))).collect();
@@ -549,7 +671,7 @@ pub fn measure(
             }
         }
     }
-    Some(Measured { contact, miss, keep: misses })
+    Some(Measured { contact, miss, at, keep: misses })
 }
 
 /// How many joints above the end effector a chain needs to reach `target` at frame `contact` of the
@@ -578,16 +700,75 @@ pub fn longer_chain_reaching(
     None
 }
 
-/// The frames at which KEEP does not hold, a line each (the first `most`, then how many more).
+/// How a figure whose chain falls short could be moved for it to reach: the model to EDIT and the
+/// move, in its parent's frame (the world's, turned and scaled as the parent places it), over the
+/// floor: the horizontal part of what the end effector falls short by at the contact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Closer {
+    pub model: String,
+    /// The move over the floor, in the world (metres).
+    pub world: Vector3<f64>,
+    /// The same move in the model's parent's frame: what `EDIT model POSITION (…)` adds.
+    pub local: Vector3<f64>,
+}
+
+/// The move that brings the figure motion `m` moves close enough for its end effector, which at the
+/// contact is at `measured.at`, to reach `target`: `None` when the end effector falls short upward
+/// or downward only (moving over the floor would not help), or the figure has no name to EDIT.
+pub fn move_closer(scene: &Scene, m: &Motion, measured: &Measured, target: Vector3<f64>) -> Option<Closer> {
+    let short = target - measured.at;
+    let world = Vector3::new(short.x, 0.0, short.z);
+    if world.norm() < 1e-3 || world.norm() < 0.5 * short.y.abs() {
+        return None;
+    }
+    let model = crate::scene::motion::owner(scene, m)?;
+    let name = scene.node(model).label()?.to_string();
+    let ev = crate::scene::eval::evaluate(scene, 0.0, &EvalOptions::default());
+    let pl = ev.placements();
+    let k = pl.iter().position(|p| p.node == model)?;
+    let parent = pl[k].parent.map(|p| pl[p].world).unwrap_or_else(nalgebra::Matrix4::identity);
+    let linear: nalgebra::Matrix3<f64> = parent.fixed_view::<3, 3>(0, 0).into_owned();
+    let local = linear.try_inverse()? * world;
+    Some(Closer { model: name, world, local })
+}
+
+/// Where KEEP does not hold: a line for each run of frames in which a joint is past its limit, from
+/// when to when and by how much at the most (the first `most` runs, then how many more).
 pub fn shortfalls(m: &Measured, most: usize) -> Vec<String> {
-    let mut out: Vec<String> = m
-        .keep
+    // Runs of one joint's frames in a row (frames a tenth of a second apart or closer).
+    let mut misses: Vec<&KeepMiss> = m.keep.iter().collect();
+    misses.sort_by(|a, b| a.joint.cmp(&b.joint).then(a.time.total_cmp(&b.time)));
+    let mut runs: Vec<(&KeepMiss, &KeepMiss, &KeepMiss, usize)> = Vec::new();
+    for k in misses {
+        match runs.last_mut() {
+            Some((_, last, worst, n)) if last.joint == k.joint && k.time - last.time <= 0.1 => {
+                *last = k;
+                *n += 1;
+                if k.by > worst.by {
+                    *worst = k;
+                }
+            }
+            _ => runs.push((k, k, k, 1)),
+        }
+    }
+    let mm = |k: &KeepMiss| format!("{:.0} mm", k.by * 1000.0);
+    let mut out: Vec<String> = runs
         .iter()
         .take(most)
-        .map(|k| format!("at {:.3} s {} is {:.0} mm past its limit", k.time, k.joint, k.by * 1000.0))
+        .map(|(first, last, worst, n)| match n {
+            1 => format!("at {:.3} s {} is {} past its limit", first.time, first.joint, mm(first)),
+            _ => format!(
+                "from {:.3} s to {:.3} s {} is past its limit ({n} frames), by {} at the most (at {:.3} s)",
+                first.time,
+                last.time,
+                first.joint,
+                mm(worst),
+                worst.time
+            ),
+        })
         .collect();
-    if m.keep.len() > most {
-        out.push(format!("and {} more frames past a KEEP limit", m.keep.len() - most));
+    if runs.len() > most {
+        out.push(format!("and {} more stretches past a KEEP limit", runs.len() - most));
     }
     out
 }

@@ -28,11 +28,28 @@ pub struct SolveOptions {
     pub damping: f64,
     /// Longest step toward the target taken in one iteration (metres).
     pub max_step: f64,
+    /// The most the secondary tasks may turn any link from where the solve starts (radians), beyond
+    /// what the main task itself turns it: a frame of a motion solved from the one before keeps to its
+    /// branch, and a task that cannot be held without a jump gives way, to be taken up again by the
+    /// frames after. `None`: no bound.
+    pub trust: Option<f64>,
+    /// The same bound for the soft costs alone (the posture, the limits): a preference is followed
+    /// no faster than this from where the solve starts, while the main task and the heights move as
+    /// they must.
+    pub soft_trust: Option<f64>,
 }
 
 impl Default for SolveOptions {
     fn default() -> Self {
-        SolveOptions { tolerance: 1e-4, accept: 1e-3, max_iterations: 200, damping: 0.05, max_step: 0.1 }
+        SolveOptions {
+            tolerance: 1e-4,
+            accept: 1e-3,
+            max_iterations: 200,
+            damping: 0.05,
+            max_step: 0.1,
+            trust: None,
+            soft_trust: None,
+        }
     }
 }
 
@@ -278,9 +295,48 @@ fn turn(chain: &mut Chain, mut dtheta: DVector<f64>) -> bool {
     true
 }
 
+/// How far the chain has turned from `origin`: the largest angle of any link (radians).
+pub fn deviation(chain: &Chain, origin: &[UnitQuaternion<f64>]) -> f64 {
+    chain.links.iter().zip(origin).map(|(l, o)| l.rotation.angle_to(o)).fold(0.0, f64::max)
+}
+
+/// Applies the main task's step and as much of the secondary tasks' step as keeps every link within
+/// `trust` of `origin` (or within what the main step alone turned it, when that is more): halved
+/// until it fits, or left out. The share of the secondary step taken, or `None` (and nothing done)
+/// when a step is not finite.
+fn turn_within(
+    chain: &mut Chain,
+    main: &DVector<f64>,
+    extra: &DVector<f64>,
+    origin: &[UnitQuaternion<f64>],
+    trust: Option<f64>,
+) -> Option<f64> {
+    let Some(trust) = trust else { return turn(chain, main + extra).then_some(1.0) };
+    let before = chain.rotations();
+    if !turn(chain, main.clone()) {
+        return None;
+    }
+    let bound = trust.max(deviation(chain, origin));
+    let mut s = 1.0;
+    for _ in 0..8 {
+        chain.set_rotations(&before);
+        if !turn(chain, main + extra * s) {
+            chain.set_rotations(&before);
+            return None;
+        }
+        if deviation(chain, origin) <= bound {
+            return Some(s);
+        }
+        s *= 0.5;
+    }
+    chain.set_rotations(&before);
+    turn(chain, main.clone()).then_some(0.0)
+}
+
 /// Moves the chain's effector to `target` by eq. (1), following the secondary tasks in the null space.
 /// A target out of reach ends at the closest pose found; nothing becomes NaN.
 pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts: &SolveOptions) -> Solution {
+    let origin = chain.rotations();
     let mut gain = 1.0;
     let mut kicks = 0;
     let mut last_error = f64::INFINITY;
@@ -362,8 +418,17 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
         if stall.stalled(err) && err > opts.tolerance && soft.norm() < SETTLED && heights_done {
             break;
         }
-        if !turn(chain, main + dz + soft) {
-            break;
+        let taken = match (opts.trust, opts.soft_trust) {
+            (None, Some(soft_trust)) => turn_within(chain, &(main + dz), &soft, &origin, Some(soft_trust)),
+            (trust, _) => turn_within(chain, &main, &(dz + soft), &origin, trust),
+        };
+        match taken {
+            None => break,
+            // At the target with the secondary tasks held back by the trust region: they can do no more.
+            Some(0.0) if err <= opts.tolerance => {
+                return Solution { iterations: it + 1, error: err, reached: true };
+            }
+            Some(_) => {}
         }
     }
     // Out of iterations with the target missed: the main task comes first, so finish it alone.
@@ -375,7 +440,7 @@ pub fn solve(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts:
         chain.set_rotations(&best.1);
     }
     if has_heights {
-        used += settle_heights(chain, target, tasks, opts);
+        used += settle_heights(chain, target, tasks, opts, &origin);
     }
     let err = (target - chain.forward().1).norm();
     Solution { iterations: used, error: err, reached: err <= opts.accept }
@@ -401,7 +466,13 @@ fn height_excess(chain: &Chain, tasks: &[Secondary]) -> f64 {
 /// the heights, each followed by the main task's own correction, until the limits hold with their
 /// margin or the heights stop improving, where the main task allows no lower (higher) joint. Returns
 /// the iterations used. The reach is never given up for a height: a step that loses it is not taken.
-fn settle_heights(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], opts: &SolveOptions) -> usize {
+fn settle_heights(
+    chain: &mut Chain,
+    target: Vector3<f64>,
+    tasks: &[Secondary],
+    opts: &SolveOptions,
+    origin: &[UnitQuaternion<f64>],
+) -> usize {
     let reach = |c: &Chain| (target - c.forward().1).norm();
     let start_err = reach(chain).max(opts.tolerance);
     let mut excess = height_excess(chain, tasks);
@@ -418,12 +489,13 @@ fn settle_heights(chain: &mut Chain, target: Vector3<f64>, tasks: &[Secondary], 
         let a = &j2 * &n;
         let d2 = dls(&a, 1e-3) * (want - &j2 * &main);
         let before = chain.rotations();
-        let step = main + &n * d2;
+        let extra = &n * d2;
         // A step too long for the first-order model is halved until it helps (or is given up).
         let mut taken = None;
         for k in 0..8 {
             chain.set_rotations(&before);
-            if !turn(chain, &step * 0.5f64.powi(k)) {
+            let h = 0.5f64.powi(k);
+            if turn_within(chain, &(&main * h), &(&extra * h), origin, opts.trust).is_none() {
                 break;
             }
             let now = height_excess(chain, tasks);

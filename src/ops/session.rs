@@ -653,7 +653,7 @@ impl<'s> Session<'s> {
                 let point_at = |fraction: f64| {
                     let at = (start + fraction * m.duration).max(context.unwrap_or(0.0));
                     match object {
-                        Some(id) => point_on(&scene, id, offset, at),
+                        Some(id) => crate::scene::surface::touching(&scene, id, offset, at),
                         None => offset,
                     }
                 };
@@ -727,10 +727,40 @@ impl<'s> Session<'s> {
                     ));
                 }
                 self.notes.extend(rt::shortfalls(&measured, 20));
+                // What a browser shows between the keys, against the motion before.
+                if let Some(played) = crate::lint::against_source(&scene, m, &r.scene, context, &r.chain) {
+                    self.notes.push(played.summary());
+                    self.notes.extend(played.findings.iter().take(8).map(|f| f.to_string()));
+                }
+                if chain.is_some_and(|n| n + 1 > r.chain.len()) {
+                    self.notes.push(format!(
+                        "the chain stops at {}: the joint above it carries the other limbs too, and turning it \
+                         would tip the figure off its feet",
+                        r.chain[0]
+                    ));
+                }
                 if measured.miss > REACHED && lengthened.is_none() {
                     self.notes.push(match rt::longer_chain_reaching(&scene, m, &opts, fraction) {
                         Some((n, added)) => format!("with CHAIN {n} (adding {}) it reaches", added.join(", ")),
-                        None => "no longer chain reaches it either".into(),
+                        None => match rt::move_closer(&scene, m, &measured, t) {
+                            Some(c) => {
+                                let mm = |x: f64| (x * 1000.0).round() / 1000.0;
+                                let edit = Statement::Edit {
+                                    object: Path(vec![c.model.clone()]),
+                                    position: Some([mm(c.local.x), mm(c.local.y), mm(c.local.z)]),
+                                    size: None,
+                                    orientation: None,
+                                    scene: Path(vec![scene_name.clone()]),
+                                    save_as: None,
+                                };
+                                format!(
+                                    "no longer chain reaches it; {} would, moved {:.3} m toward it: {edit}",
+                                    c.model,
+                                    c.world.norm()
+                                )
+                            }
+                            None => "no longer chain reaches it either".into(),
+                        },
                     });
                 }
                 let mut out = r.scene;
@@ -935,33 +965,6 @@ fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64, 
 
 /// An end effector this close to its target at the contact has reached it (metres).
 const REACHED: f64 = 1e-3;
-
-/// The place on object `id` that `offset` (from the object's origin, at time `t`) names: the point
-/// itself where it lies within the object's bounding box; else where the line from it to the box's
-/// centre enters the box, so that a hand or a paw sent "to" an object touches it (`TO green_ball (0.1,
-/// 0.3, 0)` is the top of the ball, not a point 30 cm above it).
-fn point_on(scene: &Scene, id: NodeId, offset: nalgebra::Vector3<f64>, t: f64) -> nalgebra::Vector3<f64> {
-    let ev = crate::scene::eval::evaluate(scene, t, &Default::default());
-    let placements = ev.placements();
-    let Some(k) = placements.iter().position(|p| p.node == id) else { return offset };
-    let p = ev.position(&placements[k]) + offset;
-    let Some(b) = crate::scene::bounds::bounds(&ev, &placements, Some(k)) else { return p };
-    let (c, half) = (b.center(), b.size() / 2.0);
-    let d = p - c;
-    // The largest share of the half-size along any axis: above 1, the point is outside.
-    let reach = (0..3)
-        .map(|i| {
-            if half[i] > 1e-9 {
-                d[i].abs() / half[i]
-            } else if d[i].abs() > 1e-9 {
-                f64::INFINITY
-            } else {
-                0.0
-            }
-        })
-        .fold(0.0, f64::max);
-    if reach <= 1.0 || !reach.is_finite() { p } else { c + d / reach }
-}
 
 /// When the other motions of the model `m` moves have all ended (`None` when it has no other that
 /// ends): the time whose posture `m` is retargeted in.

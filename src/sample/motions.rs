@@ -113,15 +113,43 @@ pub fn walking(height: f64) -> MotionSpec {
     }
 }
 
-/// Sitting down: from standing, the hips and knees bend to right angles and the body lowers onto a seat
-/// `seat` metres high, then stays; the hands come to rest on the lap.
-pub fn sitting(height: f64, seat: f64) -> MotionSpec {
-    let k = vec![0.0, 0.25, 0.5, 0.75, 1.0];
-    // How far down the pelvis goes: from hip height to the seat.
-    let hip_y = 0.9 * height / 1.7;
-    let drop = hip_y - seat - 0.04;
-    let w = [0.0, 0.55, 1.0, 1.0, 1.0];
-    let hips = |sign: f64| w.iter().map(|&a| rx(-1.5 * a) * rz(sign * 0.06 * a)).collect();
+/// Sitting down: from standing, the body lowers onto a seat `seat` metres high `back` metres behind
+/// it, the thighs coming to rest on the seat, then stays; the hands come to rest on the lap. The feet
+/// stay flat where they stood: each key's hip and knee are solved for the leg (two links in the plane
+/// it bends in) to reach from where the hip is to where the ankle was.
+pub fn sitting(l: &super::figure::Looks, seat: f64, back: f64) -> MotionSpec {
+    // Keys close enough that between two of them the feet stay within millimetres of the floor.
+    let k = keys(25);
+    let s = l.height / 1.7;
+    let joints = super::figure::humanoid_joints(l);
+    let at = |n: &str| joints.iter().find(|j| j.name == n).map(|j| j.at).unwrap_or([0.0; 3]);
+    let (hip, knee, ankle) = (at("l_hip"), at("l_knee"), at("l_ankle"));
+    // The thighs rest on the seat: the hip joint a thigh's thickness above it.
+    let thigh_radius = 0.065 * s;
+    let drop = hip[1] - (seat + thigh_radius + 0.005);
+    // Down over the first half, smoothly; then seated.
+    let w: Vec<f64> = k.iter().map(|&p| crate::ik::weight::smoothstep(p / 0.5)).collect();
+    // Angles in the plane of y (up) and z (forward), as a turn about x adds to them.
+    let angle = |y: f64, z: f64| z.atan2(y);
+    let (thigh0, shin0) = ([knee[1] - hip[1], knee[2] - hip[2]], [ankle[1] - knee[1], ankle[2] - knee[2]]);
+    let (a, b) = (thigh0[0].hypot(thigh0[1]), shin0[0].hypot(shin0[1]));
+    let legs: Vec<(f64, f64)> = w
+        .iter()
+        .map(|&x| {
+            let h = [hip[1] - drop * x, hip[2] - back * x];
+            let d = [ankle[1] - h[0], ankle[2] - h[1]];
+            let len = d[0].hypot(d[1]).min(a + b - 1e-9);
+            // The knee in front of the line from hip to ankle.
+            let gamma = ((a * a + len * len - b * b) / (2.0 * a * len)).clamp(-1.0, 1.0).acos();
+            let thigh = angle(d[0], d[1]) - gamma;
+            let knee_at = [h[0] + a * thigh.cos(), h[1] + a * thigh.sin()];
+            let shin = angle(ankle[1] - knee_at[0], ankle[2] - knee_at[1]);
+            let hip_turn = thigh - angle(thigh0[0], thigh0[1]);
+            let knee_turn = shin - angle(shin0[0], shin0[1]) - hip_turn;
+            (hip_turn, knee_turn)
+        })
+        .collect();
+    let hips = |sign: f64| legs.iter().zip(&w).map(|(&(h, _), a)| rx(h) * rz(sign * 0.06 * a)).collect();
     MotionSpec {
         name: "sitting",
         duration: 3.0,
@@ -129,16 +157,19 @@ pub fn sitting(height: f64, seat: f64) -> MotionSpec {
         rotations: vec![
             ("l_hip", hips(1.0)),
             ("r_hip", hips(-1.0)),
-            ("l_knee", w.iter().map(|&a| rx(1.5 * a)).collect()),
-            ("r_knee", w.iter().map(|&a| rx(1.5 * a)).collect()),
-            ("vl1", k.iter().zip(w).map(|(&p, a)| rx(0.25 * a * (1.0 - p) + 0.05 * a)).collect()),
+            ("l_knee", legs.iter().map(|&(_, k)| rx(k)).collect()),
+            ("r_knee", legs.iter().map(|&(_, k)| rx(k)).collect()),
+            // The feet stay flat on the floor.
+            ("l_ankle", legs.iter().map(|&(h, k)| rx(-(h + k))).collect()),
+            ("r_ankle", legs.iter().map(|&(h, k)| rx(-(h + k))).collect()),
+            ("vl1", k.iter().zip(&w).map(|(&p, a)| rx(0.25 * a * (1.0 - p) + 0.05 * a)).collect()),
             ("l_shoulder", w.iter().map(|&a| rx(-0.45 * a)).collect()),
             ("r_shoulder", w.iter().map(|&a| rx(-0.45 * a)).collect()),
             ("l_elbow", w.iter().map(|&a| rx(-0.9 * a)).collect()),
             ("r_elbow", w.iter().map(|&a| rx(-0.9 * a)).collect()),
         ],
-        // Back by 0.4 m onto the seat: from standing clear of its edge to sitting well on it.
-        translations: vec![("HumanoidRoot", w.iter().map(|&a| [0.0, -drop * a, -0.4 * a]).collect())],
+        // Back onto the seat: from standing clear of its edge to sitting well on it.
+        translations: vec![("HumanoidRoot", w.iter().map(|&a| [0.0, -drop * a, -back * a]).collect())],
         keys: k,
     }
 }

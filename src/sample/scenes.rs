@@ -60,9 +60,59 @@ fn human(b: &mut Builder, name: &str, l: &Looks, at: [f64; 3]) -> Figure {
     f
 }
 
-fn moving(b: &mut Builder, fig: &Figure, m: MotionSpec) {
+/// How a motion meets the floor.
+#[derive(Clone, Copy, PartialEq)]
+enum Floor {
+    /// Its feet are where the motion puts them (seated, the feet stay as the legs were bent to).
+    AsMade,
+    /// At every key the figure's lowest point is on the floor: a walk's body drops as its legs
+    /// spread, a dog that lifts a paw stands on the other three.
+    Stands,
+    /// Lifted where a foot would go through the floor, free to leave it (a gallop's flights).
+    Above,
+}
+
+fn moving(b: &mut Builder, fig: &Figure, m: MotionSpec, floor: Floor) {
+    let m = if floor == Floor::AsMade { m } else { on_the_floor(b, fig, m, floor == Floor::Above) };
     let nodes = add_motion(b, fig, &m);
     place_motion(b, nodes, m.name);
+}
+
+/// The motion with its root joint raised or lowered at each key so that the figure's lowest point is
+/// on the floor there (only raised, with `lift_only`): measured on the figure as built, playing it.
+fn on_the_floor(b: &Builder, fig: &Figure, mut m: MotionSpec, lift_only: bool) -> MotionSpec {
+    let mut trial = Builder { scene: b.scene.clone() };
+    let nodes = add_motion(&mut trial, fig, &m);
+    let sensor = nodes[0];
+    place_motion(&mut trial, nodes, m.name);
+    let scene = trial.finish();
+    let prepared = crate::scene::eval::Prepared::new(&scene);
+    let opts = crate::scene::eval::EvalOptions { solo: Some(sensor), context: None };
+    let lows: Vec<f64> = m
+        .keys
+        .iter()
+        .map(|k| {
+            let ev = prepared.evaluate(k * m.duration, &opts);
+            let pl = ev.placements();
+            let at = pl.iter().position(|p| p.node == fig.root);
+            crate::scene::bounds::bounds(&ev, &pl, at).map_or(0.0, |b| b.min.y)
+        })
+        .collect();
+    let root = fig.joints[0].0.clone();
+    let root: &'static str = if root == "HumanoidRoot" { "HumanoidRoot" } else { "root" };
+    let n = m.keys.len();
+    let slot = match m.translations.iter().position(|(j, _)| *j == root) {
+        Some(i) => i,
+        None => {
+            m.translations.push((root, vec![[0.0; 3]; n]));
+            m.translations.len() - 1
+        }
+    };
+    for (t, low) in m.translations[slot].1.iter_mut().zip(&lows) {
+        let lift = -low;
+        t[1] += if lift_only { lift.max(0.0) } else { lift };
+    }
+    m
 }
 
 pub const NANCY: Looks = Looks {
@@ -109,7 +159,7 @@ pub fn nancy_walking() -> (SceneEntry, Scene) {
     let mut b = Builder::with_hanim();
     stage(&mut b, [2.4, 1.3, 3.4], [0.0, 0.85, 0.0], "Nancy walking");
     let f = human(&mut b, "Nancy", &NANCY, [0.0; 3]);
-    moving(&mut b, &f, motions::walking(NANCY.height));
+    moving(&mut b, &f, motions::walking(NANCY.height), Floor::Stands);
     let entry = SceneEntry {
         name: "Nancy_walking".into(),
         meta: meta(&[("category", "character"), ("keywords", "woman walking")]),
@@ -143,7 +193,7 @@ pub fn maggie_on_sofa() -> (SceneEntry, Scene) {
     b.top(cushion);
     // She stands clear of the seat's front edge (z = 0.425) and sits back onto it.
     let f = human(&mut b, "Maggie", &MAGGIE, [0.0, 0.0, 0.55]);
-    moving(&mut b, &f, motions::sitting(MAGGIE.height, 0.45));
+    moving(&mut b, &f, motions::sitting(&MAGGIE, 0.45, 0.4), Floor::AsMade);
     let entry = SceneEntry {
         name: "Maggie_on_sofa".into(),
         meta: meta(&[("category", "interior"), ("keywords", "woman sitting sofa living room")]),
@@ -163,7 +213,7 @@ pub fn barmaid_wiping_table() -> (SceneEntry, Scene) {
     let table = props::table(&mut b, "table", [0.0, 0.0, 0.6]);
     b.top(table);
     let f = human(&mut b, "Barmaid", &BARMAID, [0.0; 3]);
-    moving(&mut b, &f, motions::wiping());
+    moving(&mut b, &f, motions::wiping(), Floor::AsMade);
     let entry = SceneEntry {
         name: "Barmaid_wiping_table".into(),
         meta: meta(&[("category", "interior"), ("keywords", "woman wiping table bar")]),
@@ -206,7 +256,9 @@ fn dog_scene(
         b.top(f.root);
     }
     let name = m.name;
-    moving(&mut b, &f, m);
+    // A gallop leaves the floor; the other motions of the dog stand on it.
+    let floor = if name == "running" { Floor::Above } else { Floor::Stands };
+    moving(&mut b, &f, m, floor);
     let entry = SceneEntry {
         name: scene.into(),
         meta: meta(&[("category", "animal"), ("keywords", what)]),

@@ -77,6 +77,23 @@ fn local_points(ev: &Evaluation, id: NodeId, inst: &[NodeId]) -> Vec<Vec3> {
     }
 }
 
+/// The placements under the placement `root` (itself included), or all of them for `None`.
+/// Placements are in depth-first order: what is under `root` is the run after it whose parents are
+/// `root` or later. Only that run is looked at, so what is worked out for each of many models costs
+/// its own size, not the scene's.
+pub fn under(placements: &[Placement], root: Option<usize>) -> std::ops::Range<usize> {
+    match root {
+        None => 0..placements.len(),
+        Some(r) => {
+            let mut end = r + 1;
+            while end < placements.len() && placements[end].parent.is_some_and(|p| p >= r) {
+                end += 1;
+            }
+            r..end
+        }
+    }
+}
+
 /// The box around every geometry placed under the placement `root` (an index into `placements`), or
 /// around the whole world when `root` is `None`.
 pub fn bounds(ev: &Evaluation, placements: &[Placement], root: Option<usize>) -> Option<Bounds> {
@@ -90,21 +107,8 @@ pub fn bounds(ev: &Evaluation, placements: &[Placement], root: Option<usize>) ->
 /// The world positions of the points that outline every geometry placed under the placement `root`
 /// (vertices of meshes, corners of primitives' boxes), or of the whole world when `root` is `None`.
 pub fn world_points(ev: &Evaluation, placements: &[Placement], root: Option<usize>) -> Vec<Vec3> {
-    // Placements are in depth-first order: what is under `root` is the run after it whose parents
-    // are `root` or later. Only that run is looked at, so the bounds of each of many models cost
-    // their own size, not the scene's.
-    let range = match root {
-        None => 0..placements.len(),
-        Some(r) => {
-            let mut end = r + 1;
-            while end < placements.len() && placements[end].parent.is_some_and(|p| p >= r) {
-                end += 1;
-            }
-            r..end
-        }
-    };
     let mut out = Vec::new();
-    for p in &placements[range] {
+    for p in &placements[under(placements, root)] {
         let pts = local_points(ev, p.node, &p.instances);
         out.extend(pts.into_iter().map(|q| math::apply(&p.world, q)));
     }

@@ -21,6 +21,7 @@ pub mod node_list;
 pub mod nodes;
 pub mod schema;
 pub mod summary;
+pub mod surface;
 pub mod value;
 
 use std::borrow::Cow;

@@ -1,0 +1,354 @@
+//! A motion sampled as a browser plays it: at its display's rate, between the keys (slerp for
+//! rotations, as VRML97 interpolates), over one cycle and across the wrap of a loop.
+
+use nalgebra::UnitQuaternion;
+
+use crate::scene::eval::{EvalOptions, Evaluation, Placement, Prepared};
+use crate::scene::hanim::HAnim;
+use crate::scene::math::{self, Vec3};
+use crate::scene::motion::Motion;
+use crate::scene::{NodeId, Scene};
+
+/// The display rate motions are judged at: a fast monitor's, so that what a slower one skips is seen.
+pub const RATE: f64 = 120.0;
+
+/// Most samples one playback takes (ten minutes at 120 Hz): a longer story is judged on its first part.
+pub const MAX_SAMPLES: usize = 72_000;
+
+/// A sole this close to the lowest its figure comes is on the floor (metres).
+pub const DOWN: f64 = 0.01;
+
+/// What is followed as it plays: a joint of a figure, or an object a motion moves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track {
+    pub node: NodeId,
+    /// Its H-Anim name, else its DEF name.
+    pub name: String,
+    /// Which figure it belongs to (an index into [`Playback::figures`]); `None` for an object.
+    pub figure: Option<usize>,
+    /// A foot: a limb end of its figure that comes down to the figure's lowest level.
+    pub foot: bool,
+}
+
+/// One figure: a skeleton's root joint, with the name of the model it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    pub root: NodeId,
+    pub name: String,
+}
+
+/// Every track's state at one instant.
+#[derive(Debug, Clone)]
+pub struct Sample {
+    pub time: f64,
+    /// World position of each track (a joint's centre, an object's origin).
+    pub position: Vec<Vec3>,
+    /// Each track's orientation in the world: how its bone points, whatever turned it.
+    pub rotation: Vec<UnitQuaternion<f64>>,
+    /// For feet, the height of the lowest point of the limb that ends in them (the sole); NaN for
+    /// other tracks.
+    pub low: Vec<f64>,
+}
+
+/// A motion (or a whole scene) played at [`RATE`].
+#[derive(Debug, Clone)]
+pub struct Playback {
+    pub rate: f64,
+    pub tracks: Vec<Track>,
+    pub figures: Vec<Figure>,
+    pub samples: Vec<Sample>,
+    /// Where the play starts again (a loop's next cycle, a motion that plays once played again): the
+    /// index of the first sample after its end.
+    pub wrap: Option<usize>,
+    /// How long one play lasts (a cycle, or the story), seconds.
+    pub length: f64,
+    /// Whether it is meant to go on where it starts again (a loop): a motion that plays once, or a
+    /// story, may end elsewhere than it began.
+    pub looping: bool,
+}
+
+fn label(scene: &Scene, id: NodeId) -> String {
+    let n = scene.node(id);
+    n.field("name")
+        .and_then(|v| v.as_str())
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .or_else(|| n.def.map(str::to_string))
+        .unwrap_or_else(|| format!("node {}", id.0))
+}
+
+fn is_joint(scene: &Scene, id: NodeId) -> bool {
+    scene.node(id).hanim() == Some(HAnim::Joint)
+}
+
+/// The index of a placement's nearest enclosing joint placement.
+fn joint_above(scene: &Scene, pl: &[Placement], k: usize) -> Option<usize> {
+    let mut at = pl[k].parent;
+    while let Some(p) = at {
+        if is_joint(scene, pl[p].node) {
+            return Some(p);
+        }
+        at = pl[p].parent;
+    }
+    None
+}
+
+/// The rotation part of a world transform, its scale taken out.
+fn orientation(m: &math::Mat4) -> UnitQuaternion<f64> {
+    let mut r: nalgebra::Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+    for mut c in r.column_iter_mut() {
+        let n = c.norm();
+        if n > 1e-12 {
+            c /= n;
+        }
+    }
+    UnitQuaternion::from_matrix(&r)
+}
+
+/// The height of the lowest point of what hangs under placement `k` (its geometry), or of its origin.
+fn lowest(ev: &Evaluation, pl: &[Placement], k: usize) -> f64 {
+    let low = crate::scene::bounds::world_points(ev, pl, Some(k)).iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    if low.is_finite() { low } else { ev.position(&pl[k]).y }
+}
+
+/// A figure's name: the nearest named node above its skeleton that is no part of one (the Humanoid,
+/// the dog's Transform), else its root joint's.
+fn figure_name(scene: &Scene, pl: &[Placement], root: usize) -> String {
+    let mut at = pl[root].parent;
+    while let Some(p) = at {
+        let n = scene.node(pl[p].node);
+        if !matches!(n.hanim(), Some(HAnim::Segment | HAnim::Joint))
+            && let Some(l) = n.label()
+        {
+            return l.to_string();
+        }
+        at = pl[p].parent;
+    }
+    label(scene, pl[root].node)
+}
+
+/// What a playback follows, found on the first instant's placements.
+struct Plan {
+    tracks: Vec<Track>,
+    figures: Vec<Figure>,
+    /// Each track's placement, by index into an instant's placements.
+    at: Vec<usize>,
+    /// For a figure's limb ends, the placement whose geometry is the limb ending in it (from the
+    /// joint above): its lowest point is the sole, when the limb is a leg.
+    limb: Vec<Option<usize>>,
+}
+
+/// Every joint under the placements, and every node in `moved` (what the motions move, joints or
+/// not), each once; figures by their skeleton's root joint.
+fn plan(scene: &Scene, pl: &[Placement], moved: &[NodeId]) -> Plan {
+    let mut tracks = Vec::new();
+    let mut figures: Vec<Figure> = Vec::new();
+    let mut at = Vec::new();
+    let mut above = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for (k, p) in pl.iter().enumerate() {
+        let joint = is_joint(scene, p.node);
+        if !(joint || moved.contains(&p.node)) || !seen.insert(p.node) {
+            continue;
+        }
+        let up = joint.then(|| joint_above(scene, pl, k)).flatten();
+        let figure = joint.then(|| {
+            let mut root = k;
+            while let Some(up) = joint_above(scene, pl, root) {
+                root = up;
+            }
+            let node = pl[root].node;
+            figures.iter().position(|f| f.root == node).unwrap_or_else(|| {
+                figures.push(Figure { root: node, name: figure_name(scene, pl, root) });
+                figures.len() - 1
+            })
+        });
+        tracks.push(Track { node: p.node, name: label(scene, p.node), figure, foot: false });
+        at.push(k);
+        above.push(up);
+    }
+    let parents: std::collections::HashSet<usize> = above.iter().flatten().copied().collect();
+    let limb = (0..tracks.len())
+        .map(|i| (tracks[i].figure.is_some() && !parents.contains(&at[i])).then(|| above[i].unwrap_or(at[i])))
+        .collect();
+    Plan { tracks, figures, at, limb }
+}
+
+/// Marks the feet: of each figure's limb ends, those whose limb comes, at some instant, within 3 cm of
+/// the lowest any of them comes. The hand of a figure that stands is not one; all four paws of a dog
+/// that lifts one to kick are. Other tracks' lows become NaN.
+fn mark_feet(tracks: &mut [Track], figures: usize, samples: &mut [Sample]) {
+    let low_of = |i: usize, s: &[Sample]| s.iter().map(|s| s.low[i]).fold(f64::INFINITY, f64::min);
+    for f in 0..figures {
+        let ends: Vec<usize> =
+            (0..tracks.len()).filter(|&i| tracks[i].figure == Some(f) && samples[0].low[i].is_finite()).collect();
+        let floor = ends.iter().map(|&i| low_of(i, samples)).fold(f64::INFINITY, f64::min);
+        for i in ends {
+            tracks[i].foot = low_of(i, samples) <= floor + 0.03;
+        }
+    }
+    for (i, t) in tracks.iter().enumerate() {
+        if !t.foot {
+            for s in samples.iter_mut() {
+                s.low[i] = f64::NAN;
+            }
+        }
+    }
+}
+
+/// The instants of one play of `length` seconds at `rate`, as (the time evaluated, the time it is
+/// shown at): from 0 on every 1/rate, the last at the end, then one step into the next play, so that
+/// the wrap is played too: a loop goes on into its next cycle, and a motion that plays once starts
+/// again (as a browser shows it when the file's clock loops).
+fn instants(length: f64, rate: f64, looping: bool) -> (Vec<(f64, f64)>, usize) {
+    let h = 1.0 / rate;
+    let n = ((length * rate) - 1e-9).ceil().max(1.0) as usize;
+    let n = n.min(MAX_SAMPLES);
+    let mut times: Vec<(f64, f64)> = (0..n).map(|k| (k as f64 * h, k as f64 * h)).collect();
+    times.push((length, length));
+    let wrap = times.len();
+    let next = n as f64 * h;
+    let shown = if next > length + 1e-9 { next } else { length + h };
+    times.push((if looping { shown } else { shown - length }, shown));
+    (times, wrap)
+}
+
+/// Plays what `scene` shows at the `times` under `opts` and follows every joint under `roots` and
+/// every node of `moved`.
+fn play(
+    scene: &Scene,
+    roots: &[NodeId],
+    moved: &[NodeId],
+    times: &[(f64, f64)],
+    opts: &EvalOptions,
+) -> (Vec<Track>, Vec<Figure>, Vec<Sample>) {
+    let prepared = Prepared::new(scene);
+    let mut plan: Option<Plan> = None;
+    let mut samples = Vec::with_capacity(times.len());
+    for &(t, shown) in times {
+        let ev = prepared.evaluate(t, opts);
+        let pl = ev.placements_from(roots);
+        let p = plan.get_or_insert_with(|| self::plan(scene, &pl, moved));
+        // A Switch or LOD may place other nodes at another time: the tracks are found again by node.
+        let at: Vec<Option<usize>> =
+            if p.at.iter().zip(&p.tracks).all(|(&k, t)| pl.get(k).is_some_and(|q| q.node == t.node)) {
+                p.at.iter().map(|&k| Some(k)).collect()
+            } else {
+                p.tracks.iter().map(|t| pl.iter().position(|q| q.node == t.node)).collect()
+            };
+        let mut s = Sample {
+            time: shown,
+            position: Vec::with_capacity(at.len()),
+            rotation: Vec::with_capacity(at.len()),
+            low: Vec::with_capacity(at.len()),
+        };
+        for (i, k) in at.iter().enumerate() {
+            let Some(k) = *k else {
+                // Not shown now: it stays where it was last seen.
+                let last = samples.last();
+                s.position.push(last.map(|l: &Sample| l.position[i]).unwrap_or_else(Vec3::zeros));
+                s.rotation.push(last.map(|l| l.rotation[i]).unwrap_or_else(UnitQuaternion::identity));
+                s.low.push(last.map(|l| l.low[i]).unwrap_or(f64::NAN));
+                continue;
+            };
+            let q = &pl[k];
+            s.position.push(ev.position(q));
+            s.rotation.push(orientation(&q.world));
+            s.low.push(match p.limb[i] {
+                Some(limb) if pl.get(limb).is_some() => lowest(&ev, &pl, limb),
+                _ => f64::NAN,
+            });
+        }
+        samples.push(s);
+    }
+    let Some(p) = plan else { return (Vec::new(), Vec::new(), samples) };
+    let mut tracks = p.tracks;
+    if !samples.is_empty() {
+        mark_feet(&mut tracks, p.figures.len(), &mut samples);
+    }
+    (tracks, p.figures, samples)
+}
+
+impl Playback {
+    /// Motion `m` of `scene` playing by itself from 0 (in the posture the scene's other motions leave
+    /// its model in at `context`, if given), one cycle and, for a loop, its wrap: every joint of the
+    /// model it moves, and what else it moves.
+    pub fn of_motion(scene: &Scene, m: &Motion, context: Option<f64>) -> Playback {
+        let roots = model_roots(scene, m);
+        let (times, wrap) = instants(m.duration, RATE, m.looping);
+        let opts = EvalOptions { solo: Some(m.sensor), context };
+        let (tracks, figures, samples) = play(scene, &roots, &m.target_nodes(), &times, &opts);
+        Playback { rate: RATE, tracks, figures, samples, wrap: Some(wrap), length: m.duration, looping: m.looping }
+    }
+
+    /// The whole scene on its own clocks, as a browser that has just opened it plays it: its story
+    /// (the latest end of a clock that ends, or the longest cycle of those that loop) and, where a loop
+    /// plays from the start, on across the wrap of the longest one.
+    pub fn of_scene(scene: &Scene) -> Playback {
+        let motions = crate::scene::motion::motions(scene);
+        let runs: Vec<crate::scene::clock::Run> = motions
+            .iter()
+            .filter_map(|m| crate::scene::clock::Run::of(scene, m.sensor, &EvalOptions::default()))
+            .collect();
+        let ends = runs.iter().filter(|r| r.end.is_finite()).map(|r| r.end).fold(0.0f64, f64::max);
+        let endless = runs.iter().filter(|r| !r.end.is_finite() && r.start <= 1e-9).map(|r| r.cycle).reduce(f64::max);
+        let later = runs.iter().filter(|r| !r.end.is_finite()).map(|r| r.start.max(0.0) + r.cycle).fold(0.0, f64::max);
+        let length = ends.max(later).max(endless.unwrap_or(0.0));
+        let length = if length > 0.0 { length } else { 1.0 };
+        // A master clock's wrap (a file animdb wrote) is its cycle's end, the story's: it is played
+        // across. A story that ends stays at its end.
+        let looping = endless.is_some_and(|c| (c - length).abs() < 1e-9);
+        let (mut times, wrap) = instants(length, RATE, true);
+        if !looping {
+            times.pop();
+        }
+        let moved: Vec<NodeId> = motions.iter().flat_map(|m| m.target_nodes()).collect();
+        let (tracks, figures, samples) = play(scene, &scene.roots(), &moved, &times, &EvalOptions::default());
+        Playback { rate: RATE, tracks, figures, samples, wrap: looping.then_some(wrap), length, looping: false }
+    }
+
+    /// The track following `node`.
+    pub fn track_of(&self, node: NodeId) -> Option<usize> {
+        self.tracks.iter().position(|t| t.node == node)
+    }
+
+    /// The track called `name` (an H-Anim or DEF name).
+    pub fn track_named(&self, name: &str) -> Option<usize> {
+        self.tracks.iter().position(|t| t.name == name)
+    }
+}
+
+/// The top-level nodes that hold what the motion moves: its model, with all that places it.
+pub fn model_roots(scene: &Scene, m: &Motion) -> Vec<NodeId> {
+    let targets = m.target_nodes();
+    let roots = scene.roots();
+    let found: Vec<NodeId> = roots
+        .iter()
+        .copied()
+        .filter(|r| {
+            let nodes: std::collections::HashSet<NodeId> = crate::scene::edit::subtree(scene, *r).into_iter().collect();
+            targets.iter().any(|t| nodes.contains(t))
+        })
+        .collect();
+    if found.is_empty() { roots } else { found }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_play_is_played_across_its_wrap() {
+        let (t, wrap) = instants(1.0, 4.0, true);
+        let shown: Vec<f64> = t.iter().map(|t| t.1).collect();
+        assert_eq!(shown, vec![0.0, 0.25, 0.5, 0.75, 1.0, 1.25]);
+        assert_eq!((wrap, t[5].0), (5, 1.25));
+        let (t, wrap) = instants(0.9, 4.0, true);
+        let shown: Vec<f64> = t.iter().map(|t| t.1).collect();
+        assert_eq!(shown, vec![0.0, 0.25, 0.5, 0.75, 0.9, 1.0]);
+        assert_eq!(wrap, 5);
+        // Played once, the next play starts from 0 again.
+        let (t, _) = instants(0.9, 4.0, false);
+        assert_eq!(t[5], (1.0 - 0.9, 1.0));
+    }
+}
