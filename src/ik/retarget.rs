@@ -221,6 +221,19 @@ pub fn contact_frame(path: &[Vector3<f64>]) -> usize {
     path.iter().rposition(|p| (p - first).norm() >= far - 1e-9).unwrap_or(path.len().saturating_sub(1))
 }
 
+/// The frame before the furthest reach of `path` (at fractions `fr`) where it moves fastest (its
+/// speed taken across the frame). Without one that moves, the furthest reach.
+pub fn swing_frame(path: &[Vector3<f64>], fr: &[f64]) -> usize {
+    let far = contact_frame(path);
+    (1..far.min(path.len().saturating_sub(1)))
+        .filter(|&k| fr[k + 1] > fr[k - 1])
+        .map(|k| (k, (path[k + 1] - path[k - 1]).norm() / (fr[k + 1] - fr[k - 1])))
+        .filter(|(_, v)| *v > 1e-9)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)
+        .unwrap_or(far)
+}
+
 /// The shortest a correction rises or falls over (seconds): quicker, and the limb would be flung.
 const SHORTEST_EASE: f64 = 0.25;
 
@@ -300,16 +313,7 @@ fn close_loop(
 /// joint's own frame. Zero when it carries no geometry.
 fn segment_tip(ev: &Evaluation, pl: &[Placement], end: NodeId, parent: Option<NodeId>) -> Vector3<f64> {
     let Some(k) = pl.iter().position(|p| p.node == end) else { return Vector3::zeros() };
-    let at = ev.position(&pl[k]);
-    let from = parent.and_then(|p| joint_at(ev, pl, p)).unwrap_or(at - Vector3::y());
-    let Some(bone) = (at - from).try_normalize(1e-9) else { return Vector3::zeros() };
-    let points = crate::scene::bounds::world_points(ev, pl, Some(k));
-    let Some(far) = points.into_iter().max_by(|a, b| (a - at).dot(&bone).total_cmp(&(b - at).dot(&bone))) else {
-        return Vector3::zeros();
-    };
-    if (far - at).dot(&bone) <= 1e-6 {
-        return Vector3::zeros();
-    }
+    let Some(far) = crate::scene::touch::tip(ev, pl, end, parent) else { return Vector3::zeros() };
     let Some(inv) = pl[k].world.try_inverse() else { return Vector3::zeros() };
     let center = ev.resolved(end, "center", &pl[k].instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
     math::apply(&inv, far) - math::vec3(center)
@@ -394,6 +398,22 @@ impl Plan {
     /// contact [`retarget`] infers for a motion that does not loop.
     pub fn inferred_contact(&self) -> f64 {
         self.fr[contact_frame(&self.original)]
+    }
+
+    /// The fraction at which the end effector swings fastest on its way to its furthest reach: where a
+    /// kick meets the ball it sends off, so that the paw arrives moving (at its rest it would only
+    /// touch). A motion whose effector never moves keeps the furthest reach.
+    pub fn swing_contact(&self) -> f64 {
+        self.fr[swing_frame(&self.original, &self.fr)]
+    }
+
+    /// The end effector's velocity in the world at fraction `f` of the original motion (m/s, for a
+    /// motion lasting `d` seconds), across the frames either side of it.
+    pub fn velocity(&self, f: f64, d: f64) -> Vector3<f64> {
+        let k = self.fr.partition_point(|x| *x < f).min(self.fr.len() - 1);
+        let (a, b) = (k.saturating_sub(1), (k + 1).min(self.fr.len() - 1));
+        let dt = (self.fr[b] - self.fr[a]) * d;
+        if dt > 0.0 { (self.original[b] - self.original[a]) / dt } else { Vector3::zeros() }
     }
 
     /// The frame of the contact: the one `contact` names (a fraction), else for a loop the frame whose
@@ -625,6 +645,9 @@ pub struct Measured {
     pub miss: f64,
     /// Where the end effector is then, in the world.
     pub at: Vector3<f64>,
+    /// How fast the end effector moves then (m/s), across the 1/120 s around the contact: a kick
+    /// arrives moving.
+    pub velocity: Vector3<f64>,
     /// Every frame at which a KEEP does not hold (by more than a millimetre), in time order.
     pub keep: Vec<KeepMiss>,
 }
@@ -648,12 +671,20 @@ pub fn measure(
     let prepared = Prepared::new(scene);
     let opts = EvalOptions { solo: Some(m.sensor), context };
     let end = find_target(scene, None, effector.0)?;
-    let ev = prepared.evaluate(contact, &opts);
-    let pl = ev.placements();
-    let p = pl.iter().find(|p| p.node == end)?;
-    let center = ev.resolved(end, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
-    let at = math::apply(&p.world, math::vec3(center) + effector.1);
+    let tip_at = |t: f64| {
+        let ev = prepared.evaluate(t, &opts);
+        let pl = ev.placements();
+        let p = pl.iter().find(|p| p.node == end)?;
+        let center = ev.resolved(end, "center", &p.instances).and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
+        Some(math::apply(&p.world, math::vec3(center) + effector.1))
+    };
+    let at = tip_at(contact)?;
     let miss = (at - target).norm();
+    let (a, b) = ((contact - 1.0 / 240.0).max(0.0), (contact + 1.0 / 240.0).min(m.duration));
+    let velocity = match (tip_at(a), tip_at(b)) {
+        (Some(p), Some(q)) if b > a => (q - p) / (b - a),
+        _ => Vector3::zeros(),
+    };
     let mut misses = Vec::new();
     let kept: Vec<(NodeId, &Keep)> =
         keep.iter().filter_map(|k| Some((find_target(scene, None, &k.joint)?, k))).collect();
@@ -671,7 +702,7 @@ pub fn measure(
             }
         }
     }
-    Some(Measured { contact, miss, at, keep: misses })
+    Some(Measured { contact, miss, at, velocity, keep: misses })
 }
 
 /// How many joints above the end effector a chain needs to reach `target` at frame `contact` of the

@@ -9,6 +9,7 @@ pub mod limits;
 pub mod parse;
 pub mod print;
 pub mod script;
+pub mod seam;
 pub mod session;
 pub mod timing;
 

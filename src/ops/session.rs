@@ -515,6 +515,8 @@ impl<'s> Session<'s> {
             }
             Statement::Use { motion, to, map, when, save_as } => {
                 let mut mv = self.motion_value(motion)?;
+                // How long the window a motion is cut to is, when it is.
+                let mut cut = None;
                 // A window shorter than a motion that plays once cuts it: what plays is its first
                 // t1 − t0 seconds, and the statements after act on that (see LANGUAGE.md).
                 if let (Some(w), Some(m)) = (when, mv.motion()) {
@@ -527,6 +529,7 @@ impl<'s> Session<'s> {
                     }
                     if !m.looping && m.duration > t1 - t0 + 1e-9 {
                         timing::project(&mut mv.scene, &m, 0.0, t1 - t0)?;
+                        cut = Some(t1 - t0);
                     }
                 }
                 let mut target = self.graph(&to.0[0])?;
@@ -556,7 +559,22 @@ impl<'s> Session<'s> {
                         }
                     }
                 }
-                let t0 = when.map(|w| self.window_seconds(&w).0).unwrap_or(0.0);
+                // A window that opens as a limb meets the object (the kick reaching the ball) opens at
+                // that touch: the object's motion starts when it is struck, not a few frames off it.
+                let mut window = when.map(|w| self.window_seconds(&w));
+                if let (Some((t0, t1)), Some(object)) = (window, model)
+                    && let Some(touch) = crate::scene::touch::first_touch(&target, object, t0, TOUCH_WITHIN)
+                    && (touch.time - t0).abs() > 0.5 / 120.0
+                {
+                    self.notes.push(format!(
+                        "{motion} starts at {:.3} s, when {} touches {} (WHEN said {t0:.3} s)",
+                        touch.time,
+                        touch.joint,
+                        to.last()
+                    ));
+                    window = Some((touch.time, touch.time + t1 - t0));
+                }
+                let t0 = window.map(|w| w.0).unwrap_or(0.0);
                 let before = target.clone();
                 let idle = edit::idle_clocks(&target);
                 let attached = attach_motion(&mut target, &mv.scene, &bindings, model);
@@ -569,13 +587,24 @@ impl<'s> Session<'s> {
                 }
                 if let Some(&sensor) = attached.nodes.first() {
                     from_where_it_is(&before, &mut target, sensor, t0, mv.body);
+                    // What the window cuts while it travels (a roll) comes to rest, not to a dead stop.
+                    if let Some(length) = cut
+                        && let Some(used) = motion::motions(&target).into_iter().find(|c| c.sensor == sensor)
+                        && super::seam::end_speed(&target, &used) > super::seam::MOVING
+                    {
+                        let rest = super::seam::REST.min(length * super::seam::REST_SHARE);
+                        super::seam::come_to_rest(&mut target, &used, rest / length);
+                        self.notes.push(format!(
+                            "{motion} comes to rest over the last {rest:.2} s of the window, which cuts it moving \
+                             (PROJECT would cut it dead)"
+                        ));
+                    }
                     // The motion is known in the scene by the name it was used under.
                     let mut taken = crate::scene::attach::def_names(&target);
                     taken.remove(target.node(sensor).def.unwrap_or(""));
                     target.node_mut(sensor).def =
                         Some(crate::scene::attach::unique_name(&format!("{}_Time", motion.last()), &mut taken).into());
-                    if let Some(w) = when {
-                        let (t0, t1) = self.window_seconds(w);
+                    if let Some((t0, t1)) = window {
                         edit::set_field(&mut target, sensor, "startTime", FieldValue::Time(t0));
                         edit::set_field(&mut target, sensor, "stopTime", FieldValue::Time(t1));
                     }
@@ -657,7 +686,21 @@ impl<'s> Session<'s> {
                         None => offset,
                     }
                 };
-                let mut fraction = opts.contact.unwrap_or_else(|| plan.inferred_contact());
+                // An object that another motion moves (a ball that falls, then rolls) is met at the swing:
+                // the effector arrives moving, as a kick sends a ball off, not at its rest.
+                let causes = !m.looping
+                    && opts.contact.is_none()
+                    && object.is_some_and(|id| {
+                        let inside = edit::subtree(&scene, id);
+                        motion::motions(&scene)
+                            .iter()
+                            .any(|o| o.sensor != m.sensor && o.target_nodes().iter().any(|t| inside.contains(t)))
+                    });
+                let mut fraction = match opts.contact {
+                    Some(c) => c,
+                    None if causes => plan.swing_contact(),
+                    None => plan.inferred_contact(),
+                };
                 // Only a loop's contact depends on where the point is.
                 let passes = if m.looping && opts.contact.is_none() { 2 } else { 0 };
                 for _ in 0..passes {
@@ -665,6 +708,18 @@ impl<'s> Session<'s> {
                     fraction = plan.fraction(k);
                 }
                 opts.target = point_at(fraction);
+                // A struck object is met where the swing comes in: on its side facing the effector's
+                // way along the ground (a ball on a floor is kicked from behind, at its middle's height),
+                // so that the limb hits it rather than passing through it to the offset's point.
+                let aimed = opts.target;
+                let swing = plan.velocity(fraction, m.duration);
+                if causes
+                    && let Some(id) = object
+                    && let Some(way) = nalgebra::Vector3::new(swing.x, 0.0, swing.z).try_normalize(1e-9)
+                {
+                    let at = (start + fraction * m.duration).max(context.unwrap_or(0.0));
+                    opts.target = crate::scene::surface::touching(&scene, id, -way * STRUCK_FROM, at);
+                }
                 opts.contact = Some(fraction);
                 // What the result does, measured on the result (evaluated as it plays, not taken from the
                 // solver); `animdb retarget`, which writes a file, measures the file read back.
@@ -704,7 +759,13 @@ impl<'s> Session<'s> {
                 } else {
                     format!("comes within {:.3} m of", measured.miss)
                 };
-                let when = if !m.looping && fraction >= 1.0 - 1e-9 { "the end" } else { "the contact" };
+                let when = if !m.looping && fraction >= 1.0 - 1e-9 {
+                    "the end"
+                } else if causes {
+                    "the swing"
+                } else {
+                    "the contact"
+                };
                 let effector = if r.tip == nalgebra::Vector3::zeros() {
                     r.end_effector.clone()
                 } else {
@@ -719,6 +780,17 @@ impl<'s> Session<'s> {
                     fraction * m.duration,
                     m.name
                 ));
+                if causes {
+                    self.notes.push(format!(
+                        "it strikes {target} moving at {:.2} m/s (its swing), on the side the swing comes from rather \
+                         than at ({:.3}, {:.3}, {:.3}); a motion of {target} used WHEN near {:.3} s starts when it strikes",
+                        measured.velocity.norm(),
+                        aimed.x,
+                        aimed.y,
+                        aimed.z,
+                        start + fraction * m.duration
+                    ));
+                }
                 if let Some((n, added)) = &lengthened {
                     self.notes.push(format!(
                         "two joints do not reach: {} turn{} too (CHAIN {n}; CHAIN 2 keeps to two)",
@@ -962,6 +1034,14 @@ fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64, 
         }
     }
 }
+
+/// How far out along a swing's way back a struck object's surface is looked for from its centre
+/// (metres): further than any object is big, so that the point found is on its surface.
+const STRUCK_FROM: f64 = 1000.0;
+
+/// How far from a window's start a touch that opens it is looked for (seconds): a few frames either
+/// way, as a kick and the window typed for it are apart; not so far that another touch is taken.
+const TOUCH_WITHIN: f64 = 0.3;
 
 /// An end effector this close to its target at the contact has reached it (metres).
 const REACHED: f64 = 1e-3;

@@ -21,7 +21,7 @@ pub enum TimingError {
     TooManyKeys(usize),
 }
 
-fn set(node: &mut Node, name: &str, v: FieldValue) {
+pub(super) fn set(node: &mut Node, name: &str, v: FieldValue) {
     match node.fields.iter_mut().find(|f| f.name == name) {
         Some(f) => f.value = v,
         None => node.push_field(crate::scene::Field::new(name, v)),
@@ -48,7 +48,7 @@ fn sample(scene: &Scene, id: NodeId, kind: Builtin, f: f64) -> Option<FieldValue
 }
 
 /// A keyValue list from sampled values (all of one interpolator's type).
-fn key_values(kind: Builtin, vals: Vec<FieldValue>) -> FieldValue {
+pub(super) fn key_values(kind: Builtin, vals: Vec<FieldValue>) -> FieldValue {
     match kind {
         Builtin::OrientationInterpolator => {
             FieldValue::MRotation(vals.into_iter().filter_map(|v| v.as_rotation()).collect())
@@ -184,30 +184,24 @@ pub fn duplicate(scene: &mut Scene, m: &Motion, times: f64) -> Result<(), Timing
             (r, x - r)
         }
     };
-    // A motion that travels (a walk, a roll) goes on from where its previous play ended: each play adds
-    // the ground distance one play covers. Heights are not added up: a bounce repeats as a bounce.
-    let travel: Vec<(NodeId, [f64; 3])> = m
+    // A motion that travels (a walk, a roll) goes on from where its previous play ended, its speed
+    // carried across each seam (see seam::repeated).
+    let travel: Vec<(NodeId, super::seam::Path)> = m
         .channels
         .iter()
         .filter(|c| c.kind == Builtin::PositionInterpolator && c.targets.iter().any(|t| t.field == "translation"))
-        .filter_map(|c| {
-            let a = sample(scene, c.interpolator, c.kind, 0.0)?.as_vec3()?;
-            let b = sample(scene, c.interpolator, c.kind, 1.0)?.as_vec3()?;
-            Some((c.interpolator, [(b[0] - a[0]) as f64, 0.0, (b[2] - a[2]) as f64]))
-        })
+        .filter_map(|c| Some((c.interpolator, super::seam::Path::of(scene, c.interpolator)?)))
         .collect();
     remap(scene, m, &keys, move |g| play(g).1);
-    for (id, d) in travel {
-        if let Some(FieldValue::MVec3f(vals)) =
-            scene.node_mut(id).fields.iter_mut().find(|f| f.name == "keyValue").map(|f| &mut f.value)
-        {
-            for (v, g) in vals.iter_mut().zip(&keys) {
-                let r = play(*g).0;
-                for i in 0..3 {
-                    v[i] += (r * d[i]) as f32;
-                }
-            }
-        }
+    for (id, path) in travel {
+        let mut own = keys.clone();
+        own.extend(super::seam::seam_keys(&path, m.duration, n));
+        own.sort_by(f64::total_cmp);
+        own.dedup_by(|a, b| (*a - *b).abs() < 1e-7);
+        let vals = super::seam::repeated(&path, m.duration, n, &own);
+        let mut node = scene.node_mut(id);
+        set(&mut node, "key", FieldValue::MFloat(own.iter().map(|k| *k as f32).collect()));
+        set(&mut node, "keyValue", FieldValue::MVec3f(vals));
     }
     set_duration(scene, m, m.duration * nf);
     Ok(())
@@ -246,11 +240,9 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, mut d: [f64; 3], window: O
         Some((t0, t1)) if t1 > t0 => ((t0 / m.duration).clamp(0.0, 1.0), (t1 / m.duration).clamp(0.0, 1.0)),
         _ => (0.0, 1.0),
     };
-    let ramp = |f: f64| if b > a { ((f - a) / (b - a)).clamp(0.0, 1.0) } else { 1.0 };
-    let position = m
-        .channels
-        .iter()
-        .find(|c| c.kind == Builtin::PositionInterpolator && c.targets.iter().any(|t| t.field == "translation"));
+    let position = super::seam::travel(m);
+    let path = position.and_then(|c| super::seam::Path::of(scene, c.interpolator));
+    let ramp = super::seam::progress(path.as_ref(), a, b, m.duration);
     let mut left_out = None;
     match position {
         Some(c) => {
@@ -271,7 +263,7 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, mut d: [f64; 3], window: O
                 .into_iter()
                 .map(|k| k as f64)
                 .collect();
-            keys.extend([a, b]);
+            keys.extend(window_keys(a, b));
             keys.sort_by(f64::total_cmp);
             keys.dedup_by(|x, y| (*x - *y).abs() < 1e-7);
             let vals: Vec<[f32; 3]> = keys
@@ -290,7 +282,10 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, mut d: [f64; 3], window: O
             // No position keys yet: a new interpolator from the node's own translation.
             let target = m.channels.first().and_then(|c| c.targets.first()).map(|t| t.node)?;
             let base = scene.field_value(target, "translation").and_then(|v| v.as_vec3()).unwrap_or([0.0; 3]);
-            let keys = [0.0, a, b, 1.0];
+            let mut keys = vec![0.0, 1.0];
+            keys.extend(window_keys(a, b));
+            keys.sort_by(f64::total_cmp);
+            keys.dedup_by(|x, y| (*x - *y).abs() < 1e-7);
             let vals: Vec<[f32; 3]> = keys
                 .iter()
                 .map(|f| {
@@ -330,6 +325,12 @@ pub fn add_translation(scene: &mut Scene, m: &Motion, mut d: [f64; 3], window: O
         }
     }
     left_out
+}
+
+/// Keys across a window a translation is added over: enough for its easing in and out to be followed.
+fn window_keys(a: f64, b: f64) -> impl Iterator<Item = f64> {
+    const STEPS: usize = 24;
+    (0..=STEPS).map(move |i| a + (b - a) * i as f64 / STEPS as f64)
 }
 
 /// What one channel of a motion shows at time `t` seconds into it (a looping motion wraps, a finished one
@@ -413,9 +414,11 @@ pub fn join(scene: &mut Scene, first: &Motion, second: &Motion, t0: f64, t1: f64
             }
         }
     }
+    // Eased at both ends, so that neither motion's speed changes in a step where the blend starts
+    // and ends.
     let ramp = |t: f64| {
         if t1 > t0 {
-            ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+            super::seam::smooth((t - t0) / (t1 - t0))
         } else if t >= t0 {
             1.0
         } else {

@@ -22,6 +22,7 @@ pub mod nodes;
 pub mod schema;
 pub mod summary;
 pub mod surface;
+pub mod touch;
 pub mod value;
 
 use std::borrow::Cow;

@@ -1,0 +1,101 @@
+//! When a limb of a figure meets an object: the moment a kick reaches the ball, which is when the
+//! ball's own motion must start. Read off the scene as it plays (the limbs' geometry against the
+//! object's box), so that it holds for a scene read from a file as for one just made.
+
+use std::collections::HashSet;
+
+use super::bounds::{bounds, world_points};
+use super::eval::{EvalOptions, Evaluation, Placement, Prepared};
+use super::hanim;
+use super::math::Vec3;
+use super::{NodeId, Scene};
+
+/// A limb's geometry this close to an object's box touches it (metres).
+pub const TOUCH: f64 = 0.01;
+
+/// How often the scene is looked at while a touch is sought (per second): as a browser plays it.
+const RATE: f64 = 120.0;
+
+/// A limb end meeting an object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Touch {
+    /// Seconds on the scene's clock.
+    pub time: f64,
+    /// The joint whose segment touches (its H-Anim name).
+    pub joint: String,
+}
+
+/// Where the far end of limb end `end`'s segment is in the world: its vertex furthest along the bone
+/// from its parent joint (or, without one, downward), the point a hand or a paw meets things with. None
+/// for a joint with no geometry beyond its centre.
+pub fn tip(ev: &Evaluation, pl: &[Placement], end: NodeId, parent: Option<NodeId>) -> Option<Vec3> {
+    let k = pl.iter().position(|p| p.node == end)?;
+    let at = ev.position(&pl[k]);
+    let from = parent.and_then(|p| pl.iter().find(|q| q.node == p)).map(|q| ev.position(q)).unwrap_or(at - Vec3::y());
+    let bone = (at - from).try_normalize(1e-9)?;
+    let far =
+        world_points(ev, pl, Some(k)).into_iter().max_by(|a, b| (a - at).dot(&bone).total_cmp(&(b - at).dot(&bone)))?;
+    ((far - at).dot(&bone) > 1e-6).then_some(far)
+}
+
+/// The joints no joint hangs from, of every skeleton in the scene (the hands, feet, paws, tail tips),
+/// each with its name and the joint above it.
+fn limb_ends(scene: &Scene) -> Vec<(NodeId, String, Option<NodeId>)> {
+    let mut seen = HashSet::new();
+    let mut ends = Vec::new();
+    for h in hanim::humanoids(scene).into_iter().chain(scene.roots()) {
+        let joints = hanim::joints_under(scene, h);
+        let parents: HashSet<usize> = joints.iter().filter_map(|j| j.parent).collect();
+        for (k, j) in joints.iter().enumerate() {
+            if !parents.contains(&k) && seen.insert(j.node) {
+                ends.push((j.node, j.name.clone(), j.parent.map(|p| joints[p].node)));
+            }
+        }
+    }
+    ends
+}
+
+fn to_box(p: &Vec3, lo: &Vec3, hi: &Vec3) -> f64 {
+    (p - p.sup(lo).inf(hi)).norm()
+}
+
+/// The moment, within `within` seconds of `around`, that the tip of a limb of a figure (see [`tip`];
+/// none inside `object`) comes to within [`TOUCH`] of `object`'s box: the start of a touch, the one nearest `around` when
+/// there are several. A limb already touching when the search begins does not count: it did not
+/// arrive.
+pub fn first_touch(scene: &Scene, object: NodeId, around: f64, within: f64) -> Option<Touch> {
+    let inside: HashSet<NodeId> = super::edit::subtree(scene, object).into_iter().collect();
+    let ends: Vec<_> = limb_ends(scene).into_iter().filter(|(j, _, _)| !inside.contains(j)).collect();
+    if ends.is_empty() {
+        return None;
+    }
+    let prepared = Prepared::new(scene);
+    let steps = (within * RATE).ceil() as i64;
+    // Each frame's nearest limb, if it touches.
+    let mut touching: Vec<(f64, Option<usize>)> = Vec::new();
+    for k in -steps..=steps {
+        let t = around + k as f64 / RATE;
+        if t < 0.0 {
+            continue;
+        }
+        let ev = prepared.evaluate(t, &EvalOptions::default());
+        let pl = ev.placements();
+        let Some(o) = pl.iter().position(|p| p.node == object) else { return None };
+        let Some(b) = bounds(&ev, &pl, Some(o)) else { return None };
+        let nearest = ends
+            .iter()
+            .enumerate()
+            .filter_map(|(i, (j, _, parent))| Some((i, to_box(&tip(&ev, &pl, *j, *parent)?, &b.min, &b.max))))
+            .filter(|(_, d)| *d <= TOUCH)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i);
+        touching.push((t, nearest));
+    }
+    // The starts of the runs of touching frames; the one nearest `around` wins.
+    let starts = touching.iter().enumerate().skip(1).filter_map(|(k, (t, n))| {
+        let n = (*n)?;
+        touching[k - 1].1.is_none().then_some((*t, n))
+    });
+    let (time, i) = starts.min_by(|a, b| (a.0 - around).abs().total_cmp(&(b.0 - around).abs()))?;
+    Some(Touch { time, joint: ends[i].1.clone() })
+}
