@@ -96,8 +96,8 @@ fn to_box(p: &nalgebra::Vector3<f64>, (lo, hi): &(nalgebra::Vector3<f64>, nalgeb
     (p - p.sup(lo).inf(hi)).norm()
 }
 
-/// Where the far end of the dog's front left paw is at `t`: what strikes the ball.
-fn paw_tip(scene: &Scene, t: f64) -> nalgebra::Vector3<f64> {
+/// Where the far end of limb `end` (hanging from `parent`) is at `t`: what strikes or strokes.
+fn tip_of(scene: &Scene, t: f64, end: &str, parent: &str) -> nalgebra::Vector3<f64> {
     let ev = evaluate(scene, t, &EvalOptions::default());
     let pl = ev.placements();
     let joint = |name: &str| {
@@ -106,7 +106,7 @@ fn paw_tip(scene: &Scene, t: f64) -> nalgebra::Vector3<f64> {
             .map(|p| p.node)
             .unwrap_or_else(|| panic!("no {name}"))
     };
-    animdb::scene::touch::tip(&ev, &pl, joint("fl_wrist"), Some(joint("fl_elbow"))).expect("the paw has a tip")
+    animdb::scene::touch::tip(&ev, &pl, joint(end), Some(joint(parent))).expect("the limb has a tip")
 }
 
 /// The picture the paper's Table 3 makes (Figs. 17–23): a woman sitting on the bed petting the dog, the
@@ -157,7 +157,7 @@ fn story_of_table3(scene: &Scene) {
         .expect("the ball is kicked");
     assert!((launch - 2.0).abs() < 0.3, "the kick is at {launch:.3} s, far from frame 60");
     let ball_speed = (at(launch + 2.0 * step, "green_ball") - at(launch + step, "green_ball")).norm() / step;
-    let tip = |t: f64| paw_tip(scene, t);
+    let tip = |t: f64| tip_of(scene, t, "fl_wrist", "fl_elbow");
     let paw_velocity = (tip(launch + step) - tip(launch - step)) / (2.0 * step);
     let toward = (still - tip(launch)).normalize();
     // Issue 26 asks for half the ball's speed; the paw of the dog at 0.6 of its size swings at 1.2 m/s

@@ -153,7 +153,7 @@ impl std::fmt::Display for Finding {
                 write!(f, "{what} jumps at the loop's wrap ({t:.3} s): {v:.1} where at most {a:.1} (° or m/s)")
             }
             FindingKind::Below => {
-                write!(f, "{what}'s sole is {:.1} cm below {} at {t:.3} s", (a - v) * 100.0, "the floor")
+                write!(f, "{what}'s sole is {:.1} cm below the floor at {t:.3} s", (a - v) * 100.0)
             }
             FindingKind::Lifted => {
                 write!(f, "{what}'s sole lifts {:.1} cm off the floor at {t:.3} s, where it was down", (v - a) * 100.0)
@@ -194,7 +194,7 @@ pub fn judge(p: &Playback, source: Option<&Playback>, limits: &Limits) -> Report
     // ball at rest down the lane): where it starts again is judged against a source's, or in a loop.
     let judge_wrap = source.is_some() || p.looping;
     // Each track's worst step past the limits, once per track.
-    for i in 0..p.tracks.len() {
+    for (i, name) in names.iter().enumerate().take(p.tracks.len()) {
         let mut turn: Option<Step> = None;
         let mut speed: Option<Step> = None;
         for k in 0..p.samples.len().saturating_sub(1) {
@@ -212,7 +212,7 @@ pub fn judge(p: &Playback, source: Option<&Playback>, limits: &Limits) -> Report
         for (s, kind, against) in [(turn, FindingKind::Turn, max_turn), (speed, FindingKind::Speed, max_speed)] {
             let Some(s) = s else { continue };
             let kind = if p.wrap == Some(s.k + 1) { FindingKind::Seam } else { kind };
-            findings.push(Finding { kind, what: names[i].clone(), time: times[s.k], value: s.value, against });
+            findings.push(Finding { kind, what: name.clone(), time: times[s.k], value: s.value, against });
         }
     }
     feet(p, source, limits, &mut findings);

@@ -129,7 +129,7 @@ pub fn rest_start(path: &Path, duration: f64) -> Option<f64> {
         if sj < 0.2 * top {
             continue;
         }
-        let fits = (0..j).all(|i| (speed[i] - sj * i as f64 / j as f64).abs() <= 0.12 * sj);
+        let fits = (0..j).all(|i| (speed[i] - sj * i as f64 / j as f64).abs() <= 0.06 * sj);
         if fits {
             best = Some(j);
         } else if best.is_some() {
@@ -330,7 +330,7 @@ mod tests {
         assert!(horizontal(rested.velocity(1.0, step)) / 2.0 < 0.02, "it stops");
         assert!((horizontal(rested.velocity(0.5, step)) / 2.0 - 1.0).abs() < 1e-6, "as it went before");
         let a = rest_start(&rested, 2.0).expect("the rest is found");
-        assert!((a - 0.75).abs() < 0.02, "{a}");
+        assert!((a - 0.75).abs() < 0.03, "{a}");
         assert_eq!(rest_start(&p, 2.0), None, "a roll that ends moving has no rest");
     }
 

@@ -501,17 +501,17 @@ impl<'s> Session<'s> {
                 Ok(self.save(motion, save_as, Value::Motion(value)))
             }
             Statement::Crop { motion, percent, save_as } => {
-                self.adjust(motion, save_as, |s, m| timing::crop(s, m, *percent))
+                self.adjust(motion, save_as, 1.0, |s, m| timing::crop(s, m, *percent))
             }
             Statement::Duplicate { motion, times, save_as } => {
-                self.adjust(motion, save_as, |s, m| timing::duplicate(s, m, *times))
+                self.adjust(motion, save_as, 1.0, |s, m| timing::duplicate(s, m, *times))
             }
             Statement::ChangeSpeed { motion, factor, save_as } => {
-                self.adjust(motion, save_as, |s, m| timing::change_speed(s, m, *factor))
+                self.adjust(motion, save_as, *factor, |s, m| timing::change_speed(s, m, *factor))
             }
             Statement::Project { motion, when, save_as } => {
                 let (t0, t1) = self.window_seconds(when);
-                self.adjust(motion, save_as, |s, m| timing::project(s, m, t0, t1))
+                self.adjust(motion, save_as, 1.0, |s, m| timing::project(s, m, t0, t1))
             }
             Statement::Use { motion, to, map, when, save_as } => {
                 let mut mv = self.motion_value(motion)?;
@@ -970,6 +970,7 @@ impl<'s> Session<'s> {
         &mut self,
         motion: &Path,
         save_as: &Option<Path>,
+        faster: f64,
         f: impl FnOnce(&mut Scene, &Motion) -> Result<(), timing::TimingError>,
     ) -> Result<String, ExecError> {
         match self.resolve_motion(motion)? {
@@ -979,7 +980,26 @@ impl<'s> Session<'s> {
                 Ok(self.save(motion, save_as, Value::Motion(mv)))
             }
             MotionAt::Scene { name, mut scene, motion: m } => {
+                let before = scene.clone();
                 f(&mut scene, &m)?;
+                // What a browser shows between the keys, against the motion before: a seam that jumps, a
+                // foot through the floor. A motion sped up on purpose is not faulted for going faster.
+                let judged = motion::motions(&scene)
+                    .iter()
+                    .find(|n| n.sensor == m.sensor)
+                    .is_some_and(|n| n.duration <= crate::lint::LONGEST);
+                if judged && let Some(played) = crate::lint::against_source(&before, &m, &scene, None, &[]) {
+                    use crate::lint::FindingKind;
+                    self.notes.push(played.summary());
+                    self.notes.extend(
+                        played
+                            .findings
+                            .iter()
+                            .filter(|f| faster <= 1.0 || !matches!(f.kind, FindingKind::Turn | FindingKind::Speed))
+                            .take(8)
+                            .map(|f| f.to_string()),
+                    );
+                }
                 Ok(self.save(&Path(vec![name]), save_as, Value::Graph(scene)))
             }
         }

@@ -80,8 +80,8 @@ pub fn first_touch(scene: &Scene, object: NodeId, around: f64, within: f64) -> O
         }
         let ev = prepared.evaluate(t, &EvalOptions::default());
         let pl = ev.placements();
-        let Some(o) = pl.iter().position(|p| p.node == object) else { return None };
-        let Some(b) = bounds(&ev, &pl, Some(o)) else { return None };
+        let o = pl.iter().position(|p| p.node == object)?;
+        let b = bounds(&ev, &pl, Some(o))?;
         let nearest = ends
             .iter()
             .enumerate()

@@ -399,12 +399,7 @@ fn retarget(f: &mut Frame, app: &App, area: Rect) {
         ),
     ];
     // What the result measures, from the preview: how close the end effector comes, and when.
-    if let Some(p) = &app.pending {
-        match &p.outcome {
-            Ok(_) => foot.extend(p.notes.iter().map(|n| Line::styled(format!("  {n}"), Style::default().fg(PENDING)))),
-            Err(e) => foot.push(Line::styled(format!("  {e}"), Style::default().fg(ERROR))),
-        }
-    }
+    pending_notes(app, &mut foot);
     foot.push(Line::styled(
         "o motion · t target · e effector · j k h l offset, chain · c contact here · x hold · Enter accept",
         dim,
@@ -448,6 +443,17 @@ fn metadata(f: &mut Frame, app: &App, area: Rect) {
     fields_form(f, area, format!("Model Metadata: {node} of {scene}"), &m.fields, &now, foot);
 }
 
+/// What the pending statement's preview measured (how close an end effector comes, how the result
+/// plays between the keys), or why it fails: shown before Enter.
+fn pending_notes(app: &App, foot: &mut Vec<Line<'static>>) {
+    if let Some(p) = &app.pending {
+        match &p.outcome {
+            Ok(_) => foot.extend(p.notes.iter().map(|n| Line::styled(format!("  {n}"), Style::default().fg(PENDING)))),
+            Err(e) => foot.push(Line::styled(format!("  {e}"), Style::default().fg(ERROR))),
+        }
+    }
+}
+
 fn adjust(f: &mut Frame, app: &App, area: Rect) {
     let a = &app.adjust;
     let Some(motion) = &a.target else {
@@ -458,6 +464,8 @@ fn adjust(f: &mut Frame, app: &App, area: Rect) {
     if let (Some(d), Some(after)) = (a.duration, a.adjusted()) {
         foot.push(Line::from(format!("lasts {d:.3} s; adjusted {after:.3} s")));
     }
+    // How the adjusted motion plays between its keys, against the motion before.
+    pending_notes(app, &mut foot);
     foot.push(Line::styled(
         "j k field · h l (← →) a step · s step size · = type · Enter accept · Esc put back",
         Style::default().fg(DIM),
