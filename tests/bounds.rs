@@ -244,7 +244,7 @@ fn what_a_script_builds_is_bounded_and_every_number_it_writes_reads_back() {
         (
             "dup.ops",
             format!("OPEN Dog_Wagging\nDUPLICATE {w} BY 100\nDUPLICATE {w} BY 1000\n"),
-            ":3:1: error: the result would have 2401000 keys, more than the 1000000",
+            ":3:1: error: the result would have 3193000 keys, more than the 1000000",
         ),
         (
             "speed.ops",

@@ -415,3 +415,24 @@ fn nancy_s_walk_exported_walks_without_a_touch() {
         assert_eq!(text.matches(&format!("DEF {m}_Time ")).count(), 1, "{m}'s clock is written once");
     }
 }
+
+#[test]
+fn a_contact_at_the_end_and_a_chain_into_the_root_play_as_the_source_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = std::cell::RefCell::new(sample_store(&dir));
+    // The contact at the end of a kick that plays once: nothing jumps where the file's clock starts it
+    // again (issue 26 measured 127° there).
+    let orig = run_script(&store, "OPEN Dog_kicking");
+    let end = run_script(&store, "RETARGET Dog_kicking.kicking TO nothing (0.05, 0.35, 0.45) CONTACT 1.5s");
+    let report = played(&orig, &end, "Dog_kicking", &["fl_shoulder", "fl_elbow", "fl_wrist"]);
+    assert!(report.passes(), "{}: {:?}", report.summary(), report.findings);
+    // Out of reach with CHAIN 4: the chain stops below the root that carries the feet, which stay on
+    // the floor, and the note says how to move the figure instead.
+    let orig = run_script(&store, "OPEN Barmaid_wiping_table");
+    let far =
+        run_script(&store, "RETARGET Barmaid_wiping_table.wiping TO nothing (-0.9, 1, 0.5) EFFECTOR r_wrist CHAIN 4");
+    assert!(far.notes.iter().any(|n| n.contains("the chain stops at")), "{:?}", far.notes);
+    assert!(far.notes.iter().any(|n| n.contains("EDIT Barmaid POSITION")), "{:?}", far.notes);
+    let report = played(&orig, &far, "Barmaid_wiping_table", &["r_shoulder", "r_elbow", "r_wrist"]);
+    assert!(report.passes(), "{}: {:?}", report.summary(), report.findings);
+}

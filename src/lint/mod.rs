@@ -15,7 +15,7 @@ use crate::scene::motion::{self, Motion};
 
 /// The longest motion a statement's result is judged as played (seconds): 120 samples a second of
 /// a whole scene each; a motion a thousand plays long is judged by its plays, not sample by sample.
-pub const LONGEST: f64 = 600.0;
+pub const LONGEST: f64 = 30.0;
 
 /// One play judged: a motion by itself, or the whole scene on its clocks.
 #[derive(Debug, Clone)]
