@@ -68,6 +68,17 @@ fn table3_on_one_clock_plays_as_its_scene() {
     let back = animdb::vrml::read_str(&text).unwrap().scene;
     assert_plays_the_same(scene, &back, ms[0].duration);
     story_of_table3(&back);
+    // Her hand is on the dog's back, as the paper says, not its flank: where the stroke reaches the
+    // dog (its contact, once she has sat down), her fingertips are on the top of its body under them.
+    let Some(Value::Graph(petting)) = session.get("Maggie_pettingDog") else { panic!("no petting scene") };
+    let ev = evaluate(petting, 3.0, &EvalOptions::default());
+    let pl = ev.placements();
+    let dog = pl.iter().position(|p| petting.node(p.node).def == Some("dog")).expect("the dog");
+    let hand = tip_of(petting, 3.0, "r_wrist", "r_elbow");
+    let heights =
+        animdb::scene::surface::crossings(&animdb::scene::surface::triangles(&ev, &pl, Some(dog)), hand.x, hand.z);
+    let top = heights.last().copied().expect("her hand is over the dog");
+    assert!((hand.y - top).abs() < 0.01, "her hand is {:.3} m off the dog's back", hand.y - top);
 }
 
 /// The world points outlining the geometry under the node called `name` (DEF or H-Anim name) at `t`.

@@ -708,17 +708,18 @@ impl<'s> Session<'s> {
                     fraction = plan.fraction(k);
                 }
                 opts.target = point_at(fraction);
-                // A struck object is met where the swing comes in: on its side facing the effector's
-                // way along the ground (a ball on a floor is kicked from behind, at its middle's height),
-                // so that the limb hits it rather than passing through it to the offset's point.
+                // A struck object is met where the swing comes in along the ground: the point of its
+                // surface that the swing's way, level, meets first through its middle (a ball on a floor
+                // is kicked from behind, at the height of its middle), so that the limb hits it moving
+                // toward it rather than passing through it to the offset's point.
                 let aimed = opts.target;
                 let swing = plan.velocity(fraction, m.duration);
-                if causes
-                    && let Some(id) = object
-                    && let Some(way) = nalgebra::Vector3::new(swing.x, 0.0, swing.z).try_normalize(1e-9)
-                {
+                if causes && let Some(id) = object {
                     let at = (start + fraction * m.duration).max(context.unwrap_or(0.0));
-                    opts.target = crate::scene::surface::touching(&scene, id, -way * STRUCK_FROM, at);
+                    let level = nalgebra::Vector3::new(swing.x, 0.0, swing.z);
+                    if let Some(p) = crate::scene::surface::struck(&scene, id, level, at) {
+                        opts.target = p;
+                    }
                 }
                 opts.contact = Some(fraction);
                 // What the result does, measured on the result (evaluated as it plays, not taken from the
@@ -782,7 +783,7 @@ impl<'s> Session<'s> {
                 ));
                 if causes {
                     self.notes.push(format!(
-                        "it strikes {target} moving at {:.2} m/s (its swing), on the side the swing comes from rather \
+                        "it strikes {target} moving at {:.2} m/s (its swing), where the swing meets it rather \
                          than at ({:.3}, {:.3}, {:.3}); a motion of {target} used WHEN near {:.3} s starts when it strikes",
                         measured.velocity.norm(),
                         aimed.x,
@@ -1054,10 +1055,6 @@ fn from_where_it_is(before: &Scene, scene: &mut Scene, sensor: NodeId, t0: f64, 
         }
     }
 }
-
-/// How far out along a swing's way back a struck object's surface is looked for from its centre
-/// (metres): further than any object is big, so that the point found is on its surface.
-const STRUCK_FROM: f64 = 1000.0;
 
 /// How far from a window's start a touch that opens it is looked for (seconds): a few frames either
 /// way, as a kick and the window typed for it are apart; not so far that another touch is taken.

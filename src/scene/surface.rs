@@ -151,19 +151,54 @@ pub fn crossings(tris: &[Triangle], x: f64, z: f64) -> Vec<f64> {
     out
 }
 
+/// Where something coming along `way` (a direction, at time `t`) first meets object `id`: the point
+/// of the object's surface hit by the line along `way` through the centre of its box, from outside.
+/// A kick meets a ball there. `None` when the object has no geometry the line meets.
+pub fn struck(scene: &super::Scene, id: NodeId, way: Vec3, t: f64) -> Option<Vec3> {
+    let dir = way.try_normalize(1e-12)?;
+    let ev = super::eval::evaluate(scene, t, &Default::default());
+    let placements = ev.placements();
+    let k = placements.iter().position(|p| p.node == id)?;
+    let b = super::bounds::bounds(&ev, &placements, Some(k))?;
+    let from = b.center() - dir * (b.size().norm() + 1.0);
+    triangles(&ev, &placements, Some(k))
+        .iter()
+        .filter_map(|tri| hit(from, dir, tri))
+        .min_by(f64::total_cmp)
+        .map(|d| from + dir * d)
+}
+
+/// How far along `dir` from `from` the line meets the triangle (Möller–Trumbore), if ahead.
+fn hit(from: Vec3, dir: Vec3, [a, b, c]: &Triangle) -> Option<f64> {
+    let (e1, e2) = (b - a, c - a);
+    let p = dir.cross(&e2);
+    let det = e1.dot(&p);
+    if det.abs() < 1e-15 {
+        return None;
+    }
+    let s = from - a;
+    let u = s.dot(&p) / det;
+    let q = s.cross(&e1);
+    let v = dir.dot(&q) / det;
+    let d = e2.dot(&q) / det;
+    (u >= -1e-12 && v >= -1e-12 && u + v <= 1.0 + 1e-12 && d > 0.0).then_some(d)
+}
+
 /// The place on object `id` that `offset` (from the object's origin, at time `t`) names, where a hand
 /// or a paw sent to it touches it. Over or in the object's body (its geometry under the point, seen
 /// from above) it is the top of the body there: a hand comes to rest on what it is put on (`TO dog
 /// (0.1, 0.3, 0)` is the dog's back, not its flank). Beside the body it is where the line from the
 /// point to the centre of the object's box enters the box (`TO green_ball (0.1, 0.3, 0)` is the top
-/// of the ball, not a point 30 cm above it). Below the body, and inside its box where no geometry is
+/// of the ball, not a point 30 cm above it), and for an offset upward, the top of the body under
+/// that, or nearest it where that is over nothing or on a side. Below the body, and inside its box where no geometry is
 /// over or under it, it is the point itself.
 pub fn touching(scene: &super::Scene, id: NodeId, offset: Vec3, t: f64) -> Vec3 {
     let ev = super::eval::evaluate(scene, t, &Default::default());
     let placements = ev.placements();
     let Some(k) = placements.iter().position(|p| p.node == id) else { return offset };
     let p = ev.position(&placements[k]) + offset;
-    let heights = crossings(&triangles(&ev, &placements, Some(k)), p.x, p.z);
+    let tris = triangles(&ev, &placements, Some(k));
+    let heights = crossings(&tris, p.x, p.z);
     if let (Some(low), Some(top)) = (heights.first(), heights.last())
         && p.y >= low - 1e-9
     {
@@ -184,7 +219,27 @@ pub fn touching(scene: &super::Scene, id: NodeId, offset: Vec3, t: f64) -> Vec3 
             }
         })
         .fold(0.0, f64::max);
-    if reach <= 1.0 || !reach.is_finite() { p } else { c + d / reach }
+    if reach <= 1.0 || !reach.is_finite() {
+        return p;
+    }
+    let on_box = c + d / reach;
+    // A point above the object's middle is put on its top: a hand sent there comes down on the body,
+    // on the top of the body under where the line enters the box, or, where that is over nothing or
+    // on a side (beside a dog's back, between its legs and its head), on the top of the part of the
+    // body nearest it: the dog's back, not its flank.
+    if offset.y <= 0.0 {
+        return on_box;
+    }
+    if let Some(top) = crossings(&tris, on_box.x, on_box.z).last() {
+        return Vec3::new(on_box.x, *top, on_box.z);
+    }
+    let level = |q: &Vec3| (q.x - on_box.x).powi(2) + (q.z - on_box.z).powi(2);
+    tris.iter()
+        .filter(|[a, b, c]| (b - a).cross(&(c - a)).try_normalize(1e-15).is_some_and(|n| n.y.abs() > 0.5))
+        .map(|[a, b, c]| (a + b + c) / 3.0)
+        .min_by(|x, y| level(x).total_cmp(&level(y)))
+        .and_then(|q| crossings(&tris, q.x, q.z).last().map(|top| Vec3::new(q.x, *top, q.z)))
+        .unwrap_or(on_box)
 }
 
 #[cfg(test)]
