@@ -61,6 +61,10 @@ pub struct RetargetOptions {
     /// Keep the correction after the contact (the hand stays on the target); by default it eases out
     /// as it eased in, and the limb goes back to its own path.
     pub hold: bool,
+    /// Let the chain grow through a joint that carries one of the figure's feet (a dog's spine, which
+    /// carries its other front leg); by default it stops below it. A result made so must be checked
+    /// to keep its feet where they were.
+    pub over_feet: bool,
 }
 
 impl Default for RetargetOptions {
@@ -75,6 +79,7 @@ impl Default for RetargetOptions {
             fps: 30.0,
             posture_weight: 0.2,
             hold: false,
+            over_feet: false,
         }
     }
 }
@@ -330,11 +335,47 @@ fn named_joint(scene: &Scene, name: &str) -> Result<NodeId, RetargetError> {
     })
 }
 
-/// Whether joint `p`, reached from its child `via`, is a skeleton's root that carries other limbs
-/// too (a humanoid's HumanoidRoot, a dog's pelvis): turning it would tip the whole figure off its
-/// feet, so a chain stops below it. The root of a lone arm (a robot's base) turns.
-fn carries_support(parents: &std::collections::HashMap<NodeId, NodeId>, p: NodeId, via: NodeId) -> bool {
-    !parents.contains_key(&p) && parents.iter().any(|(child, parent)| *parent == p && *child != via)
+/// Whether joint `p`, reached from its child `via`, carries the figure's support: a skeleton's root
+/// that carries other limbs too (a humanoid's HumanoidRoot, a dog's pelvis), or a joint that carries
+/// one of the figure's `feet` by another child (a dog's spine, its other front leg): turning it would
+/// tip the figure off its feet or push a foot through the floor, so a chain stops below it. The root
+/// of a lone arm (a robot's base) turns; a woman's spine, which carries her arms and head, turns.
+fn carries_support(
+    parents: &std::collections::HashMap<NodeId, NodeId>,
+    feet: &HashSet<NodeId>,
+    p: NodeId,
+    via: NodeId,
+) -> bool {
+    let root = !parents.contains_key(&p) && parents.iter().any(|(child, parent)| *parent == p && *child != via);
+    root || feet.iter().any(|&f| {
+        // The child of `p` on the way up from the foot, if the foot hangs from `p`.
+        let mut at = f;
+        while let Some(&up) = parents.get(&at) {
+            if up == p {
+                return at != via;
+            }
+            at = up;
+        }
+        false
+    })
+}
+
+/// The figure's feet over the posed frames: the limb ends of `ends` whose geometry comes, at some
+/// frame, within 3 cm of the lowest any of them comes (as the lint finds them). All four paws of a
+/// dog that lifts one to kick are feet; a standing woman's hands are not.
+fn feet(ends: &[NodeId], frames: &[(Evaluation, Vec<Placement>)]) -> HashSet<NodeId> {
+    let low = |j: NodeId| {
+        frames
+            .iter()
+            .filter_map(|(ev, pl)| {
+                let k = pl.iter().position(|p| p.node == j)?;
+                crate::scene::bounds::world_points(ev, pl, Some(k)).iter().map(|p| p.y).reduce(f64::min)
+            })
+            .reduce(f64::min)
+    };
+    let lows: Vec<(NodeId, f64)> = ends.iter().filter_map(|&j| Some((j, low(j)?))).collect();
+    let floor = lows.iter().map(|l| l.1).fold(f64::INFINITY, f64::min);
+    lows.into_iter().filter(|(_, l)| *l <= floor + 0.03).map(|(j, _)| j).collect()
 }
 
 /// What a retarget needs before it knows its target: the limb, and each frame's chain in the motion's
@@ -366,9 +407,12 @@ impl Plan {
         let mut root = end;
         let mut chain_nodes = vec![end];
         let parents = joint_parents(scene);
+        // The limb that reaches is not a support while it does.
+        let mut support = if opts.over_feet { HashSet::new() } else { feet(&limb_ends(scene, m), &frames) };
+        support.remove(&end);
         for _ in 0..opts.chain_joints.max(1) {
             match parents.get(&root) {
-                Some(&p) if !carries_support(&parents, p, root) => {
+                Some(&p) if !carries_support(&parents, &support, p, root) => {
                     root = p;
                     chain_nodes.insert(0, p);
                 }
@@ -414,6 +458,12 @@ impl Plan {
         let (a, b) = (k.saturating_sub(1), (k + 1).min(self.fr.len() - 1));
         let dt = (self.fr[b] - self.fr[a]) * d;
         if dt > 0.0 { (self.original[b] - self.original[a]) / dt } else { Vector3::zeros() }
+    }
+
+    /// Where the end effector is at fraction `f` of the original motion (the frame nearest it).
+    pub fn effector_at(&self, f: f64) -> Vector3<f64> {
+        let k = self.fr.partition_point(|x| *x < f).min(self.fr.len() - 1);
+        self.original[k]
     }
 
     /// The frame of the contact: the one `contact` names (a fraction), else for a loop the frame whose

@@ -743,15 +743,42 @@ impl<'s> Session<'s> {
                 // Without CHAIN, the chain is as long as it takes to reach (a seated woman leans to pet
                 // the dog), from two joints above the end effector up to four more.
                 let mut lengthened = None;
-                if measured.miss > REACHED
-                    && chain.is_none()
-                    && let Some((n, added)) = rt::longer_chain_reaching(&scene, m, &opts, fraction)
-                {
-                    let longer = rt::RetargetOptions { chain_joints: n, ..opts.clone() };
-                    let plan = rt::Plan::new(&scene, m, &longer).map_err(|e| ExecError::Other(e.to_string()))?;
-                    let (r2, m2) = solve_on(&plan, &longer)?;
-                    if m2.miss < measured.miss {
+                let mut through_feet = None;
+                if measured.miss > REACHED && chain.is_none() {
+                    // Below the joints that carry the figure's feet first; through them only where the
+                    // feet stay where they were, as played.
+                    let over = rt::RetargetOptions { over_feet: true, ..opts.clone() };
+                    let tries = [(&opts, rt::longer_chain_reaching(&scene, m, &opts, fraction))]
+                        .into_iter()
+                        .chain(std::iter::once((&over, rt::longer_chain_reaching(&scene, m, &over, fraction))));
+                    for (base, found) in tries {
+                        let Some((n, added)) = found else { continue };
+                        let longer = rt::RetargetOptions { chain_joints: n, ..base.clone() };
+                        let plan = rt::Plan::new(&scene, m, &longer).map_err(|e| ExecError::Other(e.to_string()))?;
+                        let (r2, m2) = solve_on(&plan, &longer)?;
+                        if m2.miss >= measured.miss {
+                            continue;
+                        }
+                        if longer.over_feet {
+                            let moved =
+                                crate::lint::against_source(&scene, m, &r2.scene, context, &r2.chain).and_then(|p| {
+                                    p.findings.into_iter().find(|f| {
+                                        matches!(
+                                            f.kind,
+                                            crate::lint::FindingKind::Below | crate::lint::FindingKind::Lifted
+                                        )
+                                    })
+                                });
+                            if let Some(f) = moved {
+                                through_feet = Some(format!(
+                                    "turning {} too would reach, but {f}: the chain stays below it",
+                                    added.join(" and ")
+                                ));
+                                continue;
+                            }
+                        }
                         (r, measured, lengthened) = (r2, m2, Some((n, added)));
+                        break;
                     }
                 }
                 let t = opts.target;
@@ -799,6 +826,7 @@ impl<'s> Session<'s> {
                         if added.len() == 1 { "s" } else { "" }
                     ));
                 }
+                self.notes.extend(through_feet);
                 self.notes.extend(rt::shortfalls(&measured, 20));
                 // What a browser shows between the keys, against the motion before.
                 if let Some(played) = crate::lint::against_source(&scene, m, &r.scene, context, &r.chain) {
