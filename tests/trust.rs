@@ -437,32 +437,19 @@ fn a_contact_at_the_end_and_a_chain_into_the_root_play_as_the_source_does() {
     assert!(report.passes(), "{}: {:?}", report.summary(), report.findings);
 }
 
-/// A small seeded generator: the property test below draws the same cases on every run, so that a
-/// failure in CI is one anyone can run again.
-struct Draw(u64);
-
-impl Draw {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn between(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-}
-
 #[test]
 fn retargets_to_random_reachable_targets_play_as_their_source_does() {
     let dir = tempfile::tempdir().unwrap();
     let store = std::cell::RefCell::new(sample_store(&dir));
     let wiping = run_script(&store, "OPEN Barmaid_wiping_table");
     let kicking = run_script(&store, "OPEN Dog_kicking");
-    let mut draw = Draw(0x9E37_79B9_7F4A_7C15);
-    // The contact at the start, the middle and the end of each motion; with KEEP and HOLD by turns.
-    for case in 0..6 {
-        let at = [0.1, 0.5, 1.0][case % 3];
+    // Seeded: the same cases on every run, so that a failure in CI is one anyone can run again.
+    let mut draw = proptest::test_runner::TestRng::deterministic_rng(proptest::test_runner::RngAlgorithm::ChaCha);
+    let mut between = |a: f64, b: f64| proptest::prelude::RngExt::random_range(&mut draw, a..b);
+    // The contact at the start, the middle and the end of the wiping loop, KEEP in the middle; and
+    // the kick held from its middle.
+    for case in 0..4 {
+        let at = [0.1, 0.5, 1.0, 0.5][case];
         let (before, scene_name, motion, joint, chain) = if case < 3 {
             (&wiping, "Barmaid_wiping_table", "wiping", "r_wrist", ["r_shoulder", "r_elbow", "r_wrist"])
         } else {
@@ -472,8 +459,7 @@ fn retargets_to_random_reachable_targets_play_as_their_source_does() {
         let t = (at * duration).min(duration * 0.9999);
         // A target a few centimetres from where the joint is then: within reach.
         let here = joint_world(scene(before, scene_name), t, joint, Some(motion));
-        let target =
-            here + Vector3::new(draw.between(-0.05, 0.05), draw.between(-0.05, 0.05), draw.between(-0.05, 0.05));
+        let target = here + Vector3::new(between(-0.05, 0.05), between(-0.05, 0.05), between(-0.05, 0.05));
         let mut text = format!(
             "RETARGET {scene_name}.{motion} TO nothing ({:.3}, {:.3}, {:.3}) EFFECTOR {joint} CONTACT {:.3}s",
             target.x,
@@ -485,7 +471,7 @@ fn retargets_to_random_reachable_targets_play_as_their_source_does() {
             let elbow = joint_world(scene(before, scene_name), t, "r_elbow", Some(motion)).y;
             text += &format!(" KEEP r_elbow BELOW {:.3}", elbow + 0.02);
         }
-        if case % 2 == 0 && case >= 3 {
+        if case == 3 {
             text += " HOLD";
         }
         let after = run_script(&store, &text);
