@@ -407,12 +407,22 @@ impl Plan {
         let mut root = end;
         let mut chain_nodes = vec![end];
         let parents = joint_parents(scene);
-        // The limb that reaches is not a support while it does.
-        let mut support = if opts.over_feet { HashSet::new() } else { feet(&limb_ends(scene, m), &frames) };
-        support.remove(&end);
+        // The figure's feet, found where a joint the chain would grow into carries another limb (the
+        // limb that reaches is not a support while it does).
+        let mut support: Option<HashSet<NodeId>> = opts.over_feet.then(HashSet::new);
+        let branches = |p: NodeId| parents.values().filter(|q| **q == p).count() > 1;
         for _ in 0..opts.chain_joints.max(1) {
             match parents.get(&root) {
-                Some(&p) if !carries_support(&parents, &support, p, root) => {
+                Some(&p)
+                    if !branches(p) || {
+                        let feet = support.get_or_insert_with(|| {
+                            let mut f = feet(&limb_ends(scene, m), &frames);
+                            f.remove(&end);
+                            f
+                        });
+                        !carries_support(&parents, feet, p, root)
+                    } =>
+                {
                     root = p;
                     chain_nodes.insert(0, p);
                 }

@@ -501,17 +501,17 @@ impl<'s> Session<'s> {
                 Ok(self.save(motion, save_as, Value::Motion(value)))
             }
             Statement::Crop { motion, percent, save_as } => {
-                self.adjust(motion, save_as, 1.0, |s, m| timing::crop(s, m, *percent))
+                self.adjust(motion, save_as, true, |s, m| timing::crop(s, m, *percent))
             }
             Statement::Duplicate { motion, times, save_as } => {
-                self.adjust(motion, save_as, 1.0, |s, m| timing::duplicate(s, m, *times))
+                self.adjust(motion, save_as, true, |s, m| timing::duplicate(s, m, *times))
             }
             Statement::ChangeSpeed { motion, factor, save_as } => {
-                self.adjust(motion, save_as, *factor, |s, m| timing::change_speed(s, m, *factor))
+                self.adjust(motion, save_as, false, |s, m| timing::change_speed(s, m, *factor))
             }
             Statement::Project { motion, when, save_as } => {
                 let (t0, t1) = self.window_seconds(when);
-                self.adjust(motion, save_as, 1.0, |s, m| timing::project(s, m, t0, t1))
+                self.adjust(motion, save_as, true, |s, m| timing::project(s, m, t0, t1))
             }
             Statement::Use { motion, to, map, when, save_as } => {
                 let mut mv = self.motion_value(motion)?;
@@ -744,6 +744,8 @@ impl<'s> Session<'s> {
                 // the dog), from two joints above the end effector up to four more.
                 let mut lengthened = None;
                 let mut through_feet = None;
+                // The result as played, where it was judged already.
+                let mut played = None;
                 if measured.miss > REACHED && chain.is_none() {
                     // Below the joints that carry the figure's feet first; through them only where the
                     // feet stay where they were, as played.
@@ -759,16 +761,14 @@ impl<'s> Session<'s> {
                         if m2.miss >= measured.miss {
                             continue;
                         }
+                        let mut judged = None;
                         if longer.over_feet {
-                            let moved =
-                                crate::lint::against_source(&scene, m, &r2.scene, context, &r2.chain).and_then(|p| {
-                                    p.findings.into_iter().find(|f| {
-                                        matches!(
-                                            f.kind,
-                                            crate::lint::FindingKind::Below | crate::lint::FindingKind::Lifted
-                                        )
-                                    })
-                                });
+                            judged = crate::lint::against_source(&scene, m, &r2.scene, context, &r2.chain);
+                            let moved = judged.as_ref().and_then(|p| {
+                                p.findings.iter().find(|f| {
+                                    matches!(f.kind, crate::lint::FindingKind::Below | crate::lint::FindingKind::Lifted)
+                                })
+                            });
                             if let Some(f) = moved {
                                 through_feet = Some(format!(
                                     "turning {} too would reach, but {f}: the chain stays below it",
@@ -777,7 +777,7 @@ impl<'s> Session<'s> {
                                 continue;
                             }
                         }
-                        (r, measured, lengthened) = (r2, m2, Some((n, added)));
+                        (r, measured, lengthened, played) = (r2, m2, Some((n, added)), judged);
                         break;
                     }
                 }
@@ -829,7 +829,9 @@ impl<'s> Session<'s> {
                 self.notes.extend(through_feet);
                 self.notes.extend(rt::shortfalls(&measured, 20));
                 // What a browser shows between the keys, against the motion before.
-                if let Some(played) = crate::lint::against_source(&scene, m, &r.scene, context, &r.chain) {
+                if let Some(played) =
+                    played.or_else(|| crate::lint::against_source(&scene, m, &r.scene, context, &r.chain))
+                {
                     self.notes.push(played.summary());
                     self.notes.extend(played.findings.iter().take(8).map(|f| f.to_string()));
                 }
@@ -999,7 +1001,7 @@ impl<'s> Session<'s> {
         &mut self,
         motion: &Path,
         save_as: &Option<Path>,
-        faster: f64,
+        judged: bool,
         f: impl FnOnce(&mut Scene, &Motion) -> Result<(), timing::TimingError>,
     ) -> Result<String, ExecError> {
         match self.resolve_motion(motion)? {
@@ -1012,22 +1014,16 @@ impl<'s> Session<'s> {
                 let before = scene.clone();
                 f(&mut scene, &m)?;
                 // What a browser shows between the keys, against the motion before: a seam that jumps, a
-                // foot through the floor. A motion sped up on purpose is not faulted for going faster.
-                let judged = motion::motions(&scene)
-                    .iter()
-                    .find(|n| n.sensor == m.sensor)
-                    .is_some_and(|n| n.duration <= crate::lint::LONGEST);
+                // foot through the floor. (A change of speed only plays the same keys faster: it is not
+                // sampled.)
+                let judged = judged
+                    && motion::motions(&scene)
+                        .iter()
+                        .find(|n| n.sensor == m.sensor)
+                        .is_some_and(|n| n.duration <= crate::lint::LONGEST);
                 if judged && let Some(played) = crate::lint::against_source(&before, &m, &scene, None, &[]) {
-                    use crate::lint::FindingKind;
                     self.notes.push(played.summary());
-                    self.notes.extend(
-                        played
-                            .findings
-                            .iter()
-                            .filter(|f| faster <= 1.0 || !matches!(f.kind, FindingKind::Turn | FindingKind::Speed))
-                            .take(8)
-                            .map(|f| f.to_string()),
-                    );
+                    self.notes.extend(played.findings.iter().take(8).map(|f| f.to_string()));
                 }
                 Ok(self.save(&Path(vec![name]), save_as, Value::Graph(scene)))
             }

@@ -13,8 +13,10 @@ use super::{NodeId, Scene};
 /// A limb's geometry this close to an object's box touches it (metres).
 pub const TOUCH: f64 = 0.01;
 
-/// How often the scene is looked at while a touch is sought (per second): as a browser plays it.
+/// How often the scene is looked at where a touch begins (per second): as a browser plays it; and,
+/// to find where that is, how often it is looked at first.
 const RATE: f64 = 120.0;
+const COARSE: f64 = 30.0;
 
 /// A limb end meeting an object.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,32 +72,43 @@ pub fn first_touch(scene: &Scene, object: NodeId, around: f64, within: f64) -> O
         return None;
     }
     let prepared = Prepared::new(scene);
-    let steps = (within * RATE).ceil() as i64;
-    // Each frame's nearest limb, if it touches.
-    let mut touching: Vec<(f64, Option<usize>)> = Vec::new();
-    for k in -steps..=steps {
-        let t = around + k as f64 / RATE;
-        if t < 0.0 {
-            continue;
-        }
+    // Each instant's nearest limb tip, if one touches; `None` when the object is not placed then.
+    let nearest_at = |t: f64| -> Option<Option<usize>> {
         let ev = prepared.evaluate(t, &EvalOptions::default());
         let pl = ev.placements();
         let o = pl.iter().position(|p| p.node == object)?;
         let b = bounds(&ev, &pl, Some(o))?;
-        let nearest = ends
-            .iter()
-            .enumerate()
-            .filter_map(|(i, (j, _, parent))| Some((i, to_box(&tip(&ev, &pl, *j, *parent)?, &b.min, &b.max))))
-            .filter(|(_, d)| *d <= TOUCH)
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(i, _)| i);
-        touching.push((t, nearest));
+        Some(
+            ends.iter()
+                .enumerate()
+                .filter_map(|(i, (j, _, parent))| Some((i, to_box(&tip(&ev, &pl, *j, *parent)?, &b.min, &b.max))))
+                .filter(|(_, d)| *d <= TOUCH)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(i, _)| i),
+        )
+    };
+    // Looked at coarsely first, then, where a touch begins, frame by frame at the display's rate.
+    let steps = (within * COARSE).ceil() as i64;
+    let mut coarse: Vec<(f64, Option<usize>)> = Vec::new();
+    for k in -steps..=steps {
+        let t = around + k as f64 / COARSE;
+        if t >= 0.0 {
+            coarse.push((t, nearest_at(t)?));
+        }
     }
-    // The starts of the runs of touching frames; the one nearest `around` wins.
-    let starts = touching.iter().enumerate().skip(1).filter_map(|(k, (t, n))| {
-        let n = (*n)?;
-        touching[k - 1].1.is_none().then_some((*t, n))
-    });
-    let (time, i) = starts.min_by(|a, b| (a.0 - around).abs().total_cmp(&(b.0 - around).abs()))?;
+    let starts: Vec<(f64, usize)> = coarse
+        .windows(2)
+        .filter(|w| w[0].1.is_none())
+        .filter_map(|w| {
+            let (t0, (t1, n1)) = (w[0].0, (w[1].0, w[1].1?));
+            // The first frame between the two looks that touches.
+            let fine = ((t1 - t0) * RATE).round().max(1.0) as usize;
+            (1..fine)
+                .map(|i| t0 + i as f64 / RATE)
+                .find_map(|t| nearest_at(t).flatten().map(|n| (t, n)))
+                .or(Some((t1, n1)))
+        })
+        .collect();
+    let (time, i) = starts.into_iter().min_by(|a, b| (a.0 - around).abs().total_cmp(&(b.0 - around).abs()))?;
     Some(Touch { time, joint: ends[i].1.clone() })
 }
