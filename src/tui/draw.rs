@@ -398,8 +398,11 @@ fn retarget(f: &mut Frame, app: &App, area: Rect) {
             r.keep.clone().map(|j| format!("{j} (K: another)")).unwrap_or_else(|| "nothing (K: a joint)".into()),
         ),
     ];
-    // What the result measures, from the preview: how close the end effector comes, and when.
-    pending_notes(app, &mut foot);
+    // What the result measures, from the preview (how close the end effector comes, and when; how
+    // it plays between its keys), first: on a small terminal it is what is kept in view.
+    let mut notes = Vec::new();
+    pending_notes(app, &mut notes);
+    foot.splice(0..0, notes);
     foot.push(Line::styled(
         "o motion · t target · e effector · j k h l offset, chain · c contact here · x hold · Enter accept",
         dim,
