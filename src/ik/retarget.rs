@@ -470,12 +470,6 @@ impl Plan {
         if dt > 0.0 { (self.original[b] - self.original[a]) / dt } else { Vector3::zeros() }
     }
 
-    /// Where the end effector is at fraction `f` of the original motion (the frame nearest it).
-    pub fn effector_at(&self, f: f64) -> Vector3<f64> {
-        let k = self.fr.partition_point(|x| *x < f).min(self.fr.len() - 1);
-        self.original[k]
-    }
-
     /// The frame of the contact: the one `contact` names (a fraction), else for a loop the frame whose
     /// end effector comes closest to `target` (a loop has no end, and is moved whole: the least it
     /// moves, the more of it stays as it was), else the furthest reach ([`Plan::inferred_contact`]).

@@ -257,6 +257,11 @@ fn feet(p: &Playback, source: Option<&Playback>, limits: &Limits, out: &mut Vec<
 
 impl Report {
     /// Whether nothing looks wrong.
+    /// What a statement's result says of it: the figures, then the first `most` findings.
+    pub fn notes(&self, most: usize) -> Vec<String> {
+        std::iter::once(self.summary()).chain(self.findings.iter().take(most).map(|f| f.to_string())).collect()
+    }
+
     pub fn passes(&self) -> bool {
         self.findings.is_empty()
     }

@@ -74,15 +74,17 @@ impl Path {
         [(q[0] - p[0]) / d, (q[1] - p[1]) / d, (q[2] - p[2]) / d]
     }
 
-    /// How far along the ground it has gone by fraction `f`, step by step at `step`.
-    fn ground(&self, f: f64, step: f64) -> f64 {
-        let n = (f / step).ceil().max(1.0) as usize;
-        let mut last = self.at(0.0);
+    /// How far along the ground it has gone by fraction `f`: the path is straight between its keys,
+    /// so this is the sum of its level lengths up to `f`.
+    fn ground(&self, f: f64) -> f64 {
+        let level = |p: [f64; 3], q: [f64; 3]| ((q[0] - p[0]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
         let mut d = 0.0;
-        for i in 1..=n {
-            let p = self.at(f * i as f64 / n as f64);
-            d += ((p[0] - last[0]).powi(2) + (p[2] - last[2]).powi(2)).sqrt();
-            last = p;
+        for k in 1..self.keys.len() {
+            if self.keys[k - 1] >= f {
+                break;
+            }
+            let end = self.keys[k].min(f);
+            d += level(self.values[k - 1], self.at(end));
         }
         d
     }
@@ -144,8 +146,7 @@ pub fn rest_start(path: &Path, duration: f64) -> Option<f64> {
 /// evenly, eased in and out over at most a quarter of the window so that it neither jumps off nor
 /// stops dead.
 pub fn progress(path: Option<&Path>, a: f64, b: f64, duration: f64) -> impl Fn(f64) -> f64 {
-    let step = 1.0 / (RATE * duration.max(1e-9));
-    let travelled = path.map(|p| (p.clone(), p.ground(a, step), p.ground(b, step)));
+    let travelled = path.map(|p| (p.clone(), p.ground(a), p.ground(b)));
     let by_ground = travelled.filter(|(_, d0, d1)| d1 - d0 > 0.01);
     let ease = ((b - a) * REST_SHARE).min(REST / duration.max(1e-9)).max(0.0);
     move |f: f64| {
@@ -154,7 +155,7 @@ pub fn progress(path: Option<&Path>, a: f64, b: f64, duration: f64) -> impl Fn(f
         }
         let f = f.clamp(a, b);
         match &by_ground {
-            Some((p, d0, d1)) => ((p.ground(f, step) - d0) / (d1 - d0)).clamp(0.0, 1.0),
+            Some((p, d0, d1)) => ((p.ground(f) - d0) / (d1 - d0)).clamp(0.0, 1.0),
             None => eased(f - a, b - a, ease),
         }
     }

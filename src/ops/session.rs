@@ -832,8 +832,7 @@ impl<'s> Session<'s> {
                 if let Some(played) =
                     played.or_else(|| crate::lint::against_source(&scene, m, &r.scene, context, &r.chain))
                 {
-                    self.notes.push(played.summary());
-                    self.notes.extend(played.findings.iter().take(8).map(|f| f.to_string()));
+                    self.notes.extend(played.notes(8));
                 }
                 if chain.is_some_and(|n| n + 1 > r.chain.len()) {
                     self.notes.push(format!(
@@ -1022,8 +1021,7 @@ impl<'s> Session<'s> {
                         .find(|n| n.sensor == m.sensor)
                         .is_some_and(|n| n.duration <= crate::lint::LONGEST);
                 if judged && let Some(played) = crate::lint::against_source(&before, &m, &scene, None, &[]) {
-                    self.notes.push(played.summary());
-                    self.notes.extend(played.findings.iter().take(8).map(|f| f.to_string()));
+                    self.notes.extend(played.notes(8));
                 }
                 Ok(self.save(&Path(vec![name]), save_as, Value::Graph(scene)))
             }
