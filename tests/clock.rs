@@ -1,10 +1,14 @@
-//! The generator's master clock: a scene with its motions on one clock plays as the scene did, and
-//! clocks that something else starts are left alone.
+//! The generator's clocks: a scene with each motion on a clock of its own over the story's common
+//! period plays as the scene did, and clocks that something else starts are left alone.
 
 mod common;
 
 use animdb::ops::session::Value;
-use animdb::scene::clock::one_clock;
+use animdb::scene::clock::playable;
+
+fn one_period(scene: &Scene) -> Scene {
+    playable(scene).0
+}
 use animdb::scene::eval::{EvalOptions, evaluate};
 use animdb::scene::motion::motions;
 use animdb::scene::{NodeId, Scene};
@@ -18,7 +22,9 @@ fn origins(scene: &Scene, t: f64) -> Vec<(NodeId, nalgebra::Vector3<f64>)> {
         .into_iter()
         .filter(|p| {
             let b = scene.node(p.node).builtin();
-            !b.is_some_and(|b| b == animdb::scene::Builtin::TimeSensor || b.is_interpolator())
+            !b.is_some_and(|b| {
+                b == animdb::scene::Builtin::TimeSensor || b == animdb::scene::Builtin::WorldInfo || b.is_interpolator()
+            })
         })
         .map(|p| (p.node, animdb::scene::math::apply(&p.world, nalgebra::Vector3::zeros())))
         .collect()
@@ -42,7 +48,7 @@ fn assert_plays_the_same(scene: &Scene, clocked: &Scene, length: f64) {
 }
 
 #[test]
-fn table3_on_one_clock_plays_as_its_scene() {
+fn table3_on_the_common_period_plays_as_its_scene() {
     let Some(text) = shared_script("table3.ops") else { return };
     let dir = tempfile::tempdir().unwrap();
     let db = std::cell::RefCell::new(sample_store(&dir));
@@ -58,10 +64,12 @@ fn table3_on_one_clock_plays_as_its_scene() {
     // USE … WHEN (60, 90) cuts the 3 s roll to its first second; CHANGE SPEED BY 2 then DUPLICATE BY 2
     // leave that at 1 s: two plays of half a second.
     assert!((duration("rolling").unwrap() - 1.0).abs() < 1e-9, "{:?}", duration("rolling"));
-    let clocked = one_clock(scene);
+    let clocked = one_period(scene);
     let ms = motions(&clocked);
-    assert_eq!(ms.len(), 1, "one clock: {:?}", ms.iter().map(|m| &m.name).collect::<Vec<_>>());
-    assert!(ms[0].looping);
+    // Each motion keeps its clock and its name, all of them looping over the story.
+    let names = |ms: &[animdb::scene::motion::Motion]| ms.iter().map(|m| m.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&ms), names(&apart));
+    assert!(ms.iter().all(|m| m.looping && (m.duration - ms[0].duration).abs() < 1e-12));
     assert_plays_the_same(scene, &clocked, ms[0].duration);
     // And it reads back from its VRML text the same.
     let text = animdb::ops::generate::vrml(scene);
@@ -221,9 +229,9 @@ ROUTE Spin.fraction_changed TO SpinXOI.set_fraction
 ROUTE SpinXOI.value_changed TO Ball.set_rotation
 "#;
     let scene = animdb::vrml::read_str(text).unwrap().scene;
-    let clocked = one_clock(&scene);
+    let clocked = one_period(&scene);
     let ms = motions(&clocked);
-    assert_eq!(ms.len(), 1);
+    assert_eq!(ms.len(), 3);
     // The story lasts until the roll stops (4 s), and on to the end of the spin's sixth turn, so that
     // the endless spin wraps where it began.
     assert!((ms[0].duration - 4.2).abs() < 1e-9, "{}", ms[0].duration);
@@ -254,7 +262,7 @@ ROUTE Go.fraction_changed TO GoXPI.set_fraction
 ROUTE GoXPI.value_changed TO Box.set_translation
 "#;
     let scene = animdb::vrml::read_str(text).unwrap().scene;
-    let clocked = one_clock(&scene);
-    assert!(clocked.find_def("Go").is_some() && clocked.find_def("Clock").is_none());
+    let clocked = one_period(&scene);
+    assert!(clocked.find_def("Go").is_some());
     assert_eq!(animdb::vrml::write(&clocked), animdb::vrml::write(&scene));
 }

@@ -26,11 +26,26 @@ fn every_motion_of_the_library_plays_clean_and_a_thrashing_shoulder_is_named() {
     let o = animdb(&["--db", db, "export", "Barmaid_wiping_table", "-o", wiping.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&wiping).unwrap();
-    let a = text.find("    DEF r_shoulderXOI OrientationInterpolator {").expect("the shoulder's keys");
-    let b = a + text[a..].find("\n    }\n").unwrap() + "\n    }\n".len();
+    let a = text.find("DEF r_shoulderXOI OrientationInterpolator {").expect("the shoulder's keys");
+    // To the brace that closes the node.
+    let mut depth = 0;
+    let b = a
+        + text[a..]
+            .char_indices()
+            .find(|&(_, c)| {
+                depth += match c {
+                    '{' => 1,
+                    '}' => -1,
+                    _ => 0,
+                };
+                c == '}' && depth == 0
+            })
+            .unwrap()
+            .0
+        + 1;
     let flipped = format!(
-        "{}    DEF r_shoulderXOI OrientationInterpolator {{\n      key [0, 0.7666667, 0.7833333, 1]\n      \
-         keyValue [-1 0 0 0.2, -1 0 0 0.3, -1 0 0 3.4, -1 0 0 0.2]\n    }}\n{}",
+        "{}DEF r_shoulderXOI OrientationInterpolator {{\n      key [0, 0.7666667, 0.7833333, 1]\n      \
+         keyValue [-1 0 0 0.2, -1 0 0 0.3, -1 0 0 3.4, -1 0 0 0.2]\n    }}{}",
         &text[..a],
         &text[b..]
     );

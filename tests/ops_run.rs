@@ -58,7 +58,7 @@ fn check_prints_the_canonical_text() {
 }
 
 #[test]
-fn a_failing_statement_is_located_and_what_ran_before_is_kept() {
+fn a_failing_statement_is_located_and_the_run_writes_no_file() {
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("s.db");
     let src = dir.path().join("s.ops");
@@ -73,8 +73,19 @@ fn a_failing_statement_is_located_and_what_ran_before_is_kept() {
         "{}",
         stderr(&run)
     );
-    // The scene the first statement made is still written.
-    assert!(animdb::vrml::read_file(&out, &Default::default()).unwrap().scene.find_def("Maggie").is_some());
+    // A run that failed writes nothing that could pass for its result, and says so (issue 27).
+    assert!(!out.exists(), "a failed run wrote {}", out.display());
+    assert!(
+        stderr(&run).contains(&format!("wrote nothing to {}: the script failed", out.display())),
+        "{}",
+        stderr(&run)
+    );
+    // A file already there stays as it was.
+    std::fs::write(&out, "#VRML V2.0 utf8\n# yesterday's\n").unwrap();
+    let run = animdb(&["--db", db.to_str().unwrap(), "run", src.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "#VRML V2.0 utf8\n# yesterday's\n");
+    assert!(stderr(&run).contains("(the file there is as it was)"), "{}", stderr(&run));
 }
 
 #[test]
@@ -86,14 +97,18 @@ fn table3_runs_unchanged_and_tovrmlx3d_accepts_its_scene() {
     let run = animdb(&["--db", db.to_str().unwrap(), "run", p.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert!(run.status.success(), "{}", stderr(&run));
     assert_eq!(stdout(&run).matches("\n  -> ").count(), 22, "{}", stdout(&run));
-    // The file plays on one master clock, as long as the story: the kick, which ends last, comes in at
-    // frame 50 (30 fps) and lasts 1.5 s; and on to a whole number of the 0.2 s petting loop's cycles, so
-    // that the loop wraps without a seam.
+    // The file plays each motion on a clock of its own, all of them looping together over the story:
+    // the kick, which ends last, comes in at frame 50 (30 fps) and lasts 1.5 s; and on to a whole number
+    // of the 0.2 s petting loop's cycles, so that the loop wraps without a seam.
     let scene = animdb::vrml::read_file(&out, &Default::default()).unwrap().scene;
     let ms = animdb::scene::motion::motions(&scene);
-    assert_eq!(ms.len(), 1, "{:?}", ms.iter().map(|m| &m.name).collect::<Vec<_>>());
+    let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names, ["sitting", "petting", "falling", "kicking_wagging", "rolling"]);
     let (story, cycles) = (50.0 / 30.0 + 1.5, ms[0].duration / 0.2);
-    assert!(ms[0].looping && ms[0].duration >= story && ms[0].duration < story + 0.2, "{}", ms[0].duration);
+    for m in &ms {
+        assert!(m.looping && (m.duration - ms[0].duration).abs() < 1e-12, "{}: {}", m.name, m.duration);
+    }
+    assert!(ms[0].duration >= story && ms[0].duration < story + 0.2, "{}", ms[0].duration);
     assert!((cycles - cycles.round()).abs() < 1e-6, "{}", ms[0].duration);
     let Some(tool) = oracle("tovrmlx3d") else { return };
     let o = std::process::Command::new(tool).arg(&out).args(["--encoding", "classic"]).output().unwrap();

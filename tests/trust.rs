@@ -292,7 +292,7 @@ fn a_motion_of_the_database_is_named_by_one_rule() {
     let store = std::cell::RefCell::new(sample_store(&dir));
     let mut s = Session::new(&store);
     let e = s.execute(&parse_script("CROP walking BY 50").unwrap()[0].statement).unwrap_err();
-    assert!(e.to_string().contains("GET walking FROM Nancy first"), "{e}");
+    assert!(e.to_string().contains("GET walking FROM Nancy_walking.Nancy first"), "{e}");
     assert!(!e.to_string().contains("sample-db"), "{e}");
     let made = s.execute(&parse_script("CROP Nancy.walking BY 50").unwrap()[0].statement).unwrap();
     let ms = motions(scene(&s, &made));

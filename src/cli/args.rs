@@ -254,6 +254,9 @@ pub enum Command {
     Rm {
         #[command(flatten)]
         object: ObjectArgs,
+        /// Remove it even where stored scenes or models contain it (they keep their scene graphs).
+        #[arg(long)]
+        force: bool,
         /// Print one JSON object instead of text (docs/JSON.md).
         #[arg(long)]
         json: bool,

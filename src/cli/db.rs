@@ -11,7 +11,6 @@ use animdb::db::library::Library;
 use animdb::db::meta::{ATTRIBUTES, MetaEntry};
 use animdb::db::{self, Kind, Origin, SqliteStore, Store, export, query};
 use animdb::diagnostic::Form;
-use animdb::vrml;
 
 /// Where the database is and how to make it.
 #[derive(clap::Args, Clone, Debug)]
@@ -415,7 +414,7 @@ pub fn export_cmd(
     let store = open(args)?;
     let info = find(&store, kind, name)?;
     let scene = export::assemble(&store, info.id).map_err(err)?;
-    let text = vrml::write(&scene);
+    let text = animdb::ops::generate::file_text(&store, &info.name, &scene, &|_, _| None).map_err(err)?;
     if out == Path::new("-") {
         if as_json {
             return Err("error: --json and -o - would both write to standard output: give -o a file".into());
@@ -455,7 +454,7 @@ pub fn seed(args: &DbArgs, as_json: bool) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn rm(args: &DbArgs, name: &str, kind: Option<Kind>, as_json: bool) -> Result<ExitCode, String> {
+pub fn rm(args: &DbArgs, name: &str, kind: Option<Kind>, force: bool, as_json: bool) -> Result<ExitCode, String> {
     let mut store = open(args)?;
     if kind.is_none() {
         let kinds = db::kinds_named(&store, name).map_err(err)?;
@@ -469,6 +468,17 @@ pub fn rm(args: &DbArgs, name: &str, kind: Option<Kind>, as_json: bool) -> Resul
         }
     }
     let info = find(&store, kind, name)?;
+    // As `git branch -d` refuses a branch not merged: what other objects hold stays unless forced.
+    let users = db::users(&store, info.kind, &info.name).map_err(err)?;
+    if !users.is_empty() && !force {
+        return Err(format!(
+            "error: {} {} is in {}: removing it would leave {} without it in the library (remove those first, or --force to remove it anyway)",
+            info.kind,
+            info.name,
+            db::list_users(&users),
+            if users.len() == 1 { "that" } else { "those" }
+        ));
+    }
     let record = json::record(&store, &info)?;
     let n = store.remove(Some(kind.unwrap_or(info.kind)), &info.name).map_err(err)?;
     if as_json {

@@ -150,7 +150,7 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
         Command::Export { object, output, json, .. } => {
             db::export_cmd(&db, &object.name, kind(object.kind), &output, json)
         }
-        Command::Rm { object, json, .. } => db::rm(&db, &object.name, kind(object.kind), json),
+        Command::Rm { object, force, json, .. } => db::rm(&db, &object.name, kind(object.kind), force, json),
         Command::Weights { set, json, .. } => db::weights(&db, &set, json),
         Command::Run { scripts, output, scene, keep_clocks, json, check, quiet, .. } => ops::run(ops::RunArgs {
             scripts: &scripts,

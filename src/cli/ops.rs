@@ -148,7 +148,14 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
     if a.json {
         say!("{}", serde_json::to_string_pretty(&log).map_err(|e| e.to_string())?);
     }
-    if let Some(out) = a.output {
+    if let Some(out) = a.output.filter(|_| failed) {
+        // A run that failed leaves no file that looks like its result: the old one stays as it was.
+        if out != std::path::Path::new("-") {
+            let kept_old = if out.exists() { " (the file there is as it was)" } else { "" };
+            kept.push(format!("wrote nothing to {}{kept_old}: the script failed", out.display()));
+        }
+    }
+    if let Some(out) = a.output.filter(|_| !failed) {
         let name = a
             .scene
             .map(str::to_string)
@@ -159,7 +166,11 @@ pub fn run(a: RunArgs) -> Result<ExitCode, String> {
             let scenes: Vec<&str> = session.scene_names().collect();
             return Err(format!("error: the session has no scene named {name} (its scenes: {})", scenes.join(", ")));
         };
-        let text = if a.keep_clocks { animdb::vrml::write(g) } else { animdb::ops::generate::vrml(g) };
+        let text = if a.keep_clocks {
+            animdb::vrml::write(g)
+        } else {
+            session.file_text(&name, g).map_err(|e| format!("error: {e}"))?
+        };
         if out == std::path::Path::new("-") {
             super::out::data(&text);
             kept.push(format!("wrote scene {name} to standard output"));

@@ -66,3 +66,102 @@ pub fn assemble(store: &dyn Store, id: ObjectId) -> Result<Scene> {
         }
     }
 }
+
+/// One object of a scene as an import finds it: its kind, the name the scene gives it, and the DEF
+/// name of the node it sits at.
+pub type Found = (Kind, String, Option<String>);
+
+/// The objects a scene named `scene_name` holds (itself, its models, its motions), as an import finds
+/// them; a model also as the one node its root holds, where a catalogue may have named that instead
+/// (the sample library's `dog` inside the scene's `dog_place`).
+pub fn objects_of(scene_name: &str, scene: &Scene) -> Vec<(Found, Option<Found>)> {
+    let def = |id: crate::scene::NodeId| scene.node(id).def.map(str::to_string);
+    let mut out = vec![((Kind::Scene, scene_name.to_string(), None), None)];
+    let roots = super::import::model_roots(scene);
+    for (k, root) in roots.iter().enumerate() {
+        let inner = match scene.children_of(*root).as_slice() {
+            [only] if scene.node(*only).label().is_some() => {
+                Some((Kind::Model, super::import::model_name(scene, *only, scene_name, k + 1), def(*only)))
+            }
+            _ => None,
+        };
+        out.push(((Kind::Model, super::import::model_name(scene, *root, scene_name, k + 1), def(*root)), inner));
+    }
+    out.extend(crate::scene::motion::motions(scene).into_iter().map(|m| ((Kind::Motion, m.name, def(m.sensor)), None)));
+    out
+}
+
+/// What the library knows of each object of a scene, for the file that carries it: for a stored
+/// scene, of the objects it holds where they sit (a model the sample library calls `bowling_ball` at
+/// the node `ball`); else of the newest stored object of each name. Its own metadata and provenance,
+/// and `extra` (what a session knows of what it made) for the names the scene gives.
+pub fn describe(
+    store: &dyn Store,
+    scene_name: &str,
+    scene: &Scene,
+    extra: &dyn Fn(Kind, &str) -> Option<Vec<super::MetaEntry>>,
+) -> Result<Vec<crate::scene::carry::Described>> {
+    let stored_scene = store.find(Some(Kind::Scene), scene_name)?;
+    let (children, placed) = match &stored_scene {
+        Some(info) => {
+            let src = store.source(info.id)?;
+            (src.children, src.placed)
+        }
+        None => (Vec::new(), Vec::new()),
+    };
+    let mut out = Vec::new();
+    let sits_at = |kind: Kind, def: &Option<String>| {
+        def.as_ref().and_then(|d| {
+            placed
+                .iter()
+                .filter(|(_, node)| node.as_deref() == Some(d.as_str()))
+                .find_map(|(id, _)| children.iter().find(|c| c.id == *id && c.kind == kind))
+        })
+    };
+    for (outer, inner) in objects_of(scene_name, scene) {
+        let (kind, found, at) = match (sits_at(outer.0, &outer.2), inner) {
+            (None, Some(inner)) if sits_at(inner.0, &inner.2).is_some() => {
+                let at = sits_at(inner.0, &inner.2);
+                (inner.0, inner.1, at)
+            }
+            (at, _) => (outer.0, outer.1, at),
+        };
+        let info = match (kind, at) {
+            (Kind::Scene, _) => stored_scene.clone(),
+            (_, Some(child)) => Some(child.clone()),
+            (_, None) => store.find(Some(kind), &found)?,
+        };
+        let name = info.as_ref().map(|i| i.name.clone()).unwrap_or_else(|| found.clone());
+        let stored = match &info {
+            Some(info) => store.meta(info.id)?,
+            None => Vec::new(),
+        };
+        let mut own: Vec<super::MetaEntry> =
+            stored.into_iter().filter(|m| m.origin == super::Origin::Own && m.key != "name").collect();
+        if let Some(more) = extra(kind, &found) {
+            // The session's word on where its result came from replaces the stored one's.
+            if more.iter().any(|m| super::provenance::is_provenance(&m.key)) {
+                own.retain(|m| !super::provenance::is_provenance(&m.key));
+            }
+            for m in more {
+                if !own.iter().any(|o| o.key == m.key && o.text == m.text) {
+                    own.push(m);
+                }
+            }
+        }
+        let (sources, made_by) = super::provenance::read(&own);
+        out.push(crate::scene::carry::Described {
+            kind: kind.as_str().to_string(),
+            stored_as: (name != found).then_some(name),
+            name: found,
+            meta: own
+                .iter()
+                .filter(|m| !super::provenance::is_provenance(&m.key))
+                .map(|m| (m.key.clone(), m.text.clone()))
+                .collect(),
+            sources,
+            made_by,
+        });
+    }
+    Ok(out)
+}

@@ -9,6 +9,7 @@ use super::meta::{self, MetaEntry, Origin};
 use super::{ChannelRow, ChildRef, Kind, NewObject, NodeRow, ObjectId, Result, Store};
 use crate::load::{self, LoadOptions};
 use crate::scene::attach::unique_name;
+use crate::scene::carry;
 use crate::scene::extract::{subscene, subscene_among};
 use crate::scene::hanim::{self, HAnim};
 use crate::scene::motion::{self, Motion};
@@ -104,7 +105,7 @@ pub fn node_rows(scene: &Scene) -> Vec<NodeRow> {
     rows
 }
 
-fn model_name(scene: &Scene, id: NodeId, scene_name: &str, k: usize) -> String {
+pub fn model_name(scene: &Scene, id: NodeId, scene_name: &str, k: usize) -> String {
     let n = scene.node(id);
     let hanim_name = n.field("name").and_then(|v| v.as_str()).filter(|s| !s.is_empty());
     let def = n.def.filter(|d| !d.is_empty());
@@ -202,6 +203,9 @@ pub fn motion_scene(scene: &Scene, m: &Motion) -> Scene {
 #[derive(Debug, Clone, Default)]
 pub struct Naming {
     pub objects: HashMap<(Kind, String), (Option<String>, Vec<MetaEntry>)>,
+    /// Objects whose own metadata is all given here (a file animdb wrote lists all of it): they do not
+    /// take what the version before them had.
+    pub described: HashSet<(Kind, String)>,
 }
 
 impl Naming {
@@ -333,7 +337,11 @@ pub fn batch_for_scene(
         vrml: vrml::write(scene),
         nodes: node_rows(scene),
         channels: Vec::new(),
-        meta: with_common(meta::scene_meta(scene, total_models, &motions, &rest)),
+        meta: with_common({
+            let mut m = meta::scene_meta(scene, total_models, &motions, &rest);
+            m.extend(naming.meta(Kind::Scene, scene_name));
+            m
+        }),
         children,
     });
     SceneBatch { objects: batch, unstored_models }
@@ -408,34 +416,84 @@ pub fn save_scene(
     read: Option<u32>,
 ) -> Result<Imported> {
     let mut batch = batch_for_scene(name, scene, source, &[], &Naming::default());
-    for o in &mut batch.objects {
-        let Some(prev) = store.find(Some(o.kind), &o.name)? else { continue };
-        for m in store.meta(prev.id)?.into_iter().filter(|m| m.origin == Origin::Own) {
-            if !o.meta.iter().any(|e| e.key == m.key) {
-                o.meta.push(m);
-            }
-        }
-    }
+    inherit_own_meta(store, &mut batch, &Naming::default())?;
     let expect = read.map(|version| super::Expect { kind: Kind::Scene, name: name.to_string(), version });
     put(store, batch, source, expect.as_ref())
 }
 
-/// Reads a VRML97 or BVH file and stores what it holds.
+/// Reads a VRML97 or BVH file and stores what it holds. A file animdb wrote gives back each motion's
+/// own clock and what the library knew of each object ([`crate::scene::carry`]); an object the file
+/// says nothing of keeps the own metadata (category, keywords, …) of the version it follows, so that an
+/// import never leaves the library knowing less.
 pub fn import_file(
     store: &mut dyn Store,
     path: &Path,
     opts: &ImportOptions,
 ) -> std::result::Result<Imported, ImportError> {
-    let loaded = load::read_scene(path, &opts.load)?;
-    let name = opts.name.clone().unwrap_or_else(|| load::stem(path));
+    let mut loaded = load::read_scene(path, &opts.load)?;
+    let shown = path.display().to_string();
     let mut own = opts.meta.clone();
     if let load::Format::Bvh { frame_time, .. } = loaded.format {
         own.push(MetaEntry::num("frame_time", frame_time, Origin::Derived));
     }
-    let mut imported = import_scene(store, &name, &loaded.parsed.scene, Some(&path.display().to_string()), &own)?;
+    let mut notes = Vec::new();
+    let mut naming = Naming::default();
+    let mut weights = Vec::new();
+    let mut title = None;
+    if let Some((carried, bad)) = carry::unpack(&mut loaded.parsed.scene) {
+        for b in bad {
+            notes.push(
+                crate::diagnostic::Diagnostic::warning(format!(
+                    "animdb's record {} of the file's WorldInfo was not read: {}",
+                    b.line, b.message
+                ))
+                .origin(shown.clone()),
+            );
+        }
+        for d in carried.objects {
+            let Some(kind) = Kind::parse(&d.kind) else { continue };
+            if kind == Kind::Scene && title.is_none() {
+                title = Some(d.name.clone());
+            }
+            let mut meta: Vec<MetaEntry> =
+                d.meta.iter().filter_map(|(k, v)| MetaEntry::parse_pair(&format!("{k}={v}"))).collect();
+            meta.extend(super::provenance::entries(&d.sources, &d.made_by));
+            naming.described.insert((kind, d.stored_as.clone().unwrap_or_else(|| d.name.clone())));
+            naming.objects.insert((kind, d.name), (d.stored_as, meta));
+        }
+        weights = carried.weights;
+    }
+    let name = opts.name.clone().or(title).unwrap_or_else(|| load::stem(path));
+    let mut batch = batch_for_scene(&name, &loaded.parsed.scene, Some(&shown), &own, &naming);
+    inherit_own_meta(store, &mut batch, &naming)?;
+    let mut imported = put(store, batch, Some(&shown), None)?;
+    // The library's weights stay as its users set them: only an attribute it has no weight for takes
+    // the file's.
+    let known: HashSet<String> = store.weights()?.into_iter().map(|(a, _)| a).collect();
+    for (attribute, w) in weights.into_iter().filter(|(a, w)| !known.contains(a) && w.is_finite() && *w >= 0.0) {
+        store.set_weight(&attribute, w)?;
+    }
     let stored = std::mem::take(&mut imported.warnings);
-    imported.warnings = loaded.parsed.warnings.iter().map(|w| w.diagnostic()).chain(stored).collect();
+    imported.warnings = loaded.parsed.warnings.iter().map(|w| w.diagnostic()).chain(notes).chain(stored).collect();
     Ok(imported)
+}
+
+/// Each object of `batch` the file did not describe keeps the own metadata of the newest version of
+/// its name that it does not set itself.
+fn inherit_own_meta(store: &dyn Store, batch: &mut SceneBatch, naming: &Naming) -> Result<()> {
+    for o in &mut batch.objects {
+        if naming.described.contains(&(o.kind, o.name.clone())) {
+            continue;
+        }
+        let Some(prev) = store.find(Some(o.kind), &o.name)? else { continue };
+        let own = store.meta(prev.id)?.into_iter().filter(|m| m.origin == Origin::Own);
+        for m in own.filter(|m| !super::provenance::is_provenance(&m.key)) {
+            if !o.meta.iter().any(|e| e.key == m.key) {
+                o.meta.push(m);
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -97,7 +97,7 @@ pub const ATTRIBUTES: &[(&str, &str)] = &[
     ("keywords", "words describing the object"),
     ("joints", "number of joints (models), or of joints driven (motions)"),
     ("humanoid", "yes for an H-Anim humanoid"),
-    ("duration", "length of a motion (or the longest motion of a scene), in seconds"),
+    ("duration", "length of a motion (of a scene: its story, as its file loops over it), in seconds"),
     ("frames", "number of key frames of a motion"),
     ("fps", "key frames per second"),
     ("loop", "yes when the motion loops"),
@@ -270,8 +270,11 @@ pub fn scene_meta(scene: &Scene, models: usize, motions: &[Motion], rest: &AtRes
         MetaEntry::num("models", models as f64, D),
         MetaEntry::num("motions", motions.len() as f64, D),
     ];
-    if let Some(d) = motions.iter().map(|m| m.duration).reduce(f64::max) {
-        out.push(MetaEntry::num("duration", d, D));
+    // The story's length, as its file loops over it (a whole number of its loops' cycles): one figure,
+    // the one that plays.
+    let story = crate::scene::clock::story_length(scene);
+    if !motions.is_empty() && story > 0.0 {
+        out.push(MetaEntry::num("duration", story, D));
     }
     if let Some(b) = rest.bounds(None) {
         let s = b.size();

@@ -11,6 +11,7 @@ pub mod index;
 pub mod library;
 pub mod meta;
 pub mod postgres;
+pub mod provenance;
 pub mod query;
 pub mod rank;
 pub mod schema;
@@ -144,6 +145,8 @@ pub struct Source {
     pub channels: Vec<ChannelRow>,
     pub children: Vec<ObjectInfo>,
     pub parents: Vec<ObjectInfo>,
+    /// Where each child sits in the object's scene graph: the DEF name of its node.
+    pub placed: Vec<(ObjectId, Option<String>)>,
 }
 
 /// A stored object with everything about it.
@@ -301,6 +304,26 @@ pub fn age(secs: f64) -> String {
 pub fn suggest_name(store: &dyn Store, kind: Option<Kind>, name: &str) -> Option<String> {
     let names = store.list(kind).ok()?;
     crate::vrml::error::suggest(name, names.iter().map(|o| o.name.as_str()))
+}
+
+/// The stored objects that contain a version of `kind` `name` (each container version once, oldest
+/// first): what removing it would leave holding a graph whose object is gone.
+pub fn users(store: &dyn Store, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>> {
+    let mut out: Vec<ObjectInfo> = Vec::new();
+    for v in store.history(kind, name)? {
+        for p in store.source(v.id)?.parents {
+            if !out.iter().any(|o| o.id == p.id) {
+                out.push(p);
+            }
+        }
+    }
+    out.sort_by_key(|o| o.id);
+    Ok(out)
+}
+
+/// How [`users`] reads in a message: `scene Croquet v1, scene Croquet_2 v3`.
+pub fn list_users(users: &[ObjectInfo]) -> String {
+    users.iter().map(|o| format!("{} {} v{}", o.kind, o.name, o.version)).collect::<Vec<_>>().join(", ")
 }
 
 /// The kinds of the stored objects called `name`: more than one, and a command that removes must ask

@@ -357,7 +357,7 @@ impl Store for SqliteStore {
     }
 
     fn load(&self, id: ObjectId) -> Result<Object> {
-        let Source { info, vrml, channels, children, parents } = self.source(id)?;
+        let Source { info, vrml, channels, children, parents, .. } = self.source(id)?;
         let mut st =
             self.conn.prepare_cached("SELECT idx, parent, type, def, name FROM node WHERE object = ?1 ORDER BY idx")?;
         let nodes = st
@@ -407,6 +407,11 @@ impl Store for SqliteStore {
                 &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.parent WHERE c.child = ?1 ORDER BY o.kind, o.name"),
                 id,
             )?,
+            placed: self
+                .conn
+                .prepare_cached("SELECT child, node FROM contains WHERE parent = ?1")?
+                .query_map([id.0], |r| Ok((ObjectId(r.get(0)?), r.get(1)?)))?
+                .collect::<rusqlite::Result<_>>()?,
         })
     }
 

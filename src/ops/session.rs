@@ -165,7 +165,9 @@ impl<'s> Session<'s> {
     fn unknown(&self, what: &'static str, name: &str) -> ExecError {
         // A database made before the sample library had this object (or made empty) lacks what the
         // paper's scripts name: say where it is to be had.
-        if crate::sample::names().iter().any(|n| n == name) {
+        if crate::sample::names().iter().any(|n| n == name)
+            && self.store.borrow().find(None, name).ok().flatten().is_none()
+        {
             return ExecError::NotSeeded { what, name: name.into() };
         }
         let mut names: Vec<String> = self.results.iter().map(|(n, _)| n.clone()).collect();
@@ -175,6 +177,13 @@ impl<'s> Session<'s> {
             name: name.into(),
             suggestion: crate::vrml::error::suggest(name, names.iter().map(String::as_str)),
         }
+    }
+
+    /// The VRML97 text animdb writes for scene `name` (`scene`): playable in any browser, with what
+    /// the library knows of its objects carried beside it.
+    pub fn file_text(&self, name: &str, scene: &Scene) -> Result<String, ExecError> {
+        super::generate::file_text(&*self.store.borrow(), name, scene, &|_, _| None)
+            .map_err(|e| ExecError::Other(e.to_string()))
     }
 
     /// The scene graph a name stands for: a result of this session, else a stored scene or model.
@@ -263,8 +272,15 @@ impl<'s> Session<'s> {
     fn motion_missing(&self, path: &Path, in_scene: Option<(&Scene, &str)>) -> ExecError {
         let stored = self.store.borrow().find(Some(Kind::Motion), path.last()).ok().flatten();
         if let Some(o) = stored {
-            let on = self.store.borrow().source(o.id).map(|o| o.parents).unwrap_or_default();
-            let from = on.iter().find(|p| p.kind == Kind::Model).map(|p| p.name.clone());
+            // Named as the paper's scripts do (GET kicking FROM Dog_kicking.dog): the model, in the
+            // scene the motion came in where there is one.
+            let store = self.store.borrow();
+            let on = store.source(o.id).map(|o| o.parents).unwrap_or_default();
+            let scene = on.iter().find(|p| p.kind == Kind::Scene && p.latest);
+            let from = on.iter().find(|p| p.kind == Kind::Model).map(|model| match scene {
+                Some(scene) => format!("{}.{}", scene.name, model.name),
+                None => model.name.clone(),
+            });
             let m = path.last();
             return ExecError::Other(format!(
                 "{path} is a motion of the database, not yet of this session: GET {m} FROM {} first",
@@ -277,6 +293,19 @@ impl<'s> Session<'s> {
                 Ok(_) => self.unknown("motion", &path.to_string()),
             },
             None => self.unknown("motion", &path.to_string()),
+        }
+    }
+
+    /// `e` (a motion not found where a statement looked), or, where `path` names a motion of the
+    /// database the session has not got yet, the statement that gets it.
+    fn or_stored_motion(&self, e: ExecError, path: &Path) -> ExecError {
+        match e {
+            ExecError::Unknown { .. }
+                if self.store.borrow().find(Some(Kind::Motion), path.last()).ok().flatten().is_some() =>
+            {
+                self.motion_missing(path, None)
+            }
+            e => e,
         }
     }
 
@@ -883,13 +912,14 @@ impl<'s> Session<'s> {
             Statement::Join { motion, with: JoinWith::Motion(other), when, save_as } => {
                 // The motion joined with: a motion on a model in a scene, `Scene.model.motion`.
                 let scene_name = other.0[0].clone();
-                let mut scene = self.graph(&scene_name)?;
+                let mut scene = self.graph(&scene_name).map_err(|e| self.or_stored_motion(e, other))?;
                 let model = if other.0.len() > 2 {
                     self.node_in(&scene, &Path(other.0[1..other.0.len() - 1].to_vec()), &scene_name)?
                 } else {
                     None
                 };
-                let second = scene_motion(&scene, &scene_name, other.last())?;
+                let second =
+                    scene_motion(&scene, &scene_name, other.last()).map_err(|e| self.or_stored_motion(e, other))?;
                 // The first: a motion of the session, put on the same model, or one of the same scene.
                 let first = match self.get(&motion.0[0]) {
                     Some(Value::Motion(mv)) if motion.0.len() == 1 => {
@@ -904,7 +934,8 @@ impl<'s> Session<'s> {
                             .find(|m| m.sensor == sensor)
                             .ok_or_else(|| ExecError::Other(format!("{motion} moves nothing on {other}")))?
                     }
-                    _ => scene_motion(&scene, &scene_name, motion.last())?,
+                    _ => scene_motion(&scene, &scene_name, motion.last())
+                        .map_err(|e| self.or_stored_motion(e, motion))?,
                 };
                 let (t0, t1) = when.map(|w| self.window_seconds(&w)).unwrap_or((second.duration, second.duration));
                 let (result, name) = match save_as {
@@ -948,16 +979,20 @@ impl<'s> Session<'s> {
             Statement::OpenFile { file, save_as } => {
                 let path = std::path::Path::new(file);
                 // Read, not stored: the database changes only by SAVE … TO DATABASE.
-                let loaded = crate::load::read_scene(path, &Default::default())
+                let mut loaded = crate::load::read_scene(path, &Default::default())
                     .map_err(|e| ExecError::Other(e.diagnostic().render(crate::diagnostic::Form::Line)))?;
+                // A file animdb wrote gives its motions back on their own clocks.
+                crate::scene::carry::unpack(&mut loaded.parsed.scene);
                 let name = save_as.as_ref().map(|p| p.to_string()).unwrap_or_else(|| crate::load::stem(path));
                 self.put(name.clone(), Value::Graph(loaded.parsed.scene));
                 Ok(name)
             }
             Statement::Save { scene, file: Some(f) } => {
-                let s = self.graph(&scene.to_string())?;
+                let name = scene.to_string();
+                let s = self.graph(&name)?;
                 if !self.dry {
-                    super::journal::write_atomically(std::path::Path::new(f), super::generate::vrml(&s).as_bytes())
+                    let text = self.file_text(&name, &s)?;
+                    super::journal::write_atomically(std::path::Path::new(f), text.as_bytes())
                         .map_err(|e| ExecError::Other(format!("cannot write {f}: {e}")))?;
                 }
                 Ok(f.clone())

@@ -1,12 +1,16 @@
-//! Clocks: when a TimeSensor runs, and the generator's one master clock.
+//! Clocks: when a TimeSensor runs, and how a scene's motions are written for a browser.
 //!
-//! In the database every motion keeps its own TimeSensor, so that it can be taken out and reused. A scene
-//! written for a browser runs all of them on one looping master clock instead (the paper's animation
-//! engine, without its Script node): every field a motion drives gets one interpolator whose keys are
-//! the motion's keys remapped onto the master's fraction, with each motion's start, stop, cycles and
-//! hold folded in, and the clocks' precedence settled where two motions drive one field. A browser
-//! playing the result shows what [`super::eval::evaluate`] computes for the scene, at every time of
-//! the master's cycle.
+//! In the database every motion keeps its own TimeSensor, started and stopped where the story needs
+//! it, so that it can be taken out and reused. A browser counts time from 1970, where a clock started
+//! at 2 s was over long ago; so the file animdb writes runs every motion on a clock of its own (its
+//! TimeSensor, under its own DEF name) that loops over the story's common period from the start, all
+//! of them in step (the paper's animation engine, without its Script node). Every field a motion
+//! drives gets one interpolator whose keys are the motion's keys remapped onto that period, with the
+//! motion's start, stop, cycles and hold folded in, and the clocks' precedence settled where two
+//! motions drive one field (that interpolator is fed by each of their clocks, which send the same
+//! fraction). A browser playing the result shows what [`super::eval::evaluate`] computes for the
+//! scene, at every time of the period; each motion's own clock is given back by [`Timing`], which
+//! [`super::carry`] writes into the file beside it.
 
 use std::collections::{HashMap, HashSet};
 
@@ -103,7 +107,37 @@ impl Run {
 /// One interpolator feeding a field, and the clock feeding it.
 struct Source {
     run: Option<Run>,
+    sensor: NodeId,
     interpolator: NodeId,
+}
+
+/// A motion's own clock, as the scene had it before [`playable`] put it on the common period, and
+/// where its interpolators went: what it takes to give the motion back as it was.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timing {
+    /// The DEF name of its TimeSensor (the same in the file).
+    pub clock: String,
+    pub cycle: f64,
+    pub start: f64,
+    pub stop: f64,
+    pub looping: bool,
+    pub channels: Vec<TimedChannel>,
+}
+
+/// One interpolator of a motion and the one of the file that plays it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimedChannel {
+    /// Its DEF name in the scene.
+    pub own: String,
+    /// The file's interpolator for the field it drives.
+    pub written: String,
+    /// Whether that interpolator also plays another interpolator's keys (of another motion, or of
+    /// the same) for the same field.
+    pub shared: bool,
+    /// Its own keys and values (flattened), where the file's interpolator does not hold them as they
+    /// are: remapped onto the period, or merged. Carried whole, so that the motion comes back exactly
+    /// and a file written from what came back is the same file.
+    pub keys: Option<(Vec<f32>, Vec<f32>)>,
 }
 
 /// A field that motions drive, with what drives it.
@@ -115,13 +149,12 @@ struct Driven {
     sources: Vec<Source>,
 }
 
-/// The scene with all its timed motions on one master clock DEF `Clock` (or the first free name like
-/// it), looping over the length of the story: the latest stop of a motion that stops, else the longest
-/// cycle of those that loop. A loop that never stops is unrolled over the master's cycle. A clock
-/// something else starts or stops (a TouchSensor's touchTime, a Script) is interactive and left alone,
-/// with every clock that shares a field with it. The master loops so that a browser counting time from
-/// 1970 still plays it (from some point of the story), where a clock started at 0 would long be over.
-pub fn one_clock(scene: &Scene) -> Scene {
+/// The scene with each of its timed motions on its own clock looping over the story's common period
+/// ([`story_length`]), and how each clock was before. A loop that never stops is unrolled over the
+/// period. A clock something else starts or stops (a TouchSensor's touchTime, a Script) is
+/// interactive and left alone, with every clock that shares a field with it. The clocks loop so that a
+/// browser counting time from 1970 still plays the story (from some point of it).
+pub fn playable(scene: &Scene) -> (Scene, Vec<Timing>) {
     let routes: Vec<Route> = scene.routes().into_iter().cloned().collect();
     let sensors: Vec<NodeId> =
         scene.reachable().into_iter().filter(|id| scene.node(*id).builtin() == Some(Builtin::TimeSensor)).collect();
@@ -184,15 +217,19 @@ pub fn one_clock(scene: &Scene) -> Scene {
             driven.len() - 1
         });
         for i in inputs(r.from) {
-            driven[k]
-                .sources
-                .push(Source { run: Run::of(scene, i.from, &EvalOptions::default()), interpolator: r.from });
+            driven[k].sources.push(Source {
+                run: Run::of(scene, i.from, &EvalOptions::default()),
+                sensor: i.from,
+                interpolator: r.from,
+            });
         }
     }
     if timed.is_empty() {
-        return scene.clone();
+        return (scene.clone(), Vec::new());
     }
-    let runs: Vec<Run> = timed.iter().filter_map(|s| Run::of(scene, *s, &EvalOptions::default())).collect();
+    // In file order, so that the same scene is always written the same.
+    let timed_in_order: Vec<NodeId> = sensors.iter().copied().filter(|s| timed.contains(s)).collect();
+    let runs: Vec<Run> = timed_in_order.iter().filter_map(|s| Run::of(scene, *s, &EvalOptions::default())).collect();
     let length = master_length(&runs);
 
     let mut out = scene.clone();
@@ -211,12 +248,34 @@ pub fn one_clock(scene: &Scene) -> Scene {
     for name in old_names.values() {
         taken.remove(name);
     }
-    let mut master = Node::new("TimeSensor", NodeKind::Builtin(Builtin::TimeSensor));
-    master.def = Some((unique_name("Clock", &mut taken)).into());
-    master.push_field(Field { name: "cycleInterval".into(), value: FieldValue::Time(length) });
-    master.push_field(Field { name: "loop".into(), value: FieldValue::Bool(true) });
-    let master = out.add_node(master);
-    out.statements.push(Statement::Node(master));
+    // Each clock that runs is written again under its own name, on the common period; one that never
+    // sends anything is left out, as it plays nothing.
+    let mut clocks: HashMap<NodeId, NodeId> = HashMap::new();
+    let mut timings: Vec<Timing> = Vec::new();
+    for &s in &timed_in_order {
+        if Run::of(scene, s, &EvalOptions::default()).is_none() {
+            continue;
+        }
+        let get = |name: &str| scene.field_value(s, name).and_then(|v| v.as_f64()).unwrap_or(0.0);
+        let def = old_names.get(&s).cloned().unwrap_or_else(|| "Clock".into());
+        let mut clock = Node::new("TimeSensor", NodeKind::Builtin(Builtin::TimeSensor));
+        clock.def = Some((unique_name(&def, &mut taken)).into());
+        timings.push(Timing {
+            clock: clock.def.as_ref().map(|d| d.to_string()).unwrap_or_default(),
+            cycle: scene.field_value(s, "cycleInterval").and_then(|v| v.as_f64()).unwrap_or(1.0),
+            start: get("startTime"),
+            stop: get("stopTime"),
+            looping: scene.field_value(s, "loop").and_then(|v| v.as_bool()).unwrap_or(false),
+            channels: Vec::new(),
+        });
+        clock.push_field(Field { name: "cycleInterval".into(), value: FieldValue::Time(length) });
+        clock.push_field(Field { name: "loop".into(), value: FieldValue::Bool(true) });
+        let id = out.add_node(clock);
+        out.statements.push(Statement::Node(id));
+        clocks.insert(s, id);
+    }
+    let timing_of: HashMap<NodeId, usize> =
+        timed_in_order.iter().filter(|s| clocks.contains_key(s)).enumerate().map(|(k, s)| (*s, k)).collect();
     let mut named: HashSet<NodeId> = HashSet::new();
     for d in &driven {
         let Some((key, key_value)) = bake(scene, d, length) else { continue };
@@ -235,15 +294,71 @@ pub fn one_clock(scene: &Scene) -> Scene {
         };
         let mut node = Node::new(format!("{:?}", d.kind), NodeKind::Builtin(d.kind));
         node.def = Some((unique_name(&base, &mut taken)).into());
+        let written = node.def.as_ref().map(|d| d.to_string()).unwrap_or_default();
         node.push_field(Field { name: "key".into(), value: FieldValue::MFloat(key) });
         node.push_field(Field { name: "keyValue".into(), value: key_value });
         let id = out.add_node(node);
         out.statements.push(Statement::Node(id));
-        out.route_channel(master, id, d.node, &d.to_field);
+        let shared = d.sources.len() > 1;
+        let as_written = own_keys(&out, id);
+        let mut fed: HashSet<NodeId> = HashSet::new();
+        for src in &d.sources {
+            let Some(&clock) = clocks.get(&src.sensor) else { continue };
+            if fed.insert(clock) {
+                out.statements.push(Statement::Route(Box::new(Route {
+                    from: clock,
+                    from_field: "fraction_changed".into(),
+                    to: id,
+                    to_field: "set_fraction".into(),
+                })));
+            }
+            let own = old_names.get(&src.interpolator).cloned().unwrap_or_default();
+            let keys = own_keys(scene, src.interpolator).filter(|k| shared || Some(k) != as_written.as_ref());
+            let t = &mut timings[timing_of[&src.sensor]];
+            if !t.channels.iter().any(|c| c.own == own && c.written == written) {
+                t.channels.push(TimedChannel { own, written: written.clone(), shared, keys });
+            }
+        }
+        if !fed.is_empty() {
+            out.statements.push(Statement::Route(Box::new(Route {
+                from: id,
+                from_field: "value_changed".into(),
+                to: d.node,
+                to_field: d.to_field.clone(),
+            })));
+        }
     }
-    out
+    (out, timings)
 }
 
+/// An interpolator's keys and its values as plain numbers.
+fn own_keys(scene: &Scene, id: NodeId) -> Option<(Vec<f32>, Vec<f32>)> {
+    let key = match scene.field_value(id, "key")?.into_owned() {
+        FieldValue::MFloat(k) => k,
+        _ => return None,
+    };
+    let values = match scene.field_value(id, "keyValue")?.into_owned() {
+        FieldValue::MRotation(v) => v.into_iter().flatten().collect(),
+        FieldValue::MVec3f(v) | FieldValue::MColor(v) => v.into_iter().flatten().collect(),
+        FieldValue::MFloat(v) => v,
+        _ => return None,
+    };
+    Some((key, values))
+}
+
+/// The common period a scene's motions are written on: the story's length (the latest stop of a
+/// motion that stops, else the longest cycle of those that loop), made a whole number of every
+/// endless loop's cycles. What a file animdb writes loops over, and the duration it gives a scene.
+pub fn story_length(scene: &Scene) -> f64 {
+    let runs: Vec<Run> = super::motion::motions(scene)
+        .iter()
+        .filter_map(|m| Run::of(scene, m.sensor, &EvalOptions::default()))
+        .collect();
+    if runs.is_empty() {
+        return 0.0;
+    }
+    master_length(&runs)
+}
 /// The master's cycle: the story's length (the latest stop), made long enough for every loop that never
 /// stops to complete its first cycle, then the first time after that at which all such loops that play
 /// from the start complete a whole number of cycles, so that at the master's wrap they go on seamlessly

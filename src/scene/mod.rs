@@ -7,6 +7,7 @@
 pub mod attach;
 pub mod bounds;
 pub mod build;
+pub mod carry;
 pub mod clock;
 pub mod edit;
 pub mod eval;

@@ -163,6 +163,8 @@ pub enum Mode {
     ConfirmRemove {
         kind: animdb::db::Kind,
         name: String,
+        /// The stored objects that contain it, as a message lists them (empty for none).
+        users: String,
     },
 }
 
@@ -659,7 +661,7 @@ impl<'s> App<'s> {
                     self.quit = true;
                 }
             }
-            Mode::ConfirmRemove { kind, name } => {
+            Mode::ConfirmRemove { kind, name, .. } => {
                 if ev.code == KeyCode::Char('y') {
                     self.remove(kind, &name);
                 }
@@ -871,7 +873,12 @@ impl<'s> App<'s> {
             "weight" => self.ask(Asked::Weight),
             "attribute" => self.ask(Asked::Attribute),
             "remove" => match self.db.objects.get(self.db.cursor) {
-                Some(o) => self.mode = Mode::ConfirmRemove { kind: o.kind, name: o.name.clone() },
+                Some(o) => {
+                    let users = animdb::db::users(&*self.store.borrow(), o.kind, &o.name)
+                        .map(|u| animdb::db::list_users(&u))
+                        .unwrap_or_default();
+                    self.mode = Mode::ConfirmRemove { kind: o.kind, name: o.name.clone(), users }
+                }
                 None => self.say("nothing to remove", true),
             },
             "save_as"

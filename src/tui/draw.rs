@@ -67,8 +67,13 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
     status(f, app, rows[3]);
     match &app.mode {
         Mode::Help(at) => help(f, app, area, *at),
-        Mode::ConfirmRemove { kind, name } => {
-            let text = format!("Remove {} {name}, every version, from the database? y / n", kind.as_str());
+        Mode::ConfirmRemove { kind, name, users } => {
+            let held = if users.is_empty() {
+                String::new()
+            } else {
+                format!(" It is in {users}, which will hold it in their scene graphs only.")
+            };
+            let text = format!("Remove {} {name}, every version, from the database?{held} y / n", kind.as_str());
             popup(f, area, "Remove?", &text)
         }
         Mode::Pick(p) => picker(f, area, p),

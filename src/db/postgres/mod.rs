@@ -524,7 +524,7 @@ impl Store for PgStore {
     }
 
     fn load(&self, id: ObjectId) -> Result<Object> {
-        let Source { info, vrml, channels, children, parents } = self.source(id)?;
+        let Source { info, vrml, channels, children, parents, .. } = self.source(id)?;
         let rows = self
             .client
             .borrow_mut()
@@ -578,6 +578,13 @@ impl Store for PgStore {
                 &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.parent WHERE c.child = $1 ORDER BY o.kind, o.name"),
                 id,
             )?,
+            placed: self
+                .client
+                .borrow_mut()
+                .query("SELECT child, node FROM contains WHERE parent = $1", &[&id.0])?
+                .iter()
+                .map(|r| (ObjectId(r.get(0)), r.get(1)))
+                .collect(),
         })
     }
 
