@@ -140,6 +140,38 @@ fn table3_written_and_imported_elsewhere_comes_back_as_the_session_saved_it() {
         let m = json(&["--db", &db(&b), "show", model, "--kind", "model", "--json"]);
         assert_eq!(m["object"]["metadata"]["category"], category, "{model}: {}", m["object"]);
     }
+    // Every derived object says where it came from, in the library that saved it and in the one the
+    // file went to, and takes its sources' category where no statement gave it one.
+    for library in [&a, &b] {
+        for (kind, name, from, category) in [
+            ("motion", "petting", vec!["wiping"], "gesture"),
+            ("motion", "kicking_wagging", vec!["kicking", "wagging"], "gesture"),
+            ("motion", "rolling", vec!["rolling"], "physics"),
+            ("model", "green_ball", vec!["ball1"], "ball"),
+        ] {
+            let shown = json(&["--db", &db(library), "show", name, "--kind", kind, "--json"]);
+            let sources: Vec<&str> = shown["provenance"]["derived_from"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|s| s["name"].as_str().unwrap())
+                .collect();
+            assert_eq!(sources, from, "{name} in {}: {}", library.display(), shown["provenance"]);
+            let made = shown["provenance"]["made_by"].as_array().unwrap();
+            assert!(!made.is_empty() && made.iter().all(|s| s.as_str().is_some()), "{name}: {made:?}");
+            assert_eq!(shown["object"]["metadata"]["category"], category, "{name} in {}", library.display());
+        }
+        let q = animdb(&["--db", &db(library), "query", "MOTION WHERE derived_from = 'wiping'"]);
+        assert!(q.status.success() && stdout(&q).contains("motion petting"), "{}{}", stdout(&q), stderr(&q));
+    }
+    // The roll the session saved is told from the 3 s original: what each version is and how it was made.
+    let o = animdb(&["--db", &db(&a), "show", "rolling", "--kind", "motion"]);
+    let text = stdout(&o);
+    let v1 = text.lines().find(|l| l.trim_start().starts_with("v1 ")).unwrap_or_else(|| panic!("{text}"));
+    let v2 = text.lines().find(|l| l.trim_start().starts_with("v2 ")).unwrap_or_else(|| panic!("{text}"));
+    assert!(v1.contains("3 s, from sample_db/Bowling_Alley.wrl"), "{v1}");
+    assert!(v2.contains("1 s, from rolling v1 by 5 statements"), "{v2}");
+    assert!(text.contains("  CHANGE SPEED Maggie_kickingDog_rollingBall.green_ball.rolling BY 2\n"), "{text}");
     // Exported from there, the scene plays as the first file did, and imported again it is no change.
     let back = dir.path().join("back.wrl");
     let o = animdb(&["--db", &db(&b), "export", scene, "--kind", "scene", "-o", back.to_str().unwrap()]);

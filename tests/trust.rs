@@ -392,7 +392,14 @@ fn rm_of_a_name_two_kinds_share_asks_which() {
     assert!(!o.status.success() && stderr(&o).contains("--kind"), "{}", stderr(&o));
     let ls = stdout(&animdb(&["--db", d.to_str().unwrap(), "ls"]));
     assert_eq!(ls.matches("cmu_131_01").count(), 3, "nothing removed: {ls}");
+    // The motion is held by its model and its scene: it goes only when forced (issue 27).
     let o = animdb(&["--db", d.to_str().unwrap(), "rm", "cmu_131_01", "--kind", "motion"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("is in model cmu_131_01 v1, scene cmu_131_01 v1"),
+        "{}",
+        stderr(&o)
+    );
+    let o = animdb(&["--db", d.to_str().unwrap(), "rm", "cmu_131_01", "--kind", "motion", "--force"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 

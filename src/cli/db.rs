@@ -322,8 +322,56 @@ struct Shown<'a> {
     contained_in: Vec<json::Record>,
     channels: &'a [db::ChannelRow],
     nodes: usize,
+    /// Where this version came from: the objects it was made from and the statements that made it.
+    provenance: Provenance,
     /// Every version of the name, oldest first.
     history: Vec<json::Record>,
+}
+
+#[derive(serde::Serialize)]
+struct Provenance {
+    derived_from: Vec<Source>,
+    made_by: Vec<String>,
+    /// The file it was imported from, or `animdb session` for a session's save.
+    source: Option<String>,
+}
+
+#[derive(serde::Serialize)]
+struct Source {
+    name: String,
+    /// 0 where the version is not known.
+    version: u32,
+}
+
+fn provenance_of(meta: &[MetaEntry]) -> Provenance {
+    let (sources, made_by) = db::provenance::read(meta);
+    Provenance {
+        derived_from: sources.into_iter().map(|(name, version)| Source { name, version }).collect(),
+        made_by,
+        source: meta.iter().find(|m| m.key == "source").map(|m| m.text.clone()),
+    }
+}
+
+/// One line on how a version was made: `from wiping v1 by 2 statements (animdb session)`.
+fn how_made(p: &Provenance) -> String {
+    let from: Vec<String> = p
+        .derived_from
+        .iter()
+        .map(|s| if s.version > 0 { format!("{} v{}", s.name, s.version) } else { s.name.clone() })
+        .collect();
+    let mut out = String::new();
+    if !from.is_empty() {
+        out.push_str(&format!("from {}", from.join(" + ")));
+    }
+    if !p.made_by.is_empty() {
+        out.push_str(&format!(" by {}", out::count(p.made_by.len(), "statement")));
+    }
+    match &p.source {
+        Some(s) if out.is_empty() => out.push_str(&format!("from {s}")),
+        Some(s) => out.push_str(&format!(" ({s})")),
+        None => {}
+    }
+    out.trim().to_string()
 }
 
 pub fn show(args: &DbArgs, name: &str, kind: Option<Kind>, as_json: bool) -> Result<ExitCode, String> {
@@ -351,12 +399,13 @@ pub fn show(args: &DbArgs, name: &str, kind: Option<Kind>, as_json: bool) -> Res
             contained_in: json::records(&store, &o.parents)?,
             channels: &o.channels,
             nodes: o.nodes.len(),
+            provenance: provenance_of(&o.meta),
             history: json::records(&store, &history)?,
         });
     }
     say!("{} {} (version {} of {})", o.info.kind, o.info.name, o.info.version, history.len());
     say!("metadata:");
-    for m in o.meta.iter().filter(|m| m.origin != Origin::Propagated) {
+    for m in o.meta.iter().filter(|m| m.origin != Origin::Propagated && !db::provenance::is_provenance(&m.key)) {
         say!("  {:<14} {:<28} ({})", m.key, m.text, m.origin.as_str());
     }
     let carried = o.meta.iter().filter(|m| m.origin == Origin::Propagated).count();
@@ -382,10 +431,25 @@ pub fn show(args: &DbArgs, name: &str, kind: Option<Kind>, as_json: bool) -> Res
         }
     }
     say!("scene graph: {}", out::count(o.nodes.len(), "node"));
+    let made = provenance_of(&o.meta);
+    if !made.derived_from.is_empty() || !made.made_by.is_empty() {
+        say!("made {}:", how_made(&Provenance { made_by: Vec::new(), ..provenance_of(&o.meta) }));
+        for s in &made.made_by {
+            say!("  {s}");
+        }
+    }
     say!("history:");
     for h in &history {
         let newest = if h.latest { "  (newest)" } else { "" };
-        say!("  v{:<3} {}  {}{newest}", h.version, json::rfc3339(h.created), db::age(h.created));
+        // What each version is: where it came from, how it was made, how long it plays.
+        let meta = store.meta(h.id).map_err(err)?;
+        let lasts = meta
+            .iter()
+            .find(|m| m.key == "duration" && m.origin != Origin::Propagated)
+            .map(|m| format!("{} s, ", m.text))
+            .unwrap_or_default();
+        let how = how_made(&provenance_of(&meta));
+        say!("  v{:<3} {}  {}{newest}  {lasts}{how}", h.version, json::rfc3339(h.created), db::age(h.created));
     }
     Ok(ExitCode::SUCCESS)
 }

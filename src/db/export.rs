@@ -67,6 +67,34 @@ pub fn assemble(store: &dyn Store, id: ObjectId) -> Result<Scene> {
     }
 }
 
+/// What a session knows of an object it made (by kind and the name the scene gives it): its
+/// provenance, and defaults for what it has none of its own (the category of what it was made from).
+/// `None` for what it did not make.
+pub type Extra<'a> = dyn Fn(Kind, &str) -> Option<Vec<super::MetaEntry>> + 'a;
+
+/// Adds `more` (what [`Extra`] gives) to an object's metadata `meta`: provenance replaces what the
+/// version before had; any other key only where `meta` has none.
+pub fn merge_extra(meta: &mut Vec<super::MetaEntry>, more: Vec<super::MetaEntry>) {
+    if more.iter().any(|m| super::provenance::is_provenance(&m.key)) {
+        meta.retain(|m| !super::provenance::is_provenance(&m.key));
+    }
+    for m in more {
+        let provenance = super::provenance::is_provenance(&m.key);
+        if provenance || !meta.iter().any(|e| e.key == m.key) {
+            meta.push(m);
+        }
+    }
+}
+
+/// [`merge_extra`] for each object of a batch.
+pub fn add_extra(batch: &mut [super::NewObject], extra: &Extra) {
+    for o in batch {
+        if let Some(more) = extra(o.kind, &o.name) {
+            merge_extra(&mut o.meta, more);
+        }
+    }
+}
+
 /// One object of a scene as an import finds it: its kind, the name the scene gives it, and the DEF
 /// name of the node it sits at.
 pub type Found = (Kind, String, Option<String>);
@@ -99,7 +127,7 @@ pub fn describe(
     store: &dyn Store,
     scene_name: &str,
     scene: &Scene,
-    extra: &dyn Fn(Kind, &str) -> Option<Vec<super::MetaEntry>>,
+    extra: &Extra,
 ) -> Result<Vec<crate::scene::carry::Described>> {
     let stored_scene = store.find(Some(Kind::Scene), scene_name)?;
     let (children, placed) = match &stored_scene {
@@ -139,15 +167,7 @@ pub fn describe(
         let mut own: Vec<super::MetaEntry> =
             stored.into_iter().filter(|m| m.origin == super::Origin::Own && m.key != "name").collect();
         if let Some(more) = extra(kind, &found) {
-            // The session's word on where its result came from replaces the stored one's.
-            if more.iter().any(|m| super::provenance::is_provenance(&m.key)) {
-                own.retain(|m| !super::provenance::is_provenance(&m.key));
-            }
-            for m in more {
-                if !own.iter().any(|o| o.key == m.key && o.text == m.text) {
-                    own.push(m);
-                }
-            }
+            merge_extra(&mut own, more);
         }
         let (sources, made_by) = super::provenance::read(&own);
         out.push(crate::scene::carry::Described {

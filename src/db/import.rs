@@ -415,8 +415,22 @@ pub fn save_scene(
     source: Option<&str>,
     read: Option<u32>,
 ) -> Result<Imported> {
+    save_scene_with(store, name, scene, source, read, &|_, _| None)
+}
+
+/// [`save_scene`] with what a session knows of the objects it made (their provenance, what they
+/// inherit).
+pub fn save_scene_with(
+    store: &mut dyn Store,
+    name: &str,
+    scene: &Scene,
+    source: Option<&str>,
+    read: Option<u32>,
+    extra: &super::export::Extra,
+) -> Result<Imported> {
     let mut batch = batch_for_scene(name, scene, source, &[], &Naming::default());
     inherit_own_meta(store, &mut batch, &Naming::default())?;
+    super::export::add_extra(&mut batch.objects, extra);
     let expect = read.map(|version| super::Expect { kind: Kind::Scene, name: name.to_string(), version });
     put(store, batch, source, expect.as_ref())
 }

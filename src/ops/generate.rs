@@ -25,7 +25,7 @@ pub fn file_text(
     store: &dyn crate::db::Store,
     name: &str,
     scene: &Scene,
-    extra: &dyn Fn(crate::db::Kind, &str) -> Option<Vec<crate::db::MetaEntry>>,
+    extra: &crate::db::export::Extra,
 ) -> crate::db::Result<String> {
     let objects = crate::db::export::describe(store, name, scene, extra)?;
     Ok(vrml_describing(scene, objects, store.weights()?))

@@ -6,6 +6,7 @@ pub mod ast;
 pub mod generate;
 pub mod journal;
 pub mod limits;
+pub mod lineage;
 pub mod parse;
 pub mod print;
 pub mod script;

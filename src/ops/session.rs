@@ -105,6 +105,8 @@ pub struct Session<'s> {
     /// The version of each stored scene this session read, by name: a SAVE over a newer one (another
     /// user's) would lose it, and is refused.
     pub read_versions: std::cell::RefCell<std::collections::HashMap<String, u32>>,
+    /// Where each object the session made came from.
+    pub lineage: super::lineage::Lineages,
 }
 
 impl<'s> Session<'s> {
@@ -117,6 +119,7 @@ impl<'s> Session<'s> {
             current: None,
             notes: Vec::new(),
             read_versions: Default::default(),
+            lineage: Default::default(),
         }
     }
 
@@ -182,8 +185,25 @@ impl<'s> Session<'s> {
     /// The VRML97 text animdb writes for scene `name` (`scene`): playable in any browser, with what
     /// the library knows of its objects carried beside it.
     pub fn file_text(&self, name: &str, scene: &Scene) -> Result<String, ExecError> {
-        super::generate::file_text(&*self.store.borrow(), name, scene, &|_, _| None)
+        let extra = self.lineage_of(name, scene);
+        let extra = |k: Kind, n: &str| extra.get(&(k, n.to_string())).cloned();
+        super::generate::file_text(&*self.store.borrow(), name, scene, &extra)
             .map_err(|e| ExecError::Other(e.to_string()))
+    }
+
+    /// What the session knows of where each object of scene `name` came from, as metadata to take
+    /// along (by kind and the name the scene gives it).
+    fn lineage_of(
+        &self,
+        name: &str,
+        scene: &Scene,
+    ) -> std::collections::HashMap<(Kind, String), Vec<crate::db::MetaEntry>> {
+        let store = self.store.borrow();
+        crate::db::export::objects_of(name, scene)
+            .into_iter()
+            .flat_map(|(outer, inner)| std::iter::once(outer).chain(inner))
+            .filter_map(|(kind, found, _)| Some(((kind, found.clone()), self.lineage.meta(&*store, kind, &found)?)))
+            .collect()
     }
 
     /// The scene graph a name stands for: a result of this session, else a stored scene or model.
@@ -399,6 +419,7 @@ impl<'s> Session<'s> {
             }
         }
         let made = self.apply_unchecked(st)?;
+        self.lineage.after(&*self.store.borrow(), st, &made);
         // What is opened was built elsewhere (and read with the reader's own limits); the rest is
         // what a script builds.
         let builds = !matches!(
@@ -981,9 +1002,17 @@ impl<'s> Session<'s> {
                 // Read, not stored: the database changes only by SAVE … TO DATABASE.
                 let mut loaded = crate::load::read_scene(path, &Default::default())
                     .map_err(|e| ExecError::Other(e.diagnostic().render(crate::diagnostic::Form::Line)))?;
-                // A file animdb wrote gives its motions back on their own clocks.
-                crate::scene::carry::unpack(&mut loaded.parsed.scene);
+                // A file animdb wrote gives its motions back on their own clocks, and says where what
+                // it holds came from.
+                let carried = crate::scene::carry::unpack(&mut loaded.parsed.scene);
                 let name = save_as.as_ref().map(|p| p.to_string()).unwrap_or_else(|| crate::load::stem(path));
+                for d in carried.map(|(c, _)| c.objects).unwrap_or_default() {
+                    let Some(kind) = Kind::parse(&d.kind) else { continue };
+                    if !d.sources.is_empty() || !d.made_by.is_empty() {
+                        let lineage = super::lineage::Lineage { sources: d.sources, made_by: d.made_by };
+                        self.lineage.set(kind, &d.name, lineage);
+                    }
+                }
                 self.put(name.clone(), Value::Graph(loaded.parsed.scene));
                 Ok(name)
             }
@@ -1013,15 +1042,16 @@ impl<'s> Session<'s> {
                     return Err(lost_update(&name, read, latest.version, latest.created, ""));
                 }
                 if !self.dry {
+                    let extra = self.lineage_of(&name, &s);
                     let mut store = self.store.borrow_mut();
-                    crate::db::import::save_scene(&mut *store, &name, &s, Some("animdb session"), read).map_err(
-                        |e| match e {
+                    let extra = |k: Kind, n: &str| extra.get(&(k, n.to_string())).cloned();
+                    crate::db::import::save_scene_with(&mut *store, &name, &s, Some("animdb session"), read, &extra)
+                        .map_err(|e| match e {
                             crate::db::DbError::Conflict { read, version, created, by, .. } => {
                                 lost_update(&name, read, version, created, &by)
                             }
                             e => ExecError::Other(e.to_string()),
-                        },
-                    )?;
+                        })?;
                     if let Ok(Some(now)) = store.find(Some(Kind::Scene), &name) {
                         self.read_versions.borrow_mut().insert(name.clone(), now.version);
                     }
