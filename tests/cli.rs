@@ -418,3 +418,66 @@ fn an_import_of_files_that_are_not_there_makes_no_database() {
     assert!(e.contains("2 of 2 files not imported"), "{e}");
     assert!(!db.exists(), "a database was made for nothing");
 }
+
+/// A `--db` on the command line beats `ANIMDB_DB`, written before the command or after it (issue 28):
+/// the environment's library is never opened, nor made.
+#[test]
+fn a_db_on_the_command_line_beats_the_environment_wherever_it_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let env_db = dir.path().join("env.db");
+    let line_db = dir.path().join("line.db");
+    let out = dir.path().join("andy.wrl");
+    let (line, o) = (line_db.to_str().unwrap(), out.to_str().unwrap());
+    let commands: [&[&str]; 8] = [
+        &["ls"],
+        &["query", "MODEL LIMIT 1"],
+        &["show", "Andy"],
+        &["weights"],
+        &["doctor"],
+        &["lint", "walking"],
+        &["export", "Andy", "-o", o],
+        &["sample-db", "--seed"],
+    ];
+    for args in commands {
+        for before in [true, false] {
+            let mut all: Vec<&str> = Vec::new();
+            if before {
+                all.extend(["--db", line]);
+            }
+            all.extend(args);
+            if !before {
+                all.extend(["--db", line]);
+            }
+            let run = Command::new(env!("CARGO_BIN_EXE_animdb")).args(&all).env("ANIMDB_DB", &env_db).output().unwrap();
+            assert!(run.status.success(), "animdb {}: {}", all.join(" "), String::from_utf8_lossy(&run.stderr));
+            assert!(!env_db.exists(), "animdb {} opened ANIMDB_DB's library", all.join(" "));
+            assert!(line_db.exists(), "animdb {} did not open --db's library", all.join(" "));
+        }
+    }
+    // doctor says which it uses.
+    let run = Command::new(env!("CARGO_BIN_EXE_animdb"))
+        .args(["--db", line, "doctor"])
+        .env("ANIMDB_DB", &env_db)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&run.stdout).contains(line), "{}", String::from_utf8_lossy(&run.stdout));
+}
+
+/// `weights` lists every weight the library has, a user's own attributes' too (issue 28).
+#[test]
+fn weights_list_the_attributes_a_user_weighed() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("w.db");
+    let db = db.to_str().unwrap();
+    let file = dir.path().join("b.wrl");
+    std::fs::write(&file, "#VRML V2.0 utf8\nDEF b Transform { children Shape { geometry Box {} } }\n").unwrap();
+    let o = animdb(&["--db", db, "import", file.to_str().unwrap(), "--meta", "mood=playful"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = animdb(&["--db", db, "weights", "mood=3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).lines().any(|l| l.starts_with("mood ") && l.contains(" 3 ")), "{}", stdout(&o));
+    let o = animdb(&["--db", db, "weights", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mood = v.as_array().unwrap().iter().find(|w| w["attribute"] == "mood").expect("mood is listed");
+    assert_eq!(mood["weight"], 3.0);
+}

@@ -101,7 +101,10 @@ fn query_is_ranked_records() {
     for (k, h) in hits.iter().enumerate() {
         has_exactly(h, &["rank", "score", "scene", "object"]);
         assert_eq!(h["rank"].as_u64(), Some(k as u64 + 1));
-        assert!((0.0..=1.0).contains(&h["score"].as_f64().unwrap()));
+        let score = h["score"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&score));
+        // The shortest decimal of the single-precision score, not its f64 noise.
+        assert_eq!(score.to_string(), (score as f32).to_string(), "{score}");
         assert!(h["scene"].is_null() || h["scene"].is_string());
         record(&h["object"]);
     }
@@ -119,8 +122,14 @@ fn query_is_ranked_records() {
 fn show_is_a_record_and_what_it_holds() {
     let l = lib();
     let (v, _) = json(&["show", "Croquet", "--json", "--db", &l.db]);
-    has_exactly(&v, &["object", "origin", "carried_up", "contains", "contained_in", "channels", "nodes", "history"]);
+    has_exactly(
+        &v,
+        &["object", "origin", "carried_up", "contains", "contained_in", "channels", "nodes", "provenance", "history"],
+    );
     record(&v["object"]);
+    has_exactly(&v["provenance"], &["derived_from", "made_by", "source"]);
+    // Counts are integers, not 17.0.
+    assert!(v["object"]["metadata"]["models"].is_u64(), "{}", v["object"]["metadata"]);
     for (k, o) in v["origin"].as_object().unwrap() {
         assert!(matches!(o.as_str(), Some("own" | "derived")), "{k}: {o}");
         assert!(v["object"]["metadata"].get(k).is_some());

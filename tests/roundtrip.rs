@@ -261,3 +261,40 @@ fn what_a_stored_scene_contains_is_not_removed_behind_its_back() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(std::fs::read_to_string(&out).unwrap().contains("DEF ball1 "));
 }
+
+#[test]
+fn importing_a_file_again_never_leaves_the_library_knowing_less() {
+    let dir = tempfile::tempdir().unwrap();
+    let lib = dir.path().join("l.db");
+    let file = dir.path().join("crates.wrl");
+    let crate_of = |size: f64| {
+        format!(
+            "#VRML V2.0 utf8\nDEF crate Transform {{ children Shape {{ geometry Box {{ size {size} {size} {size} }} }} }}\n"
+        )
+    };
+    std::fs::write(&file, crate_of(1.0)).unwrap();
+    let o = animdb(&[
+        "--db",
+        &db(&lib),
+        "--empty",
+        "import",
+        file.to_str().unwrap(),
+        "--meta",
+        "category=furniture",
+        "--meta",
+        "keywords=wooden crate",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The file changed by someone else's program, which knows nothing of the library's metadata.
+    std::fs::write(&file, crate_of(2.0)).unwrap();
+    let again = import(&lib, &file);
+    assert_eq!(again["status"], "stored", "{again}");
+    let shown = json(&["--db", &db(&lib), "show", "crate", "--kind", "model", "--json"]);
+    assert_eq!(shown["object"]["version"], 2);
+    assert_eq!(shown["object"]["metadata"]["category"], "furniture", "{}", shown["object"]);
+    assert_eq!(shown["object"]["metadata"]["keywords"], "wooden crate", "{}", shown["object"]);
+    assert_eq!(shown["object"]["metadata"]["size"], 2.0);
+    // The same file once more changes nothing, and makes no version.
+    let same = import(&lib, &file);
+    assert_eq!(same["status"], "unchanged", "{same}");
+}

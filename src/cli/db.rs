@@ -278,7 +278,8 @@ pub fn run_query(args: &DbArgs, text: &str, as_json: bool) -> Result<ExitCode, S
             .map(|(k, h)| {
                 Ok(Ranked {
                     rank: k + 1,
-                    score: h.score,
+                    // Scores are summed in single precision: its shortest decimal, not f32 noise.
+                    score: animdb::decimal::of_f32(h.score),
                     scene: h.scene.clone(),
                     object: json::record(&store, &h.object)?,
                 })
@@ -555,7 +556,7 @@ pub fn rm(args: &DbArgs, name: &str, kind: Option<Kind>, force: bool, as_json: b
 /// A weight of the ranked query, as `weights --json` prints it.
 #[derive(serde::Serialize)]
 struct Weight {
-    attribute: &'static str,
+    attribute: String,
     weight: f64,
     description: &'static str,
 }
@@ -568,14 +569,18 @@ pub fn weights(args: &DbArgs, set: &[String], as_json: bool) -> Result<ExitCode,
         store.set_weight(a.trim(), w).map_err(err)?;
     }
     let ws = store.weights().map_err(err)?;
-    let all: Vec<Weight> = ATTRIBUTES
+    let mut all: Vec<Weight> = ATTRIBUTES
         .iter()
         .map(|(a, desc)| Weight {
-            attribute: a,
+            attribute: a.to_string(),
             weight: ws.iter().find(|(k, _)| k == a).map(|(_, w)| *w).unwrap_or(1.0),
             description: desc,
         })
         .collect();
+    // And the attributes of the library's own that a user gave a weight (`weights mood=3`).
+    for (a, w) in ws.iter().filter(|(a, _)| !ATTRIBUTES.iter().any(|(k, _)| k == a)) {
+        all.push(Weight { attribute: a.clone(), weight: *w, description: "an attribute of this library's own" });
+    }
     if as_json {
         return json::print(&all);
     }

@@ -28,6 +28,8 @@ pub struct Record {
 #[derive(Serialize, Clone, PartialEq, Debug)]
 #[serde(untagged)]
 pub enum Value {
+    /// A whole number (a count): written without a fraction, `17` not `17.0`.
+    Integer(i64),
     Number(f64),
     Text(String),
     List(Vec<Value>),
@@ -37,6 +39,7 @@ impl Value {
     fn of(m: &MetaEntry) -> Value {
         // The number as its text says it: the text is what `show` prints and what a query compares.
         match m.num.and_then(|_| m.text.parse::<f64>().ok()).or(m.num) {
+            Some(n) if n.fract() == 0.0 && n.abs() < 9e15 => Value::Integer(n as i64),
             Some(n) => Value::Number(n),
             None => Value::Text(m.text.clone()),
         }

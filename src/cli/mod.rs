@@ -45,8 +45,11 @@ pub fn run() -> ExitCode {
     };
     // ANIMDB_DB in the environment is for the commands that open a database; only a --db written
     // before a command that opens none is a mistake.
-    let db_written = matches.value_source("db") == Some(clap::parser::ValueSource::CommandLine) || cli.db.empty;
-    let result = dispatch(cli, matches.subcommand_name().unwrap_or_default(), db_written);
+    let on_line = |m: &clap::ArgMatches| m.value_source("db") == Some(clap::parser::ValueSource::CommandLine);
+    let db_written = on_line(&matches) || cli.db.empty;
+    // A --db written on the command line beats ANIMDB_DB, before the command or after it.
+    let own_written = matches.subcommand().is_some_and(|(_, m)| m.try_get_raw("db").is_ok() && on_line(m));
+    let result = dispatch(cli, matches.subcommand_name().unwrap_or_default(), db_written, own_written);
     match result {
         Ok(code) => code,
         Err(msg) => {
@@ -56,10 +59,25 @@ pub fn run() -> ExitCode {
     }
 }
 
-/// A command's own `--db` and `--empty`, or those given before the command (`animdb --db F ls`).
-fn db_of(top: &db::DbArgs, command: &Command, name: &str, written: bool) -> Result<db::DbArgs, String> {
+/// A command's own `--db` and `--empty`, or those given before the command (`animdb --db F ls`). What
+/// the command line says beats what the environment says (`ANIMDB_DB` fills either `--db`): the
+/// command's own `--db` if written, else one written before the command, else the environment's.
+fn db_of(
+    top: &db::DbArgs,
+    command: &Command,
+    name: &str,
+    written: bool,
+    own_written: bool,
+) -> Result<db::DbArgs, String> {
     match command.db() {
-        Some(own) => Ok(db::DbArgs { db: own.db.clone().or_else(|| top.db.clone()), empty: own.empty || top.empty }),
+        Some(own) => {
+            let db = match (own_written, written && top.db.is_some()) {
+                (true, _) => own.db.clone(),
+                (false, true) => top.db.clone(),
+                (false, false) => own.db.clone().or_else(|| top.db.clone()),
+            };
+            Ok(db::DbArgs { db, empty: own.empty || top.empty })
+        }
         None if written => {
             Err(format!("error: `animdb {name}` does not open a database: --db and --empty have no effect on it"))
         }
@@ -67,7 +85,7 @@ fn db_of(top: &db::DbArgs, command: &Command, name: &str, written: bool) -> Resu
     }
 }
 
-fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> {
+fn dispatch(cli: Cli, name: &str, db_written: bool, own_written: bool) -> Result<ExitCode, String> {
     let Some(command) = cli.command else {
         // On a terminal, animdb alone is the application; piped, it explains itself.
         if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
@@ -76,7 +94,7 @@ fn dispatch(cli: Cli, name: &str, db_written: bool) -> Result<ExitCode, String> 
         out::data(&Cli::command().render_help().to_string());
         return Ok(ExitCode::SUCCESS);
     };
-    let db = db_of(&cli.db, &command, name, db_written)?;
+    let db = db_of(&cli.db, &command, name, db_written, own_written)?;
     let kind = |k: Option<args::KindArg>| k.map(animdb::db::Kind::from);
     match command {
         Command::Tui { scene, keys, theme, .. } => tui(&db, scene, keys, theme),

@@ -107,6 +107,9 @@ pub const ATTRIBUTES: &[(&str, &str)] = &[
     ("motions", "number of motions in a scene"),
     ("source", "the file the object was imported from"),
     ("frame_time", "seconds between frames of a motion-capture source"),
+    ("derived_from", "an object it was made from, by name (docs/FILES.md)"),
+    ("derived_version", "an object it was made from, with its version: wiping v1"),
+    ("made_by", "a statement that made it"),
 ];
 
 /// Starting weights of the metadata-weights tool: names and categories count most.

@@ -715,6 +715,14 @@ impl<'s> App<'s> {
                 let k = self.query.cursor;
                 self.mode = Mode::Prompt { text: self.query.field(k).1, then: Asked::QueryField(k) };
             }
+            // The result just put in is not staged again by a second Enter.
+            "edit_field" | "accept"
+                if self.tab == Tab::Query
+                    && self.query.selected().is_some_and(|h| self.query.accepted == Some(h.object.id)) =>
+            {
+                let name = self.query.selected().map(|h| h.object.name.clone()).unwrap_or_default();
+                self.say(format!("{name} went in: move to the next result (or away and back to put in another)"), false)
+            }
             // With no scene to go into yet, a result asks for one.
             "edit_field" if self.pending.is_none() && self.query.selected().is_some() => self.pick_target(),
             // Enter on a Scene Graph row with nothing staged opens the view that edits it.
@@ -995,6 +1003,7 @@ impl<'s> App<'s> {
     /// pending statement would be the same change made twice).
     fn accepted_from_view(&mut self) {
         match self.tab {
+            Tab::Query => self.query.accepted = self.query.selected().map(|h| h.object.id),
             Tab::Metadata => self.metadata.fields.reset(),
             Tab::Adjust => self.adjust.fields.reset(),
             Tab::Timeline => {

@@ -1049,3 +1049,40 @@ fn the_theme_colours_the_preview() {
     let light = frame(&mut app);
     assert_ne!(dark, light, "the same picture in the other theme's inks");
 }
+
+#[test]
+fn a_second_enter_does_not_put_the_same_result_in_twice() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    keys(&mut app, ":OPEN Bedroom\n");
+    keys(&mut app, "1\nhuman\n");
+    let andy = app.query.hits.iter().position(|h| h.object.name == "Andy").expect("Andy is found");
+    for _ in 0..(super::views::query::QueryView::fields() - 1 + andy) {
+        keys(&mut app, "j");
+    }
+    assert_eq!(
+        app.pending.as_ref().map(|p| p.text()),
+        Some("INSERT Andy TO Bedroom PARENT ROOT".into()),
+        "cursor {} of {} hits, {:?}",
+        app.query.cursor,
+        app.query.hits.len(),
+        app.message
+    );
+    keys(&mut app, "\n");
+    assert!(app.pending.is_none(), "after the accept the INSERT is still pending: {:?}", app.pending.map(|p| p.text()));
+    keys(&mut app, "\n");
+    let texts: Vec<String> = app.accepted.iter().map(|a| a.text.clone()).collect();
+    assert_eq!(texts, ["OPEN Bedroom", "INSERT Andy TO Bedroom PARENT ROOT"], "Enter twice");
+    // Moving on and back stages it again, for a second Andy on purpose.
+    let at = app.query.cursor;
+    keys(&mut app, "jk");
+    assert_eq!(app.query.cursor, at);
+    assert_eq!(
+        app.pending.as_ref().map(|p| p.text()),
+        Some("INSERT Andy TO Bedroom PARENT ROOT".into()),
+        "{:?} {:?}",
+        app.query.selected().map(|h| h.object.name.clone()),
+        app.message
+    );
+}

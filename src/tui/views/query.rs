@@ -35,6 +35,9 @@ pub struct QueryView {
     pub target: Option<Target>,
     /// When what is used shows (INSERT) or plays (USE), in frames: else always.
     pub when: Option<(i64, i64)>,
+    /// The result just put into the session: staged again only once the cursor has moved, so that a
+    /// second Enter does not put it in twice.
+    pub accepted: Option<animdb::db::ObjectId>,
 }
 
 /// Where a result goes: a scene, and the parent a model or scene goes under or the model a motion is
@@ -55,6 +58,7 @@ impl Default for QueryView {
             hits: Vec::new(),
             error: None,
             target: None,
+            accepted: None,
             when: None,
         }
     }
@@ -133,6 +137,9 @@ impl QueryView {
         let Some(hit) = self.selected() else {
             return parse_query(&self.text()).ok().map(Statement::Query).into_iter().collect();
         };
+        if self.accepted == Some(hit.object.id) {
+            return Vec::new();
+        }
         let o = &hit.object;
         let one = |s: &str| Path(vec![s.to_string()]);
         let scene = self.target.as_ref().map(|t| t.scene.as_str()).or(current);
@@ -197,6 +204,7 @@ impl QueryView {
     pub fn command(&mut self, name: &str) {
         if let Some(c) = super::moved(self.cursor, name, FIELDS.len() + self.hits.len(), 10) {
             self.cursor = c;
+            self.accepted = None;
             return;
         }
         match name {
