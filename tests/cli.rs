@@ -481,3 +481,67 @@ fn weights_list_the_attributes_a_user_weighed() {
     let mood = v.as_array().unwrap().iter().find(|w| w["attribute"] == "mood").expect("mood is listed");
     assert_eq!(mood["weight"], 3.0);
 }
+
+/// Past `ulimit -f` a write says so in one line and exits 1, leaving no temporary file behind, where the
+/// kernel's SIGXFSZ used to kill the process mute (issue 28).
+#[test]
+fn a_file_size_limit_is_said_and_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_db/Barmaid_wiping_table.wrl");
+    let out = dir.path().join("r.png");
+    let program = format!(
+        "ulimit -f 4; exec '{}' render '{}' -o '{}'",
+        env!("CARGO_BIN_EXE_animdb"),
+        scene.display(),
+        out.display()
+    );
+    let o = Command::new("bash").args(["--norc", "-c", &program]).output().unwrap();
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{said}");
+    assert_eq!(said.trim().lines().count(), 1, "{said}");
+    assert!(said.contains("cannot write") && said.contains("the file size limit (ulimit -f) is reached"), "{said}");
+    let left: Vec<String> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+/// Two imports of one new file at once: one stores it, the other finds it stored and says unchanged,
+/// so that scripts counting versions count right (issue 28).
+#[test]
+fn of_two_imports_of_one_file_at_once_one_stores_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("l.db");
+    let db = db.to_str().unwrap();
+    let o = animdb(&["--db", db, "--empty", "ls"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for round in 0..8 {
+        let file = dir.path().join("box.wrl");
+        std::fs::write(
+            &file,
+            format!(
+                "#VRML V2.0 utf8\nDEF box Transform {{ children Shape {{ geometry Box {{ size {round}.5 1 1 }} }} }}\n"
+            ),
+        )
+        .unwrap();
+        let spawn = || {
+            Command::new(env!("CARGO_BIN_EXE_animdb"))
+                .args(["--db", db, "import", file.to_str().unwrap(), "--json"])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        };
+        let (a, b) = (spawn(), spawn());
+        let mut statuses: Vec<String> = [a, b]
+            .into_iter()
+            .map(|c| {
+                let o = c.wait_with_output().unwrap();
+                assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+                let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+                v[0]["status"].as_str().unwrap().to_string()
+            })
+            .collect();
+        statuses.sort();
+        assert_eq!(statuses, ["stored", "unchanged"], "round {round}");
+    }
+}

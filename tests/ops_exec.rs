@@ -255,6 +255,8 @@ fn a_failing_statement_of_each_kind_is_located() {
         ("CROP walking BY 0", "CROP BY takes a percentage", (3, 1)),
         ("CROP walkin BY 50", "no motion named walkin", (3, 6)),
         ("DUPLICATE walking BY 1.5", "whole number", (3, 1)),
+        ("DUPLICATE walking BY 1000000000", "a whole number of plays from 1 to 1000, not 1000000000", (3, 1)),
+        ("USE walking TO Empty WHEN (1000000000, 1e308)", "reaches past the 1e6 s a story may last", (3, 22)),
         ("CHANGE SPEED walking BY -2", "factor above 0", (3, 1)),
         ("PROJECT walking WHEN (10, 900)", "is not inside the motion", (3, 1)),
         ("JOIN walking WITH Dog_Wagging.dog.wagin", "did you mean wagging?", (3, 35)),

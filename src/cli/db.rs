@@ -70,7 +70,10 @@ fn open_file(args: &DbArgs, path: &Path) -> Result<SqliteStore, String> {
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let making = path.with_file_name(format!(".{name}.{}.making", std::process::id()));
         let made = (|| {
-            let mut store = SqliteStore::open(&making, true).map_err(|e| format!("error: {e}"))?;
+            // Said of the library the user named, not of the file it is made in.
+            let mut store = SqliteStore::open(&making, true).map_err(|e| {
+                format!("error: {}", e.to_string().replace(&making.display().to_string(), &path.display().to_string()))
+            })?;
             animdb::sample::seed(&mut store)
                 .map_err(|e| format!("error: seeding {} with the sample library: {e}", path.display()))?;
             // Closing checkpoints the write-ahead log into the file, so that the file alone is whole.

@@ -248,7 +248,10 @@ pub fn render(a: RenderArgs) -> Result<ExitCode, String> {
                     std::io::Error::other(e)
                 })
             })
-            .map_err(|e| format!("error: cannot write {}: {}", path.display(), failed.unwrap_or(e.to_string())))?;
+            .map_err(|e| {
+                let said = failed.map(|f| animdb::ops::journal::explained(std::io::Error::other(f)).to_string());
+                format!("error: cannot write {}: {}", path.display(), said.unwrap_or(e.to_string()))
+            })?;
             if let Some(b) = bar {
                 b.finish_and_clear();
             }

@@ -376,19 +376,16 @@ fn put(
         })
         .into_iter()
         .collect();
-    // What each name's newest version was before: an id that comes back is one kept unchanged.
-    let before = batch
-        .objects
-        .iter()
-        .map(|o| Ok((o.kind, o.name.clone(), store.find(Some(o.kind), &o.name)?.map(|i| i.id))))
-        .collect::<Result<Vec<_>>>()?;
-    let ids = store.put_batch_expecting(batch.objects, expect)?;
+    let named: Vec<(Kind, String)> = batch.objects.iter().map(|o| (o.kind, o.name.clone())).collect();
+    // Whether this write made each: said by the store inside its transaction, so that of two imports
+    // of one file at once, one says stored and the other unchanged.
+    let ids = store.put_batch_made(batch.objects, expect)?;
     Ok(Imported {
         source: source.map(str::to_string),
-        objects: before
+        objects: named
             .into_iter()
             .zip(ids)
-            .map(|((kind, name, was), id)| StoredObject { kind, name, id, made: was != Some(id) })
+            .map(|((kind, name), (id, made))| StoredObject { kind, name, id, made })
             .collect(),
         warnings,
     })

@@ -72,8 +72,8 @@ macro_rules! each {
 }
 
 impl Store for Library {
-    fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>> {
-        each!(self, s => s.put_batch_expecting(batch, expect))
+    fn put_batch_made(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<(ObjectId, bool)>> {
+        each!(self, s => s.put_batch_made(batch, expect))
     }
     fn find(&self, kind: Option<Kind>, name: &str) -> Result<Option<ObjectInfo>> {
         each!(self, s => s.find(kind, name))

@@ -236,7 +236,14 @@ pub trait Store {
     /// [`Store::put_batch`], refused whole with [`DbError::Conflict`] where the newest version of
     /// `expect`'s name is no longer the one its writer read: checked inside the write's transaction,
     /// so that of two writers from one version exactly one stores.
-    fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>>;
+    fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>> {
+        Ok(self.put_batch_made(batch, expect)?.into_iter().map(|(id, _)| id).collect())
+    }
+
+    /// [`Store::put_batch_expecting`], saying of each object whether this write made it (`false`: an
+    /// identical newest version was there, and is kept): of two writers storing the same file at
+    /// once, one made it and one did not.
+    fn put_batch_made(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<(ObjectId, bool)>>;
 
     /// The newest version of the object called `name` (of `kind`, or of any kind).
     fn find(&self, kind: Option<Kind>, name: &str) -> Result<Option<ObjectInfo>>;

@@ -162,7 +162,16 @@ pub fn open(path: &Path, create: bool) -> Result<Connection> {
         }
         return Ok(conn);
     }
-    migrations().to_latest(&mut conn)?;
+    // Said without the schema's SQL, which is no help to anyone whose disk is full.
+    migrations().to_latest(&mut conn).map_err(|e| match e {
+        rusqlite_migration::Error::RusqliteError { err, .. } => match err.sqlite_error_code() {
+            Some(rusqlite::ErrorCode::DiskFull) => {
+                DbError::Invalid(format!("{shown}: disk full: there is no room to make the database"))
+            }
+            _ => DbError::Invalid(format!("{shown}: the database cannot be made ready: {err}")),
+        },
+        other => DbError::Migration(other),
+    })?;
     // WAL is set outside the migrations: it is a property of the file, not of the schema.
     conn.pragma_update(None, "journal_mode", "WAL")?;
     conn.pragma_update(None, "synchronous", "NORMAL")?;

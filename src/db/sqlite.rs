@@ -253,7 +253,7 @@ impl SqliteStore {
 pub const BUSY: std::time::Duration = std::time::Duration::from_secs(30);
 
 impl Store for SqliteStore {
-    fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>> {
+    fn put_batch_made(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<(ObjectId, bool)>> {
         let tx = self.write()?;
         // Under the write lock (BEGIN IMMEDIATE), so no other writer can come between check and store.
         if let Some(e) = expect {
@@ -276,6 +276,7 @@ impl Store for SqliteStore {
         }
         let by = super::writer();
         let mut ids: Vec<ObjectId> = Vec::with_capacity(batch.len());
+        let mut made: Vec<bool> = Vec::with_capacity(batch.len());
         for obj in &batch {
             // The same model in another scene is the same object: an identical newest version is reused.
             let same: Option<i64> = tx
@@ -286,6 +287,7 @@ impl Store for SqliteStore {
                 let id = ObjectId(existing);
                 link_children(&tx, id, &obj.children, &ids)?;
                 ids.push(id);
+                made.push(false);
                 continue;
             }
             let version: i64 = tx
@@ -330,9 +332,10 @@ impl Store for SqliteStore {
             }
             link_children(&tx, id, &obj.children, &ids)?;
             ids.push(id);
+            made.push(true);
         }
         tx.commit()?;
-        Ok(ids)
+        Ok(ids.into_iter().zip(made).collect())
     }
 
     fn find(&self, kind: Option<Kind>, name: &str) -> Result<Option<ObjectInfo>> {

@@ -217,5 +217,24 @@ pub fn write_atomically_with(
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
-    result
+    result.map_err(explained)
+}
+
+/// An error of writing a file said as a user can act on it: a full disk, a file size limit.
+pub fn explained(e: std::io::Error) -> std::io::Error {
+    // EFBIG: past `ulimit -f` (the process ignores SIGXFSZ so as to get this and clean up).
+    const EFBIG: i32 = 27;
+    const ENOSPC: i32 = 28;
+    // An encoder that wraps the error it met keeps only its text.
+    let text = e.to_string();
+    let os = e
+        .raw_os_error()
+        .or_else(|| [EFBIG, ENOSPC].into_iter().find(|code| text.contains(&format!("(os error {code})"))));
+    let said = match (e.kind(), os) {
+        (std::io::ErrorKind::StorageFull, _) | (_, Some(ENOSPC)) => "disk full",
+        (_, Some(EFBIG)) => "the file size limit (ulimit -f) is reached",
+        (std::io::ErrorKind::QuotaExceeded, _) => "the disk quota is reached",
+        _ => return e,
+    };
+    std::io::Error::new(e.kind(), said)
 }

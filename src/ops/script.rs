@@ -53,6 +53,7 @@ impl ExecError {
             ExecError::Ambiguous { name, .. }
             | ExecError::WrongKind { name, .. }
             | ExecError::NotSeeded { name, .. } => Some(name),
+            ExecError::WindowTooLong { .. } | ExecError::ReversedWindow { .. } => Some("WHEN"),
             _ => None,
         }
     }

@@ -79,6 +79,10 @@ pub enum ExecError {
     Limit(#[from] super::limits::LimitError),
     #[error("the window ends ({end} s) before it starts ({start} s): write the earlier time first")]
     ReversedWindow { start: f64, end: f64 },
+    #[error(
+        "the window {start:.4e} s to {end:.4e} s reaches past the {max:e} s a story may last: give times within it"
+    )]
+    WindowTooLong { start: f64, end: f64, max: f64 },
     #[error("{0}")]
     Other(String),
 }
@@ -416,6 +420,11 @@ impl<'s> Session<'s> {
             let (start, end) = self.window_seconds(&w);
             if end < start {
                 return Err(ExecError::ReversedWindow { start, end });
+            }
+            // A window past what a motion may last would be keyed over all of it (a 35 MB file).
+            let max = super::limits::MAX_DURATION;
+            if !(start.abs() <= max && end.abs() <= max) {
+                return Err(ExecError::WindowTooLong { start, end, max });
             }
         }
         let made = self.apply_unchecked(st)?;

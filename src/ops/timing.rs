@@ -11,7 +11,7 @@ use crate::scene::{Builtin, FieldValue, Node, NodeId, Scene};
 pub enum TimingError {
     #[error("CROP BY takes a percentage above 0 and at most 100, not {0}")]
     Crop(f64),
-    #[error("DUPLICATE BY takes a whole number of plays from 1 up, not {0}")]
+    #[error("DUPLICATE BY takes a whole number of plays from 1 to {MAX_PLAYS}, not {0}")]
     Duplicate(f64),
     #[error("CHANGE SPEED BY takes a factor above 0, not {0}")]
     Speed(f64),
@@ -148,10 +148,13 @@ fn cross_fade_to_start(scene: &mut Scene, m: &Motion, keys: &[f64]) {
     }
 }
 
+/// The most plays one DUPLICATE makes.
+pub const MAX_PLAYS: usize = 1000;
+
 /// `DUPLICATE motion BY n`: the motion `n` times in a row; its duration becomes `n` times what it was. A
 /// motion that travels goes on from where each play ended.
 pub fn duplicate(scene: &mut Scene, m: &Motion, times: f64) -> Result<(), TimingError> {
-    if !(times >= 1.0 && times.fract() == 0.0 && times <= 1000.0) {
+    if !(times >= 1.0 && times.fract() == 0.0 && times <= MAX_PLAYS as f64) {
         return Err(TimingError::Duplicate(times));
     }
     let n = times as usize;

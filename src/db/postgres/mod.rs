@@ -387,7 +387,7 @@ fn meta_row(r: &Row) -> MetaEntry {
 }
 
 impl Store for PgStore {
-    fn put_batch_expecting(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<ObjectId>> {
+    fn put_batch_made(&mut self, batch: Vec<NewObject>, expect: Option<&Expect>) -> Result<Vec<(ObjectId, bool)>> {
         let by = self.by.clone();
         let mut tx = self.write()?;
         if let Some(e) = expect {
@@ -413,6 +413,7 @@ impl Store for PgStore {
             }
         }
         let mut ids: Vec<ObjectId> = Vec::with_capacity(batch.len());
+        let mut made: Vec<bool> = Vec::with_capacity(batch.len());
         for obj in &batch {
             let kind = obj.kind.as_str();
             // The name's newest row is locked, so that a writer storing the same name waits for this one.
@@ -426,6 +427,7 @@ impl Store for PgStore {
                     let id = ObjectId(existing);
                     link_children(&mut tx, id, &obj.children, &ids)?;
                     ids.push(id);
+                    made.push(false);
                     continue;
                 }
             }
@@ -496,6 +498,7 @@ impl Store for PgStore {
             note_keys(&mut tx, mkey.iter().copied())?;
             link_children(&mut tx, id, &obj.children, &ids)?;
             ids.push(id);
+            made.push(true);
         }
         tx.commit().map_err(|e| match e.code() {
             Some(c) if *c == SqlState::UNIQUE_VIOLATION => DbError::Invalid(
@@ -503,7 +506,7 @@ impl Store for PgStore {
             ),
             _ => e.into(),
         })?;
-        Ok(ids)
+        Ok(ids.into_iter().zip(made).collect())
     }
 
     fn find(&self, kind: Option<Kind>, name: &str) -> Result<Option<ObjectInfo>> {
