@@ -574,6 +574,69 @@ fn pane_pid(t: &Tmux) -> String {
     String::from_utf8_lossy(&t.run(&["display", "-p", "#{pane_pid}"]).stdout).trim().to_string()
 }
 
+/// The animdb a shell in `t` runs.
+fn animdb_in(t: &Tmux) -> String {
+    let pid = pane_pid(t);
+    let child =
+        String::from_utf8_lossy(&Command::new("pgrep").args(["-P", &pid]).output().unwrap().stdout).trim().to_string();
+    if child.is_empty() { pid } else { child }
+}
+
+/// Two sessions on one library keep a log each (issue 28): a running one is never offered to another,
+/// and after both are killed each comes back whole, on its own; the offer's question is never cut off,
+/// and only y or n decides it.
+#[test]
+fn two_sessions_on_one_library_each_come_back_on_their_own() {
+    let Some(_) = oracle("tmux") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cmd = format!(
+        "XDG_DATA_HOME={} {} --db {}",
+        d.join("data").display(),
+        env!("CARGO_BIN_EXE_animdb"),
+        d.join("lib.db").display()
+    );
+    let (a, b) = (Tmux { socket: d.join("a.sock") }, Tmux { socket: d.join("b.sock") });
+    for (t, scene) in [(&a, "First"), (&b, "Second")] {
+        assert!(t.run(&["new-session", "-d", "-x", "120", "-y", "40", "sh"]).status.success());
+        t.keys(&[&cmd, "Enter"]);
+        let s = t.wait_for("1 Query");
+        // The other session is running: it is not offered as one that did not end.
+        assert!(!s.contains("Restore?"), "{s}");
+        t.keys(&[":", &format!("NEW SCENE {scene}"), "Enter"]);
+        t.wait_for(&format!("1 NEW SCENE {scene}"));
+    }
+    for t in [&a, &b] {
+        assert!(Command::new("kill").args(["-KILL", &animdb_in(t)]).status().unwrap().success());
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let mut got = Vec::new();
+    for (k, t) in [&a, &b].into_iter().enumerate() {
+        t.keys(&["stty sane", "C-j"]);
+        std::thread::sleep(Duration::from_millis(300));
+        t.keys(&[&cmd, "C-j"]);
+        // The whole text, to its last words: the popup is as tall as it.
+        let s = t.wait_for("the next start)");
+        assert!(s.contains("(1 steps") && s.contains("Restore it? y") && s.contains("the next start)"), "{s}");
+        // Space is no answer: the offer stays.
+        t.keys(&["Space"]);
+        std::thread::sleep(Duration::from_millis(300));
+        assert!(t.screen().contains("Restore it? y"), "Space decided:\n{}", t.screen());
+        t.keys(&["y"]);
+        let s = t.wait_for("restored 1 statements");
+        if k == 0 {
+            assert!(s.contains("1 more session did not end"), "{s}");
+        }
+        let scene = ["First", "Second"].into_iter().find(|n| s.contains(&format!("1 NEW SCENE {n}")));
+        got.push(scene.unwrap_or_else(|| panic!("no scene restored:\n{s}")));
+    }
+    got.sort();
+    assert_eq!(got, ["First", "Second"], "each session came back on its own");
+    for t in [&a, &b] {
+        t.keys(&["q", "y"]);
+    }
+}
+
 #[test]
 fn a_killed_or_hung_up_session_is_offered_back_whole() {
     let Some(_) = oracle("tmux") else { return };

@@ -84,16 +84,23 @@ impl Log {
     /// Goes on with the log at `path`, appending to it (a restored session's).
     pub fn resume(path: &std::path::Path) -> std::io::Result<Log> {
         let file = std::fs::OpenOptions::new().append(true).open(path)?;
+        lock(&file)?;
         Ok(Log { file, path: path.to_path_buf() })
     }
 
-    /// Starts a log at `path`, empty (a log there before is replaced).
+    /// Starts a log at `path`, empty (a log there before is replaced), locked while it lives.
     pub fn create(path: &std::path::Path) -> std::io::Result<Log> {
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir)?;
         }
         let file = std::fs::File::create(path)?;
+        lock(&file)?;
         Ok(Log { file, path: path.to_path_buf() })
+    }
+
+    /// Appends every step of `steps` (a session restored into this one).
+    pub fn append_all(&mut self, steps: &[Entry]) -> std::io::Result<()> {
+        steps.iter().try_for_each(|e| self.append(e))
     }
 
     /// Appends a step and waits for the disk to have it.
@@ -142,6 +149,101 @@ impl Log {
             }
         }
         Ok(out)
+    }
+}
+
+/// Takes the lock a living session holds on its log: a log nobody holds belongs to a session that
+/// ended without a word (a killed process, a dropped connection). The kernel lets go of it when the
+/// process dies, however it dies.
+fn lock(file: &std::fs::File) -> std::io::Result<()> {
+    use rustix::fs::{FlockOperation, flock};
+    flock(file, FlockOperation::NonBlockingLockExclusive).map_err(|e| {
+        if e == rustix::io::Errno::WOULDBLOCK {
+            std::io::Error::new(std::io::ErrorKind::WouldBlock, "the log is held by a session that is running")
+        } else {
+            e.into()
+        }
+    })
+}
+
+/// The logs of the sessions on one library, one a session, in a folder of their own: each session
+/// writes its own, so that two at once never share one; a log whose lock nobody holds is a session
+/// that did not end, offered back on its own.
+#[derive(Debug, Clone)]
+pub struct Sessions {
+    pub dir: std::path::PathBuf,
+    /// The one log of every session on the library that animdb kept before it kept one a session.
+    pub legacy: Option<std::path::PathBuf>,
+}
+
+/// A session that did not end: its log, held locked (no other session offers it meanwhile), its
+/// steps and when it last took one.
+pub struct Ended {
+    pub path: std::path::PathBuf,
+    pub steps: Vec<Entry>,
+    pub when: Option<std::time::SystemTime>,
+    held: std::fs::File,
+}
+
+impl Ended {
+    /// Puts it aside for later (`:restore` offers it again): it is no longer offered at start.
+    pub fn set_aside(self) -> std::io::Result<std::path::PathBuf> {
+        let aside = self.path.with_extension("set-aside");
+        std::fs::rename(&self.path, &aside)?;
+        drop(self.held);
+        Ok(aside)
+    }
+
+    /// Done with: its steps are in another log now.
+    pub fn remove(self) -> std::io::Result<()> {
+        std::fs::remove_file(&self.path)
+    }
+}
+
+impl Sessions {
+    /// A new log for a session starting now.
+    pub fn start(&self) -> std::io::Result<Log> {
+        let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+        let name = format!("{}-{}.log", now.as_millis(), std::process::id());
+        Log::create(&self.dir.join(name))
+    }
+
+    /// The sessions that did not end, newest first: logs nobody holds, with at least one step (an empty
+    /// one is removed). A log another running session holds is not among them.
+    pub fn ended(&self) -> Vec<Ended> {
+        self.held(|p| p.extension().is_some_and(|e| e == "log"))
+    }
+
+    /// The sessions set aside, newest first.
+    pub fn set_aside(&self) -> Vec<Ended> {
+        self.held(|p| p.extension().is_some_and(|e| e == "set-aside"))
+    }
+
+    fn held(&self, wanted: impl Fn(&std::path::Path) -> bool) -> Vec<Ended> {
+        let mut paths: Vec<std::path::PathBuf> = std::fs::read_dir(&self.dir)
+            .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| wanted(p)).collect())
+            .unwrap_or_default();
+        paths.extend(self.legacy.iter().filter(|p| p.is_file() && wanted(p)).cloned());
+        let mut out = Vec::new();
+        for path in paths {
+            let Ok(file) = std::fs::OpenOptions::new().read(true).append(true).open(&path) else { continue };
+            if lock(&file).is_err() {
+                continue;
+            }
+            match Log::read(&path) {
+                Ok(steps) if !steps.is_empty() => {
+                    let when = std::fs::metadata(&path).and_then(|m| m.modified()).ok();
+                    out.push(Ended { path, steps, when, held: file });
+                }
+                Ok(_) => {
+                    let _ = std::fs::remove_file(&path);
+                }
+                // A log that does not read is left for its owner to look at, and not offered.
+                Err(_) => {}
+            }
+        }
+        out.sort_by(|a, b| b.when.cmp(&a.when));
+        out
     }
 }
 

@@ -153,10 +153,10 @@ pub enum Mode {
     Pick(super::picker::Picker),
     /// Quit although the session has changes not saved.
     ConfirmQuit,
-    /// Restore the session a log kept, which did not end.
+    /// Restore a session that did not end (the first of [`App::offered`]).
     ConfirmRestore {
         path: PathBuf,
-        steps: Vec<Entry>,
+        steps: usize,
         when: Option<std::time::SystemTime>,
     },
     /// Remove every version of a stored object.
@@ -265,6 +265,11 @@ pub struct App<'s> {
     pub depth: animdb::render::cells::ColorDepth,
     /// The session's log on disk, appended to at every step.
     pub log: Option<Log>,
+    /// Where the sessions on this library keep their logs.
+    pub sessions: Option<animdb::ops::journal::Sessions>,
+    /// Sessions that did not end, offered back one at a time (each held, so that no other session
+    /// offers it meanwhile).
+    pub offered: Vec<animdb::ops::journal::Ended>,
     /// The database's data version when the views last read it: another process's commit changes it.
     seen_version: Option<i64>,
     /// Where previews are worked out off the key loop (the application has one; tests preview in line).
@@ -318,6 +323,8 @@ impl<'s> App<'s> {
             depth: animdb::render::cells::ColorDepth::TrueColor,
             worker: None,
             log: None,
+            sessions: None,
+            offered: Vec::new(),
             seen_version: None,
             imports: None,
         };
@@ -571,28 +578,101 @@ impl<'s> App<'s> {
         }
     }
 
-    /// Starts keeping the session in a log at `path`, or, when a session there did not end, asks
-    /// whether to restore it.
-    pub fn keep_session_in(&mut self, path: &std::path::Path) {
-        match Log::read(path) {
-            Ok(steps) if !steps.is_empty() => {
-                let when = std::fs::metadata(path).and_then(|m| m.modified()).ok();
-                self.mode = Mode::ConfirmRestore { path: path.to_path_buf(), steps, when };
-            }
-            _ => self.log = Log::create(path).ok(),
+    /// Starts keeping the session in a log of its own among `sessions`, and offers back, one at a
+    /// time, each session on the library that did not end.
+    pub fn keep_sessions(&mut self, sessions: animdb::ops::journal::Sessions) {
+        self.offered = sessions.ended();
+        match sessions.start() {
+            Ok(log) => self.log = Some(log),
+            Err(e) => self.say(
+                format!("the session cannot be kept in {}: {e}; a crash would lose it", sessions.dir.display()),
+                true,
+            ),
+        }
+        self.sessions = Some(sessions);
+        self.offer_next();
+    }
+
+    /// Asks about the next session offered back, if any.
+    fn offer_next(&mut self) {
+        if let Some(e) = self.offered.first() {
+            self.mode = Mode::ConfirmRestore { path: e.path.clone(), steps: e.steps.len(), when: e.when };
         }
     }
 
-    /// Restores the session a log kept (y), or sets it aside and starts afresh (n).
-    fn answer_restore(&mut self, yes: bool, path: std::path::PathBuf, steps: Vec<Entry>) {
-        if !yes {
-            let aside = path.with_extension("log.set-aside");
-            let _ = std::fs::rename(&path, &aside);
-            self.say(format!("the earlier session is set aside in {}", aside.display()), false);
-            self.log = Log::create(&path).ok();
+    /// The sessions set aside (n at the offer), offered back again (`:restore`).
+    fn offer_set_aside(&mut self) {
+        let aside = self.sessions.as_ref().map(|s| s.set_aside()).unwrap_or_default();
+        if aside.is_empty() {
+            return self.say("no session is set aside", false);
+        }
+        self.offered = aside;
+        self.offer_next();
+    }
+
+    /// y restores the session offered, n sets it aside (`:restore` offers it again), Esc leaves it for
+    /// the next start; any other key asks again. Then the next one is offered.
+    fn answer_restore(&mut self, code: KeyCode) {
+        let decided = match code {
+            KeyCode::Char('y') | KeyCode::Char('Y') => Some(true),
+            KeyCode::Char('n') | KeyCode::Char('N') => Some(false),
+            KeyCode::Esc => None,
+            _ => {
+                self.say("y restores the session, n sets it aside (:restore brings it back), Esc decides later", false);
+                return self.offer_next();
+            }
+        };
+        if self.offered.is_empty() {
             return;
         }
-        match Journal::restore(self.store, &steps) {
+        let ended = self.offered.remove(0);
+        match decided {
+            None => {
+                self.say(
+                    format!(
+                        "the session is left as it was; it is offered again at the next start ({})",
+                        ended.path.display()
+                    ),
+                    false,
+                );
+                drop(ended);
+            }
+            Some(false) => match ended.set_aside() {
+                Ok(aside) => self.say(
+                    format!("the earlier session is set aside in {} (:restore brings it back)", aside.display()),
+                    false,
+                ),
+                Err(e) => self.say(format!("the earlier session could not be set aside: {e}"), true),
+            },
+            Some(true) => {
+                self.restore(ended);
+                // One session an application: the others wait, held by nobody, for the next start.
+                let more = std::mem::take(&mut self.offered).len();
+                if more > 0 {
+                    self.say(
+                        format!(
+                            "restored {} statements; {more} more session{} did not end: start animdb again on this library to get {} back",
+                            self.accepted.len(),
+                            if more == 1 { "" } else { "s" },
+                            if more == 1 { "it" } else { "them" }
+                        ),
+                        false,
+                    );
+                }
+                return;
+            }
+        }
+        if self.mode == Mode::Normal {
+            self.offer_next();
+        }
+    }
+
+    /// The session `ended` kept, restored into this one: its steps run again and written into this
+    /// session's log before its own log goes.
+    fn restore(&mut self, ended: animdb::ops::journal::Ended) {
+        let mut all: Vec<Entry> = Vec::new();
+        all.extend(ended.steps.iter().cloned());
+        match Journal::restore(self.store, &all) {
             Ok((session, journal)) => {
                 self.accepted = journal
                     .done
@@ -606,12 +686,19 @@ impl<'s> App<'s> {
                         !matches!(st, Statement::Open { .. } | Statement::OpenFile { .. } | Statement::Query(_))
                     });
                 self.say(format!("restored {} statements", self.accepted.len()), false);
-                self.log = Log::resume(&path).ok();
+                // In this session's log before the old one goes: a crash between loses nothing.
+                let kept = self.log.as_mut().map(|l| l.append_all(&ended.steps));
+                if matches!(kept, Some(Ok(()))) {
+                    let _ = ended.remove();
+                }
                 self.refresh();
             }
             Err(e) => {
                 // Nothing is lost: the log stays where it is for another try, or for reading.
-                self.say(format!("could not restore the session ({e}); its log is kept in {}", path.display()), true);
+                self.say(
+                    format!("could not restore the session ({e}); its log is kept in {}", ended.path.display()),
+                    true,
+                );
             }
         }
     }
@@ -655,7 +742,7 @@ impl<'s> App<'s> {
                 super::picker::Outcome::Chosen(choice, then) => self.picked(choice, then),
                 super::picker::Outcome::Cancelled => {}
             },
-            Mode::ConfirmRestore { path, steps, .. } => self.answer_restore(ev.code == KeyCode::Char('y'), path, steps),
+            Mode::ConfirmRestore { .. } => self.answer_restore(ev.code),
             Mode::ConfirmQuit => {
                 if matches!(ev.code, KeyCode::Char('y') | KeyCode::Char('q')) {
                     self.quit = true;
@@ -691,6 +778,7 @@ impl<'s> App<'s> {
             "next_view" => self.switch(Tab::ALL[(self.tab.index() + 1) % Tab::ALL.len()]),
             "previous_view" => self.switch(Tab::ALL[(self.tab.index() + Tab::ALL.len() - 1) % Tab::ALL.len()]),
             "undo" => self.undo(),
+            "restore" => self.offer_set_aside(),
             "redo" => self.redo(),
             "play" => self.playing = !self.playing,
             "preview" => self.show_preview = !self.show_preview,

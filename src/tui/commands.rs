@@ -122,6 +122,7 @@ pub const COMMANDS: &[Command] = &[
     global("write_script", &["X"], "write the session's statements to a script animdb run replays", false),
     global("undo", &["u"], "undo the last statement", true),
     global("redo", &["C-r"], "redo", false),
+    global("restore", &[], ":restore offers back the sessions set aside (n at the restore offer)", false),
     global("play", &["Space"], "play / pause the preview", true),
     global("step_back", &["["], "a frame back", false),
     global("step_forward", &["]"], "a frame on", false),

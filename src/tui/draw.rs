@@ -83,8 +83,7 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
                 .map(|d| format!(", the last {} ago", animdb_age(d)))
                 .unwrap_or_default();
             let text = format!(
-                "A session on this library did not end ({} steps{ago}: a closed terminal, a dropped connection?). Restore it? y / n (n sets it aside)",
-                steps.len()
+                "A session on this library did not end ({steps} steps{ago}: a closed terminal, a dropped connection?). Restore it? y / n (n sets it aside, :restore brings it back; Esc: decide at the next start)"
             );
             popup(f, area, "Restore?", &text)
         }
@@ -715,9 +714,35 @@ fn animdb_age(d: std::time::Duration) -> String {
     }
 }
 
+/// A popup as tall as its text wrapped to its width (within the screen), so that the question it ends
+/// with is never cut off.
 fn popup(f: &mut Frame, area: Rect, title: &str, text: &str) {
-    let w = area.width.min(60);
-    let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + area.height / 2 - 2, width: w, height: 4 };
+    let w = area.width.min(64);
+    let lines = wrapped_lines(text, w.saturating_sub(2) as usize) as u16;
+    let h = (lines + 2).min(area.height);
+    let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
     f.render_widget(Clear, r);
     f.render_widget(Paragraph::new(text).wrap(Wrap { trim: true }).block(block(title)), r);
+}
+
+/// How many lines `text` takes wrapped at word boundaries to `width` columns, as a Paragraph wraps it.
+fn wrapped_lines(text: &str, width: usize) -> usize {
+    let width = width.max(1);
+    text.lines()
+        .map(|line| {
+            let (mut lines, mut at) = (1, 0usize);
+            for word in line.split_whitespace() {
+                let w = ratatui::text::Span::raw(word).width();
+                let need = if at == 0 { w } else { at + 1 + w };
+                if need <= width {
+                    at = need;
+                } else {
+                    lines += (at > 0) as usize + (w.max(1) - 1) / width;
+                    at = if w > width { w % width } else { w };
+                }
+            }
+            lines
+        })
+        .sum::<usize>()
+        .max(1)
 }

@@ -48,7 +48,7 @@ pub fn run(
     );
     let location = store.borrow().location();
     app.worker = Some(worker::Worker::start(location_of(&store.borrow())));
-    app.keep_session_in(&session_log(&location));
+    app.keep_sessions(sessions_of(&location));
     if let Some(s) = scene.filter(|_| app.mode == app::Mode::Normal) {
         // A file is read into the session; anything else names a stored scene.
         let st = if std::path::Path::new(&s).is_file() {
@@ -121,10 +121,10 @@ fn location_of(lib: &Library) -> String {
     }
 }
 
-/// Where the session on the library at `location` is kept while it runs: the user's own data
-/// directory (each user of a shared library has their own), a file named after the library's path
-/// or URL.
-fn session_log(location: &str) -> PathBuf {
+/// Where the sessions on the library at `location` are kept while they run: the user's own data
+/// directory (each user of a shared library has their own), a folder named after the library's path
+/// or URL, a log a session in it.
+fn sessions_of(location: &str) -> animdb::ops::journal::Sessions {
     let shown = match std::fs::canonicalize(location) {
         Ok(p) => p.to_string_lossy().into_owned(),
         Err(_) => location.to_string(),
@@ -132,7 +132,8 @@ fn session_log(location: &str) -> PathBuf {
     let name: String =
         shown.chars().map(|c| if c.is_alphanumeric() || c == '.' || c == '_' { c } else { '%' }).collect();
     let dir = directories::ProjectDirs::from("", "", "animdb").map(|d| d.data_dir().join("sessions"));
-    dir.unwrap_or_else(|| PathBuf::from(".")).join(format!("{name}.log"))
+    let dir = dir.unwrap_or_else(|| PathBuf::from("."));
+    animdb::ops::journal::Sessions { legacy: Some(dir.join(format!("{name}.log"))), dir: dir.join(name) }
 }
 
 fn event_loop(
