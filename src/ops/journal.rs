@@ -242,7 +242,7 @@ impl Sessions {
                 Err(_) => {}
             }
         }
-        out.sort_by(|a, b| b.when.cmp(&a.when));
+        out.sort_by_key(|e| std::cmp::Reverse(e.when));
         out
     }
 }
