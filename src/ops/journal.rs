@@ -203,9 +203,15 @@ impl Ended {
 impl Sessions {
     /// A new log for a session starting now.
     pub fn start(&self) -> std::io::Result<Log> {
+        static STARTED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
-        let name = format!("{}-{}.log", now.as_millis(), std::process::id());
-        Log::create(&self.dir.join(name))
+        let k = STARTED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let path = self.dir.join(format!("{}-{}-{k}.log", now.as_millis(), std::process::id()));
+        std::fs::create_dir_all(&self.dir)?;
+        // New, never another session's log written over.
+        let file = std::fs::OpenOptions::new().write(true).create_new(true).open(&path)?;
+        lock(&file)?;
+        Ok(Log { file, path })
     }
 
     /// The sessions that did not end, newest first: logs nobody holds, with at least one step (an empty
@@ -339,4 +345,34 @@ pub fn explained(e: std::io::Error) -> std::io::Error {
         _ => return e,
     };
     std::io::Error::new(e.kind(), said)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_running_session_s_log_is_not_offered_and_an_ended_one_is_on_its_own() {
+        let dir = tempfile::tempdir().unwrap();
+        let sessions = Sessions { dir: dir.path().join("lib"), legacy: None };
+        let st = |t: &str| Entry::Run(crate::ops::parse_script(t).unwrap().remove(0).statement);
+        let mut running = sessions.start().unwrap();
+        running.append(&st("NEW SCENE A")).unwrap();
+        // Held by its session: not among those that ended.
+        assert!(sessions.ended().is_empty());
+        let mut other = sessions.start().unwrap();
+        other.append(&st("NEW SCENE B")).unwrap();
+        drop(other);
+        // An empty log is no session to offer: it goes.
+        drop(sessions.start().unwrap());
+        let ended = sessions.ended();
+        assert_eq!(ended.len(), 1);
+        assert_eq!(ended[0].steps, [st("NEW SCENE B")]);
+        // While it is offered here, no one else is offered it.
+        assert!(sessions.ended().is_empty());
+        let aside = ended.into_iter().next().unwrap().set_aside().unwrap();
+        assert!(aside.exists() && sessions.ended().is_empty());
+        assert_eq!(sessions.set_aside().len(), 1);
+        assert_eq!(std::fs::read_dir(&sessions.dir).unwrap().count(), 2, "the running log and the one set aside");
+    }
 }
