@@ -266,7 +266,7 @@ fn what_a_script_builds_is_bounded_and_every_number_it_writes_reads_back() {
         (
             "window.ops",
             format!("OPEN Dog_Wagging\nPROJECT {w} WHEN (2s, 30)\n"),
-            ":2:1: error: the window ends (1 s) before it starts (2 s)",
+            ":2:33: error: the window ends (1 s) before it starts (2 s)",
         ),
     ] {
         let (r, f) = run(name, &text);
