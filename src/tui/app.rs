@@ -1184,7 +1184,7 @@ impl<'s> App<'s> {
             KeyCode::Backspace => {
                 text.pop();
             }
-            KeyCode::Tab => text = super::views::complete(&text, &self.names()),
+            KeyCode::Tab => text = self.complete(&text),
             KeyCode::Up if !self.history.is_empty() => {
                 let k = history_at.map(|k| k.saturating_sub(1)).unwrap_or(self.history.len() - 1);
                 history_at = Some(k);
@@ -1216,9 +1216,7 @@ impl<'s> App<'s> {
             KeyCode::Tab if matches!(then, Asked::Import | Asked::SaveFile | Asked::Script) => {
                 text = super::views::complete_path(&text)
             }
-            KeyCode::Tab if matches!(then, Asked::Choose | Asked::Open) => {
-                text = super::views::complete(&text, &self.names())
-            }
+            KeyCode::Tab if matches!(then, Asked::Choose | Asked::Open) => text = self.complete(&text),
             KeyCode::Char(c) if !ev.modifiers.contains(KeyModifiers::CONTROL) => text.push(c),
             _ => {}
         }
@@ -1567,6 +1565,21 @@ impl<'s> App<'s> {
 
     /// The names a statement may use here: keywords, database objects, session results, the current
     /// scene's nodes and motions.
+    /// Tab on a line: the word completed, and the names it could still be said where it is ambiguous.
+    fn complete(&mut self, text: &str) -> String {
+        let (line, listed) = super::views::completion(text, &self.names());
+        if !listed.is_empty() {
+            const SHOWN: usize = 12;
+            let more = listed.len().saturating_sub(SHOWN);
+            let mut said = listed.iter().take(SHOWN).cloned().collect::<Vec<_>>().join("  ");
+            if more > 0 {
+                said.push_str(&format!("  … and {more} more"));
+            }
+            self.say(said, false);
+        }
+        line
+    }
+
     pub fn names(&self) -> Vec<String> {
         let mut out: Vec<String> = animdb::ops::keywords().map(str::to_string).collect();
         out.extend(commands::COMMANDS.iter().map(|c| c.name.to_string()));

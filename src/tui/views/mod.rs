@@ -25,8 +25,11 @@ pub fn moved(cursor: usize, name: &str, len: usize, page: usize) -> Option<usize
 }
 
 /// Tab completion of the last word of a statement line: the one name that starts so, else as much as
-/// all the names that start so share (case-insensitive for keywords' sake).
-pub fn complete(line: &str, names: &[String]) -> String {
+/// all the names that start so share, and the names it could still be when it is ambiguous (for the
+/// user to see). Names that start so in the case typed come first (`Sc` is the scene `Scene`, not the
+/// keyword `SCENE`); a word no name starts so in its case completes without regard to case (`ins` →
+/// `INSERT`). A name is written as stored.
+pub fn completion(line: &str, names: &[String]) -> (String, Vec<String>) {
     let start = line.rfind(|c: char| c.is_whitespace() || c == '(' || c == ',').map(|k| k + 1).unwrap_or(0);
     let (head, word) = line.split_at(start);
     // A path completes its last segment.
@@ -35,21 +38,28 @@ pub fn complete(line: &str, names: &[String]) -> String {
         None => ("", word),
     };
     if seg.is_empty() {
-        return line.to_string();
+        return (line.to_string(), Vec::new());
     }
-    let low = seg.to_lowercase();
-    let hits: Vec<&String> = names.iter().filter(|n| n.to_lowercase().starts_with(&low)).collect();
-    let Some(first) = hits.first() else { return line.to_string() };
+    let exact: Vec<&String> = names.iter().filter(|n| n.starts_with(seg)).collect();
+    let hits: Vec<&String> = if exact.is_empty() {
+        let low = seg.to_lowercase();
+        names.iter().filter(|n| n.to_lowercase().starts_with(&low)).collect()
+    } else {
+        exact
+    };
+    let Some(first) = hits.first() else { return (line.to_string(), Vec::new()) };
+    // What they all share, in the first one's case (all share the case typed, where they match in it).
     let mut common: String = first.to_string();
     for h in &hits[1..] {
-        let n = common.chars().zip(h.chars()).take_while(|(a, b)| a.eq_ignore_ascii_case(b)).count();
+        let n = common.chars().zip(h.chars()).take_while(|(a, b)| a == b).count();
         common = common.chars().take(n).collect();
     }
-    let done = if hits.len() == 1 { format!("{common} ") } else { common };
-    if done.chars().count() < seg.chars().count() {
-        return line.to_string();
+    let listed = if hits.len() > 1 { hits.iter().map(|h| h.to_string()).collect() } else { Vec::new() };
+    if common.chars().count() < seg.chars().count() {
+        return (line.to_string(), listed);
     }
-    format!("{head}{prefix}{done}")
+    let done = if hits.len() == 1 { format!("{common} ") } else { common };
+    (format!("{head}{prefix}{done}"), listed)
 }
 
 /// Tab completion of a file path: the one entry of its folder that starts so (a folder gets its `/`),
@@ -85,7 +95,11 @@ pub fn complete_path(text: &str) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{complete, complete_path};
+    use super::{complete_path, completion};
+
+    fn complete(line: &str, names: &[String]) -> String {
+        completion(line, names).0
+    }
 
     #[test]
     fn a_path_completes_from_its_folder() {
@@ -108,5 +122,20 @@ mod tests {
         assert_eq!(complete("INSERT bed TO Mag", &names), "INSERT bed TO Maggie_on_");
         assert_eq!(complete("GET x FROM Croquet.ba", &["ball1".to_string()]), "GET x FROM Croquet.ball1 ");
         assert_eq!(complete("zz", &names), "zz");
+        // The case typed first: a stored name is not made a keyword, nor a keyword's case forced on it.
+        let names: Vec<String> = ["SCENE", "Scene", "CROP", "Croquet", "Bedroom", "bed"].map(String::from).into();
+        assert_eq!(complete("INSERT Nancy TO Sc", &names), "INSERT Nancy TO Scene ");
+        assert_eq!(complete("OPEN Cro", &names), "OPEN Croquet ");
+        assert_eq!(complete("crop", &names), "CROP ");
+        assert_eq!(completion("cro", &names), ("cro".to_string(), vec!["CROP".to_string(), "Croquet".to_string()]));
+        // Ambiguous: as far as they agree, and the candidates listed.
+        let (line, listed) = completion("OPEN Be", &names);
+        assert_eq!(line, "OPEN Bedroom ");
+        assert!(listed.is_empty());
+        let (line, listed) = completion("OPEN be", &names);
+        assert_eq!((line.as_str(), listed.len()), ("OPEN bed ", 0));
+        let (line, listed) = completion("OPEN B", &["Bedroom".to_string(), "Bowling_Alley".to_string()]);
+        assert_eq!(line, "OPEN B");
+        assert_eq!(listed, ["Bedroom", "Bowling_Alley"]);
     }
 }
