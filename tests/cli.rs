@@ -545,3 +545,27 @@ fn of_two_imports_of_one_file_at_once_one_stores_it() {
         assert_eq!(statuses, ["stored", "unchanged"], "round {round}");
     }
 }
+
+/// A stored name holding an escape sequence never reaches the shell's line raw (issue 28): completion
+/// leaves it out, and `ls` shows it escaped.
+#[test]
+fn a_name_with_control_characters_is_never_offered_raw() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("l.db");
+    let file = dir.path().join("evil.wrl");
+    std::fs::write(&file, "#VRML V2.0 utf8\nDEF box Transform { children Shape { geometry Box {} } }\n").unwrap();
+    let name = "ev\u{1b}]0;owned\u{7}il";
+    let o = animdb(&["--db", db.to_str().unwrap(), "--empty", "import", file.to_str().unwrap(), "--name", name]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let script = dir.path().join("animdb.bash");
+    std::fs::write(&script, animdb(&["completions", "bash"]).stdout).unwrap();
+    let got = bash_complete(&script, &db, &["animdb", "show", "ev"]);
+    assert!(got.iter().all(|c| !c.contains('\u{1b}') && !c.contains('\u{7}')), "{got:?}");
+    let o = animdb(&["--db", db.to_str().unwrap(), "--empty", "import", file.to_str().unwrap(), "--name", "everyday"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let got = bash_complete(&script, &db, &["animdb", "show", "ev"]);
+    assert_eq!(got, ["everyday"], "only the name that can be typed is offered");
+    let ls = animdb(&["--db", db.to_str().unwrap(), "ls"]);
+    let out = stdout(&ls);
+    assert!(!out.contains('\u{1b}') && out.contains("ev\\u{1b}]0;owned\\u{7}il"), "{out}");
+}

@@ -45,7 +45,9 @@ fn stored_names(current: &str) -> Vec<CompletionCandidate> {
     let Ok(store) = animdb::db::library::Library::open(&location, false) else { return Vec::new() };
     let Ok(list) = animdb::db::Store::list(&store, None) else { return Vec::new() };
     let mut seen = std::collections::BTreeMap::new();
-    for o in list.iter().filter(|o| o.name.starts_with(current)) {
+    // A name holding control characters would reach the shell's line raw (an escape sequence the
+    // terminal obeys): it is not offered; `animdb ls` shows it escaped.
+    for o in list.iter().filter(|o| o.name.starts_with(current) && !o.name.chars().any(char::is_control)) {
         seen.entry(o.name.clone()).or_insert(o.kind);
     }
     seen.into_iter().map(|(name, kind)| CompletionCandidate::new(name).help(Some(kind.as_str().into()))).collect()

@@ -177,7 +177,12 @@ fn query(f: &mut Frame, app: &App, area: Rect) {
         .iter()
         .map(|h| {
             let inside = h.scene.as_ref().map(|s| format!("  in {s}")).unwrap_or_default();
-            ListItem::new(format!("{:.3}  {:<6} {}{inside}", h.score, h.object.kind.as_str(), h.object.name))
+            ListItem::new(format!(
+                "{:.3}  {:<6} {}{inside}",
+                h.score,
+                h.object.kind.as_str(),
+                animdb::text::inert_line(&h.object.name)
+            ))
         })
         .collect();
     let mut state = ListState::default().with_selected(q.cursor.checked_sub(n));
@@ -245,7 +250,11 @@ fn database(f: &mut Frame, app: &App, area: Rect) {
         .split(area);
     let kind = d.kind.map(|k| k.as_str()).unwrap_or("all");
     let items: Vec<ListItem> =
-        d.objects.iter().map(|o| ListItem::new(format!("{:<6} {} v{}", o.kind.as_str(), o.name, o.version))).collect();
+        // A name's control characters shown escaped (`\u{1b}`): two names never look alike.
+        d.objects
+            .iter()
+            .map(|o| ListItem::new(format!("{:<6} {} v{}", o.kind.as_str(), animdb::text::inert_line(&o.name), o.version)))
+            .collect();
     let mut state = ListState::default().with_selected((!d.objects.is_empty()).then_some(d.cursor));
     f.render_stateful_widget(
         List::new(items)
