@@ -696,7 +696,8 @@ fn picker(f: &mut Frame, area: Rect, p: &super::picker::Picker) {
     let h = (shown.len() as u16 + 4).clamp(5, area.height.saturating_sub(2).max(5)).min(area.height);
     let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
     f.render_widget(Clear, r);
-    let b = block(&p.title);
+    // Typing filters, so the letters j and k do too: the title says what moves.
+    let b = block(&format!("{} · ↑↓ C-n C-p move", p.title));
     let inner = b.inner(r);
     f.render_widget(b, r);
     let filter =
@@ -704,7 +705,10 @@ fn picker(f: &mut Frame, area: Rect, p: &super::picker::Picker) {
     f.render_widget(Paragraph::new(filter), Rect { height: 1, ..inner });
     let list_area = Rect { y: inner.y + 1, height: inner.height.saturating_sub(1), ..inner };
     let items: Vec<ListItem> = if shown.is_empty() {
-        vec![ListItem::new(Line::styled("nothing matches", Style::default().fg(DIM)))]
+        vec![ListItem::new(Line::styled(
+            "nothing matches (Backspace widens the filter, Esc backs out)",
+            Style::default().fg(DIM),
+        ))]
     } else {
         shown.iter().map(|s| ListItem::new(s.to_string())).collect()
     };

@@ -64,13 +64,32 @@ pub enum Outcome {
     Cancelled,
 }
 
+/// How many characters the first run of `want`'s letters in order spans in `item`: the tighter, the
+/// likelier meant.
+fn span(item: &str, want: &[char]) -> usize {
+    let chars: Vec<char> = item.chars().collect();
+    let (mut at, mut first) = (0, None);
+    for w in want {
+        match chars[at..].iter().position(|c| c == w) {
+            Some(k) => {
+                first.get_or_insert(at + k);
+                at += k + 1;
+            }
+            None => return usize::MAX,
+        }
+    }
+    at - first.unwrap_or(0)
+}
+
 impl Picker {
     pub fn new(title: impl Into<String>, items: Vec<String>, then: Picked) -> Picker {
         Picker { title: title.into(), items, filter: String::new(), cursor: 0, then }
     }
 
     /// The items the filter keeps: those holding its letters in order (case-insensitive); the one
-    /// it names exactly first, then those it starts.
+    /// it names exactly first, then those it starts, those where it starts a part of the name (after
+    /// `_` or `.`: `r_wr` in `Barmaid_r_wrist`), those that hold it whole, then the rest, the tightest
+    /// first.
     pub fn shown(&self) -> Vec<&str> {
         let f: Vec<char> = self.filter.to_lowercase().chars().collect();
         let low = self.filter.to_lowercase();
@@ -92,13 +111,19 @@ impl Picker {
             // A stable sort: within each rank the list keeps its own order.
             kept.sort_by_key(|i| {
                 let i = i.to_lowercase();
-                if i == low {
+                let part = i.match_indices(&low).any(|(k, _)| k == 0 || matches!(i.as_bytes()[k - 1], b'_' | b'.'));
+                let rank = if i == low {
                     0
                 } else if i.starts_with(&low) {
                     1
-                } else {
+                } else if part {
                     2
-                }
+                } else if i.contains(&low) {
+                    3
+                } else {
+                    4
+                };
+                (rank, if rank == 4 { span(&i, &f) } else { 0 })
             });
         }
         kept
@@ -155,6 +180,16 @@ mod tests {
         assert!(matches!(p.key(key(KeyCode::Enter)), Outcome::Open(_)), "nothing to choose stays open");
         let p = Picker::new("into", vec!["a".into()], Picked::Scene);
         assert!(matches!(p.key(key(KeyCode::Esc)), Outcome::Cancelled));
+    }
+
+    #[test]
+    fn what_the_filter_starts_a_part_of_comes_before_what_merely_holds_its_letters() {
+        let effectors = ["Barmaid_l_wrist", "Barmaid_r_elbow", "Barmaid_r_wrist", "Barmaid_r_shoulder"];
+        let mut p = Picker::new("effector", effectors.map(String::from).into(), Picked::Effector);
+        p.filter = "r_wr".into();
+        assert_eq!(p.shown().first(), Some(&"Barmaid_r_wrist"), "{:?}", p.shown());
+        p.filter = "lwr".into();
+        assert_eq!(p.shown().first(), Some(&"Barmaid_l_wrist"), "{:?}", p.shown());
     }
 
     impl Outcome {
