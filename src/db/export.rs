@@ -147,12 +147,11 @@ pub fn describe(
         })
     };
     for (outer, inner) in objects_of(scene_name, scene) {
-        let (kind, found, at) = match (sits_at(outer.0, &outer.2), inner) {
-            (None, Some(inner)) if sits_at(inner.0, &inner.2).is_some() => {
-                let at = sits_at(inner.0, &inner.2);
-                (inner.0, inner.1, at)
-            }
-            (at, _) => (outer.0, outer.1, at),
+        // The model as the library placed it: at its root's node, else at the one node inside.
+        let inner_at = inner.as_ref().and_then(|i| sits_at(i.0, &i.2));
+        let (kind, found, at) = match (sits_at(outer.0, &outer.2), inner, inner_at) {
+            (None, Some(inner), Some(at)) => (inner.0, inner.1, Some(at)),
+            (at, _, _) => (outer.0, outer.1, at),
         };
         let info = match (kind, at) {
             (Kind::Scene, _) => stored_scene.clone(),

@@ -275,7 +275,7 @@ pub fn scene_meta(scene: &Scene, models: usize, motions: &[Motion], rest: &AtRes
     ];
     // The story's length, as its file loops over it (a whole number of its loops' cycles): one figure,
     // the one that plays.
-    let story = crate::scene::clock::story_length(scene);
+    let story = crate::scene::clock::story_length_of(scene, motions);
     if !motions.is_empty() && story > 0.0 {
         out.push(MetaEntry::num("duration", story, D));
     }

@@ -350,15 +350,18 @@ fn own_keys(scene: &Scene, id: NodeId) -> Option<(Vec<f32>, Vec<f32>)> {
 /// motion that stops, else the longest cycle of those that loop), made a whole number of every
 /// endless loop's cycles. What a file animdb writes loops over, and the duration it gives a scene.
 pub fn story_length(scene: &Scene) -> f64 {
-    let runs: Vec<Run> = super::motion::motions(scene)
-        .iter()
-        .filter_map(|m| Run::of(scene, m.sensor, &EvalOptions::default()))
-        .collect();
+    story_length_of(scene, &super::motion::motions(scene))
+}
+
+/// [`story_length`] of the scene's `motions`, found already.
+pub fn story_length_of(scene: &Scene, motions: &[super::motion::Motion]) -> f64 {
+    let runs: Vec<Run> = motions.iter().filter_map(|m| Run::of(scene, m.sensor, &EvalOptions::default())).collect();
     if runs.is_empty() {
         return 0.0;
     }
     master_length(&runs)
 }
+
 /// The master's cycle: the story's length (the latest stop), made long enough for every loop that never
 /// stops to complete its first cycle, then the first time after that at which all such loops that play
 /// from the start complete a whole number of cycles, so that at the master's wrap they go on seamlessly

@@ -71,7 +71,7 @@ pub fn draw(f: &mut Frame, app: &mut App) -> Option<Rect> {
             let held = if users.is_empty() {
                 String::new()
             } else {
-                format!(" It is in {users}, which will hold it in their scene graphs only.")
+                format!(" It is in {users}: after this it stays only in their scene graphs.")
             };
             let text = format!("Remove {} {name}, every version, from the database?{held} y / n", kind.as_str());
             popup(f, area, "Remove?", &text)
