@@ -281,7 +281,7 @@ fn a_newer_database_is_refused_untouched() {
     let out = run(&p, &["ls"]);
     assert!(!out.status.success());
     assert!(
-        stderr(&out).contains("schema version 7, newer than this animdb (which knows up to 3)"),
+        stderr(&out).contains("schema version 7, newer than this animdb (which knows up to 4)"),
         "{}",
         stderr(&out)
     );

@@ -232,29 +232,26 @@ pub fn import(args: &DbArgs, a: ImportArgs) -> Result<ExitCode, String> {
 }
 
 /// What `ls` shows of an object beside its name, in this order.
-const LISTED: [&str; 5] = ["category", "type", "size", "duration", "joints"];
-
 pub fn ls(args: &DbArgs, kind: Option<Kind>, as_json: bool) -> Result<ExitCode, String> {
     let store = open(args)?;
-    let list = store.list(kind).map_err(err)?;
     if as_json {
+        let list = store.list(kind).map_err(err)?;
         return json::print(&json::records(&store, &list)?);
     }
+    let list = store.listing(kind).map_err(err)?;
     // The name column as wide as the longest name, so that long names do not break the columns.
-    let width = list.iter().map(|o| o.name.chars().count()).max().unwrap_or(0).max(4);
-    for o in &list {
-        let meta = store.meta(o.id).map_err(err)?;
-        let extra: Vec<String> = LISTED
+    let width = list.iter().map(|(o, _)| o.name.chars().count()).max().unwrap_or(0).max(4);
+    super::out::lines(list.iter().map(|(o, shown)| {
+        let extra: Vec<String> = shown
             .iter()
-            .filter_map(|k| meta.iter().find(|m| m.key == *k && m.origin != db::Origin::Propagated))
             .map(|m| match m.key.as_str() {
                 "duration" => format!("{}={} s", m.key, m.text),
                 "size" => format!("{}={} m", m.key, m.text),
                 _ => format!("{}={}", m.key, m.text),
             })
             .collect();
-        say!("{:<6} {:<width$}  v{:<3} {}", o.kind.as_str(), o.name, o.version, extra.join(" "));
-    }
+        format!("{:<6} {:<width$}  v{:<3} {}", o.kind.as_str(), o.name, o.version, extra.join(" "))
+    }));
     Ok(ExitCode::SUCCESS)
 }
 

@@ -1,12 +1,13 @@
 //! The metadata of the newest objects, held in memory column by column, so that a ranked query costs a
-//! scan of a few arrays rather than thousands of B-tree probes. Built from SQLite on the first query and
-//! dropped whenever the database changes (by this store, or by another process: `PRAGMA data_version`).
+//! scan of a few arrays rather than a round trip to the server a condition. The PostgreSQL store
+//! builds it on the first query and drops it whenever the library changes (its `generation`).
 
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
-use super::query::{self, Cond, Filter, Op, Test, Value};
-use super::{Kind, ObjectId};
+use super::query::{self, Cond, Op, Test, Value};
+use super::rank::{Degrees, Rows};
+use super::{Kind, ObjectId, Result};
 
 /// One attribute of the objects of one kind: a row per stored value.
 #[derive(Default)]
@@ -164,34 +165,6 @@ impl KindIndex {
         }
         out
     }
-
-    /// Each object's score for `f` (0: it does not meet it), and the filter's weight.
-    pub fn eval(&self, f: &Filter, w: &HashMap<String, f64>) -> (Vec<f32>, f64) {
-        match f {
-            Filter::Cond(c) => (self.cond(c), w.get(&c.attr).copied().unwrap_or(1.0)),
-            Filter::And(parts) | Filter::Or(parts) => {
-                let and = matches!(f, Filter::And(_));
-                let mut acc = vec![0f32; self.ids.len()];
-                let mut all = vec![true; if and { self.ids.len() } else { 0 }];
-                let mut total = 0.0;
-                for p in parts {
-                    let (s, pw) = self.eval(p, w);
-                    total += pw;
-                    for (k, v) in s.iter().enumerate() {
-                        acc[k] += v * pw as f32;
-                        if and && *v <= 0.0 {
-                            all[k] = false;
-                        }
-                    }
-                }
-                let t = total.max(1e-12) as f32;
-                for (k, a) in acc.iter_mut().enumerate() {
-                    *a = if and && !all[k] { 0.0 } else { *a / t };
-                }
-                (acc, total)
-            }
-        }
-    }
 }
 
 /// The whole in-memory index: one per kind, stamped with the database version it was read at,
@@ -206,4 +179,24 @@ pub struct MetaIndex {
     pub weights: HashMap<String, f64>,
     /// The attributes a query may name.
     pub attributes: Vec<String>,
+}
+
+impl Rows for MetaIndex {
+    fn meeting(&self, kind: Kind, cond: &Cond) -> Result<Degrees> {
+        let Some(objects) = self.kinds.get(&kind) else { return Ok(Degrees::new()) };
+        let dense = objects.cond(cond);
+        Ok(dense.into_iter().enumerate().filter(|(_, d)| *d > 0.0).map(|(k, d)| (objects.ids[k], d)).collect())
+    }
+
+    fn scenes_holding(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, Vec<ObjectId>>> {
+        Ok(ids.iter().filter_map(|id| Some((*id, self.scenes_holding.get(id)?.clone()))).collect())
+    }
+
+    fn weights(&self) -> Result<HashMap<String, f64>> {
+        Ok(self.weights.clone())
+    }
+
+    fn attributes(&self) -> Result<Vec<String>> {
+        Ok(self.attributes.clone())
+    }
 }

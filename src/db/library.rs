@@ -87,6 +87,9 @@ impl Store for Library {
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>> {
         each!(self, s => s.list(kind))
     }
+    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
+        each!(self, s => s.listing(kind))
+    }
     fn info(&self, id: ObjectId) -> Result<ObjectInfo> {
         each!(self, s => s.info(id))
     }

@@ -256,6 +256,18 @@ pub trait Store {
     /// Objects, newest versions only, by kind then name.
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>>;
 
+    /// The newest objects as [`Store::list`] orders them, each with what a listing shows of it: its
+    /// own or derived value of each of [`meta::LISTED`] it has (the first stored), in that order.
+    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
+        self.list(kind)?
+            .into_iter()
+            .map(|o| {
+                let meta = self.meta(o.id)?;
+                Ok((o, meta::listed(meta.iter().map(|m| (m, 0)))))
+            })
+            .collect()
+    }
+
     /// Who an object is, without the rest of [`Store::load`].
     fn info(&self, id: ObjectId) -> Result<ObjectInfo>;
 

@@ -5,9 +5,8 @@
 
 use std::collections::{BinaryHeap, HashMap};
 
-use super::index::{KindIndex, MetaIndex};
 use super::meta::MetaEntry;
-use super::query::{self, Filter, Query};
+use super::query::{self, Cond, Filter, Query};
 use super::{DbError, Hit, Kind, ObjectId, ObjectInfo, Result, Store};
 
 /// A score in the ranking heap: higher first, then the older object (lower id), so the order is stable.
@@ -28,53 +27,122 @@ impl Ord for Ranked {
     }
 }
 
+/// Each object that meets a condition, and how well (only those above 0): the best of its rows.
+pub type Degrees = HashMap<ObjectId, f32>;
+
+/// What a ranked query reads of a store's rows, however the store finds them (SQLite by its indexes
+/// of values and numbers, PostgreSQL from the rows it holds in memory).
+pub trait Rows {
+    /// Each newest object of `kind` that meets `cond`, and how well: the best of its rows.
+    fn meeting(&self, kind: Kind, cond: &Cond) -> Result<Degrees>;
+    /// The newest scenes holding each of `ids` directly, lowest id first (an id no scene holds may be
+    /// left out).
+    fn scenes_holding(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, Vec<ObjectId>>>;
+    /// How much each attribute counts in a score.
+    fn weights(&self) -> Result<HashMap<String, f64>>;
+    /// The attributes a query may name.
+    fn attributes(&self) -> Result<Vec<String>>;
+}
+
+/// Marks `id` as meeting a condition by `d`, where that is better than what it had.
+pub fn mark(out: &mut Degrees, id: ObjectId, d: f64) {
+    let d = d as f32;
+    if d > 0.0 {
+        let e = out.entry(id).or_insert(0.0);
+        if d > *e {
+            *e = d;
+        }
+    }
+}
+
+/// Each object's score for `f` (only those that meet it) and the filter's weight: a weighted share of
+/// its conditions, each met by its degree; an AND is met only where every part is.
+pub fn eval(rows: &dyn Rows, kind: Kind, f: &Filter, w: &HashMap<String, f64>) -> Result<(Degrees, f64)> {
+    match f {
+        Filter::Cond(c) => Ok((rows.meeting(kind, c)?, w.get(&c.attr).copied().unwrap_or(1.0))),
+        Filter::And(parts) | Filter::Or(parts) => {
+            let and = matches!(f, Filter::And(_));
+            // Summed part by part in the parts' order, as every store must sum them alike.
+            let mut acc: HashMap<ObjectId, (f32, usize)> = HashMap::new();
+            let mut total = 0.0;
+            for p in parts {
+                let (s, pw) = eval(rows, kind, p, w)?;
+                total += pw;
+                for (id, v) in s {
+                    let e = acc.entry(id).or_insert((0.0, 0));
+                    e.0 += v * pw as f32;
+                    e.1 += 1;
+                }
+            }
+            let t = total.max(1e-12) as f32;
+            let out = acc
+                .into_iter()
+                .filter(|(_, (_, met))| !and || *met == parts.len())
+                .map(|(id, (a, _))| (id, a / t))
+                .filter(|(_, s)| *s > 0.0)
+                .collect();
+            Ok((out, total))
+        }
+    }
+}
+
 /// The best `limit` objects of `kind` for `filter`, each with its score and, for a model or motion,
 /// the matching scene it was found in. The paper's order: the scenes are searched first (they carry
 /// their contents' metadata); objects inside matching scenes come first, then those found on their
 /// own.
-fn pick(ix: &MetaIndex, kind: Kind, filter: &Filter, limit: usize) -> Vec<(ObjectId, f64, Option<ObjectId>)> {
-    let empty = KindIndex::default();
-    let objects = ix.kinds.get(&kind).unwrap_or(&empty);
-    let (scores, _) = objects.eval(filter, &ix.weights);
+fn pick(
+    rows: &dyn Rows,
+    kind: Kind,
+    filter: &Filter,
+    limit: usize,
+    w: &HashMap<String, f64>,
+) -> Result<Vec<(ObjectId, f64, Option<ObjectId>)>> {
+    let (scores, _) = eval(rows, kind, filter, w)?;
     // Best first without sorting everything: only the top of the heap is ever looked at.
-    let mut ranked: BinaryHeap<Ranked> = scores
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| **s > 0.0)
-        .map(|(k, s)| Ranked(*s as f64, std::cmp::Reverse(objects.ids[k])))
-        .collect();
-    if kind == Kind::Scene {
+    let mut ranked: BinaryHeap<Ranked> =
+        scores.iter().map(|(id, s)| Ranked(*s as f64, std::cmp::Reverse(*id))).collect();
+    let scene_scores = if kind == Kind::Scene { Degrees::new() } else { eval(rows, Kind::Scene, filter, w)?.0 };
+    if scene_scores.is_empty() {
         let mut picked = Vec::new();
         while picked.len() < limit {
             let Some(Ranked(s, std::cmp::Reverse(id))) = ranked.pop() else { break };
             picked.push((id, s, None));
         }
-        return picked;
+        return Ok(picked);
     }
-    let scenes = ix.kinds.get(&Kind::Scene).unwrap_or(&empty);
-    let (scene_scores, _) = scenes.eval(filter, &ix.weights);
-    let scene_score = |p: ObjectId| scenes.position(p).map(|k| scene_scores[k as usize]).filter(|s| *s > 0.0);
     let mut inside = Vec::new();
     let mut alone = Vec::new();
-    while inside.len() < limit {
-        let Some(Ranked(s, std::cmp::Reverse(id))) = ranked.pop() else { break };
-        let mut best: Option<(ObjectId, f32)> = None;
-        for &p in ix.scenes_holding.get(&id).map(Vec::as_slice).unwrap_or_default() {
-            if let Some(ps) = scene_score(p)
-                && best.is_none_or(|(_, bs)| ps > bs)
-            {
-                best = Some((p, ps));
-            }
+    // Who holds each is read for a run of the best at a time: most queries stop within the first.
+    const RUN: usize = 256;
+    'ranking: while inside.len() < limit {
+        let run: Vec<(f64, ObjectId)> =
+            std::iter::from_fn(|| ranked.pop().map(|Ranked(s, std::cmp::Reverse(id))| (s, id))).take(RUN).collect();
+        if run.is_empty() {
+            break;
         }
-        match best {
-            Some((scene, _)) => inside.push((id, s, Some(scene))),
-            None if alone.len() < limit => alone.push((id, s, None)),
-            None => {}
+        let holding = rows.scenes_holding(&run.iter().map(|r| r.1).collect::<Vec<_>>())?;
+        for (s, id) in run {
+            if inside.len() >= limit {
+                break 'ranking;
+            }
+            let mut best: Option<(ObjectId, f32)> = None;
+            for &p in holding.get(&id).map(Vec::as_slice).unwrap_or_default() {
+                if let Some(&ps) = scene_scores.get(&p)
+                    && best.is_none_or(|(_, bs)| ps > bs)
+                {
+                    best = Some((p, ps));
+                }
+            }
+            match best {
+                Some((scene, _)) => inside.push((id, s, Some(scene))),
+                None if alone.len() < limit => alone.push((id, s, None)),
+                None => {}
+            }
         }
     }
     inside.extend(alone);
     inside.truncate(limit);
-    inside
+    Ok(inside)
 }
 
 /// Every object that contains `id`, directly or not, each after all of its own children among them:
@@ -103,15 +171,15 @@ pub fn containers_bottom_up(
 }
 
 /// A query's answer on `store`: with no condition, the newest objects of the kind; else the best
-/// picks of the index `ix`, with who they are (`infos`, read in one go). What both stores answer
+/// picks of `rows`, with who they are (`infos`, read in one go). What both stores answer
 /// alike, whatever holds the rows.
 pub fn answer(
     store: &dyn Store,
     q: &Query,
-    ix: &MetaIndex,
+    rows: &dyn Rows,
     infos: impl FnOnce(&[ObjectId]) -> Result<HashMap<ObjectId, ObjectInfo>>,
 ) -> Result<Vec<Hit>> {
-    query::check_attributes(q, &ix.attributes)?;
+    query::check_attributes(q, &rows.attributes()?)?;
     let limit = q.limit.unwrap_or(usize::MAX);
     let Some(filter) = &q.filter else {
         let mut hits: Vec<Hit> =
@@ -119,7 +187,7 @@ pub fn answer(
         hits.truncate(limit);
         return Ok(hits);
     };
-    let picked = pick(ix, q.kind, filter, limit);
+    let picked = pick(rows, q.kind, filter, limit, &rows.weights()?)?;
     let mut ids: Vec<ObjectId> = picked.iter().map(|p| p.0).collect();
     ids.extend(picked.iter().filter_map(|p| p.2));
     let infos = infos(&ids)?;

@@ -87,13 +87,60 @@ const V2: &str = "ALTER TABLE object ADD COLUMN stored_by TEXT NOT NULL DEFAULT 
 /// through) by an index, not a scan of every object: without it an import slows with the library.
 const V3: &str = "CREATE INDEX object_by_folded_name ON object (kind, latest, name COLLATE NOCASE);";
 
+/// What a ranked query reads by an index instead of every metadata row (issue 29: a query on a
+/// library of 100,000 objects read all 2.8 million rows, seconds each time): each attribute's
+/// distinct values in lower case and their padded trigrams (`=`, `~`, LIKE find values there, then
+/// the rows holding them), and the newest objects' rows by kind and attribute in order of number
+/// (comparisons, and the rare test that reads every value of an attribute).
+const V4: &str = r#"
+-- grams: whether meta_gram holds the value's trigrams. A value without a letter (a number, a
+-- vector, a colour) has none there: it is most of the values stored, a `~` of text rarely means one,
+-- and those of a key are few enough to be read whole when it does (meta_value_bare).
+CREATE TABLE meta_value (
+    id INTEGER PRIMARY KEY,
+    key TEXT NOT NULL,
+    folded TEXT NOT NULL,
+    grams INTEGER NOT NULL CHECK (grams IN (0, 1)),
+    UNIQUE (key, folded)
+);
+CREATE INDEX meta_value_bare ON meta_value (key) WHERE grams = 0;
+CREATE TABLE meta_gram (
+    key TEXT NOT NULL,
+    gram TEXT NOT NULL,
+    value INTEGER NOT NULL,
+    PRIMARY KEY (key, gram, value)
+) WITHOUT ROWID;
+ALTER TABLE meta ADD COLUMN value INTEGER;
+"#;
+
+/// The indexes of [`V4`], made after the rows have their values (one sort each, not an index
+/// updated row by row). `meta_listed` holds what a listing shows of each object (`ls`):
+/// [`super::meta::LISTED`], never the values carried up from what it contains; `object_created`
+/// when each object was stored, which the table holds after its VRML; `object_by_folded_name`, made
+/// again, a listing of a kind in its order without reading the table.
+const V4_INDEXES: &str = r#"
+CREATE INDEX meta_by_value ON meta (value, kind, object) WHERE live = 1;
+CREATE INDEX meta_by_key ON meta (kind, key, num, object) WHERE live = 1;
+CREATE INDEX meta_listed ON meta (object, key, text, origin)
+    WHERE origin <> 2 AND key IN ('category', 'type', 'size', 'duration', 'joints');
+CREATE INDEX object_created ON object (id, created);
+DROP INDEX object_by_folded_name;
+CREATE INDEX object_by_folded_name ON object (kind, latest, name COLLATE NOCASE, name, version);
+"#;
+
+fn v4_values(tx: &rusqlite::Transaction) -> rusqlite_migration::HookResult {
+    super::sqlite::values::fill(tx)?;
+    tx.execute_batch(V4_INDEXES)?;
+    Ok(())
+}
+
 pub fn migrations() -> Migrations<'static> {
-    Migrations::new(vec![M::up(V1), M::up(V2), M::up(V3)])
+    Migrations::new(vec![M::up(V1), M::up(V2), M::up(V3), M::up_with_hook(V4, v4_values)])
 }
 
 /// The schema version this build writes.
 pub fn latest_version() -> i64 {
-    3
+    4
 }
 
 const SQLITE_MAGIC: &[u8] = b"SQLite format 3\0";
@@ -290,6 +337,42 @@ mod tests {
         let (name, by): (String, String) =
             conn.query_row("SELECT name, stored_by FROM object", [], |r| Ok((r.get(0)?, r.get(1)?))).unwrap();
         assert_eq!((name.as_str(), by.as_str()), ("old", ""));
+    }
+
+    /// A library of schema 3 (whose metadata rows have no values) is answered after its migration as
+    /// it was before: by `=`, `~` (through the trigrams made for it), LIKE and numbers.
+    #[test]
+    fn a_version_3_library_gets_the_values_its_queries_find() {
+        use crate::db::Store;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("v3.db");
+        {
+            let mut conn = Connection::open(&path).unwrap();
+            Migrations::new(vec![M::up(V1), M::up(V2), M::up(V3)]).to_latest(&mut conn).unwrap();
+            conn.execute_batch(
+                "INSERT INTO object (id, kind, name, version, latest, vrml, created) VALUES
+                     (1, 'model', 'Wolf', 1, 1, '', 0), (2, 'model', 'Dog', 1, 1, '', 0);
+                 INSERT INTO meta (object, kind, live, key, text, num, origin) VALUES
+                     (1, 'model', 1, 'name', 'Wolf', NULL, 0), (1, 'model', 1, 'category', 'Animal', NULL, 0),
+                     (1, 'model', 1, 'size', '1.5', 1.5, 1),
+                     (2, 'model', 1, 'name', 'Dog', NULL, 0), (2, 'model', 1, 'category', 'animal', NULL, 0),
+                     (2, 'model', 1, 'size', '0.6', 0.6, 1);
+                 INSERT INTO meta_key (key) VALUES ('name'), ('category'), ('size');",
+            )
+            .unwrap();
+        }
+        let store = crate::db::SqliteStore::open(&path, false).unwrap();
+        let names = |q: &str| -> Vec<String> {
+            let q = crate::db::query::parse_query(q).unwrap();
+            store.query(&q).unwrap().into_iter().map(|h| h.object.name).collect()
+        };
+        assert_eq!(names("QUERY MODEL WHERE name ~ 'wulf'"), ["Wolf"]);
+        assert_eq!(names("QUERY MODEL WHERE category = 'ANIMAL'"), ["Wolf", "Dog"]);
+        assert_eq!(names("QUERY MODEL WHERE name LIKE 'd%'"), ["Dog"]);
+        assert_eq!(names("QUERY MODEL WHERE size < 1"), ["Dog"]);
+        let unvalued: i64 =
+            store.connection().query_row("SELECT COUNT(*) FROM meta WHERE value IS NULL", [], |r| r.get(0)).unwrap();
+        assert_eq!(unvalued, 0);
     }
 
     #[test]

@@ -96,6 +96,7 @@ pub(crate) struct SqliteRestore<'a> {
     tx: rusqlite::Transaction<'a>,
     /// Each object's kind and whether it is its name's newest, which its metadata rows repeat.
     kinds: HashMap<i64, (&'static str, bool)>,
+    values: crate::db::sqlite::values::Values,
 }
 
 impl<'a> SqliteRestore<'a> {
@@ -107,8 +108,10 @@ impl<'a> SqliteRestore<'a> {
             return Err(not_empty(objects));
         }
         // What an object holds goes with it (ON DELETE CASCADE).
-        tx.execute_batch("DELETE FROM object; DELETE FROM meta_key; DELETE FROM weight;")?;
-        Ok(SqliteRestore { tx, kinds: HashMap::new() })
+        tx.execute_batch(
+            "DELETE FROM object; DELETE FROM meta_key; DELETE FROM weight; DELETE FROM meta_value; DELETE FROM meta_gram;",
+        )?;
+        Ok(SqliteRestore { tx, kinds: HashMap::new(), values: Default::default() })
     }
 }
 
@@ -152,10 +155,21 @@ impl Restore for SqliteRestore<'_> {
             }
             Row::Meta { object, entry: e, via } => {
                 let (kind, live) = *self.kinds.get(&object.0).ok_or_else(|| super::unknown(object))?;
+                let value = self.values.id(tx, &e.key, &e.text)?;
                 tx.prepare_cached(
-                    "INSERT INTO meta (object, kind, live, key, text, num, origin, via) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+                    "INSERT INTO meta (object, kind, live, key, text, num, origin, via, value) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
                 )?
-                .execute(params![object.0, kind, live, e.key, e.text, e.num, e.origin.code(), via.map(|v| v.0)])?;
+                .execute(params![
+                    object.0,
+                    kind,
+                    live,
+                    e.key,
+                    e.text,
+                    e.num,
+                    e.origin.code(),
+                    via.map(|v| v.0),
+                    value
+                ])?;
             }
             Row::Key(k) => {
                 tx.prepare_cached("INSERT OR IGNORE INTO meta_key (key) VALUES (?1)")?.execute([k])?;

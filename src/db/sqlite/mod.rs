@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 
 use rusqlite::{Connection, OptionalExtension, params};
 
-use super::index::MetaIndex;
 use super::meta::{MetaEntry, Origin};
 use super::query::Query;
 use super::{
@@ -13,19 +12,45 @@ use super::{
     Store,
 };
 
+mod rank;
+pub mod values;
+
+use values::Values;
+
 pub struct SqliteStore {
     conn: Connection,
     path: PathBuf,
-    index: std::cell::RefCell<Option<MetaIndex>>,
     read_only: bool,
 }
 
-const INFO_COLS: &str = "o.id, o.kind, o.name, o.version, o.latest, o.created";
+/// Who an object is. Its time is read from an index: SQLite reads a row's columns in order, and
+/// `created` comes after the VRML, which for a scene of 20,000 models is megabytes of overflow
+/// pages to walk through for each scene listed or found.
+const INFO_COLS: &str = "o.id, o.kind, o.name, o.version, o.latest, \
+    (SELECT h.created FROM object h INDEXED BY object_created WHERE h.id = o.id)";
 
-/// The newest object of a kind (?1) and name (?2), the name as written or regardless of case.
+/// The newest object of a kind (?1) and name (?2), the name as written or regardless of case. The
+/// index is named: on a library without statistics the planner took the covering index of folded
+/// names for the name as written too, and read every object of the kind.
 fn find_sql(folded: bool) -> String {
-    let collate = if folded { " COLLATE NOCASE" } else { "" };
-    format!("SELECT {INFO_COLS} FROM object o WHERE o.kind = ?1 AND o.latest = 1 AND o.name = ?2{collate}")
+    let (index, collate) = if folded { ("object_by_folded_name", " COLLATE NOCASE") } else { ("object_by_name", "") };
+    format!(
+        "SELECT {INFO_COLS} FROM object o INDEXED BY {index} WHERE o.kind = ?1 AND o.latest = 1 AND o.name = ?2{collate}"
+    )
+}
+
+/// The newest objects of a kind (?1), in a listing's order.
+fn list_sql() -> String {
+    format!(
+        "SELECT {INFO_COLS} FROM object o WHERE o.kind = ?1 AND o.latest = 1 ORDER BY o.name COLLATE NOCASE, o.name"
+    )
+}
+
+/// What a listing shows of one object (?1), or of every object: the rows meta_listed holds.
+fn listing_sql(one: bool) -> String {
+    let keys = super::meta::LISTED.map(|k| format!("'{k}'")).join(", ");
+    let which = if one { "object = ?1 AND " } else { "" };
+    format!("SELECT object, key, text, rowid FROM meta WHERE {which}origin <> 2 AND key IN ({keys})")
 }
 
 fn info_row(r: &rusqlite::Row) -> rusqlite::Result<ObjectInfo> {
@@ -51,7 +76,7 @@ impl SqliteStore {
         // Every statement the store runs stays prepared: rusqlite keeps 16, fewer than a session uses.
         conn.set_prepared_statement_cache_capacity(64);
         let read_only = conn.is_readonly(rusqlite::MAIN_DB)?;
-        Ok(SqliteStore { conn, path: path.to_path_buf(), index: Default::default(), read_only })
+        Ok(SqliteStore { conn, path: path.to_path_buf(), read_only })
     }
 
     /// Whether the file was opened for reading only (its user may not write it or its directory):
@@ -84,21 +109,24 @@ impl SqliteStore {
                 }
             }
             let sql = |n: usize| {
-                let one = "(?, ?, ?, ?, ?, ?, ?)";
+                let one = "(?, ?, ?, ?, ?, ?, ?, ?)";
                 format!(
-                    "INSERT INTO meta (object, kind, live, key, text, num, origin) VALUES {}",
+                    "INSERT INTO meta (object, kind, live, key, text, num, origin, value) VALUES {}",
                     vec![one; n].join(", ")
                 )
             };
             let full = sql(CHUNK);
+            let mut values = Values::default();
             for chunk in rows.chunks(CHUNK) {
+                let ids: Vec<i64> =
+                    chunk.iter().map(|(_, m)| values.id(&tx, &m.key, &m.text)).collect::<rusqlite::Result<_>>()?;
                 let mut st = if chunk.len() == CHUNK {
                     tx.prepare_cached(&full)?
                 } else {
                     tx.prepare_cached(&sql(chunk.len()))?
                 };
                 let mut k = 1;
-                for (id, m) in chunk {
+                for ((id, m), value) in chunk.iter().zip(ids) {
                     let (kind, live) = kinds[id];
                     st.raw_bind_parameter(k, id.0)?;
                     st.raw_bind_parameter(k + 1, kind)?;
@@ -107,7 +135,8 @@ impl SqliteStore {
                     st.raw_bind_parameter(k + 4, &m.text)?;
                     st.raw_bind_parameter(k + 5, m.num)?;
                     st.raw_bind_parameter(k + 6, m.origin.code())?;
-                    k += 7;
+                    st.raw_bind_parameter(k + 7, value)?;
+                    k += 8;
                 }
                 st.raw_execute()?;
             }
@@ -121,39 +150,6 @@ impl SqliteStore {
     /// database (SQLite's `PRAGMA data_version`): what the application watches to show their changes.
     pub fn data_version(&self) -> Result<i64> {
         Ok(self.conn.query_row("PRAGMA data_version", [], |r| r.get(0))?)
-    }
-
-    /// The in-memory index, read again if the database changed since it was built.
-    fn index(&self) -> Result<std::cell::Ref<'_, MetaIndex>> {
-        let version: i64 = self.conn.query_row("PRAGMA data_version", [], |r| r.get(0))?;
-        let stale = self.index.borrow().as_ref().is_none_or(|ix| ix.data_version != version);
-        if stale {
-            let mut ix = MetaIndex { data_version: version, ..MetaIndex::default() };
-            let mut st = self.conn.prepare_cached("SELECT object, kind, key, text, num FROM meta WHERE live = 1")?;
-            let mut rows = st.query([])?;
-            while let Some(r) = rows.next()? {
-                let Some(kind) = Kind::parse(r.get_ref(1)?.as_str().unwrap_or("")) else { continue };
-                let key = r.get_ref(2)?.as_str().unwrap_or("").to_string();
-                ix.kinds.entry(kind).or_default().push(ObjectId(r.get(0)?), &key, r.get(3)?, r.get(4)?);
-            }
-            let mut st = self.conn.prepare_cached(
-                "SELECT c.child, c.parent FROM contains c JOIN object o ON o.id = c.parent \
-                 WHERE o.kind = 'scene' AND o.latest = 1 ORDER BY c.child, c.parent",
-            )?;
-            let mut rows = st.query([])?;
-            while let Some(r) = rows.next()? {
-                ix.scenes_holding.entry(ObjectId(r.get(0)?)).or_default().push(ObjectId(r.get(1)?));
-            }
-            ix.weights = self.weights()?.into_iter().collect();
-            ix.attributes = self.attributes()?;
-            *self.index.borrow_mut() = Some(ix);
-        }
-        Ok(std::cell::Ref::map(self.index.borrow(), |ix| ix.as_ref().expect("built above")))
-    }
-
-    /// Writes make the in-memory index out of date (every write begins in [`SqliteStore::write`]).
-    fn changed(&mut self) {
-        *self.index.get_mut() = None;
     }
 
     fn infos(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, ObjectInfo>> {
@@ -211,8 +207,8 @@ fn link_children(
 ) -> Result<()> {
     let mut link = tx.prepare_cached("INSERT OR IGNORE INTO contains (parent, child, node) VALUES (?1, ?2, ?3)")?;
     let mut up = tx.prepare_cached(
-        "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
-         SELECT ?1, o.kind, o.latest, m.key, m.text, m.num, 2, ?2 FROM meta m, object o WHERE m.object = ?2 AND o.id = ?1 \
+        "INSERT INTO meta (object, kind, live, key, text, num, origin, via, value) \
+         SELECT ?1, o.kind, o.latest, m.key, m.text, m.num, 2, ?2, m.value FROM meta m, object o WHERE m.object = ?2 AND o.id = ?1 \
          ORDER BY m.key, m.rowid",
     )?;
     for (child, node) in children {
@@ -244,7 +240,6 @@ impl SqliteStore {
         if self.read_only {
             return Err(DbError::ReadOnly { path });
         }
-        self.changed();
         self.conn.transaction_with_behavior(rusqlite::TransactionBehavior::Immediate).map_err(|e| match e {
             rusqlite::Error::SqliteFailure(f, _) if f.code == rusqlite::ErrorCode::DatabaseBusy => DbError::Invalid(format!(
                 "{path} is being written by another process and stayed locked for {} s: try again when it has finished",
@@ -281,6 +276,7 @@ impl Store for SqliteStore {
             }
         }
         let by = super::writer();
+        let mut values = Values::default();
         let mut ids: Vec<ObjectId> = Vec::with_capacity(batch.len());
         let mut made: Vec<bool> = Vec::with_capacity(batch.len());
         for obj in &batch {
@@ -327,12 +323,14 @@ impl Store for SqliteStore {
                     st.execute(params![id.0, c.interpolator, c.kind, c.target, c.field, c.keys])?;
                 }
                 let mut st = tx.prepare_cached(
-                    "INSERT INTO meta (object, kind, live, key, text, num, origin) VALUES (?1, ?2, 1, ?3, ?4, ?5, ?6)",
+                    "INSERT INTO meta (object, kind, live, key, text, num, origin, value) VALUES (?1, ?2, 1, ?3, ?4, ?5, ?6, ?7)",
                 )?;
                 let kind = obj.kind.as_str();
-                st.execute(params![id.0, kind, "name", obj.name, Option::<f64>::None, Origin::Own.code()])?;
+                let name = values.id(&tx, "name", &obj.name)?;
+                st.execute(params![id.0, kind, "name", obj.name, Option::<f64>::None, Origin::Own.code(), name])?;
                 for m in obj.meta.iter().filter(|m| m.key != "name") {
-                    st.execute(params![id.0, kind, m.key, m.text, m.num, m.origin.code()])?;
+                    let value = values.id(&tx, &m.key, &m.text)?;
+                    st.execute(params![id.0, kind, m.key, m.text, m.num, m.origin.code(), value])?;
                 }
                 note_keys(&tx, std::iter::once("name").chain(obj.meta.iter().map(|m| m.key.as_str())))?;
             }
@@ -419,16 +417,68 @@ impl Store for SqliteStore {
     }
 
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>> {
-        let mut st = self.conn.prepare_cached(&format!(
-            "SELECT {INFO_COLS} FROM object o WHERE o.latest = 1 AND (?1 IS NULL OR o.kind = ?1) \
-             ORDER BY CASE o.kind WHEN 'scene' THEN 0 WHEN 'model' THEN 1 ELSE 2 END, o.name COLLATE NOCASE, o.name"
-        ))?;
-        let rows = st.query_map([kind.map(|k| k.as_str())], info_row)?;
-        Ok(rows.collect::<rusqlite::Result<_>>()?)
+        // A kind at a time, each in its order by the index of names regardless of case
+        // (object_by_folded_name): a sort of the whole library took longer than reading it.
+        let mut st = self.conn.prepare_cached(&list_sql())?;
+        let mut out = Vec::new();
+        for k in Kind::ALL.into_iter().filter(|k| kind.is_none_or(|want| want == *k)) {
+            for r in st.query_map([k.as_str()], info_row)? {
+                out.push(r?);
+            }
+        }
+        Ok(out)
     }
 
     fn meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
         self.meta_of(id)
+    }
+
+    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
+        use super::meta::LISTED;
+        let list = self.list(kind)?;
+        // Of each object, the first stored row (lowest rowid) of each listed key.
+        type Shown = [Option<(i64, String)>; LISTED.len()];
+        let mut shown: HashMap<i64, Shown> = HashMap::with_capacity(list.len());
+        let mut take = |r: &rusqlite::Row| -> rusqlite::Result<()> {
+            let Some(k) = LISTED.iter().position(|l| r.get_ref(1).is_ok_and(|v| v.as_str() == Ok(*l))) else {
+                return Ok(());
+            };
+            let order: i64 = r.get(3)?;
+            let slot = &mut shown.entry(r.get(0)?).or_default()[k];
+            if slot.as_ref().is_none_or(|(o, _)| order < *o) {
+                *slot = Some((order, r.get(2)?));
+            }
+            Ok(())
+        };
+        // By index (meta_listed) either way: a few objects each on their own, a whole library in one
+        // pass.
+        if list.len() < 1000 {
+            let mut st = self.conn.prepare_cached(&listing_sql(true))?;
+            for o in &list {
+                let mut rows = st.query([o.id.0])?;
+                while let Some(r) = rows.next()? {
+                    take(r)?;
+                }
+            }
+        } else {
+            let mut st = self.conn.prepare_cached(&listing_sql(false))?;
+            let mut rows = st.query([])?;
+            while let Some(r) = rows.next()? {
+                take(r)?;
+            }
+        }
+        Ok(list
+            .into_iter()
+            .map(|o| {
+                let entries = shown.remove(&o.id.0).unwrap_or_default();
+                let meta = entries
+                    .into_iter()
+                    .zip(LISTED)
+                    .filter_map(|(e, key)| e.map(|(_, text)| MetaEntry::text(key, text, Origin::Own)))
+                    .collect();
+                (o, meta)
+            })
+            .collect())
     }
 
     fn info(&self, id: ObjectId) -> Result<ObjectInfo> {
@@ -454,7 +504,7 @@ impl Store for SqliteStore {
     }
 
     fn query(&self, q: &Query) -> Result<Vec<Hit>> {
-        super::rank::answer(self, q, &*self.index()?, |ids| self.infos(ids))
+        super::rank::answer(self, q, self, |ids| self.infos(ids))
     }
 
     fn weights(&self) -> Result<Vec<(String, f64)>> {
@@ -478,10 +528,11 @@ impl Store for SqliteStore {
         let tx = self.write()?;
         tx.execute("DELETE FROM meta WHERE object = ?1 AND key = ?2 AND origin = 0", params![id.0, key])?;
         if let Some(e) = &entry {
+            let value = Values::default().id(&tx, &key, &e.text)?;
             tx.execute(
-                "INSERT INTO meta (object, kind, live, key, text, num, origin) \
-                 SELECT id, kind, latest, ?2, ?3, ?4, 0 FROM object WHERE id = ?1",
-                params![id.0, key, e.text, e.num],
+                "INSERT INTO meta (object, kind, live, key, text, num, origin, value) \
+                 SELECT id, kind, latest, ?2, ?3, ?4, 0, ?5 FROM object WHERE id = ?1",
+                params![id.0, key, e.text, e.num, value],
             )?;
             note_keys(&tx, [key.as_str()])?;
         }
@@ -490,8 +541,8 @@ impl Store for SqliteStore {
         for parent in super::rank::containers_bottom_up(id, |at| parents_in(&tx, at))? {
             tx.execute("DELETE FROM meta WHERE object = ?1 AND key = ?2 AND origin = 2", params![parent.0, key])?;
             tx.execute(
-                "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
-                 SELECT c.parent, o.kind, o.latest, m.key, m.text, m.num, 2, c.child \
+                "INSERT INTO meta (object, kind, live, key, text, num, origin, via, value) \
+                 SELECT c.parent, o.kind, o.latest, m.key, m.text, m.num, 2, c.child, m.value \
                  FROM contains c JOIN meta m ON m.object = c.child JOIN object o ON o.id = c.parent \
                  WHERE c.parent = ?1 AND m.key = ?2 ORDER BY c.child, m.rowid",
                 params![parent.0, key],
@@ -535,7 +586,12 @@ mod tests {
     /// What SQLite plans for `sql`: each step's detail.
     fn plan(store: &SqliteStore, sql: &str) -> Vec<String> {
         let mut st = store.conn.prepare(&format!("EXPLAIN QUERY PLAN {sql}")).unwrap();
-        st.query_map(params!["model", "C1234"], |r| r.get::<_, String>(3)).unwrap().map(|r| r.unwrap()).collect()
+        let mut rows = st.raw_query();
+        let mut out = Vec::new();
+        while let Some(r) = rows.next().unwrap() {
+            out.push(r.get::<_, String>(3).unwrap());
+        }
+        out
     }
 
     #[test]
@@ -547,5 +603,26 @@ mod tests {
             assert!(steps.iter().any(|s| s.contains(index)), "folded {folded}: {steps:?}");
             assert!(!steps.iter().any(|s| s.starts_with("SCAN")), "a scan of every object: {steps:?}");
         }
+    }
+
+    /// Issue 29: a ranked query, a listing and who an object is read by an index, never every row of
+    /// a table (the one pass a listing of the whole library makes is over its own index).
+    #[test]
+    fn every_read_of_a_query_or_a_listing_is_by_an_index() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut store = SqliteStore::open(&dir.path().join("p.db"), true).unwrap();
+        crate::sample::seed(&mut store).unwrap();
+        let mut statements = rank::statements();
+        statements.extend([list_sql(), listing_sql(true), format!("SELECT {INFO_COLS} FROM object o WHERE o.id = ?1")]);
+        for sql in &statements {
+            let steps = plan(&store, sql);
+            // A scan of a subquery's few rows is no scan of a table.
+            let scans: Vec<&String> =
+                steps.iter().filter(|s| s.starts_with("SCAN") && !s.starts_with("SCAN (")).collect();
+            assert!(scans.is_empty(), "{sql}: {steps:?}");
+            assert!(steps.iter().any(|s| s.contains("INDEX") || s.contains("PRIMARY KEY")), "{sql}: {steps:?}");
+        }
+        let whole = plan(&store, &listing_sql(false));
+        assert_eq!(whole, ["SCAN meta USING COVERING INDEX meta_listed"], "{whole:?}");
     }
 }

@@ -1,0 +1,90 @@
+//! The distinct values of each attribute, in lower case, with their padded trigrams: what a ranked
+//! query finds a value by (`=`, `~`, LIKE) without reading every metadata row. Every write that adds
+//! a row gives it its value here ([`Values::id`]); a row copied from another (carried up into a
+//! container) copies its value. A value outlives the rows that held it (an old version's): it is then
+//! a candidate that no row answers, never a wrong answer.
+
+use std::collections::HashMap;
+
+use rusqlite::{Connection, OptionalExtension, params};
+
+use crate::db::query::padded_trigrams;
+
+/// How a value is compared: in lower case, as the queries' `=`, `~` and LIKE compare it.
+pub fn fold(text: &str) -> String {
+    text.to_lowercase()
+}
+
+/// A trigram as the gram table holds it: its three characters.
+pub fn gram_text(g: &[char; 3]) -> String {
+    g.iter().collect()
+}
+
+/// Whether a value's trigrams are kept: it has a letter (see `meta_value.grams`).
+pub fn has_grams(folded: &str) -> bool {
+    folded.chars().any(char::is_alphabetic)
+}
+
+/// The value ids of one write, remembered: an import stores the same few values (a colour, a type)
+/// thousands of times.
+#[derive(Default)]
+pub struct Values {
+    known: HashMap<(String, String), i64>,
+}
+
+impl Values {
+    /// The id of `key`'s value `text`, made (with its trigrams) when the library has not got it.
+    pub fn id(&mut self, conn: &Connection, key: &str, text: &str) -> rusqlite::Result<i64> {
+        let folded = fold(text);
+        if let Some(id) = self.known.get(&(key.to_string(), folded.clone())) {
+            return Ok(*id);
+        }
+        let found: Option<i64> = conn
+            .prepare_cached("SELECT id FROM meta_value WHERE key = ?1 AND folded = ?2")?
+            .query_row(params![key, folded], |r| r.get(0))
+            .optional()?;
+        let id = match found {
+            Some(id) => id,
+            None => {
+                let grams = has_grams(&folded);
+                conn.prepare_cached("INSERT INTO meta_value (key, folded, grams) VALUES (?1, ?2, ?3)")?
+                    .execute(params![key, folded, grams])?;
+                let id = conn.last_insert_rowid();
+                if grams {
+                    let mut st =
+                        conn.prepare_cached("INSERT OR IGNORE INTO meta_gram (key, gram, value) VALUES (?1, ?2, ?3)")?;
+                    for g in padded_trigrams(&folded) {
+                        st.execute(params![key, gram_text(&g), id])?;
+                    }
+                }
+                id
+            }
+        };
+        self.known.insert((key.to_string(), folded), id);
+        Ok(id)
+    }
+}
+
+/// Gives every metadata row of a library made before values were kept its value: each distinct
+/// (key, text) once, then every row by a join (the schema migration that adds them).
+pub fn fill(conn: &Connection) -> rusqlite::Result<()> {
+    conn.execute_batch(
+        "CREATE TEMP TABLE fold_of (key TEXT, text TEXT, value INTEGER, PRIMARY KEY (key, text)) WITHOUT ROWID",
+    )?;
+    {
+        let mut values = Values::default();
+        let mut distinct = conn.prepare("SELECT DISTINCT key, text FROM meta")?;
+        let mut rows = distinct.query([])?;
+        let mut put = conn.prepare("INSERT INTO fold_of (key, text, value) VALUES (?1, ?2, ?3)")?;
+        while let Some(r) = rows.next()? {
+            let (key, text): (String, String) = (r.get(0)?, r.get(1)?);
+            let id = values.id(conn, &key, &text)?;
+            put.execute(params![key, text, id])?;
+        }
+    }
+    conn.execute_batch(
+        "UPDATE meta SET value = (SELECT f.value FROM fold_of f WHERE f.key = meta.key AND f.text = meta.text);
+         DROP TABLE fold_of;",
+    )?;
+    Ok(())
+}
