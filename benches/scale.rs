@@ -4,6 +4,11 @@
 //! for that one process. The peer reads the same file in a process of its own, the same way: the
 //! `vrml97` crate for VRML, `bvh_anim` for BVH. Sizes: `ANIMDB_SCALE_MB=1,10` to run fewer, shapes: `ANIMDB_SCALE_SHAPES=joints`;
 //! `ANIMDB_SCALE_ONCE=1` runs each command once instead (see [`once`]).
+//!
+//! `ANIMDB_SCALE_LIBRARY=1` measures a studio-sized library instead (issue 29, see [`library`]): it
+//! is built of five files of 20,000 models each, imported one after another, then every command is
+//! timed on it; with `ANIMDB_TEST_PG` (a server, as `.ci/postgres` starts one) the same on
+//! PostgreSQL.
 
 #[path = "../tests/common/rusage.rs"]
 mod rusage;
@@ -284,9 +289,113 @@ fn once() {
     }
 }
 
+/// One file of the studio library: `n` models from `first` on, each a top-level Transform with a
+/// Box and a Material (five colours), as the issue measured.
+fn models_file(first: usize, n: usize, path: &Path) {
+    const COLOURS: [&str; 5] = ["1 0 0", "0 1 0", "0 0 1", "1 1 0", "0.5 0.5 0.5"];
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    writeln!(out, "#VRML V2.0 utf8").unwrap();
+    for k in first..first + n {
+        writeln!(
+            out,
+            "DEF M{k} Transform {{ translation {} {} 0 children Shape {{ appearance Appearance {{ material Material {{ diffuseColor {} }} }} geometry Box {{ size 0.5 0.5 0.5 }} }} }}",
+            k % 1000,
+            k / 1000,
+            COLOURS[k % 5]
+        )
+        .unwrap();
+    }
+    out.flush().unwrap();
+}
+
+/// The commands timed on the library, each as the real binary: what a user types.
+const COMMANDS: [(&str, &[&str]); 6] = [
+    ("query_fuzzy_name", &["query", "MODEL WHERE name ~ 'M1234' LIMIT 5"]),
+    ("query_colour", &["query", "MODEL WHERE color = 'red' LIMIT 5"]),
+    ("query_size_and_colour", &["query", "MODEL WHERE size < 0.6 AND color = 'blue' LIMIT 5"]),
+    ("ls_scenes", &["ls", "--kind", "scene"]),
+    ("ls", &["ls"]),
+    ("show", &["show", "M1234"]),
+];
+
+/// Builds the studio library at `db` (a file, or a server database's URL) from five files of 20,000
+/// models, printing each import's time and peak memory: the first into an empty library, the last
+/// into one of 80,000 objects.
+fn build_library(db: &str, dir: &Path) {
+    for k in 0..5 {
+        let file = dir.join(format!("models_{k}.wrl"));
+        models_file(k * 20_000, 20_000, &file);
+        let (t, peak) = measured(&mut animdb(&["--db", db, "--empty", "import", file.to_str().unwrap()]));
+        println!(
+            "{db}: import of 20,000 models into {} objects: {:.2} s, peak {:.0} MB",
+            k * 20_001,
+            t.as_secs_f64(),
+            peak as f64 / 1e6
+        );
+    }
+}
+
+/// Issue 29: every command on a library of 100,000 models in 5 scenes (2.8 million metadata rows),
+/// each timed by criterion over runs of the real binary; the import of two new models into it; and
+/// the same commands on the empty library's sample (the figures beside them).
+fn library(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut stores = vec![("sqlite", dir.path().join("studio.db").to_str().unwrap().to_string())];
+    if let Ok(url) = std::env::var("ANIMDB_TEST_PG") {
+        let mut admin = postgres::Client::connect(&url, postgres::NoTls).expect("the ANIMDB_TEST_PG server");
+        admin.batch_execute("DROP DATABASE IF EXISTS animdb_scale; CREATE DATABASE animdb_scale").unwrap();
+        stores.push(("postgres", url.replace("/postgres", "/animdb_scale")));
+    }
+    // The sample library first (what `cargo run` opens: 12 scenes), then the studio's.
+    let sample = dir.path().join("sample.db").to_str().unwrap().to_string();
+    let mut runs = vec![("sample".to_string(), sample)];
+    runs.extend(stores.iter().map(|(n, db)| (n.to_string(), db.clone())));
+    for (name, db) in &runs {
+        if name != "sample" {
+            build_library(db, dir.path());
+        }
+        let mut g = c.benchmark_group(format!("library_{name}"));
+        g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_millis(1));
+        g.measurement_time(Duration::from_secs(3));
+        for (what, args) in COMMANDS {
+            let mut full = vec!["--db", db.as_str()];
+            // The sample has no M1234: its dog is shown and searched for instead, a ball for the rest.
+            full.extend(args.iter().map(|a| match (name == "sample", *a) {
+                (true, "M1234") => "dog",
+                (true, "MODEL WHERE name ~ 'M1234' LIMIT 5") => "MODEL WHERE name ~ 'dgo' LIMIT 5",
+                (true, "MODEL WHERE size < 0.6 AND color = 'blue' LIMIT 5") => {
+                    "MODEL WHERE size < 0.6 AND color = 'red' LIMIT 5"
+                }
+                (_, a) => a,
+            }));
+            g.bench_function(what, |b| b.iter_custom(|n| (0..n).map(|_| measured(&mut animdb(&full)).0).sum()));
+        }
+        let mut next = 1_000_000;
+        g.bench_function("import_two_models", |b| {
+            b.iter_custom(|n| {
+                (0..n)
+                    .map(|_| {
+                        let file = dir.path().join("two.wrl");
+                        models_file(next, 2, &file);
+                        next += 2;
+                        measured(&mut animdb(&["--db", db.as_str(), "import", file.to_str().unwrap()])).0
+                    })
+                    .sum()
+            })
+        });
+        g.finish();
+    }
+}
+
 fn main() {
     if let Some(file) = std::env::var_os(PEER) {
         run_peer(Path::new(&file));
+        return;
+    }
+    if std::env::var_os("ANIMDB_SCALE_LIBRARY").is_some() {
+        let mut c = Criterion::default().configure_from_args();
+        library(&mut c);
+        c.final_summary();
         return;
     }
     if std::env::var_os("ANIMDB_SCALE_ONCE").is_some() {

@@ -182,10 +182,15 @@ pub struct MetaIndex {
 }
 
 impl Rows for MetaIndex {
-    fn meeting(&self, kind: Kind, cond: &Cond) -> Result<Degrees> {
-        let Some(objects) = self.kinds.get(&kind) else { return Ok(Degrees::new()) };
-        let dense = objects.cond(cond);
-        Ok(dense.into_iter().enumerate().filter(|(_, d)| *d > 0.0).map(|(k, d)| (objects.ids[k], d)).collect())
+    fn meeting(&self, kinds: &[Kind], cond: &Cond) -> Result<Vec<Degrees>> {
+        Ok(kinds
+            .iter()
+            .map(|kind| {
+                let Some(objects) = self.kinds.get(kind) else { return Degrees::new() };
+                let dense = objects.cond(cond);
+                dense.into_iter().enumerate().filter(|(_, d)| *d > 0.0).map(|(k, d)| (objects.ids[k], d)).collect()
+            })
+            .collect())
     }
 
     fn scenes_holding(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, Vec<ObjectId>>> {

@@ -90,6 +90,12 @@ impl Store for Library {
     fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
         each!(self, s => s.listing(kind))
     }
+    fn list_first(&self, kind: Kind, limit: usize) -> Result<Vec<ObjectInfo>> {
+        each!(self, s => s.list_first(kind, limit))
+    }
+    fn own_meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
+        each!(self, s => s.own_meta(id))
+    }
     fn info(&self, id: ObjectId) -> Result<ObjectInfo> {
         each!(self, s => s.info(id))
     }

@@ -268,6 +268,19 @@ pub trait Store {
             .collect()
     }
 
+    /// The first `limit` newest objects of `kind`, as [`Store::list`] orders them.
+    fn list_first(&self, kind: Kind, limit: usize) -> Result<Vec<ObjectInfo>> {
+        let mut list = self.list(Some(kind))?;
+        list.truncate(limit);
+        Ok(list)
+    }
+
+    /// An object's own and derived metadata, without what is carried up from what it contains (a
+    /// scene of 20,000 models carries 280,000 values).
+    fn own_meta(&self, id: ObjectId) -> Result<Vec<meta::MetaEntry>> {
+        Ok(self.meta(id)?.into_iter().filter(|m| m.origin != Origin::Propagated).collect())
+    }
+
     /// Who an object is, without the rest of [`Store::load`].
     fn info(&self, id: ObjectId) -> Result<ObjectInfo>;
 

@@ -33,8 +33,9 @@ pub type Degrees = HashMap<ObjectId, f32>;
 /// What a ranked query reads of a store's rows, however the store finds them (SQLite by its indexes
 /// of values and numbers, PostgreSQL from the rows it holds in memory).
 pub trait Rows {
-    /// Each newest object of `kind` that meets `cond`, and how well: the best of its rows.
-    fn meeting(&self, kind: Kind, cond: &Cond) -> Result<Degrees>;
+    /// For each of `kinds`, each newest object of it that meets `cond`, and how well: the best of its
+    /// rows. (The kinds are asked at once: what a condition matches is found once for them all.)
+    fn meeting(&self, kinds: &[Kind], cond: &Cond) -> Result<Vec<Degrees>>;
     /// The newest scenes holding each of `ids` directly, lowest id first (an id no scene holds may be
     /// left out).
     fn scenes_holding(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, Vec<ObjectId>>>;
@@ -55,31 +56,38 @@ pub fn mark(out: &mut Degrees, id: ObjectId, d: f64) {
     }
 }
 
-/// Each object's score for `f` (only those that meet it) and the filter's weight: a weighted share of
-/// its conditions, each met by its degree; an AND is met only where every part is.
-pub fn eval(rows: &dyn Rows, kind: Kind, f: &Filter, w: &HashMap<String, f64>) -> Result<(Degrees, f64)> {
+/// For each of `kinds`, each object's score for `f` (only those that meet it), and the filter's
+/// weight: a weighted share of its conditions, each met by its degree; an AND is met only where every
+/// part is.
+pub fn eval(rows: &dyn Rows, kinds: &[Kind], f: &Filter, w: &HashMap<String, f64>) -> Result<(Vec<Degrees>, f64)> {
     match f {
-        Filter::Cond(c) => Ok((rows.meeting(kind, c)?, w.get(&c.attr).copied().unwrap_or(1.0))),
+        Filter::Cond(c) => Ok((rows.meeting(kinds, c)?, w.get(&c.attr).copied().unwrap_or(1.0))),
         Filter::And(parts) | Filter::Or(parts) => {
             let and = matches!(f, Filter::And(_));
             // Summed part by part in the parts' order, as every store must sum them alike.
-            let mut acc: HashMap<ObjectId, (f32, usize)> = HashMap::new();
+            let mut acc: Vec<HashMap<ObjectId, (f32, usize)>> = vec![HashMap::new(); kinds.len()];
             let mut total = 0.0;
             for p in parts {
-                let (s, pw) = eval(rows, kind, p, w)?;
+                let (each, pw) = eval(rows, kinds, p, w)?;
                 total += pw;
-                for (id, v) in s {
-                    let e = acc.entry(id).or_insert((0.0, 0));
-                    e.0 += v * pw as f32;
-                    e.1 += 1;
+                for (acc, s) in acc.iter_mut().zip(each) {
+                    for (id, v) in s {
+                        let e = acc.entry(id).or_insert((0.0, 0));
+                        e.0 += v * pw as f32;
+                        e.1 += 1;
+                    }
                 }
             }
             let t = total.max(1e-12) as f32;
             let out = acc
                 .into_iter()
-                .filter(|(_, (_, met))| !and || *met == parts.len())
-                .map(|(id, (a, _))| (id, a / t))
-                .filter(|(_, s)| *s > 0.0)
+                .map(|acc| {
+                    acc.into_iter()
+                        .filter(|(_, (_, met))| !and || *met == parts.len())
+                        .map(|(id, (a, _))| (id, a / t))
+                        .filter(|(_, s)| *s > 0.0)
+                        .collect()
+                })
                 .collect();
             Ok((out, total))
         }
@@ -97,11 +105,14 @@ fn pick(
     limit: usize,
     w: &HashMap<String, f64>,
 ) -> Result<Vec<(ObjectId, f64, Option<ObjectId>)>> {
-    let (scores, _) = eval(rows, kind, filter, w)?;
+    // The scenes are scored with the objects, for where each was found.
+    let kinds: &[Kind] = if kind == Kind::Scene { &[Kind::Scene] } else { &[kind, Kind::Scene] };
+    let mut each = eval(rows, kinds, filter, w)?.0.into_iter();
+    let scores = each.next().unwrap_or_default();
+    let scene_scores = each.next().unwrap_or_default();
     // Best first without sorting everything: only the top of the heap is ever looked at.
     let mut ranked: BinaryHeap<Ranked> =
         scores.iter().map(|(id, s)| Ranked(*s as f64, std::cmp::Reverse(*id))).collect();
-    let scene_scores = if kind == Kind::Scene { Degrees::new() } else { eval(rows, Kind::Scene, filter, w)?.0 };
     if scene_scores.is_empty() {
         let mut picked = Vec::new();
         while picked.len() < limit {
@@ -182,10 +193,8 @@ pub fn answer(
     query::check_attributes(q, &rows.attributes()?)?;
     let limit = q.limit.unwrap_or(usize::MAX);
     let Some(filter) = &q.filter else {
-        let mut hits: Vec<Hit> =
-            store.list(Some(q.kind))?.into_iter().map(|o| Hit { object: o, score: 1.0, scene: None }).collect();
-        hits.truncate(limit);
-        return Ok(hits);
+        let first = store.list_first(q.kind, limit)?;
+        return Ok(first.into_iter().map(|o| Hit { object: o, score: 1.0, scene: None }).collect());
     };
     let picked = pick(rows, q.kind, filter, limit, &rows.weights()?)?;
     let mut ids: Vec<ObjectId> = picked.iter().map(|p| p.0).collect();

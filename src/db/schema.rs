@@ -114,15 +114,15 @@ ALTER TABLE meta ADD COLUMN value INTEGER;
 "#;
 
 /// The indexes of [`V4`], made after the rows have their values (one sort each, not an index
-/// updated row by row). `meta_listed` holds what a listing shows of each object (`ls`):
-/// [`super::meta::LISTED`], never the values carried up from what it contains; `object_created`
+/// updated row by row). `meta_own` holds each object's own and derived rows, never the values
+/// carried up from what it contains (a scene of 20,000 models carries 280,000): what a listing
+/// (`ls`) and the Database view show of it; `object_created`
 /// when each object was stored, which the table holds after its VRML; `object_by_folded_name`, made
 /// again, a listing of a kind in its order without reading the table.
 const V4_INDEXES: &str = r#"
 CREATE INDEX meta_by_value ON meta (value, kind, object) WHERE live = 1;
 CREATE INDEX meta_by_key ON meta (kind, key, num, object) WHERE live = 1;
-CREATE INDEX meta_listed ON meta (object, key, text, origin)
-    WHERE origin <> 2 AND key IN ('category', 'type', 'size', 'duration', 'joints');
+CREATE INDEX meta_own ON meta (object, key, text, num, origin) WHERE origin <> 2;
 CREATE INDEX object_created ON object (id, created);
 DROP INDEX object_by_folded_name;
 CREATE INDEX object_by_folded_name ON object (kind, latest, name COLLATE NOCASE, name, version);

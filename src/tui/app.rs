@@ -390,7 +390,11 @@ impl<'s> App<'s> {
     /// Everything the views show that the session or the database decide: worked out after each change.
     pub fn refresh(&mut self) {
         self.query.refresh(&*self.store.borrow());
-        self.db.refresh(&*self.store.borrow());
+        if self.tab == Tab::Database {
+            self.db.refresh(&*self.store.borrow());
+        } else {
+            self.db.stale = true;
+        }
         let current = self.current().map(|(n, s)| (n.to_string(), s.clone()));
         self.graph.refresh(current.as_ref().map(|(n, s)| (n.as_str(), s)));
         self.text.refresh(current.as_ref().map(|(_, s)| s));
@@ -1156,8 +1160,13 @@ impl<'s> App<'s> {
                 }
             }
             Tab::Database => {
+                let moves = self.db.moves(name);
                 self.db.command(name);
-                self.db.refresh(&*self.store.borrow());
+                if moves {
+                    self.db.select(&*self.store.borrow());
+                } else {
+                    self.db.refresh(&*self.store.borrow());
+                }
             }
         }
         if self.tab == Tab::Query && matches!(name, "kind" | "clear_field") {

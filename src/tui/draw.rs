@@ -264,15 +264,24 @@ fn database(f: &mut Frame, app: &mut App, area: Rect) {
         .constraints([Constraint::Percentage(45), Constraint::Percentage(55)])
         .split(area);
     app.db.page = cols[0].height.saturating_sub(2) as usize;
+    if app.db.stale {
+        let store = app.store;
+        app.db.refresh(&*store.borrow());
+    }
     let d = &app.db;
     let kind = d.kind.map(|k| k.as_str()).unwrap_or("all");
+    // Only the rows shown are made, the cursor's on the last when it is past the first page (as the
+    // list would scroll to it): a library of 100,000 objects is not 100,000 rows a frame.
+    let start = (d.cursor + 1).saturating_sub(d.page.max(1));
     let items: Vec<ListItem> =
         // A name's control characters shown escaped (`\u{1b}`): two names never look alike.
         d.objects
             .iter()
+            .skip(start)
+            .take(d.page.max(1))
             .map(|o| ListItem::new(format!("{:<6} {} v{}", o.kind.as_str(), animdb::text::inert_line(&o.name), o.version)))
             .collect();
-    let mut state = ListState::default().with_selected((!d.objects.is_empty()).then_some(d.cursor));
+    let mut state = ListState::default().with_selected((!d.objects.is_empty()).then_some(d.cursor - start));
     f.render_stateful_widget(
         List::new(items)
             .block(block(&format!("Database: {} {kind}", d.objects.len())))
@@ -304,11 +313,20 @@ fn database(f: &mut Frame, app: &mut App, area: Rect) {
                 Span::styled(origin, Style::default().fg(DIM)),
             ]));
         }
+        if o.children.len() > super::views::database::CARRIED_SHOWN {
+            lines.push(Line::styled(
+                format!("  carried up from the {} objects it holds: a query finds them", o.children.len()),
+                Style::default().fg(DIM),
+            ));
+        }
         if !o.children.is_empty() {
-            lines.push(Line::raw(format!(
-                "holds: {}",
-                o.children.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
-            )));
+            // A few names, and how many more: a scene of 20,000 models is not one line of 20,000.
+            const NAMED: usize = 20;
+            let mut held = o.children.iter().take(NAMED).map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ");
+            if o.children.len() > NAMED {
+                held.push_str(&format!(" and {} more", o.children.len() - NAMED));
+            }
+            lines.push(Line::raw(format!("holds: {held}")));
         }
         if !o.parents.is_empty() {
             lines.push(Line::raw(format!(

@@ -46,12 +46,15 @@ fn list_sql() -> String {
     )
 }
 
-/// What a listing shows of one object (?1), or of every object: the rows meta_listed holds.
+/// What a listing shows of one object (?1), or of every object: rows meta_own holds.
 fn listing_sql(one: bool) -> String {
     let keys = super::meta::LISTED.map(|k| format!("'{k}'")).join(", ");
     let which = if one { "object = ?1 AND " } else { "" };
     format!("SELECT object, key, text, rowid FROM meta WHERE {which}origin <> 2 AND key IN ({keys})")
 }
+
+/// An object's own and derived rows, as stored (meta_own).
+const OWN_META: &str = "SELECT key, text, num, origin FROM meta WHERE object = ?1 AND origin <> 2 ORDER BY rowid";
 
 fn info_row(r: &rusqlite::Row) -> rusqlite::Result<ObjectInfo> {
     let kind: String = r.get(1)?;
@@ -433,6 +436,20 @@ impl Store for SqliteStore {
         self.meta_of(id)
     }
 
+    fn own_meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
+        let mut st = self.conn.prepare_cached(OWN_META)?;
+        let rows = st.query_map([id.0], |r| {
+            Ok(MetaEntry { key: r.get(0)?, text: r.get(1)?, num: r.get(2)?, origin: Origin::from_code(r.get(3)?) })
+        })?;
+        Ok(rows.collect::<rusqlite::Result<_>>()?)
+    }
+
+    fn list_first(&self, kind: Kind, limit: usize) -> Result<Vec<ObjectInfo>> {
+        let mut st = self.conn.prepare_cached(&format!("{} LIMIT ?2", list_sql()))?;
+        let rows = st.query_map(params![kind.as_str(), limit.min(i64::MAX as usize) as i64], info_row)?;
+        Ok(rows.collect::<rusqlite::Result<_>>()?)
+    }
+
     fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
         use super::meta::LISTED;
         let list = self.list(kind)?;
@@ -450,7 +467,7 @@ impl Store for SqliteStore {
             }
             Ok(())
         };
-        // By index (meta_listed) either way: a few objects each on their own, a whole library in one
+        // By index (meta_own) either way: a few objects each on their own, a whole library in one
         // pass.
         if list.len() < 1000 {
             let mut st = self.conn.prepare_cached(&listing_sql(true))?;
@@ -613,7 +630,13 @@ mod tests {
         let mut store = SqliteStore::open(&dir.path().join("p.db"), true).unwrap();
         crate::sample::seed(&mut store).unwrap();
         let mut statements = rank::statements();
-        statements.extend([list_sql(), listing_sql(true), format!("SELECT {INFO_COLS} FROM object o WHERE o.id = ?1")]);
+        statements.extend([
+            list_sql(),
+            format!("{} LIMIT ?2", list_sql()),
+            listing_sql(true),
+            OWN_META.to_string(),
+            format!("SELECT {INFO_COLS} FROM object o WHERE o.id = ?1"),
+        ]);
         for sql in &statements {
             let steps = plan(&store, sql);
             // A scan of a subquery's few rows is no scan of a table.
@@ -623,6 +646,6 @@ mod tests {
             assert!(steps.iter().any(|s| s.contains("INDEX") || s.contains("PRIMARY KEY")), "{sql}: {steps:?}");
         }
         let whole = plan(&store, &listing_sql(false));
-        assert_eq!(whole, ["SCAN meta USING COVERING INDEX meta_listed"], "{whole:?}");
+        assert_eq!(whole, ["SCAN meta USING COVERING INDEX meta_own"], "{whole:?}");
     }
 }

@@ -2,7 +2,12 @@
 //! kind, and the selected one's metadata (own, derived, carried up), what it contains and is part of,
 //! and its versions.
 
-use animdb::db::{Kind, Object, ObjectInfo, Store};
+use animdb::db::{Kind, Object, ObjectId, ObjectInfo, Store};
+
+/// Up to this many contained objects, a selected object's carried-up metadata is listed with its
+/// own; past it (a scene of 20,000 models carries 280,000 values) only its own and derived are, and
+/// a line says where the rest is.
+pub const CARRIED_SHOWN: usize = 100;
 
 #[derive(Default)]
 pub struct DbView {
@@ -18,29 +23,40 @@ pub struct DbView {
     pub versions: Vec<(u32, String)>,
     /// The ranked query's weights, by attribute.
     pub weights: Vec<(String, f64)>,
+    /// The library changed while the view was not shown: it reads it again when it is next drawn
+    /// (a library of 100,000 objects is not listed again for every statement run in another view).
+    pub stale: bool,
 }
 
 impl DbView {
     pub fn refresh(&mut self, store: &dyn Store) {
         self.objects = store.list(self.kind).unwrap_or_default();
+        self.stale = false;
+        self.select(store);
+    }
+
+    /// Reads what the view shows of the object under the cursor.
+    pub fn select(&mut self, store: &dyn Store) {
         self.cursor = self.cursor.min(self.objects.len().saturating_sub(1));
         let sel = self.objects.get(self.cursor);
-        self.detail = sel.and_then(|o| store.load(o.id).ok()).map(|mut o| {
-            o.vrml.clear();
-            o
-        });
+        self.detail = sel.and_then(|o| detail(store, o.id).ok());
         self.history = sel.and_then(|o| store.history(o.kind, &o.name).ok()).unwrap_or_default();
         self.versions = self
             .history
             .iter()
             .rev()
             .map(|h| {
-                let meta = store.meta(h.id).unwrap_or_default();
+                let meta = store.own_meta(h.id).unwrap_or_default();
                 let what = animdb::db::provenance::version_summary(&meta);
                 (h.version, format!("v{}  {}  {what}", h.version, animdb::db::age(h.created)))
             })
             .collect();
         self.weights = store.weights().unwrap_or_default();
+    }
+
+    /// Whether `command` only moves the cursor (the list stays as it is).
+    pub fn moves(&self, name: &str) -> bool {
+        super::moved(self.cursor, name, self.objects.len(), self.page.max(1)).is_some()
     }
 
     pub fn command(&mut self, name: &str) {
@@ -58,4 +74,20 @@ impl DbView {
             self.cursor = 0;
         }
     }
+}
+
+/// What the view shows of an object: who it is, its metadata (carried-up values only when it holds
+/// few objects, see [`CARRIED_SHOWN`]), what it holds and what holds it; not its scene graph.
+fn detail(store: &dyn Store, id: ObjectId) -> animdb::db::Result<Object> {
+    let src = store.source(id)?;
+    let meta = if src.children.len() <= CARRIED_SHOWN { store.meta(id)? } else { store.own_meta(id)? };
+    Ok(Object {
+        info: src.info,
+        vrml: String::new(),
+        nodes: Vec::new(),
+        channels: src.channels,
+        meta,
+        children: src.children,
+        parents: src.parents,
+    })
 }
