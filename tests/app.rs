@@ -637,7 +637,7 @@ fn doctor_says_what_it_finds_and_what_it_will_use() {
         "tmux",
         "ssh",
         "not a terminal",
-        "schema           version 3",
+        "schema           version 4",
         "integrity        ok",
         "objects          37",
         "keymap",

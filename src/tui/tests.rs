@@ -1034,7 +1034,10 @@ fn a_change_another_process_makes_shows_in_the_views() {
     std::fs::write(&file, "#VRML V2.0 utf8\nDEF Crate Transform { children Shape { geometry Box {} } }\n").unwrap();
     animdb::db::import::import_file(&mut other, &file, &Default::default()).unwrap();
     assert!(app.watch_database(), "the commit is seen");
-    assert!(app.db.objects.iter().any(|o| o.name == "Crate"), "the Database view shows it");
+    assert!(app.query.hits.iter().any(|h| h.object.name == "Crate"), "the Query view shows it");
+    // The Database view reads the library again when it is next shown.
+    app.tab = Tab::Database;
+    assert!(screen(&mut app, 160, 48).contains("Crate"), "the Database view shows it");
     assert!(app.query.hits.iter().any(|h| h.object.name == "Crate"), "so does the Query view");
     // The application's own writes are its own: nothing to notice.
     keys(&mut app, "9emood=cosy\n");

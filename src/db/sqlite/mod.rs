@@ -167,8 +167,12 @@ impl SqliteStore {
     }
 
     fn meta_of(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
-        let mut st =
-            self.conn.prepare_cached("SELECT key, text, num, origin FROM meta WHERE object = ?1 ORDER BY rowid")?;
+        self.meta_by("SELECT key, text, num, origin FROM meta WHERE object = ?1 ORDER BY rowid", id)
+    }
+
+    /// The metadata rows `sql` reads of `id` (key, text, num, origin).
+    fn meta_by(&self, sql: &str, id: ObjectId) -> Result<Vec<MetaEntry>> {
+        let mut st = self.conn.prepare_cached(sql)?;
         let rows = st.query_map([id.0], |r| {
             Ok(MetaEntry { key: r.get(0)?, text: r.get(1)?, num: r.get(2)?, origin: Origin::from_code(r.get(3)?) })
         })?;
@@ -437,11 +441,7 @@ impl Store for SqliteStore {
     }
 
     fn own_meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
-        let mut st = self.conn.prepare_cached(OWN_META)?;
-        let rows = st.query_map([id.0], |r| {
-            Ok(MetaEntry { key: r.get(0)?, text: r.get(1)?, num: r.get(2)?, origin: Origin::from_code(r.get(3)?) })
-        })?;
-        Ok(rows.collect::<rusqlite::Result<_>>()?)
+        self.meta_by(OWN_META, id)
     }
 
     fn list_first(&self, kind: Kind, limit: usize) -> Result<Vec<ObjectInfo>> {
