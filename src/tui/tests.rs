@@ -57,10 +57,25 @@ fn every_view_at_two_sizes() {
         for (w, h) in [(80, 24), (160, 48)] {
             insta::assert_snapshot!(
                 format!("view_{}_{}_{w}x{h}", k + 1, tab.title().replace(' ', "_")),
-                screen(&mut app, w, h)
+                timeless(&screen(&mut app, w, h))
             );
         }
     }
+}
+
+/// A screen with its ages ("3 s ago") said as 0 s: the Database view reads the library when it is
+/// first drawn, a second or more after the library was made on a loaded machine.
+fn timeless(screen: &str) -> String {
+    let mut out = String::new();
+    let mut rest = screen;
+    while let Some(at) = rest.find(" s ago") {
+        let digits = rest[..at].len() - rest[..at].trim_end_matches(|c: char| c.is_ascii_digit()).len();
+        out.push_str(&rest[..at - digits]);
+        out.push_str(if digits > 0 { "0 s ago" } else { " s ago" });
+        rest = &rest[at + " s ago".len()..];
+    }
+    out.push_str(rest);
+    out
 }
 
 #[test]
