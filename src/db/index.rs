@@ -118,10 +118,6 @@ impl KindIndex {
         col.num.push(num.unwrap_or(f64::NAN));
     }
 
-    pub fn position(&self, id: ObjectId) -> Option<u32> {
-        self.pos.get(&id).copied()
-    }
-
     /// How well each object meets `c` (0: not at all), by object position.
     fn cond(&self, c: &Cond) -> Vec<f32> {
         let mut out = vec![0f32; self.ids.len()];

@@ -81,25 +81,23 @@ fn fmt_num(x: f64) -> String {
     format!("{r}")
 }
 
-/// The standard attributes, with what each means; stored data may add free keys.
 /// What a listing of the library shows of each object, beside its kind, name and version: its own
-/// or derived values of these (the SQLite store keeps an index of exactly these).
+/// or derived values of these (the SQLite store keeps an index of every object's own rows).
 pub const LISTED: [&str; 5] = ["category", "type", "size", "duration", "joints"];
 
-/// What a listing shows of an object from its rows: of each key of [`LISTED`], the own or derived
-/// row stored first (by `order`, then as given).
-pub fn listed<'m>(rows: impl Iterator<Item = (&'m MetaEntry, i64)>) -> Vec<MetaEntry> {
-    let mut first: [Option<(&MetaEntry, i64)>; LISTED.len()] = Default::default();
-    for (m, order) in rows.filter(|(m, _)| m.origin != Origin::Propagated) {
-        if let Some(k) = LISTED.iter().position(|l| *l == m.key)
-            && first[k].is_none_or(|(_, o)| order < o)
-        {
-            first[k] = Some((m, order));
+/// What a listing shows of an object from its rows, in the order they were stored: of each key of
+/// [`LISTED`], the first own or derived row.
+pub fn listed<'m>(rows: impl IntoIterator<Item = &'m MetaEntry>) -> Vec<MetaEntry> {
+    let mut first: [Option<&MetaEntry>; LISTED.len()] = Default::default();
+    for m in rows.into_iter().filter(|m| m.origin != Origin::Propagated) {
+        if let Some(k) = LISTED.iter().position(|l| *l == m.key) {
+            first[k].get_or_insert(m);
         }
     }
-    first.into_iter().flatten().map(|(m, _)| m.clone()).collect()
+    first.into_iter().flatten().cloned().collect()
 }
 
+/// The standard attributes, with what each means; stored data may add free keys.
 pub const ATTRIBUTES: &[(&str, &str)] = &[
     ("name", "the object's name"),
     ("category", "what it is: human, animal, furniture, prop, locomotion, gesture, …"),

@@ -263,7 +263,7 @@ pub trait Store {
             .into_iter()
             .map(|o| {
                 let meta = self.meta(o.id)?;
-                Ok((o, meta::listed(meta.iter().map(|m| (m, 0)))))
+                Ok((o, meta::listed(&meta)))
             })
             .collect()
     }

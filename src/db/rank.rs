@@ -113,6 +113,7 @@ fn pick(
     // Best first without sorting everything: only the top of the heap is ever looked at.
     let mut ranked: BinaryHeap<Ranked> =
         scores.iter().map(|(id, s)| Ranked(*s as f64, std::cmp::Reverse(*id))).collect();
+    // No scene meets the filter: nothing is found inside one, and who holds each need not be read.
     if scene_scores.is_empty() {
         let mut picked = Vec::new();
         while picked.len() < limit {

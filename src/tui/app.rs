@@ -1176,8 +1176,8 @@ impl<'s> App<'s> {
 
     fn switch(&mut self, tab: Tab) {
         self.tab = tab;
-        if tab == Tab::Database && self.db.stale {
-            self.db.refresh(&*self.store.borrow());
+        if tab == Tab::Database {
+            self.db.fresh(&*self.store.borrow());
         }
         // An editing view opens on the Scene Graph's selection, when it is something the view edits.
         match tab {

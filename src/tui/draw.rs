@@ -264,10 +264,8 @@ fn database(f: &mut Frame, app: &mut App, area: Rect) {
         .constraints([Constraint::Percentage(45), Constraint::Percentage(55)])
         .split(area);
     app.db.page = cols[0].height.saturating_sub(2) as usize;
-    if app.db.stale {
-        let store = app.store;
-        app.db.refresh(&*store.borrow());
-    }
+    let store = app.store;
+    app.db.fresh(&*store.borrow());
     let d = &app.db;
     let kind = d.kind.map(|k| k.as_str()).unwrap_or("all");
     // Only the rows shown are made, the cursor's on the last when it is past the first page (as the

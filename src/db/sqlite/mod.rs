@@ -451,20 +451,14 @@ impl Store for SqliteStore {
     }
 
     fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
-        use super::meta::LISTED;
         let list = self.list(kind)?;
-        // Of each object, the first stored row (lowest rowid) of each listed key.
-        type Shown = [Option<(i64, String)>; LISTED.len()];
-        let mut shown: HashMap<i64, Shown> = HashMap::with_capacity(list.len());
+        // Each object's listed rows with the order they were stored in (rowid), which the index
+        // does not keep.
+        let mut rows: HashMap<i64, Vec<(i64, MetaEntry)>> = HashMap::new();
         let mut take = |r: &rusqlite::Row| -> rusqlite::Result<()> {
-            let Some(k) = LISTED.iter().position(|l| r.get_ref(1).is_ok_and(|v| v.as_str() == Ok(*l))) else {
-                return Ok(());
-            };
-            let order: i64 = r.get(3)?;
-            let slot = &mut shown.entry(r.get(0)?).or_default()[k];
-            if slot.as_ref().is_none_or(|(o, _)| order < *o) {
-                *slot = Some((order, r.get(2)?));
-            }
+            let key: String = r.get(1)?;
+            let entry = MetaEntry::text(&key, r.get::<_, String>(2)?, Origin::Own);
+            rows.entry(r.get(0)?).or_default().push((r.get(3)?, entry));
             Ok(())
         };
         // By index (meta_own) either way: a few objects each on their own, a whole library in one
@@ -472,28 +466,25 @@ impl Store for SqliteStore {
         if list.len() < 1000 {
             let mut st = self.conn.prepare_cached(&listing_sql(true))?;
             for o in &list {
-                let mut rows = st.query([o.id.0])?;
-                while let Some(r) = rows.next()? {
+                let mut found = st.query([o.id.0])?;
+                while let Some(r) = found.next()? {
                     take(r)?;
                 }
             }
         } else {
             let mut st = self.conn.prepare_cached(&listing_sql(false))?;
-            let mut rows = st.query([])?;
-            while let Some(r) = rows.next()? {
+            let mut found = st.query([])?;
+            while let Some(r) = found.next()? {
                 take(r)?;
             }
         }
         Ok(list
             .into_iter()
             .map(|o| {
-                let entries = shown.remove(&o.id.0).unwrap_or_default();
-                let meta = entries
-                    .into_iter()
-                    .zip(LISTED)
-                    .filter_map(|(e, key)| e.map(|(_, text)| MetaEntry::text(key, text, Origin::Own)))
-                    .collect();
-                (o, meta)
+                let mut own = rows.remove(&o.id.0).unwrap_or_default();
+                own.sort_by_key(|(order, _)| *order);
+                let shown = super::meta::listed(own.iter().map(|(_, m)| m));
+                (o, shown)
             })
             .collect())
     }

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use rusqlite::{OptionalExtension, params};
 
 use super::SqliteStore;
-use super::values::{fold, gram_text};
+use super::values::{VALUE_ID, fold, gram_text};
 use crate::db::query::{self, Cond, FuzzyTerm, Op, Test, Value};
 use crate::db::rank::{Degrees, Rows, mark};
 use crate::db::{Kind, ObjectId, Result};
@@ -21,7 +21,6 @@ const MANY_VALUES: usize = 20_000;
 /// one.
 const MANY_CANDIDATES: usize = 512;
 
-const VALUE_ID: &str = "SELECT id FROM meta_value WHERE key = ?1 AND folded = ?2";
 const VALUES_OF_KEY: &str = "SELECT id, folded FROM meta_value WHERE key = ?1";
 /// The values of a key whose trigrams are not kept (see `meta_value.grams`).
 const BARE_VALUES: &str = "SELECT id, folded FROM meta_value WHERE key = ?1 AND grams = 0";
@@ -67,19 +66,20 @@ pub(super) fn statements() -> Vec<String> {
 
 impl SqliteStore {
     /// The values of `key` that meet `score` (above 0), each with its score.
-    fn values_where(&self, key: &str, score: impl FnMut(&str) -> f64) -> Result<Vec<(i64, f64)>> {
-        self.values_by(VALUES_OF_KEY, key, score)
+    fn values_where(&self, key: &str, mut score: impl FnMut(&str) -> f64) -> Result<Vec<(i64, f64)>> {
+        self.values_by(VALUES_OF_KEY, key, |_, t| score(t))
     }
 
-    /// The values `sql` reads of `key` that meet `score`.
-    fn values_by(&self, sql: &str, key: &str, mut score: impl FnMut(&str) -> f64) -> Result<Vec<(i64, f64)>> {
+    /// The values `sql` reads of `key` that meet `score` (given each value's id and text).
+    fn values_by(&self, sql: &str, key: &str, mut score: impl FnMut(i64, &str) -> f64) -> Result<Vec<(i64, f64)>> {
         let mut st = self.conn.prepare_cached(sql)?;
         let mut rows = st.query([key])?;
         let mut out = Vec::new();
         while let Some(r) = rows.next()? {
-            let s = score(r.get_ref(1)?.as_str().unwrap_or(""));
+            let id = r.get(0)?;
+            let s = score(id, r.get_ref(1)?.as_str().unwrap_or(""));
             if s > 0.0 {
-                out.push((r.get(0)?, s));
+                out.push((id, s));
             }
         }
         Ok(out)
@@ -115,21 +115,12 @@ impl SqliteStore {
             }
         }
         // The values whose trigrams are not kept are scored all.
-        let mut out = self.values_by(BARE_VALUES, key, |t| term.similarity(t))?;
+        let mut out = self.values_by(BARE_VALUES, key, |_, t| term.similarity(t))?;
         lists_in.retain(|_, n| *n >= at_least);
         if lists_in.len() > MANY_CANDIDATES {
             // Many candidates (a short term): the key's values read in one pass, not one by one.
-            let mut st = self.conn.prepare_cached(VALUES_OF_KEY)?;
-            let mut rows = st.query([key])?;
-            while let Some(r) = rows.next()? {
-                let id: i64 = r.get(0)?;
-                if lists_in.contains_key(&id) {
-                    let s = term.similarity(r.get_ref(1)?.as_str().unwrap_or(""));
-                    if s > 0.0 {
-                        out.push((id, s));
-                    }
-                }
-            }
+            let candidate = |id, t: &str| if lists_in.contains_key(&id) { term.similarity(t) } else { 0.0 };
+            out.extend(self.values_by(VALUES_OF_KEY, key, candidate)?);
             return Ok(out);
         }
         let mut text = self.conn.prepare_cached(VALUE_TEXT)?;
@@ -186,17 +177,14 @@ impl SqliteStore {
             mark(&mut out, ObjectId(r.get(0)?), query::degree(test, "", r.get(1)?));
         }
         drop(rows);
-        self.each_without_number(kind, key, |id, text| mark(&mut out, id, query::degree(test, text, None)))?;
-        Ok(out)
-    }
-
-    fn each_without_number(&self, kind: Kind, key: &str, mut f: impl FnMut(ObjectId, &str)) -> Result<()> {
+        // A row without a number may hold text that reads as one.
         let mut st = self.conn.prepare_cached(WITHOUT_NUMBER)?;
         let mut rows = st.query(params![kind.as_str(), key])?;
         while let Some(r) = rows.next()? {
-            f(ObjectId(r.get(0)?), r.get_ref(1)?.as_str().unwrap_or(""));
+            let d = query::degree(test, r.get_ref(1)?.as_str().unwrap_or(""), None);
+            mark(&mut out, ObjectId(r.get(0)?), d);
         }
-        Ok(())
+        Ok(out)
     }
 
     /// Every newest row of `kind`'s `key`, judged by `test`.

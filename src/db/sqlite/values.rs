@@ -20,6 +20,9 @@ pub fn gram_text(g: &[char; 3]) -> String {
     g.iter().collect()
 }
 
+/// A value's id, by its key and folded text.
+pub const VALUE_ID: &str = "SELECT id FROM meta_value WHERE key = ?1 AND folded = ?2";
+
 /// Whether a value's trigrams are kept: it has a letter (see `meta_value.grams`).
 pub fn has_grams(folded: &str) -> bool {
     folded.chars().any(char::is_alphabetic)
@@ -29,20 +32,19 @@ pub fn has_grams(folded: &str) -> bool {
 /// thousands of times.
 #[derive(Default)]
 pub struct Values {
-    known: HashMap<(String, String), i64>,
+    /// By key, then folded text: a value found again is looked up without a copy of its key.
+    known: HashMap<String, HashMap<String, i64>>,
 }
 
 impl Values {
     /// The id of `key`'s value `text`, made (with its trigrams) when the library has not got it.
     pub fn id(&mut self, conn: &Connection, key: &str, text: &str) -> rusqlite::Result<i64> {
         let folded = fold(text);
-        if let Some(id) = self.known.get(&(key.to_string(), folded.clone())) {
+        if let Some(id) = self.known.get(key).and_then(|k| k.get(&folded)) {
             return Ok(*id);
         }
-        let found: Option<i64> = conn
-            .prepare_cached("SELECT id FROM meta_value WHERE key = ?1 AND folded = ?2")?
-            .query_row(params![key, folded], |r| r.get(0))
-            .optional()?;
+        let found: Option<i64> =
+            conn.prepare_cached(VALUE_ID)?.query_row(params![key, folded], |r| r.get(0)).optional()?;
         let id = match found {
             Some(id) => id,
             None => {
@@ -60,7 +62,7 @@ impl Values {
                 id
             }
         };
-        self.known.insert((key.to_string(), folded), id);
+        self.known.entry(key.to_string()).or_default().insert(folded, id);
         Ok(id)
     }
 }

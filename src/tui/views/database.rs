@@ -35,6 +35,13 @@ impl DbView {
         self.select(store);
     }
 
+    /// Reads the library again where it changed while the view was not shown.
+    pub fn fresh(&mut self, store: &dyn Store) {
+        if self.stale {
+            self.refresh(store);
+        }
+    }
+
     /// Reads what the view shows of the object under the cursor.
     pub fn select(&mut self, store: &dyn Store) {
         self.cursor = self.cursor.min(self.objects.len().saturating_sub(1));
