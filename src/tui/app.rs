@@ -1000,9 +1000,10 @@ impl<'s> App<'s> {
             },
             "open_version" => match self.db.objects.get(self.db.cursor) {
                 Some(o) if o.kind == animdb::db::Kind::Scene => {
-                    let items = self.db.versions.iter().map(|(_, l)| l.clone()).collect();
+                    let lines = self.db.version_lines();
+                    let items = lines.iter().map(|(_, l)| l.clone()).collect();
                     let title = format!("open a version of {}", o.name);
-                    self.mode = Mode::Pick(Picker::new(title, items, Picked::Version { scene: o.name.clone() }));
+                    self.mode = Mode::Pick(Picker::new(title, items, Picked::Version { scene: o.name.clone(), lines }));
                 }
                 Some(o) => self.say(format!("{} is a {}: only a scene opens", o.name, o.kind.as_str()), true),
                 None => self.say("nothing to open", true),
@@ -1641,9 +1642,9 @@ impl<'s> App<'s> {
                 });
                 self.say("Enter accepts; a names the result", false);
             }
-            Picked::Version { scene } => {
-                let asked = self.db.versions.iter().find(|(_, line)| *line == choice).map(|(v, _)| *v);
-                let newest = self.db.versions.first().map(|(v, _)| *v);
+            Picked::Version { scene, lines } => {
+                let asked = lines.iter().find(|(_, line)| *line == choice).map(|(v, _)| *v);
+                let newest = lines.first().map(|(v, _)| *v);
                 // The newest is what a plain OPEN opens.
                 let version = asked.filter(|v| Some(*v) != newest);
                 self.accept(Statement::Open { scene: Path(vec![scene]), version });

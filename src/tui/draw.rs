@@ -297,7 +297,7 @@ fn database(f: &mut Frame, app: &mut App, area: Rect) {
         let opens = if o.info.kind == animdb::db::Kind::Scene { " (o opens one)" } else { "" };
         lines.push(Line::styled(format!("versions{opens}:"), Style::default().fg(DIM)));
         let width = cols[1].width.saturating_sub(4) as usize;
-        for (_, line) in &d.versions {
+        for (_, line) in &d.version_lines() {
             lines.push(Line::raw(format!("  {}", clip(&animdb::text::inert_line(line), width))));
         }
         for m in o.meta.iter().filter(|m| !animdb::db::provenance::is_provenance(&m.key)) {

@@ -45,9 +45,10 @@ pub enum Picked {
     UseOn {
         node: Vec<String>,
     },
-    /// The version of a stored scene to open.
+    /// The version of a stored scene to open, from the lines offered (version, line).
     Version {
         scene: String,
+        lines: Vec<(u32, String)>,
     },
     /// The one motion a model just inserted keeps of the several it brought (`owner`: `Scene.model`);
     /// the others are DISREGARDed.

@@ -19,8 +19,8 @@ pub struct DbView {
     pub page: usize,
     pub detail: Option<Object>,
     pub history: Vec<ObjectInfo>,
-    /// Each version of the selected name, newest first: (version, when and how it was made).
-    pub versions: Vec<(u32, String)>,
+    /// Each version of the selected name, newest first: (version, when stored, how it was made).
+    pub versions: Vec<(u32, f64, String)>,
     /// The ranked query's weights, by attribute.
     pub weights: Vec<(String, f64)>,
     /// The library changed while the view was not shown: it reads it again when it is next drawn
@@ -54,11 +54,17 @@ impl DbView {
             .rev()
             .map(|h| {
                 let meta = store.own_meta(h.id).unwrap_or_default();
-                let what = animdb::db::provenance::version_summary(&meta);
-                (h.version, format!("v{}  {}  {what}", h.version, animdb::db::age(h.created)))
+                (h.version, h.created, animdb::db::provenance::version_summary(&meta))
             })
             .collect();
         self.weights = store.weights().unwrap_or_default();
+    }
+
+    /// Each version as the view shows it, newest first: when it was stored, said as of now (the view
+    /// may stay open for minutes on one selection), and how it was made.
+    pub fn version_lines(&self) -> Vec<(u32, String)> {
+        let line = |(v, when, what): &(u32, f64, String)| (*v, format!("v{v}  {}  {what}", animdb::db::age(*when)));
+        self.versions.iter().map(line).collect()
     }
 
     /// Whether `command` only moves the cursor (the list stays as it is).
