@@ -102,7 +102,11 @@ pub fn retarget_cmd(a: RetargetArgs) -> Result<ExitCode, String> {
     .ok_or_else(|| format!("error: {} does not read back with motion {}", a.output.display(), m.name))?;
     let shortfalls = animdb::ik::retarget::shortfalls(&measured, 20);
     let out_of_reach = (measured.miss > 1e-3).then(|| {
-        match animdb::ik::retarget::longer_chain_reaching(&scene, m, &opts, r.contact) {
+        match animdb::ik::retarget::longer_chain_reaching(
+            &animdb::ik::retarget::Plans::default().planner(&scene, m, opts.fps, opts.context),
+            &opts,
+            r.contact,
+        ) {
             Some((n, added)) => format!(
                 "the target is out of reach of this chain; with --chain {n} (adding {}) it reaches",
                 added.join(", ")

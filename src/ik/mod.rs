@@ -2,6 +2,7 @@
 //! Δθ = J⁺Δx + (I − J⁺J)Δz, and the retargeting of a motion to a new end-effector target.
 
 pub mod chain;
+pub mod plan;
 pub mod retarget;
 pub mod solve;
 pub mod weight;

@@ -8,7 +8,7 @@ pub mod judge;
 pub mod sample;
 
 pub use judge::{Figures, Finding, FindingKind, Limits, Report, judge};
-pub use sample::{Playback, RATE};
+pub use sample::{Playback, Plays, RATE};
 
 use crate::scene::Scene;
 use crate::scene::motion::{self, Motion};
@@ -86,20 +86,22 @@ pub fn travel(scene: &Scene, m: &Motion) -> Option<Travel> {
 /// TimeSensor is the same node, or one of the same name), each played by itself as
 /// [`Playback::of_motion`] plays it, the result judged against the source with
 /// [`Limits::AGAINST_SOURCE`]. The joints named in `moved` were moved on purpose (a retarget's chain):
-/// a foot among them may leave the floor. `None` when `after` no longer has the motion.
+/// a foot among them may leave the floor. `None` when `after` no longer has the motion. The source is
+/// played by `plays`, which keeps it for the next result judged against it.
 pub fn against_source(
     before: &Scene,
     m: &Motion,
     after: &Scene,
     context: Option<f64>,
     moved: &[String],
+    plays: &Plays,
 ) -> Option<Report> {
     let now = motion::motions(after);
     let changed = now
         .iter()
         .find(|n| n.sensor == m.sensor && after.node(n.sensor).def == before.node(m.sensor).def)
         .or_else(|| now.iter().find(|n| n.name == m.name))?;
-    let source = Playback::of_motion(before, m, context);
+    let source = plays.of_motion(before, m, context);
     let mut result = Playback::of_motion(after, changed, context);
     for t in result.tracks.iter_mut().filter(|t| moved.contains(&t.name)) {
         t.foot = false;

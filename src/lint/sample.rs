@@ -102,13 +102,20 @@ fn orientation(m: &math::Mat4) -> UnitQuaternion<f64> {
             c /= n;
         }
     }
+    // A world transform without shear leaves the columns orthonormal once their scale is out: the
+    // quaternion is read off directly. With shear (a non-uniform scale under a turn) the nearest
+    // rotation is found iteratively, which is ten times slower and rarely needed.
+    let off = (r.transpose() * r - nalgebra::Matrix3::identity()).abs().max();
+    if off < 1e-9 {
+        let q = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(r));
+        return UnitQuaternion::new_normalize(q.into_inner());
+    }
     UnitQuaternion::from_matrix(&r)
 }
 
 /// The height of the lowest point of what hangs under placement `k` (its geometry), or of its origin.
 fn lowest(ev: &Evaluation, pl: &[Placement], k: usize) -> f64 {
-    let low = crate::scene::bounds::world_points(ev, pl, Some(k)).iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
-    if low.is_finite() { low } else { ev.position(&pl[k]).y }
+    crate::scene::bounds::lowest(ev, pl, Some(k)).unwrap_or_else(|| ev.position(&pl[k]).y)
 }
 
 /// A figure's name: the nearest named node above its skeleton that is no part of one (the Humanoid,
@@ -213,8 +220,16 @@ fn instants(length: f64, rate: f64, looping: bool) -> (Vec<(f64, f64)>, usize) {
     (times, wrap)
 }
 
+/// What one instant shows of each track: its position, orientation and sole, or nothing where it is
+/// not shown then.
+type Seen = Vec<Option<(Vec3, UnitQuaternion<f64>, f64)>>;
+
+/// Instants evaluated each on their own, so the times are shared among the cores: fewer than this
+/// would cost more to hand out than to play.
+const SHARED_FROM: usize = 64;
+
 /// Plays what `scene` shows at the `times` under `opts` and follows every joint under `roots` and
-/// every node of `moved`.
+/// every node of `moved`, on as many threads as the machine has cores.
 fn play(
     scene: &Scene,
     roots: &[NodeId],
@@ -222,13 +237,28 @@ fn play(
     times: &[(f64, f64)],
     opts: &EvalOptions,
 ) -> (Vec<Track>, Vec<Figure>, Vec<Sample>) {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()).min(8);
+    play_on(scene, roots, moved, times, opts, cores)
+}
+
+/// [`play`] on at most `cores` threads.
+fn play_on(
+    scene: &Scene,
+    roots: &[NodeId],
+    moved: &[NodeId],
+    times: &[(f64, f64)],
+    opts: &EvalOptions,
+    cores: usize,
+) -> (Vec<Track>, Vec<Figure>, Vec<Sample>) {
     let prepared = Prepared::new(scene);
-    let mut plan: Option<Plan> = None;
-    let mut samples = Vec::with_capacity(times.len());
-    for &(t, shown) in times {
+    let Some(&(first, _)) = times.first() else { return (Vec::new(), Vec::new(), Vec::new()) };
+    let p = {
+        let ev = prepared.evaluate(first, opts);
+        self::plan(scene, &ev.placements_from(roots), moved)
+    };
+    let see = |t: f64| -> Seen {
         let ev = prepared.evaluate(t, opts);
         let pl = ev.placements_from(roots);
-        let p = plan.get_or_insert_with(|| self::plan(scene, &pl, moved));
         // A Switch or LOD may place other nodes at another time: the tracks are found again by node.
         let at: Vec<Option<usize>> =
             if p.at.iter().zip(&p.tracks).all(|(&k, t)| pl.get(k).is_some_and(|q| q.node == t.node)) {
@@ -236,32 +266,56 @@ fn play(
             } else {
                 p.tracks.iter().map(|t| pl.iter().position(|q| q.node == t.node)).collect()
             };
+        at.iter()
+            .enumerate()
+            .map(|(i, k)| {
+                let q = &pl[(*k)?];
+                let low = match p.limb[i] {
+                    Some(limb) if pl.get(limb).is_some() => lowest(&ev, &pl, limb),
+                    _ => f64::NAN,
+                };
+                Some((ev.position(q), orientation(&q.world), low))
+            })
+            .collect()
+    };
+    // Each instant is evaluated from the scene alone, so runs of them play on threads of their own.
+    let seen: Vec<Seen> = if cores > 1 && times.len() >= SHARED_FROM {
+        let run = times.len().div_ceil(cores);
+        std::thread::scope(|threads| {
+            let handles: Vec<_> = times
+                .chunks(run)
+                .map(|part| threads.spawn(|| part.iter().map(|&(t, _)| see(t)).collect::<Vec<Seen>>()))
+                .collect();
+            handles.into_iter().flat_map(|h| h.join().expect("an instant plays without panicking")).collect()
+        })
+    } else {
+        times.iter().map(|&(t, _)| see(t)).collect()
+    };
+    let mut samples: Vec<Sample> = Vec::with_capacity(times.len());
+    for (&(_, shown), seen) in times.iter().zip(seen) {
+        let n = seen.len();
         let mut s = Sample {
             time: shown,
-            position: Vec::with_capacity(at.len()),
-            rotation: Vec::with_capacity(at.len()),
-            low: Vec::with_capacity(at.len()),
+            position: Vec::with_capacity(n),
+            rotation: Vec::with_capacity(n),
+            low: Vec::with_capacity(n),
         };
-        for (i, k) in at.iter().enumerate() {
-            let Some(k) = *k else {
-                // Not shown now: it stays where it was last seen.
-                let last = samples.last();
-                s.position.push(last.map(|l: &Sample| l.position[i]).unwrap_or_else(Vec3::zeros));
-                s.rotation.push(last.map(|l| l.rotation[i]).unwrap_or_else(UnitQuaternion::identity));
-                s.low.push(last.map(|l| l.low[i]).unwrap_or(f64::NAN));
-                continue;
-            };
-            let q = &pl[k];
-            s.position.push(ev.position(q));
-            s.rotation.push(orientation(&q.world));
-            s.low.push(match p.limb[i] {
-                Some(limb) if pl.get(limb).is_some() => lowest(&ev, &pl, limb),
-                _ => f64::NAN,
+        for (i, now) in seen.into_iter().enumerate() {
+            // Not shown now: it stays where it was last seen.
+            let last = samples.last();
+            let (position, rotation, low) = now.unwrap_or_else(|| {
+                last.map(|l| (l.position[i], l.rotation[i], l.low[i])).unwrap_or((
+                    Vec3::zeros(),
+                    UnitQuaternion::identity(),
+                    f64::NAN,
+                ))
             });
+            s.position.push(position);
+            s.rotation.push(rotation);
+            s.low.push(low);
         }
         samples.push(s);
     }
-    let Some(p) = plan else { return (Vec::new(), Vec::new(), samples) };
     let mut tracks = p.tracks;
     if !samples.is_empty() {
         mark_feet(&mut tracks, p.figures.len(), &mut samples);
@@ -338,6 +392,42 @@ impl Playback {
     }
 }
 
+/// Motions played, kept for the next statement that plays them again: a RETARGET nudged in the view
+/// changes its result, not its source, and each try judges a result against the same source. Keyed
+/// by the scene itself (compared whole: a pass over its nodes, where a play evaluates it hundreds of
+/// times), the motion's clock and the context.
+#[derive(Debug, Default)]
+pub struct Plays {
+    kept: std::cell::RefCell<Vec<Played>>,
+}
+
+/// A play kept: the scene, the motion's clock and the context it was played in, and the play.
+type Played = (Scene, NodeId, Option<f64>, std::rc::Rc<Playback>);
+
+/// How many plays [`Plays`] keeps: a statement judges against one source, the next preview again.
+const KEPT_PLAYS: usize = 2;
+
+impl Plays {
+    /// [`Playback::of_motion`], played once for a scene, motion and context however often it is asked.
+    pub fn of_motion(&self, scene: &Scene, m: &Motion, context: Option<f64>) -> std::rc::Rc<Playback> {
+        let found = self
+            .kept
+            .borrow()
+            .iter()
+            .find_map(|(s, sensor, c, p)| (*sensor == m.sensor && *c == context && s == scene).then(|| p.clone()));
+        if let Some(p) = found {
+            return p;
+        }
+        let p = std::rc::Rc::new(Playback::of_motion(scene, m, context));
+        let mut kept = self.kept.borrow_mut();
+        if kept.len() >= KEPT_PLAYS {
+            kept.remove(0);
+        }
+        kept.push((scene.clone(), m.sensor, context, p.clone()));
+        p
+    }
+}
+
 /// The top-level nodes that hold what the motion moves: its model, with all that places it.
 pub fn model_roots(scene: &Scene, m: &Motion) -> Vec<NodeId> {
     let targets = m.target_nodes();
@@ -370,5 +460,68 @@ mod tests {
         // Played once, the next play starts from 0 again.
         let (t, _) = instants(0.9, 4.0, false);
         assert_eq!(t[5], (1.0 - 0.9, 1.0));
+    }
+
+    #[test]
+    fn a_play_shared_among_threads_is_the_play_on_one() {
+        let (_, scene) = crate::sample::scenes::dog_kicking();
+        let m = crate::scene::motion::motions(&scene).remove(0);
+        let (times, _) = instants(m.duration, RATE, m.looping);
+        assert!(times.len() >= SHARED_FROM, "enough instants to be shared: {}", times.len());
+        let opts = EvalOptions { solo: Some(m.sensor), context: None };
+        let roots = model_roots(&scene, &m);
+        let one = play_on(&scene, &roots, &m.target_nodes(), &times, &opts, 1);
+        let three = play_on(&scene, &roots, &m.target_nodes(), &times, &opts, 3);
+        assert_eq!(one.0, three.0);
+        assert_eq!(one.2.len(), three.2.len());
+        for (a, b) in one.2.iter().zip(&three.2) {
+            assert_eq!((a.time, &a.position, &a.rotation), (b.time, &b.position, &b.rotation));
+            assert!(a.low.iter().zip(&b.low).all(|(x, y)| x == y || (x.is_nan() && y.is_nan())));
+        }
+        assert!(one.0.iter().any(|t| t.foot), "the dog stands on feet");
+    }
+
+    #[test]
+    fn a_bone_is_oriented_as_the_nearest_rotation_of_its_transform() {
+        let turned = crate::scene::math::transform_matrix(
+            [0.2, 1.0, 0.0],
+            [0.0; 3],
+            [0.3, 1.0, -0.2, 2.1],
+            [0.6; 3],
+            [0.0, 0.0, 1.0, 0.0],
+        );
+        // Sheared: a non-uniform scale under a turn, where the nearest rotation is found iteratively.
+        let sheared = turned
+            * crate::scene::math::transform_matrix(
+                [0.0; 3],
+                [0.0; 3],
+                [1.0, 0.0, 0.0, 0.8],
+                [2.0, 0.5, 1.0],
+                [0.0, 0.0, 1.0, 0.0],
+            );
+        for m in [turned, sheared] {
+            let mut r: nalgebra::Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+            for mut c in r.column_iter_mut() {
+                c /= c.norm();
+            }
+            let q = orientation(&m);
+            assert!(q.angle_to(&UnitQuaternion::from_matrix(&r)) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_source_is_played_once_for_the_results_judged_against_it() {
+        let (_, scene) = crate::sample::scenes::dog_kicking();
+        let m = crate::scene::motion::motions(&scene).remove(0);
+        let plays = Plays::default();
+        let first = plays.of_motion(&scene, &m, None);
+        assert!(std::rc::Rc::ptr_eq(&first, &plays.of_motion(&scene.clone(), &m, None)));
+        assert!(!std::rc::Rc::ptr_eq(&first, &plays.of_motion(&scene, &m, Some(0.5))));
+        let mut moved = scene.clone();
+        let dog = moved.find_def("dog").expect("the dog");
+        crate::scene::edit::set_field(&mut moved, dog, "translation", crate::scene::FieldValue::Vec3f([1.0, 0.0, 0.0]));
+        let again = plays.of_motion(&moved, &m, None);
+        assert!(!std::rc::Rc::ptr_eq(&first, &again), "another scene is played again");
+        assert_eq!(again.samples.len(), first.samples.len());
     }
 }

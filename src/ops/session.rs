@@ -111,6 +111,11 @@ pub struct Session<'s> {
     pub read_versions: std::cell::RefCell<std::collections::HashMap<String, u32>>,
     /// Where each object the session made came from.
     pub lineage: super::lineage::Lineages,
+    /// Sources played to judge results against, shared by the copies previews run on: the next
+    /// preview of a statement nudged in a view judges against the same source.
+    pub plays: std::rc::Rc<crate::lint::Plays>,
+    /// Retargets' plans, shared so: the next nudge of a RETARGET's target is planned already.
+    pub plans: std::rc::Rc<crate::ik::retarget::Plans>,
 }
 
 impl<'s> Session<'s> {
@@ -124,6 +129,8 @@ impl<'s> Session<'s> {
             notes: Vec::new(),
             read_versions: Default::default(),
             lineage: Default::default(),
+            plays: Default::default(),
+            plans: Default::default(),
         }
     }
 
@@ -719,7 +726,10 @@ impl<'s> Session<'s> {
                     context,
                     ..Default::default()
                 };
-                let plan = rt::Plan::new(&scene, m, &opts).map_err(|e| ExecError::Other(e.to_string()))?;
+                // Every chain tried below is planned on the model posed once at each frame, or was
+                // planned so by the statement before on the same scene (a nudge of the target).
+                let planner = self.plans.planner(&scene, m, opts.fps, opts.context);
+                let plan = planner.plan(&opts).map_err(|e| ExecError::Other(e.to_string()))?;
                 let found = edit::find_all(&scene, None, target.last());
                 let object = match (found.as_slice(), point) {
                     ([id], _) => Some(*id),
@@ -809,20 +819,20 @@ impl<'s> Session<'s> {
                     // Below the joints that carry the figure's feet first; through them only where the
                     // feet stay where they were, as played.
                     let over = rt::RetargetOptions { over_feet: true, ..opts.clone() };
-                    let tries = [(&opts, rt::longer_chain_reaching(&scene, m, &opts, fraction))]
+                    let tries = [(&opts, rt::longer_chain_reaching(&planner, &opts, fraction))]
                         .into_iter()
-                        .chain(std::iter::once((&over, rt::longer_chain_reaching(&scene, m, &over, fraction))));
+                        .chain(std::iter::once_with(|| (&over, rt::longer_chain_reaching(&planner, &over, fraction))));
                     for (base, found) in tries {
                         let Some((n, added)) = found else { continue };
                         let longer = rt::RetargetOptions { chain_joints: n, ..base.clone() };
-                        let plan = rt::Plan::new(&scene, m, &longer).map_err(|e| ExecError::Other(e.to_string()))?;
+                        let plan = planner.plan(&longer).map_err(|e| ExecError::Other(e.to_string()))?;
                         let (r2, m2) = solve_on(&plan, &longer)?;
                         if m2.miss >= measured.miss {
                             continue;
                         }
                         let mut judged = None;
                         if longer.over_feet {
-                            judged = crate::lint::against_source(&scene, m, &r2.scene, context, &r2.chain);
+                            judged = crate::lint::against_source(&scene, m, &r2.scene, context, &r2.chain, &self.plays);
                             let moved = judged.as_ref().and_then(|p| {
                                 p.findings.iter().find(|f| {
                                     matches!(f.kind, crate::lint::FindingKind::Below | crate::lint::FindingKind::Lifted)
@@ -889,7 +899,7 @@ impl<'s> Session<'s> {
                 self.notes.extend(rt::shortfalls(&measured, 20));
                 // What a browser shows between the keys, against the motion before.
                 if let Some(played) =
-                    played.or_else(|| crate::lint::against_source(&scene, m, &r.scene, context, &r.chain))
+                    played.or_else(|| crate::lint::against_source(&scene, m, &r.scene, context, &r.chain, &self.plays))
                 {
                     self.notes.extend(played.notes(8));
                 }
@@ -901,7 +911,7 @@ impl<'s> Session<'s> {
                     ));
                 }
                 if measured.miss > REACHED && lengthened.is_none() {
-                    self.notes.push(match rt::longer_chain_reaching(&scene, m, &opts, fraction) {
+                    self.notes.push(match rt::longer_chain_reaching(&planner, &opts, fraction) {
                         Some((n, added)) => format!("with CHAIN {n} (adding {}) it reaches", added.join(", ")),
                         None => match rt::move_closer(&scene, m, &measured, t) {
                             Some(c) => {
@@ -1124,7 +1134,8 @@ impl<'s> Session<'s> {
                         .iter()
                         .find(|n| n.sensor == m.sensor)
                         .is_some_and(|n| n.duration <= crate::lint::LONGEST);
-                if judged && let Some(played) = crate::lint::against_source(&before, &m, &scene, None, &[]) {
+                if judged && let Some(played) = crate::lint::against_source(&before, &m, &scene, None, &[], &self.plays)
+                {
                     self.notes.extend(played.notes(8));
                 }
                 Ok(self.save(&Path(vec![name]), save_as, Value::Graph(scene)))

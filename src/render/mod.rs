@@ -116,11 +116,18 @@ impl<'s> Preview<'s> {
     /// Where `node` is at each of `times`: a joint's centre, any other node's origin, in the world (the
     /// origin where the node is not placed). For [`Layers::trails`].
     pub fn path_of(&self, node: NodeId, times: &[f64], clocks: &EvalOptions) -> Vec<Vec3> {
+        // Where a node is depends only on what is above it: only the top-level nodes holding it are
+        // placed (all of them where none does, as for a node of a PROTO's body).
+        let all = self.scene.roots();
+        let holding: Vec<NodeId> =
+            all.iter().copied().filter(|r| crate::scene::edit::subtree(self.scene, *r).contains(&node)).collect();
+        let roots = if holding.is_empty() { all } else { holding };
         times
             .iter()
             .map(|t| {
                 let ev = self.prepared.evaluate(*t, clocks);
-                ev.placements().iter().find(|p| p.node == node).map(|p| ev.position(p)).unwrap_or_else(Vec3::zeros)
+                let placed = ev.placements_from(&roots);
+                placed.iter().find(|p| p.node == node).map(|p| ev.position(p)).unwrap_or_else(Vec3::zeros)
             })
             .collect()
     }

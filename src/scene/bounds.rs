@@ -31,20 +31,19 @@ impl Bounds {
     }
 }
 
-/// The corners of a primitive's local box, and the points of a point-based geometry.
-fn local_points(ev: &Evaluation, id: NodeId, inst: &[NodeId]) -> Vec<Vec3> {
+/// The corners of a primitive's local box, and the points of a point-based geometry, each given to
+/// `visit` (a mesh's points are read in place, not copied).
+fn local_points(ev: &Evaluation, id: NodeId, inst: &[NodeId], visit: &mut impl FnMut(Vec3)) {
     let node = ev.scene.node(id);
     let f = |n: &str| ev.resolved(id, n, inst);
-    let corners = |h: Vec3| {
-        let mut v = Vec::with_capacity(8);
+    let mut corners = |h: Vec3| {
         for k in 0..8 {
-            v.push(Vec3::new(
+            visit(Vec3::new(
                 if k & 1 == 0 { -h.x } else { h.x },
                 if k & 2 == 0 { -h.y } else { h.y },
                 if k & 4 == 0 { -h.z } else { h.z },
             ));
         }
-        v
     };
     match node.builtin() {
         Some(Builtin::Box) => corners(math::vec3(f("size").and_then(|v| v.as_vec3()).unwrap_or([2.0; 3])) / 2.0),
@@ -64,16 +63,19 @@ fn local_points(ev: &Evaluation, id: NodeId, inst: &[NodeId]) -> Vec<Vec3> {
         }
         Some(Builtin::ElevationGrid | Builtin::Extrusion) => {
             let get = |n: &str| ev.resolved(id, n, inst).map(|v| v.into_owned());
-            super::grids::of(ev.scene, id, &get).map(|g| g.points).unwrap_or_default()
-        }
-        Some(Builtin::IndexedFaceSet | Builtin::IndexedLineSet | Builtin::PointSet) => {
-            let Some(coord) = f("coord").and_then(|v| v.child_nodes().first().copied()) else { return Vec::new() };
-            match ev.resolved(coord, "point", inst).as_deref() {
-                Some(FieldValue::MVec3f(p)) => p.iter().map(|p| math::vec3(*p)).collect(),
-                _ => Vec::new(),
+            for p in super::grids::of(ev.scene, id, &get).map(|g| g.points).unwrap_or_default() {
+                visit(p);
             }
         }
-        _ => Vec::new(),
+        Some(Builtin::IndexedFaceSet | Builtin::IndexedLineSet | Builtin::PointSet) => {
+            let Some(coord) = f("coord").and_then(|v| v.child_nodes().first().copied()) else { return };
+            if let Some(FieldValue::MVec3f(p)) = ev.resolved(coord, "point", inst).as_deref() {
+                for p in p {
+                    visit(math::vec3(*p));
+                }
+            }
+        }
+        _ => {}
     }
 }
 
@@ -109,8 +111,44 @@ pub fn bounds(ev: &Evaluation, placements: &[Placement], root: Option<usize>) ->
 pub fn world_points(ev: &Evaluation, placements: &[Placement], root: Option<usize>) -> Vec<Vec3> {
     let mut out = Vec::new();
     for p in &placements[under(placements, root)] {
-        let pts = local_points(ev, p.node, &p.instances);
-        out.extend(pts.into_iter().map(|q| math::apply(&p.world, q)));
+        local_points(ev, p.node, &p.instances, &mut |q| out.push(math::apply(&p.world, q)));
     }
     out
+}
+
+/// The height of the lowest of [`world_points`], or `None` where nothing under `root` has a shape:
+/// asked of every foot of a figure at every instant it is played, so only the height is worked out.
+pub fn lowest(ev: &Evaluation, placements: &[Placement], root: Option<usize>) -> Option<f64> {
+    let mut low = f64::INFINITY;
+    for p in &placements[under(placements, root)] {
+        let row = p.world.fixed_view::<1, 4>(1, 0).into_owned();
+        local_points(ev, p.node, &p.instances, &mut |q| {
+            low = low.min(row[0] * q.x + row[1] * q.y + row[2] * q.z + row[3]);
+        });
+    }
+    low.is_finite().then_some(low)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lowest_point_is_the_lowest_of_the_world_points() {
+        let (_, scene) = crate::sample::scenes::dog_kicking();
+        let ev = crate::scene::eval::evaluate(&scene, 0.7, &Default::default());
+        let pl = ev.placements();
+        let mut shaped = 0;
+        for k in 0..pl.len() {
+            let all = world_points(&ev, &pl, Some(k));
+            let low = all.iter().map(|p| p.y).reduce(f64::min);
+            if let (Some(a), Some(b)) = (low, lowest(&ev, &pl, Some(k))) {
+                assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+                shaped += 1;
+            } else {
+                assert_eq!(low, lowest(&ev, &pl, Some(k)));
+            }
+        }
+        assert!(shaped > 10, "the dog has shapes: {shaped}");
+    }
 }

@@ -298,9 +298,34 @@ impl Evaluation<'_> {
         math::apply(&p.world, math::vec3(local))
     }
 
+    /// Field `name` of node `id` (its fields `fields`, as the scene holds them) as seen from inside the
+    /// instances `inst`. The hot path of placing a node: the node is looked up once for all its fields,
+    /// and only a field it leaves to its type's default or takes from an instance (`IS`) goes the
+    /// long way, through [`Evaluation::resolved`].
+    fn field_of<'a>(
+        &'a self,
+        id: NodeId,
+        fields: &'a [super::Field],
+        builtin: bool,
+        name: &str,
+        inst: &[NodeId],
+    ) -> Option<Cow<'a, FieldValue>> {
+        let over = self.overrides.get(&id).and_then(|fs| fs.iter().find(|(n, _)| *n == name)).map(|f| &f.1);
+        match over.or_else(|| fields.iter().find(|f| f.name == name).map(|f| &f.value)) {
+            Some(FieldValue::Is(_)) => self.resolved(id, name, inst),
+            Some(v) => Some(Cow::Borrowed(v)),
+            // A built-in type's defaults are the ones the callers fall back to.
+            None if builtin => None,
+            None => self.scene.decl_of(id, name).and_then(|d| d.value.as_ref()).map(Cow::Borrowed),
+        }
+    }
+
     fn transform_fields(&self, id: NodeId, inst: &[NodeId]) -> Mat4 {
-        let v3 = |n: &str, d: [f32; 3]| self.resolved(id, n, inst).and_then(|v| v.as_vec3()).unwrap_or(d);
-        let rot = |n: &str| self.resolved(id, n, inst).and_then(|v| v.as_rotation()).unwrap_or([0.0, 0.0, 1.0, 0.0]);
+        let node = self.scene.node(id);
+        let builtin = node.builtin().is_some();
+        let get = |n: &str| self.field_of(id, node.fields, builtin, n, inst);
+        let v3 = |n: &str, d: [f32; 3]| get(n).and_then(|v| v.as_vec3()).unwrap_or(d);
+        let rot = |n: &str| get(n).and_then(|v| v.as_rotation()).unwrap_or([0.0, 0.0, 1.0, 0.0]);
         math::transform_matrix(
             v3("translation", [0.0; 3]),
             v3("center", [0.0; 3]),
@@ -387,8 +412,9 @@ impl Evaluation<'_> {
             (_, NodeKind::Builtin(Builtin::LOD)) => self.nodes_of(id, "level", inst).into_iter().take(1).collect(),
             _ => {
                 let mut k = Vec::new();
+                let builtin = node.builtin().is_some();
                 for f in node.fields.iter() {
-                    if let Some(v) = self.resolved(id, &f.name, inst) {
+                    if let Some(v) = self.field_of(id, node.fields, builtin, &f.name, inst) {
                         v.for_each_node(|c| k.push(c))
                     }
                 }

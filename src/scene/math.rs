@@ -52,16 +52,26 @@ pub fn translation(v: Vec3) -> Mat4 {
 }
 
 /// The matrix of a Transform: T × C × R × SR × S × −SR × −C (VRML97 6.52).
+///
+/// Made as its linear part L = R × SR × S × −SR and its translation T + C − L·C rather than as seven
+/// products of 4 × 4 matrices: every node of a model is placed so each frame, and a Transform that
+/// does not scale (nearly all) needs its rotation alone.
 pub fn transform_matrix(t: [f32; 3], c: [f32; 3], r: [f32; 4], s: [f32; 3], so: [f32; 4]) -> Mat4 {
     let c = vec3(c);
-    let sr = quat(so).to_homogeneous();
-    let sr_inv = quat(so).inverse().to_homogeneous();
-    let scale = Mat4::new_nonuniform_scaling(&vec3(s));
-    translation(vec3(t)) * translation(c) * quat(r).to_homogeneous() * sr * scale * sr_inv * translation(-c)
+    let mut linear = quat(r).to_rotation_matrix().into_inner();
+    if s != [1.0; 3] {
+        let sr = quat(so).to_rotation_matrix().into_inner();
+        linear = linear * sr * nalgebra::Matrix3::from_diagonal(&vec3(s)) * sr.transpose();
+    }
+    let mut m = linear.to_homogeneous();
+    m.fixed_view_mut::<3, 1>(0, 3).copy_from(&(vec3(t) + c - linear * c));
+    m
 }
 
+/// Where the affine map `m` takes point `p` (the transforms here have no projective part, so none is
+/// divided out).
 pub fn apply(m: &Mat4, p: Vec3) -> Vec3 {
-    m.transform_point(&nalgebra::Point3::from(p)).coords
+    m.fixed_view::<3, 3>(0, 0) * p + m.fixed_view::<3, 1>(0, 3)
 }
 
 /// The fields of a Transform (translation, rotation, scale, scaleOrientation; no center) whose matrix
@@ -125,6 +135,34 @@ mod tests {
         let c = quat([0.0, 1.0, 0.0, 350f32.to_radians()]);
         let h = slerp(&a, &c, 0.5);
         assert!((h.angle() - 5f64.to_radians()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_transform_is_the_product_vrml97_defines() {
+        // T × C × R × SR × S × −SR × −C, multiplied out as the specification writes it.
+        let product = |t: [f32; 3], c: [f32; 3], r: [f32; 4], s: [f32; 3], so: [f32; 4]| {
+            let c = vec3(c);
+            translation(vec3(t))
+                * translation(c)
+                * quat(r).to_homogeneous()
+                * quat(so).to_homogeneous()
+                * Mat4::new_nonuniform_scaling(&vec3(s))
+                * quat(so).inverse().to_homogeneous()
+                * translation(-c)
+        };
+        let cases = [
+            ([0.0; 3], [0.0; 3], [0.0, 0.0, 1.0, 0.0], [1.0; 3], [0.0, 0.0, 1.0, 0.0]),
+            ([1.0, -2.0, 0.5], [0.3, 0.9, -0.1], [0.2, 1.0, -0.4, 1.3], [1.0; 3], [1.0, 0.0, 0.0, 0.4]),
+            ([0.1, 0.2, 0.3], [0.5, 0.0, -0.5], [1.0, 1.0, 0.0, -2.2], [2.0, 0.5, 0.75], [0.0, 1.0, 1.0, 0.9]),
+            ([0.0; 3], [1.0, 1.0, 1.0], [0.0, 0.0, 0.0, 1.0], [0.6, 0.6, 0.6], [0.0, 0.0, 0.0, 0.0]),
+        ];
+        for (t, c, r, sc, so) in cases {
+            let (fast, slow) = (transform_matrix(t, c, r, sc, so), product(t, c, r, sc, so));
+            assert!((fast - slow).norm() < 1e-12, "{fast} vs {slow}");
+            let p = Vec3::new(0.7, -1.1, 2.3);
+            let q = slow.transform_point(&nalgebra::Point3::from(p)).coords;
+            assert!((apply(&fast, p) - q).norm() < 1e-12);
+        }
     }
 
     #[test]

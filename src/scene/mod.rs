@@ -301,6 +301,11 @@ impl<'a> NodeRef<'a> {
     }
 
     pub fn hanim(&self) -> Option<hanim::HAnim> {
+        // No built-in type is an H-Anim one: asked of every node every frame, this spares them the
+        // matching of their names.
+        if self.body.is_none() && matches!(self.kind, NodeKind::Builtin(_)) {
+            return None;
+        }
         hanim::HAnim::from_type_name(self.type_name())
     }
 

@@ -27,6 +27,10 @@ pub struct Nodes {
     /// By node, its fields: `fields[start..start + len]`.
     spans: Vec<(u32, u32)>,
     bodies: HashMap<u32, Box<NodeBody>, foldhash::fast::RandomState>,
+    /// A bit a node: whether it has a body in `bodies`. Reading a node is the hot path of evaluation
+    /// (every field of every node, every frame), and most nodes have none: the bit spares them the
+    /// map's lookup.
+    with_body: Vec<u64>,
     fields: Vec<Field>,
     garbage: usize,
 }
@@ -56,7 +60,28 @@ impl Nodes {
             kind: self.kinds[k],
             def: self.def_name(self.defs[k]),
             fields: &self.fields[start as usize..(start + len) as usize],
-            body: self.bodies.get(&id.0).map(|b| &**b),
+            body: if self.has_body(k) { self.bodies.get(&id.0).map(|b| &**b) } else { None },
+        }
+    }
+
+    fn has_body(&self, k: usize) -> bool {
+        self.with_body.get(k / 64).is_some_and(|w| w & (1 << (k % 64)) != 0)
+    }
+
+    fn set_body(&mut self, id: NodeId, body: Option<Box<NodeBody>>) {
+        let k = id.0 as usize;
+        if self.with_body.len() <= k / 64 {
+            self.with_body.resize(k / 64 + 1, 0);
+        }
+        match body {
+            Some(b) => {
+                self.with_body[k / 64] |= 1 << (k % 64);
+                self.bodies.insert(id.0, b);
+            }
+            None => {
+                self.with_body[k / 64] &= !(1 << (k % 64));
+                self.bodies.remove(&id.0);
+            }
         }
     }
 
@@ -87,8 +112,8 @@ impl Nodes {
         self.defs.push(def);
         self.spans.push((self.fields.len() as u32, node.fields.len() as u32));
         self.fields.extend(node.fields.into_vec());
-        if let Some(b) = node.body {
-            self.bodies.insert(id.0, b);
+        if node.body.is_some() {
+            self.set_body(id, node.body);
         }
         id
     }
@@ -107,7 +132,7 @@ impl Nodes {
             kind: self.kinds[k],
             def: self.def_name(self.defs[k]).map(Into::into),
             fields: fields.into_boxed_slice(),
-            body: self.bodies.remove(&id.0),
+            body: if self.has_body(k) { self.bodies.remove(&id.0) } else { None },
         }
     }
 
@@ -132,10 +157,7 @@ impl Nodes {
             self.fields.extend(fields);
             self.garbage += len as usize;
         }
-        match node.body {
-            Some(b) => self.bodies.insert(id.0, b),
-            None => self.bodies.remove(&id.0),
-        };
+        self.set_body(id, node.body);
         if self.garbage > 1024 && self.garbage > self.fields.len() / 2 {
             self.compact();
         }

@@ -211,6 +211,18 @@ impl Pending {
 /// A path drawn over the preview, in an ink.
 pub type Trail = (Vec<animdb::scene::math::Vec3>, animdb::render::wire::Ink);
 
+/// The Retarget view's end effector and its path over the motion before the RETARGET, at the
+/// instants the trails are drawn at. Each nudge of the target draws the trails again; this part is
+/// the same until the scene, the motion or the effector changes, and finding it poses the motion.
+struct Ghost {
+    scene: Scene,
+    motion: String,
+    effector: Option<String>,
+    node: animdb::scene::NodeId,
+    times: Vec<f64>,
+    trail: Vec<animdb::scene::math::Vec3>,
+}
+
 /// An import of many files under way.
 pub struct Imports {
     pub queue: std::collections::VecDeque<PathBuf>,
@@ -254,6 +266,7 @@ pub struct App<'s> {
     /// the point it is sent to, drawn over the preview.
     pub trails: Vec<Trail>,
     pub marker: Option<animdb::scene::math::Vec3>,
+    ghost: std::cell::RefCell<Option<Ghost>>,
     pub history: Vec<String>,
     history_file: Option<PathBuf>,
     /// Statements accepted since the last SAVE.
@@ -325,6 +338,7 @@ impl<'s> App<'s> {
             pending_scene: None,
             trails: Vec::new(),
             marker: None,
+            ghost: Default::default(),
             history,
             history_file,
             unsaved: false,
@@ -462,23 +476,37 @@ impl<'s> App<'s> {
         }
         let (_, before) = self.current()?;
         let name = self.retarget.motion.as_deref()?.rsplit('.').next()?;
-        let m = animdb::scene::motion::motions(before).into_iter().find(|m| m.name == name)?;
-        let effector = match &self.retarget.effector {
-            Some(e) => before.find_def(e),
-            None => animdb::ik::retarget::infer_end_effector(before, &m),
-        }?;
-        let end = animdb::render::playback::span(before, &Default::default()).map(|(_, e)| e).unwrap_or(m.duration);
-        let times = animdb::render::playback::spread(0.0, end.min(60.0), 60);
         let colors = self.theme.preview.clone();
-        let mut trails = vec![(
-            animdb::render::Preview::new(before, &colors).path_of(effector, &times, &Default::default()),
-            Ink::Ghost,
-        )];
+        let mut ghost = self.ghost.borrow_mut();
+        let kept = ghost
+            .as_ref()
+            .is_some_and(|g| g.motion == name && g.effector == self.retarget.effector && g.scene == *before);
+        if !kept {
+            let m = animdb::scene::motion::motions(before).into_iter().find(|m| m.name == name)?;
+            let node = match &self.retarget.effector {
+                Some(e) => before.find_def(e),
+                None => animdb::ik::retarget::infer_end_effector(before, &m),
+            }?;
+            let end = animdb::render::playback::span(before, &Default::default()).map(|(_, e)| e).unwrap_or(m.duration);
+            let times = animdb::render::playback::spread(0.0, end.min(60.0), 60);
+            let trail = animdb::render::Preview::new(before, &colors).path_of(node, &times, &Default::default());
+            *ghost = Some(Ghost {
+                scene: before.clone(),
+                motion: name.to_string(),
+                effector: self.retarget.effector.clone(),
+                node,
+                times,
+                trail,
+            });
+        }
+        let Ghost { node: effector, times, trail, .. } = ghost.as_ref()?;
+        let (effector, times) = (*effector, times.as_slice());
+        let mut trails = vec![(trail.clone(), Ink::Ghost)];
         if let Some((_, after)) = &self.pending_scene
             && let Some(e) = before.node(effector).def.and_then(|d| after.find_def(d))
         {
             trails.push((
-                animdb::render::Preview::new(after, &colors).path_of(e, &times, &Default::default()),
+                animdb::render::Preview::new(after, &colors).path_of(e, times, &Default::default()),
                 Ink::Target,
             ));
         }
