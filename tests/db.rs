@@ -194,7 +194,7 @@ fn scene_level_matches_come_first() {
         kind: Kind::Model,
         name: "ball_ball_ball".into(),
         vrml: "#VRML V2.0 utf8\n".into(),
-        nodes: vec![],
+        nodes: Default::default(),
         channels: vec![],
         meta: vec![MetaEntry::text("category", "ball", Origin::Own), MetaEntry::text("keywords", "ball", Origin::Own)],
         children: vec![],

@@ -173,7 +173,7 @@ fn a_saved_scene_is_stored_in_one_transaction(s: &mut dyn Store) {
         kind: Kind::Model,
         name: name.into(),
         vrml: "#VRML V2.0 utf8\nGroup { }\n".into(),
-        nodes: Vec::new(),
+        nodes: Default::default(),
         channels: Vec::new(),
         meta: Vec::new(),
         children,

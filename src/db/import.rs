@@ -6,7 +6,8 @@ use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use super::meta::{self, MetaEntry, Origin};
-use super::{ChannelRow, ChildRef, Kind, NewObject, NodeRow, ObjectId, Result, Store};
+use super::rows::NodeRows;
+use super::{ChannelRow, ChildRef, Kind, NewObject, ObjectId, Result, Store};
 use crate::load::{self, LoadOptions};
 use crate::scene::attach::unique_name;
 use crate::scene::carry;
@@ -79,25 +80,17 @@ impl ImportError {
 }
 
 /// The structure of a scene graph as rows: depth-first, each node with its parent's index.
-pub fn node_rows(scene: &Scene) -> Vec<NodeRow> {
-    let mut rows = Vec::new();
+pub fn node_rows(scene: &Scene) -> NodeRows {
+    let mut rows = NodeRows::default();
     let mut seen = vec![false; scene.nodes.len()];
-    fn walk(scene: &Scene, id: NodeId, parent: Option<u32>, rows: &mut Vec<NodeRow>, seen: &mut [bool]) {
+    fn walk(scene: &Scene, id: NodeId, parent: Option<u32>, rows: &mut NodeRows, seen: &mut [bool]) {
         if std::mem::replace(&mut seen[id.0 as usize], true) {
             return;
         }
         let n = scene.node(id);
-        let index = rows.len() as u32;
-        rows.push(NodeRow {
-            index,
-            parent,
-            node_type: n.type_name().to_string(),
-            def: n.def.map(str::to_string),
-            name: n.field("name").and_then(|v| v.as_str()).map(str::to_string),
-        });
-        for c in scene.children_of(id) {
-            walk(scene, c, Some(index), rows, seen);
-        }
+        let name = n.field("name").and_then(|v| v.as_str());
+        let index = rows.push(parent, n.type_name(), n.def, name);
+        scene.for_each_child(id, |c| walk(scene, c, Some(index), rows, seen));
     }
     for r in scene.roots() {
         walk(scene, r, None, &mut rows, &mut seen);
@@ -120,16 +113,16 @@ pub fn model_name(scene: &Scene, id: NodeId, scene_name: &str, k: usize) -> Stri
 
 /// The models of a scene: top-level nodes holding shapes, and humanoids wherever they are.
 pub fn model_roots(scene: &Scene) -> Vec<NodeId> {
-    let top: HashSet<String> = summary::models(scene).into_iter().map(|m| m.name).collect();
-    let mut out: Vec<NodeId> = scene
-        .roots()
-        .into_iter()
-        .filter(|id| {
-            let label =
-                scene.node(*id).label().map(str::to_string).unwrap_or_else(|| scene.node(*id).type_name().to_string());
-            top.contains(&label)
-        })
-        .collect();
+    let label = |id: NodeId| {
+        let n = scene.node(id);
+        n.label().unwrap_or_else(|| n.type_name())
+    };
+    // A top-level node is taken by its name: one named as a model is (an unnamed Transform holding
+    // nothing, beside one holding a shape, is taken with it).
+    let roots = scene.roots();
+    let flags = summary::model_flags(scene, &roots);
+    let top: HashSet<&str> = roots.iter().zip(&flags).filter(|(_, m)| **m).map(|(id, _)| label(*id)).collect();
+    let mut out: Vec<NodeId> = roots.into_iter().filter(|id| top.contains(label(*id))).collect();
     let humanoids = hanim::humanoids(scene);
     if humanoids.is_empty() {
         return out;
@@ -258,7 +251,6 @@ pub fn batch_for_scene(
         m
     };
     let motions = motion::motions(scene);
-    let rest = meta::AtRest::of(scene);
     // A catalogue that names a model placed by a Transform of the scene's own takes the model from
     // inside it, so that the same model placed elsewhere in another scene stays one object.
     let label = |id: NodeId| scene.node(id).label().map(str::to_string).unwrap_or_default();
@@ -274,6 +266,7 @@ pub fn batch_for_scene(
             _ => root,
         })
         .collect();
+    let rest = meta::AtRest::of(scene, &models);
     let mut motion_index = Vec::new();
     for m in &motions {
         let name = unique_name(&naming.name(Kind::Motion, &m.name), &mut names);
@@ -331,11 +324,17 @@ pub fn batch_for_scene(
             .zip(&motions)
             .map(|(i, m)| (ChildRef::Batch(*i), scene.node(m.sensor).def.map(str::to_string))),
     );
+    // The scene's text and its rows are each a walk of the whole graph (seconds for millions of
+    // nodes): they are made side by side.
+    let (vrml, nodes) = std::thread::scope(|s| {
+        let rows = s.spawn(|| node_rows(scene));
+        (vrml::write(scene), rows.join().expect("the rows of a scene are made without panicking"))
+    });
     batch.push(NewObject {
         kind: Kind::Scene,
         name: scene_name.to_string(),
-        vrml: vrml::write(scene),
-        nodes: node_rows(scene),
+        vrml,
+        nodes,
         channels: Vec::new(),
         meta: with_common({
             let mut m = meta::scene_meta(scene, total_models, &motions, &rest);
@@ -476,6 +475,9 @@ pub fn import_file(
     }
     let name = opts.name.clone().or(title).unwrap_or_else(|| load::stem(path));
     let mut batch = batch_for_scene(&name, &loaded.parsed.scene, Some(&shown), &own, &naming);
+    // The batch holds all that is stored: the scene graph (of a 200 MB file, 540 MB) is let go
+    // before the store holds its copy of the batch's VRML.
+    drop(std::mem::take(&mut loaded.parsed.scene));
     inherit_own_meta(store, &mut batch, &naming)?;
     let mut imported = put(store, batch, Some(&shown), None)?;
     // The library's weights stay as its users set them: only an attribute it has no weight for takes

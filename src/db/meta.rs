@@ -185,29 +185,71 @@ fn v3(v: [f64; 3]) -> String {
 
 /// What can be read off a model's subtree (at rest, t = 0 with no motion playing).
 /// A scene evaluated at rest once, for the metadata of all its models: evaluating it again for each
-/// (5,614 top-level Transforms) made an import quadratic.
-pub struct AtRest<'s> {
-    ev: crate::scene::eval::Evaluation<'s>,
-    placements: Vec<crate::scene::eval::Placement>,
-    first: std::collections::HashMap<NodeId, usize>,
+/// (5,614 top-level Transforms) made an import quadratic. It is placed one top-level node at a time
+/// and only the boxes asked for are kept: the placements of a scene of two million Transforms held
+/// at once were a gigabyte.
+pub struct AtRest {
+    scene: Option<bounds::Bounds>,
+    models: std::collections::HashMap<NodeId, bounds::Bounds>,
 }
 
-impl<'s> AtRest<'s> {
-    pub fn of(scene: &'s Scene) -> AtRest<'s> {
+impl AtRest {
+    /// The box of the whole scene, and of each of `models` where it is first placed.
+    pub fn of(scene: &Scene, models: &[NodeId]) -> AtRest {
         // Bounds at rest: with a sensor nobody runs, nothing moves.
         let ev = evaluate(scene, 0.0, &EvalOptions { solo: Some(NodeId(u32::MAX)), ..Default::default() });
-        let placements = ev.placements();
-        let mut first = std::collections::HashMap::new();
-        for (k, p) in placements.iter().enumerate() {
-            first.entry(p.node).or_insert(k);
+        let wanted: std::collections::HashSet<NodeId> = models.iter().copied().collect();
+        // The top-level nodes are placed each by itself, so runs of them are shared among the cores;
+        // each run says the box of every model it places first, in order.
+        let roots = scene.roots();
+        let run = |part: &[NodeId]| {
+            let mut found: Vec<(NodeId, Option<bounds::Bounds>)> = Vec::new();
+            let mut all: Option<bounds::Bounds> = None;
+            for &root in part {
+                let pl = ev.placements_from(&[root]);
+                for (k, p) in pl.iter().enumerate() {
+                    if wanted.contains(&p.node) {
+                        found.push((p.node, bounds::bounds(&ev, &pl, Some(k))));
+                    }
+                }
+                if let Some(b) = bounds::bounds(&ev, &pl, None) {
+                    all = Some(all.map_or(b, |s| s.join(&b)));
+                }
+            }
+            (found, all)
+        };
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get()).min(8);
+        let parts: Vec<_> = if cores > 1 && roots.len() >= 1024 {
+            std::thread::scope(|s| {
+                let handles: Vec<_> =
+                    roots.chunks(roots.len().div_ceil(cores)).map(|p| s.spawn(move || run(p))).collect();
+                handles.into_iter().map(|h| h.join().expect("a model's box is found without panicking")).collect()
+            })
+        } else {
+            vec![run(&roots)]
+        };
+        let mut out = AtRest { scene: None, models: std::collections::HashMap::new() };
+        let mut placed = std::collections::HashSet::new();
+        for (found, all) in parts {
+            // A model's box is where it is first placed.
+            for (node, b) in found {
+                if placed.insert(node)
+                    && let Some(b) = b
+                {
+                    out.models.insert(node, b);
+                }
+            }
+            if let Some(b) = all {
+                out.scene = Some(out.scene.map_or(b, |s| s.join(&b)));
+            }
         }
-        AtRest { ev, placements, first }
+        out
     }
 
     fn bounds(&self, root: Option<NodeId>) -> Option<bounds::Bounds> {
         match root {
-            None => bounds::bounds(&self.ev, &self.placements, None),
-            Some(r) => bounds::bounds(&self.ev, &self.placements, Some(*self.first.get(&r)?)),
+            None => self.scene,
+            Some(r) => self.models.get(&r).copied(),
         }
     }
 }

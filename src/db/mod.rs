@@ -14,6 +14,7 @@ pub mod postgres;
 pub mod provenance;
 pub mod query;
 pub mod rank;
+pub mod rows;
 pub mod schema;
 pub mod sqlite;
 
@@ -114,7 +115,7 @@ pub struct NewObject {
     pub name: String,
     /// The object's scene graph as a VRML97 file.
     pub vrml: String,
-    pub nodes: Vec<NodeRow>,
+    pub nodes: rows::NodeRows,
     pub channels: Vec<ChannelRow>,
     /// Own and derived metadata (propagated metadata is added by the store).
     pub meta: Vec<MetaEntry>,

@@ -17,6 +17,10 @@ impl Bounds {
     pub fn center(&self) -> Vec3 {
         (self.max + self.min) / 2.0
     }
+    /// The box around both.
+    pub fn join(&self, other: &Bounds) -> Bounds {
+        Bounds { min: self.min.inf(&other.min), max: self.max.sup(&other.max) }
+    }
     fn add(this: &mut Option<Bounds>, p: Vec3) {
         if !p.iter().all(|x| x.is_finite()) {
             return;

@@ -97,6 +97,40 @@ fn subtree(scene: &Scene, root: NodeId) -> Vec<NodeId> {
     out
 }
 
+/// Which top-level nodes of the scene are models as [`models`] lists them (not scaffolding; a shape
+/// inside, or a humanoid), one flag a node of `roots`. Each is walked only until its first shape,
+/// with one table of marks for all: a file of two million Transforms is two million walks.
+pub fn model_flags(scene: &Scene, roots: &[NodeId]) -> Vec<bool> {
+    let mut marks = vec![u32::MAX; scene.nodes.len()];
+    let mut stack = Vec::new();
+    roots
+        .iter()
+        .enumerate()
+        .map(|(k, &id)| {
+            if is_scaffolding(scene, id) {
+                return false;
+            }
+            if scene.node(id).hanim() == Some(HAnim::Humanoid) {
+                return true;
+            }
+            stack.clear();
+            stack.push(id);
+            while let Some(n) = stack.pop() {
+                let seen = &mut marks[n.0 as usize];
+                if *seen == k as u32 {
+                    continue;
+                }
+                *seen = k as u32;
+                if scene.node(n).builtin() == Some(Builtin::Shape) {
+                    return true;
+                }
+                scene.for_each_child(n, |c| stack.push(c));
+            }
+            false
+        })
+        .collect()
+}
+
 /// The models of a scene: top-level nodes that hold shapes, and humanoids.
 pub fn models(scene: &Scene) -> Vec<ModelInfo> {
     scene
@@ -253,6 +287,23 @@ pub fn pose(scene: &Scene, t: f64, motion: Option<&Motion>) -> PoseReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_models_flagged_are_the_models_listed() {
+        let mut flagged = 0;
+        for (_, scene) in crate::sample::library() {
+            let roots = scene.roots();
+            let flags = model_flags(&scene, &roots);
+            let listed: Vec<String> = models(&scene).into_iter().map(|m| m.name).collect();
+            let found: Vec<String> =
+                roots.iter().zip(&flags).filter(|(_, f)| **f).map(|(id, _)| label(&scene, *id)).collect();
+            assert_eq!(found, listed);
+            flagged += found.len();
+            // A light or a clock at the top is no model, whatever it holds.
+            assert!(roots.iter().zip(&flags).all(|(id, f)| !*f || !is_scaffolding(&scene, *id)));
+        }
+        assert!(flagged > 10, "the sample library has models: {flagged}");
+    }
 
     #[test]
     fn parents_are_root_then_named_groups_and_joints_in_file_order() {

@@ -477,9 +477,9 @@ impl Store for PgStore {
             );
             let idx: Vec<i32> = obj.nodes.iter().map(|n| n.index as i32).collect();
             let parent: Vec<Option<i32>> = obj.nodes.iter().map(|n| n.parent.map(|p| p as i32)).collect();
-            let types: Vec<&str> = obj.nodes.iter().map(|n| n.node_type.as_str()).collect();
-            let defs: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.def.as_deref()).collect();
-            let names: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.name.as_deref()).collect();
+            let types: Vec<&str> = obj.nodes.iter().map(|n| n.node_type).collect();
+            let defs: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.def).collect();
+            let names: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.name).collect();
             // Nothing sent for nothing: each statement is a round trip.
             if !idx.is_empty() {
                 tx.execute(

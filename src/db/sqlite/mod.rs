@@ -231,6 +231,37 @@ fn link_children(
     Ok(())
 }
 
+/// How many rows of the `node` table one statement inserts: a scene of two million Transforms has
+/// six million, and a statement a row spent more time binding and stepping than storing.
+const NODES_A_STATEMENT: usize = 100;
+
+/// Stores an object's scene graph rows.
+fn insert_nodes(tx: &rusqlite::Transaction, id: ObjectId, nodes: &crate::db::rows::NodeRows) -> Result<()> {
+    let sql = |n: usize| {
+        let rows = vec!["(?, ?, ?, ?, ?, ?)"; n].join(", ");
+        format!("INSERT INTO node (object, idx, parent, type, def, name) VALUES {rows}")
+    };
+    let full = sql(NODES_A_STATEMENT);
+    let mut at = 0;
+    while at < nodes.len() {
+        let n = (nodes.len() - at).min(NODES_A_STATEMENT);
+        let mut st = if n == NODES_A_STATEMENT { tx.prepare_cached(&full)? } else { tx.prepare_cached(&sql(n))? };
+        for k in 0..n {
+            let r = nodes.get(at + k);
+            let p = 6 * k;
+            st.raw_bind_parameter(p + 1, id.0)?;
+            st.raw_bind_parameter(p + 2, r.index)?;
+            st.raw_bind_parameter(p + 3, r.parent)?;
+            st.raw_bind_parameter(p + 4, r.node_type)?;
+            st.raw_bind_parameter(p + 5, r.def)?;
+            st.raw_bind_parameter(p + 6, r.name)?;
+        }
+        st.raw_execute()?;
+        at += n;
+    }
+    Ok(())
+}
+
 /// The objects that contain `id` directly.
 fn parents_in(conn: &Connection, id: ObjectId) -> Result<Vec<ObjectId>> {
     let mut st = conn.prepare_cached("SELECT parent FROM contains WHERE child = ?1")?;
@@ -317,12 +348,7 @@ impl Store for SqliteStore {
             .execute(params![obj.kind.as_str(), obj.name, version, obj.vrml, now(), by])?;
             let id = ObjectId(tx.last_insert_rowid());
             {
-                let mut st = tx.prepare_cached(
-                    "INSERT INTO node (object, idx, parent, type, def, name) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
-                )?;
-                for n in &obj.nodes {
-                    st.execute(params![id.0, n.index, n.parent, n.node_type, n.def, n.name])?;
-                }
+                insert_nodes(&tx, id, &obj.nodes)?;
                 let mut st = tx.prepare_cached(
                     "INSERT INTO channel (object, interpolator, kind, target, field, keys) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
                 )?;
