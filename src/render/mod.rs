@@ -56,6 +56,18 @@ impl Layers {
     }
 }
 
+/// The nodes from the top-level one down to placement `k`, as its parents give them.
+fn chain_to(placed: &[crate::scene::eval::Placement], k: usize) -> Vec<NodeId> {
+    let mut chain = vec![placed[k].node];
+    let mut at = placed[k].parent;
+    while let Some(p) = at {
+        chain.push(placed[p].node);
+        at = placed[p].parent;
+    }
+    chain.reverse();
+    chain
+}
+
 /// A scene made ready for drawing many frames.
 pub struct Preview<'s> {
     scene: &'s Scene,
@@ -122,12 +134,23 @@ impl<'s> Preview<'s> {
         let holding: Vec<NodeId> =
             all.iter().copied().filter(|r| crate::scene::edit::subtree(self.scene, *r).contains(&node)).collect();
         let roots = if holding.is_empty() { all } else { holding };
+        let placed_at = |ev: &crate::scene::eval::Evaluation| {
+            let placed = ev.placements_from(&roots);
+            placed.iter().position(|p| p.node == node).map(|k| (placed[k].clone(), chain_to(&placed, k)))
+        };
+        // The nodes above it, found once: then each instant needs only their transforms, unless one
+        // of them chooses what it places.
+        let Some((_, chain)) = times.first().and_then(|t| placed_at(&self.prepared.evaluate(*t, clocks))) else {
+            return vec![Vec3::zeros(); times.len()];
+        };
         times
             .iter()
             .map(|t| {
                 let ev = self.prepared.evaluate(*t, clocks);
-                let placed = ev.placements_from(&roots);
-                placed.iter().find(|p| p.node == node).map(|p| ev.position(p)).unwrap_or_else(Vec3::zeros)
+                match ev.placed_along(&chain) {
+                    Some(p) => ev.position(&p),
+                    None => placed_at(&ev).map(|(p, _)| ev.position(&p)).unwrap_or_else(Vec3::zeros),
+                }
             })
             .collect()
     }
@@ -170,4 +193,42 @@ pub const MAX_SIDE: u32 = 8192;
 /// Axes a fifth of the scene's size, at least 10 cm.
 fn axes_length(b: Option<&Bounds>) -> f64 {
     b.map(|b| b.size().norm() / 5.0).unwrap_or(1.0).max(0.1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_path_along_the_nodes_above_is_the_path_the_whole_scene_places() {
+        for (_, scene) in [crate::sample::scenes::maggie_on_sofa(), crate::sample::scenes::dog_kicking()] {
+            path_matches_placement(&scene);
+        }
+    }
+
+    fn path_matches_placement(scene: &Scene) {
+        let scene = scene.clone();
+        let preview = Preview::new(&scene, &crate::theme::Theme::default().preview);
+        let times: Vec<f64> = (0..12).map(|k| k as f64 * 0.37).collect();
+        let joints: Vec<NodeId> = scene
+            .reachable()
+            .into_iter()
+            .filter(|id| scene.node(*id).hanim() == Some(crate::scene::hanim::HAnim::Joint))
+            .collect();
+        assert!(joints.len() > 10);
+        // The sample's joints are placed by the transforms above them alone (no PROTO between).
+        let ev = crate::scene::eval::evaluate(&scene, 0.0, &EvalOptions::default());
+        let placed = ev.placements();
+        let k = placed.iter().position(|p| p.node == joints[joints.len() - 1]).unwrap();
+        assert!(ev.placed_along(&chain_to(&placed, k)).is_some());
+        for &j in &joints {
+            let fast = preview.path_of(j, &times, &EvalOptions::default());
+            for (t, got) in times.iter().zip(fast) {
+                let ev = crate::scene::eval::evaluate(&scene, *t, &EvalOptions::default());
+                let placed = ev.placements();
+                let want = placed.iter().find(|p| p.node == j).map(|p| ev.position(p)).unwrap();
+                assert!((got - want).norm() < 1e-9, "joint {j:?} at {t}: {got} vs {want}");
+            }
+        }
+    }
 }

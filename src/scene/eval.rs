@@ -335,6 +335,35 @@ impl Evaluation<'_> {
         )
     }
 
+    /// The placement of the last node of `chain` (nodes each inside the one before, from a top-level
+    /// node down, as a placement's parents give them) from the transforms along it alone, as
+    /// [`Evaluation::place`] makes them (what is inside a PROTO instance seen through it); `None`
+    /// where the chain passes a Switch or an LOD, which choose what they place as time goes.
+    pub fn placed_along(&self, chain: &[NodeId]) -> Option<Placement> {
+        let mut world = Mat4::identity();
+        let mut inst: Vec<NodeId> = Vec::new();
+        for &id in chain {
+            let node = self.scene.node(id);
+            match (node.hanim(), node.kind) {
+                (_, NodeKind::Builtin(Builtin::Switch | Builtin::LOD)) => return None,
+                (Some(HAnim::Joint | HAnim::Humanoid | HAnim::Site), _)
+                | (_, NodeKind::Builtin(Builtin::Transform)) => {
+                    world *= self.transform_fields(id, &inst);
+                }
+                _ => {}
+            }
+            if let NodeKind::Proto(_) = node.kind {
+                inst.push(id);
+            }
+        }
+        let node = *chain.last()?;
+        // A PROTO instance itself is placed outside its own body.
+        if matches!(self.scene.node(node).kind, NodeKind::Proto(_)) {
+            inst.pop();
+        }
+        Some(Placement { node, parent: None, world, instances: inst.into() })
+    }
+
     fn nodes_of(&self, id: NodeId, field: &str, inst: &[NodeId]) -> Vec<NodeId> {
         self.resolved(id, field, inst).map(|v| v.child_nodes()).unwrap_or_default()
     }
