@@ -182,7 +182,7 @@ impl Rows for MetaIndex {
         Ok(kinds
             .iter()
             .map(|kind| {
-                let Some(objects) = self.kinds.get(kind) else { return Degrees::new() };
+                let Some(objects) = self.kinds.get(kind) else { return Degrees::default() };
                 let dense = objects.cond(cond);
                 dense.into_iter().enumerate().filter(|(_, d)| *d > 0.0).map(|(k, d)| (objects.ids[k], d)).collect()
             })

@@ -28,7 +28,9 @@ impl Ord for Ranked {
 }
 
 /// Each object that meets a condition, and how well (only those above 0): the best of its rows.
-pub type Degrees = HashMap<ObjectId, f32>;
+/// Keyed by a fast hash: a condition every object of a 100,000-object library meets fills one with
+/// all of them, and SipHash's resistance to chosen keys buys nothing for object ids.
+pub type Degrees = foldhash::HashMap<ObjectId, f32>;
 
 /// What a ranked query reads of a store's rows, however the store finds them (SQLite by its indexes
 /// of values and numbers, PostgreSQL from the rows it holds in memory).
@@ -65,12 +67,13 @@ pub fn eval(rows: &dyn Rows, kinds: &[Kind], f: &Filter, w: &HashMap<String, f64
         Filter::And(parts) | Filter::Or(parts) => {
             let and = matches!(f, Filter::And(_));
             // Summed part by part in the parts' order, as every store must sum them alike.
-            let mut acc: Vec<HashMap<ObjectId, (f32, usize)>> = vec![HashMap::new(); kinds.len()];
+            let mut acc: Vec<foldhash::HashMap<ObjectId, (f32, usize)>> = vec![Default::default(); kinds.len()];
             let mut total = 0.0;
             for p in parts {
                 let (each, pw) = eval(rows, kinds, p, w)?;
                 total += pw;
                 for (acc, s) in acc.iter_mut().zip(each) {
+                    acc.reserve(s.len());
                     for (id, v) in s {
                         let e = acc.entry(id).or_insert((0.0, 0));
                         e.0 += v * pw as f32;

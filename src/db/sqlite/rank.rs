@@ -136,7 +136,7 @@ impl SqliteStore {
     /// The newest objects of `kind` whose rows of `key` hold one of `values`, each by its value's
     /// score.
     fn holding_values(&self, kind: Kind, key: &str, values: &[(i64, f64)]) -> Result<Degrees> {
-        let mut out = Degrees::new();
+        let mut out = Degrees::default();
         if values.len() > MANY_VALUES {
             let score: HashMap<i64, f64> = values.iter().copied().collect();
             let mut st = self.conn.prepare_cached(VALUES_OF_ROWS)?;
@@ -161,7 +161,7 @@ impl SqliteStore {
     /// The newest rows of `kind`'s `key` whose number may lie in `lo..=hi`, and those with no number
     /// (whose text may read as one), each judged by `test`.
     fn numbers_in(&self, kind: Kind, key: &str, lo: f64, hi: f64, test: &Test) -> Result<Degrees> {
-        let mut out = Degrees::new();
+        let mut out = Degrees::default();
         let (bound, ends): (&str, Vec<f64>) = match (lo.is_finite(), hi.is_finite()) {
             (true, true) => (BOUNDS[0], vec![lo, hi]),
             (true, false) => (BOUNDS[1], vec![lo]),
@@ -189,7 +189,7 @@ impl SqliteStore {
 
     /// Every newest row of `kind`'s `key`, judged by `test`.
     fn every_row(&self, kind: Kind, key: &str, test: &Test) -> Result<Degrees> {
-        let mut out = Degrees::new();
+        let mut out = Degrees::default();
         let mut st = self.conn.prepare_cached(EVERY_ROW)?;
         let mut rows = st.query(params![kind.as_str(), key])?;
         while let Some(r) = rows.next()? {
