@@ -343,7 +343,9 @@ fn library(c: &mut Criterion) {
     let mut stores = vec![("sqlite", dir.path().join("studio.db").to_str().unwrap().to_string())];
     if let Ok(url) = std::env::var("ANIMDB_TEST_PG") {
         let mut admin = postgres::Client::connect(&url, postgres::NoTls).expect("the ANIMDB_TEST_PG server");
-        admin.batch_execute("DROP DATABASE IF EXISTS animdb_scale; CREATE DATABASE animdb_scale").unwrap();
+        // One at a time: statements sent together run in one transaction, where DROP DATABASE may not.
+        admin.batch_execute("DROP DATABASE IF EXISTS animdb_scale").unwrap();
+        admin.batch_execute("CREATE DATABASE animdb_scale").unwrap();
         stores.push(("postgres", url.replace("/postgres", "/animdb_scale")));
     }
     // The sample library first (what `cargo run` opens: 12 scenes), then the studio's.

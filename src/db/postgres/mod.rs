@@ -103,12 +103,26 @@ INSERT INTO generation (n) VALUES (0);
     // A name looked up regardless of case (`find`'s second try, what every name an import stores goes
     // through) by an index, not a scan of every object.
     "CREATE INDEX object_by_lower_name ON object (kind, lower(name)) WHERE latest;",
+    // A new library's first import into it took seven times the next one's, growing with the square
+    // of its size: planned on tables the server had never measured, the lookups of one name's newest
+    // version (its version, the rows it retires) went by this index of every newest object of a
+    // kind, read whole for each name stored. Every lookup it served has a narrower index (by name,
+    // or by kind and folded name for a listing).
+    "DROP INDEX IF EXISTS object_latest;",
 ];
+
+/// A name ($2) as the lookups of a kind's newest object of it say it: the name itself, and its folded
+/// form too, so that whatever the server's estimates (on a new library, tables it has never
+/// measured, growing within the import's transaction), every index it may choose narrows to the
+/// name. Without the folded form it could take the index of folded names for its kind alone and
+/// read every newest object of the kind for each name an import stores: an import into a new
+/// library grew with the square of its size.
+const NEWEST_NAMED: &str = "name = $2 AND lower(name) = lower($2)";
 
 /// The newest object of a kind ($1) and name ($2), the name as written or regardless of case.
 fn find_sql(exact: bool) -> String {
     if exact {
-        return format!("SELECT {INFO_COLS} FROM object o WHERE o.kind = $1 AND o.latest AND o.name = $2");
+        return format!("SELECT {INFO_COLS} FROM object o WHERE o.kind = $1 AND o.latest AND {NEWEST_NAMED}");
     }
     // Of the names that differ only in case, the first: found first, then ordered. Planned with the
     // LIMIT, the server would walk every name of the kind in order, betting on an early match, which
@@ -414,11 +428,13 @@ impl Store for PgStore {
             // The newest row is locked first: a writer of the same name waits here for this one, and
             // then reads (anew, as READ COMMITTED does for each statement) what that one stored.
             tx.query(
-                "SELECT 1 FROM object WHERE kind = $1 AND name = $2 AND latest FOR UPDATE",
+                &format!("SELECT 1 FROM object WHERE kind = $1 AND {NEWEST_NAMED} AND latest FOR UPDATE"),
                 &[&e.kind.as_str(), &e.name],
             )?;
             let newest = tx.query_opt(
-                "SELECT version, created, stored_by FROM object WHERE kind = $1 AND name = $2 AND latest",
+                &format!(
+                    "SELECT version, created, stored_by FROM object WHERE kind = $1 AND {NEWEST_NAMED} AND latest"
+                ),
                 &[&e.kind.as_str(), &e.name],
             )?;
             if let Some(r) = newest.filter(|r| r.get::<_, i32>(0) as u32 > e.version) {
@@ -438,7 +454,9 @@ impl Store for PgStore {
             let kind = obj.kind.as_str();
             // The name's newest row is locked, so that a writer storing the same name waits for this one.
             let newest = tx.query_opt(
-                "SELECT id, version, vrml = $3 FROM object WHERE kind = $1 AND name = $2 AND latest FOR UPDATE",
+                &format!(
+                    "SELECT id, version, vrml = $3 FROM object WHERE kind = $1 AND {NEWEST_NAMED} AND latest FOR UPDATE"
+                ),
                 &[&kind, &obj.name, &obj.vrml],
             )?;
             if let Some(r) = &newest {
@@ -460,11 +478,11 @@ impl Store for PgStore {
             // Always: a writer that waited for another's lock finds that one's newest row here, which
             // its first read could not see.
             tx.execute(
-                "UPDATE meta SET live = FALSE WHERE object IN (SELECT id FROM object WHERE kind = $1 AND name = $2 AND latest)",
+                &format!("UPDATE meta SET live = FALSE WHERE object IN (SELECT id FROM object WHERE kind = $1 AND {NEWEST_NAMED} AND latest)"),
                 &[&kind, &obj.name],
             )?;
             tx.execute(
-                "UPDATE object SET latest = FALSE WHERE kind = $1 AND name = $2 AND latest",
+                &format!("UPDATE object SET latest = FALSE WHERE kind = $1 AND {NEWEST_NAMED} AND latest"),
                 &[&kind, &obj.name],
             )?;
             let id = ObjectId(
@@ -769,6 +787,42 @@ mod tests {
             let plan: Vec<String> = rows.iter().map(|r| r.get(0)).collect();
             assert!(plan.iter().any(|l| l.contains(index)), "exact {exact}: {plan:?}");
             assert!(!plan.iter().any(|l| l.contains("Seq Scan on object")), "{plan:?}");
+        }
+        drop(lib);
+        let _ = c.batch_execute(&format!("DROP DATABASE IF EXISTS {name} WITH (FORCE)"));
+    }
+
+    #[test]
+    fn a_new_librarys_lookups_of_a_name_narrow_to_the_name() {
+        let Some(admin) = std::env::var("ANIMDB_TEST_PG").ok().filter(|u| !u.is_empty()) else {
+            assert!(std::env::var_os("ANIMDB_REQUIRE_ORACLES").is_none(), "ANIMDB_TEST_PG names no server");
+            return eprintln!("skipped: no PostgreSQL server");
+        };
+        let name = format!("animdb_new_{}", std::process::id());
+        let mut c = prepared::connect(&admin).unwrap();
+        c.batch_execute(&format!("DROP DATABASE IF EXISTS {name}")).unwrap();
+        c.batch_execute(&format!("CREATE DATABASE {name}")).unwrap();
+        let url = format!("{}/{name}", admin.rsplit_once('/').map(|(b, _)| b).unwrap_or(&admin));
+        drop(PgStore::open(&url).unwrap());
+        // Tables the server has never measured, as in an import's transaction into a new library:
+        // each lookup of a name's newest version must still go by the name, not read a whole kind.
+        let mut lib = prepared::connect(&url).unwrap();
+        let lookups = [
+            format!("SELECT id, version FROM object WHERE kind = $1 AND {NEWEST_NAMED} AND latest FOR UPDATE"),
+            format!("UPDATE object SET latest = FALSE WHERE kind = $1 AND {NEWEST_NAMED} AND latest"),
+            format!(
+                "UPDATE meta SET live = FALSE WHERE object IN (SELECT id FROM object WHERE kind = $1 AND {NEWEST_NAMED} AND latest)"
+            ),
+            find_sql(true),
+        ];
+        for sql in &lookups {
+            let rows = lib.query(&format!("EXPLAIN {sql}"), &[&"model", &"M1234"]).unwrap();
+            let plan: Vec<String> = rows.iter().map(|r| r.get(0)).collect();
+            let on_object =
+                plan.iter().position(|l| l.contains("on object")).unwrap_or_else(|| panic!("{sql}: {plan:?}"));
+            let cond =
+                plan[on_object..].iter().find(|l| l.contains("Index Cond")).unwrap_or_else(|| panic!("{plan:?}"));
+            assert!(cond.contains("name"), "{sql}: the name narrows the scan: {plan:?}");
         }
         drop(lib);
         let _ = c.batch_execute(&format!("DROP DATABASE IF EXISTS {name} WITH (FORCE)"));
