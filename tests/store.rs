@@ -141,6 +141,39 @@ fn every_object_holds_what_it_holds_on_the_sqlite_store(s: &mut dyn Store) {
     assert_eq!(contents(s), contents(&reference));
 }
 
+/// A listing as `ls` shows it: each newest object with its own or derived listed values.
+fn listed(s: &dyn Store, kind: Option<Kind>) -> Vec<(String, String, u32, Vec<(String, String)>)> {
+    s.listing(kind)
+        .unwrap()
+        .into_iter()
+        .map(|(o, m)| {
+            let m = m.into_iter().map(|m| (m.key, m.text)).collect();
+            (o.kind.as_str().to_string(), o.name, o.version, m)
+        })
+        .collect()
+}
+
+fn a_listing_is_the_sqlite_store_s_and_shows_no_carried_value(s: &mut dyn Store) {
+    seeded(s);
+    let dir = tempfile::tempdir().unwrap();
+    let mut reference = SqliteStore::open(&dir.path().join("ref.db"), true).unwrap();
+    seeded(&mut reference);
+    // A value given to a model is carried up into its scenes, where a listing does not show it.
+    for s in [&mut *s, &mut reference as &mut dyn Store] {
+        let dog = s.find(Some(Kind::Model), "dog").unwrap().unwrap();
+        s.set_attribute(dog.id, "category", Some("pet")).unwrap();
+    }
+    for kind in [None, Some(Kind::Scene), Some(Kind::Model), Some(Kind::Motion)] {
+        assert_eq!(listed(s, kind), listed(&reference, kind), "{kind:?}");
+    }
+    let all = listed(s, None);
+    let dog = all.iter().find(|o| o.1 == "dog").unwrap();
+    assert!(dog.3.contains(&("category".into(), "pet".into())), "{dog:?}");
+    let scene = all.iter().find(|o| o.0 == "scene").unwrap();
+    assert!(scene.3.iter().any(|(k, v)| k == "type" && v == "scene"), "{scene:?}");
+    assert!(!scene.3.iter().any(|(_, v)| v == "pet"), "{scene:?}");
+}
+
 fn remove_takes_every_version(s: &mut dyn Store) {
     seeded(s);
     let n = s.remove(Some(Kind::Scene), "Tennis").unwrap();
@@ -244,6 +277,7 @@ on_every_store!(
     what_a_scene_holds_is_carried_up_to_it,
     ranked_queries_give_the_sqlite_store_s_order_and_scores,
     every_object_holds_what_it_holds_on_the_sqlite_store,
+    a_listing_is_the_sqlite_store_s_and_shows_no_carried_value,
     remove_takes_every_version,
     an_export_reads_back_as_the_stored_scene,
     a_saved_scene_is_stored_in_one_transaction,

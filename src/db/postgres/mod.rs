@@ -109,6 +109,9 @@ INSERT INTO generation (n) VALUES (0);
     // kind, read whole for each name stored. Every lookup it served has a narrower index (by name,
     // or by kind and folded name for a listing).
     "DROP INDEX IF EXISTS object_latest;",
+    // An object's own and derived rows, without those carried up into it (a scene of 20,000 models
+    // carries 280,000): what a listing and `show` read of it.
+    "CREATE INDEX meta_own ON meta (object, id) INCLUDE (key, text, num) WHERE origin <> 2;",
 ];
 
 /// A name ($2) as the lookups of a kind's newest object of it say it: the name itself, and its folded
@@ -649,6 +652,39 @@ impl Store for PgStore {
             .borrow_mut()
             .query("SELECT key, text, num, origin FROM meta WHERE object = $1 ORDER BY id", &[&id.0])?;
         Ok(rows.iter().map(meta_row).collect())
+    }
+
+    fn own_meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
+        let rows = self
+            .client
+            .borrow_mut()
+            .query("SELECT key, text, num, origin FROM meta WHERE object = $1 AND origin <> 2 ORDER BY id", &[&id.0])?;
+        Ok(rows.iter().map(meta_row).collect())
+    }
+
+    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
+        let list = self.list(kind)?;
+        // The listed rows of every object at once, by the index of own rows (meta_own), in the order
+        // they were stored: one statement, where a statement an object was a round trip each.
+        let ids: Vec<i64> = list.iter().map(|o| o.id.0).collect();
+        let keys: Vec<&str> = super::meta::LISTED.to_vec();
+        let mut rows: HashMap<i64, Vec<MetaEntry>> = HashMap::new();
+        let mut client = self.client.borrow_mut();
+        let mut found = client.client()?.query_raw(
+            "SELECT object, key, text FROM meta WHERE object = ANY($1) AND origin <> 2 AND key = ANY($2) ORDER BY object, id",
+            [&ids as &(dyn ::postgres::types::ToSql + Sync), &keys],
+        )?;
+        while let Some(r) = found.next()? {
+            rows.entry(r.get(0)).or_default().push(MetaEntry::text(r.get(1), r.get::<_, String>(2), Origin::Own));
+        }
+        Ok(list
+            .into_iter()
+            .map(|o| {
+                let own = rows.remove(&o.id.0).unwrap_or_default();
+                let shown = super::meta::listed(&own);
+                (o, shown)
+            })
+            .collect())
     }
 
     fn history(&self, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>> {
