@@ -141,8 +141,11 @@ fn every_object_holds_what_it_holds_on_the_sqlite_store(s: &mut dyn Store) {
     assert_eq!(contents(s), contents(&reference));
 }
 
+/// One line of a listing: kind, name, version and the values shown.
+type Listed = (String, String, u32, Vec<(String, String)>);
+
 /// A listing as `ls` shows it: each newest object with its own or derived listed values.
-fn listed(s: &dyn Store, kind: Option<Kind>) -> Vec<(String, String, u32, Vec<(String, String)>)> {
+fn listed(s: &dyn Store, kind: Option<Kind>) -> Vec<Listed> {
     s.listing(kind)
         .unwrap()
         .into_iter()
