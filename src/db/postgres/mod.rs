@@ -798,20 +798,41 @@ mod tests {
 
     /// On the test server (`ANIMDB_TEST_PG`), in a library of 20,000 models: a name is found by an
     /// index, as written and regardless of case.
+    /// A new library of its own on the test server (`ANIMDB_TEST_PG`), dropped with this; `None`
+    /// (said) without a server, which fails where a server is required.
+    struct NewLibrary {
+        admin: ::postgres::Client,
+        name: String,
+        url: String,
+    }
+
+    impl NewLibrary {
+        fn make(prefix: &str) -> Option<NewLibrary> {
+            let Some(admin) = std::env::var("ANIMDB_TEST_PG").ok().filter(|u| !u.is_empty()) else {
+                assert!(std::env::var_os("ANIMDB_REQUIRE_ORACLES").is_none(), "ANIMDB_TEST_PG names no server");
+                eprintln!("skipped: no PostgreSQL server");
+                return None;
+            };
+            let name = format!("animdb_{prefix}_{}", std::process::id());
+            let mut c = prepared::connect(&admin).unwrap();
+            c.batch_execute(&format!("DROP DATABASE IF EXISTS {name}")).unwrap();
+            c.batch_execute(&format!("CREATE DATABASE {name}")).unwrap();
+            let url = format!("{}/{name}", admin.rsplit_once('/').map(|(b, _)| b).unwrap_or(&admin));
+            drop(PgStore::open(&url).unwrap());
+            Some(NewLibrary { admin: c, name, url })
+        }
+    }
+
+    impl Drop for NewLibrary {
+        fn drop(&mut self) {
+            let _ = self.admin.batch_execute(&format!("DROP DATABASE IF EXISTS {} WITH (FORCE)", self.name));
+        }
+    }
+
     #[test]
     fn a_name_is_found_by_an_index_as_written_and_regardless_of_case() {
-        let Some(admin) = std::env::var("ANIMDB_TEST_PG").ok().filter(|u| !u.is_empty()) else {
-            assert!(std::env::var_os("ANIMDB_REQUIRE_ORACLES").is_none(), "ANIMDB_TEST_PG names no server");
-            return eprintln!("skipped: no PostgreSQL server");
-        };
-        let name = format!("animdb_plan_{}", std::process::id());
-        let mut c = prepared::connect(&admin).unwrap();
-        c.batch_execute(&format!("DROP DATABASE IF EXISTS {name}")).unwrap();
-        c.batch_execute(&format!("CREATE DATABASE {name}")).unwrap();
-        let url = format!("{}/{name}", admin.rsplit_once('/').map(|(b, _)| b).unwrap_or(&admin));
-        let store = PgStore::open(&url).unwrap();
-        drop(store);
-        let mut lib = prepared::connect(&url).unwrap();
+        let Some(new) = NewLibrary::make("plan") else { return };
+        let mut lib = prepared::connect(&new.url).unwrap();
         // A library of some size, as the planner sees it.
         lib.batch_execute(
             "INSERT INTO object (kind, name, version, vrml, created) \
@@ -824,25 +845,14 @@ mod tests {
             assert!(plan.iter().any(|l| l.contains(index)), "exact {exact}: {plan:?}");
             assert!(!plan.iter().any(|l| l.contains("Seq Scan on object")), "{plan:?}");
         }
-        drop(lib);
-        let _ = c.batch_execute(&format!("DROP DATABASE IF EXISTS {name} WITH (FORCE)"));
     }
 
     #[test]
     fn a_new_librarys_lookups_of_a_name_narrow_to_the_name() {
-        let Some(admin) = std::env::var("ANIMDB_TEST_PG").ok().filter(|u| !u.is_empty()) else {
-            assert!(std::env::var_os("ANIMDB_REQUIRE_ORACLES").is_none(), "ANIMDB_TEST_PG names no server");
-            return eprintln!("skipped: no PostgreSQL server");
-        };
-        let name = format!("animdb_new_{}", std::process::id());
-        let mut c = prepared::connect(&admin).unwrap();
-        c.batch_execute(&format!("DROP DATABASE IF EXISTS {name}")).unwrap();
-        c.batch_execute(&format!("CREATE DATABASE {name}")).unwrap();
-        let url = format!("{}/{name}", admin.rsplit_once('/').map(|(b, _)| b).unwrap_or(&admin));
-        drop(PgStore::open(&url).unwrap());
+        let Some(new) = NewLibrary::make("new") else { return };
         // Tables the server has never measured, as in an import's transaction into a new library:
         // each lookup of a name's newest version must still go by the name, not read a whole kind.
-        let mut lib = prepared::connect(&url).unwrap();
+        let mut lib = prepared::connect(&new.url).unwrap();
         let lookups = [
             format!("SELECT id, version FROM object WHERE kind = $1 AND {NEWEST_NAMED} AND latest FOR UPDATE"),
             format!("UPDATE object SET latest = FALSE WHERE kind = $1 AND {NEWEST_NAMED} AND latest"),
@@ -860,7 +870,5 @@ mod tests {
                 plan[on_object..].iter().find(|l| l.contains("Index Cond")).unwrap_or_else(|| panic!("{plan:?}"));
             assert!(cond.contains("name"), "{sql}: the name narrows the scan: {plan:?}");
         }
-        drop(lib);
-        let _ = c.batch_execute(&format!("DROP DATABASE IF EXISTS {name} WITH (FORCE)"));
     }
 }
