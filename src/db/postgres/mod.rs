@@ -344,6 +344,12 @@ impl PgStore {
         Ok(std::cell::Ref::map(self.index.borrow(), |ix| ix.as_ref().expect("built above")))
     }
 
+    /// An object's metadata rows that meet `cond` besides, in the order they were stored.
+    fn meta_where(&self, cond: &str, id: ObjectId) -> Result<Vec<MetaEntry>> {
+        let sql = format!("SELECT key, text, num, origin FROM meta WHERE object = $1 {cond} ORDER BY id");
+        Ok(self.client.borrow_mut().query(&sql, &[&id.0])?.iter().map(meta_row).collect())
+    }
+
     fn infos(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, ObjectInfo>> {
         let raw: Vec<i64> = ids.iter().map(|i| i.0).collect();
         let rows = self
@@ -647,19 +653,12 @@ impl Store for PgStore {
     }
 
     fn meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
-        let rows = self
-            .client
-            .borrow_mut()
-            .query("SELECT key, text, num, origin FROM meta WHERE object = $1 ORDER BY id", &[&id.0])?;
-        Ok(rows.iter().map(meta_row).collect())
+        self.meta_where("", id)
     }
 
     fn own_meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
-        let rows = self
-            .client
-            .borrow_mut()
-            .query("SELECT key, text, num, origin FROM meta WHERE object = $1 AND origin <> 2 ORDER BY id", &[&id.0])?;
-        Ok(rows.iter().map(meta_row).collect())
+        // By the index of own rows (meta_own): a scene's carried-up rows are never read.
+        self.meta_where("AND origin <> 2", id)
     }
 
     fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
