@@ -6,7 +6,7 @@
 use std::cell::RefCell;
 use std::path::PathBuf;
 
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use crossterm::event::{KeyCode, KeyEvent};
 
 use animdb::db::Store;
 use animdb::db::library::Library;
@@ -1172,6 +1172,12 @@ impl<'s> App<'s> {
                     before.filter(|f| name.starts_with("nudge") && self.retarget.fields.selected() == Some(f))
                 {
                     self.say(format!("{} is as far as it goes ({})", f.label, f.shown()), true);
+                } else if self.retarget.motion.is_some()
+                    && self.retarget.target.is_none()
+                    && matches!(name, "nudge_up" | "nudge_down" | "contact_here" | "hold")
+                {
+                    // The setting is kept, but no statement comes of it yet: say what it waits for.
+                    self.say("set; choose what it reaches for (t) and the RETARGET is made", false);
                 }
             }
             Tab::Metadata | Tab::Adjust => {
@@ -1327,9 +1333,6 @@ impl<'s> App<'s> {
                 }
                 return;
             }
-            KeyCode::Backspace => {
-                text.pop();
-            }
             KeyCode::Tab => text = self.complete(&text),
             KeyCode::Up if !self.history.is_empty() => {
                 let k = history_at.map(|k| k.saturating_sub(1)).unwrap_or(self.history.len() - 1);
@@ -1342,8 +1345,9 @@ impl<'s> App<'s> {
                     text = history_at.map(|k| self.history[k].clone()).unwrap_or_default();
                 }
             }
-            KeyCode::Char(c) if !ev.modifiers.contains(KeyModifiers::CONTROL) => text.push(c),
-            _ => {}
+            _ => {
+                super::edit::edit(&mut text, &ev);
+            }
         }
         self.mode = Mode::Line { text, history_at };
     }
@@ -1356,15 +1360,13 @@ impl<'s> App<'s> {
                 self.update_pending();
                 return;
             }
-            KeyCode::Backspace => {
-                text.pop();
-            }
             KeyCode::Tab if matches!(then, Asked::Import | Asked::SaveFile | Asked::Script) => {
                 text = super::views::complete_path(&text)
             }
             KeyCode::Tab if matches!(then, Asked::Choose | Asked::Open) => text = self.complete(&text),
-            KeyCode::Char(c) if !ev.modifiers.contains(KeyModifiers::CONTROL) => text.push(c),
-            _ => {}
+            _ => {
+                super::edit::edit(&mut text, &ev);
+            }
         }
         self.mode = Mode::Prompt { text, then };
     }

@@ -7,6 +7,7 @@
 pub mod app;
 pub mod commands;
 pub mod draw;
+mod edit;
 pub mod graphics;
 pub mod keymap;
 mod picker;

@@ -155,15 +155,11 @@ impl Picker {
             KeyCode::Char('p') if ctrl => self.cursor = self.cursor.saturating_sub(1),
             KeyCode::Down => self.cursor = (self.cursor + 1).min(n.saturating_sub(1)),
             KeyCode::Char('n') if ctrl => self.cursor = (self.cursor + 1).min(n.saturating_sub(1)),
-            KeyCode::Backspace => {
-                self.filter.pop();
-                self.cursor = 0;
+            _ => {
+                if super::edit::edit(&mut self.filter, &ev) {
+                    self.cursor = 0;
+                }
             }
-            KeyCode::Char(c) if !ctrl => {
-                self.filter.push(c);
-                self.cursor = 0;
-            }
-            _ => {}
         }
         Outcome::Open(self)
     }

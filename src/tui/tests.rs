@@ -813,6 +813,30 @@ fn the_retarget_view_makes_table3s_two_retargets_and_shows_what_they_reach() {
 }
 
 #[test]
+fn in_the_retarget_view_a_setting_without_a_target_says_so_and_a_prompt_clears_with_ctrl_u() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    let mut app = App::new(&db, None);
+    app.run_text("OPEN Dog_kicking");
+    keys(&mut app, "6oDog_kicking.dog.kicking\nl");
+    assert!(app.pending.is_none());
+    let said = app.message.clone().expect("a word on the setting");
+    assert!(said.0.contains("choose what it reaches for (t)") && !said.1, "{said:?}");
+    keys(&mut app, "tnothing\nl");
+    assert_eq!(
+        app.pending.as_ref().map(|p| p.text()),
+        Some("RETARGET Dog_kicking.dog.kicking TO nothing (0.02, 0, 0)".into())
+    );
+    // A prompt offers the value there; Ctrl-U clears it, so what is typed is the value.
+    keys(&mut app, "\u{1b}jjjjj=");
+    app.key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
+    keys(&mut app, "0.4\n");
+    let p = app.pending.as_ref().map(|p| p.text()).unwrap_or_default();
+    assert!(p.contains("(0, 0, 0)"), "{p}");
+    assert_eq!(app.retarget.fields.selected().map(|f| f.shown()), Some("0.4 m".to_string()));
+}
+
+#[test]
 fn the_mapping_view_pairs_channels_and_uses_the_motion_through_the_map() {
     let lines = table3(22);
     if lines.len() < 22 {
