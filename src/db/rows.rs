@@ -5,8 +5,6 @@
 //! number of its type among the few an object has, and where its DEF and H-Anim names lie in one
 //! string each: under 30 bytes.
 
-use super::NodeRow;
-
 const NONE: u32 = u32::MAX;
 
 /// Optional strings in one buffer: each is a span of `text`, or [`NONE`].
@@ -95,16 +93,6 @@ impl NodeRows {
 
     pub fn iter(&self) -> impl ExactSizeIterator<Item = Row<'_>> + '_ {
         (0..self.len()).map(|k| self.get(k))
-    }
-}
-
-impl From<&[NodeRow]> for NodeRows {
-    fn from(rows: &[NodeRow]) -> NodeRows {
-        let mut out = NodeRows::default();
-        for r in rows {
-            out.push(r.parent, &r.node_type, r.def.as_deref(), r.name.as_deref());
-        }
-        out
     }
 }
 

@@ -809,6 +809,11 @@ impl<'s> Session<'s> {
                     Ok::<_, ExecError>((r, measured))
                 };
                 let (mut r, mut measured) = solve_on(&plan, &opts)?;
+                // How long a chain the options' own would need to be: asked by the lengthening below
+                // and by the note when it does not reach, worked out once.
+                let plain_longer = std::cell::OnceCell::new();
+                let longer_plain =
+                    || plain_longer.get_or_init(|| rt::longer_chain_reaching(&planner, &opts, fraction)).clone();
                 // Without CHAIN, the chain is as long as it takes to reach (a seated woman leans to pet
                 // the dog), from two joints above the end effector up to four more.
                 let mut lengthened = None;
@@ -819,7 +824,7 @@ impl<'s> Session<'s> {
                     // Below the joints that carry the figure's feet first; through them only where the
                     // feet stay where they were, as played.
                     let over = rt::RetargetOptions { over_feet: true, ..opts.clone() };
-                    let tries = [(&opts, rt::longer_chain_reaching(&planner, &opts, fraction))]
+                    let tries = [(&opts, longer_plain())]
                         .into_iter()
                         .chain(std::iter::once_with(|| (&over, rt::longer_chain_reaching(&planner, &over, fraction))));
                     for (base, found) in tries {
@@ -911,7 +916,7 @@ impl<'s> Session<'s> {
                     ));
                 }
                 if measured.miss > REACHED && lengthened.is_none() {
-                    self.notes.push(match rt::longer_chain_reaching(&planner, &opts, fraction) {
+                    self.notes.push(match longer_plain() {
                         Some((n, added)) => format!("with CHAIN {n} (adding {}) it reaches", added.join(", ")),
                         None => match rt::move_closer(&scene, m, &measured, t) {
                             Some(c) => {

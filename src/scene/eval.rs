@@ -310,8 +310,21 @@ impl Evaluation<'_> {
         name: &str,
         inst: &[NodeId],
     ) -> Option<Cow<'a, FieldValue>> {
+        self.seen(id, name, fields.iter().find(|f| f.name == name).map(|f| &f.value), builtin, inst)
+    }
+
+    /// What field `name` of node `id`, holding `held` in the scene (if it is written there), shows now
+    /// from inside the instances `inst`: what an event set over it, an instance's value through IS.
+    fn seen<'a>(
+        &'a self,
+        id: NodeId,
+        name: &str,
+        held: Option<&'a FieldValue>,
+        builtin: bool,
+        inst: &[NodeId],
+    ) -> Option<Cow<'a, FieldValue>> {
         let over = self.overrides.get(&id).and_then(|fs| fs.iter().find(|(n, _)| *n == name)).map(|f| &f.1);
-        match over.or_else(|| fields.iter().find(|f| f.name == name).map(|f| &f.value)) {
+        match over.or(held) {
             Some(FieldValue::Is(_)) => self.resolved(id, name, inst),
             Some(v) => Some(Cow::Borrowed(v)),
             // A built-in type's defaults are the ones the callers fall back to.
@@ -443,7 +456,7 @@ impl Evaluation<'_> {
                 let mut k = Vec::new();
                 let builtin = node.builtin().is_some();
                 for f in node.fields.iter() {
-                    if let Some(v) = self.field_of(id, node.fields, builtin, &f.name, inst) {
+                    if let Some(v) = self.seen(id, &f.name, Some(&f.value), builtin, inst) {
                         v.for_each_node(|c| k.push(c))
                     }
                 }
