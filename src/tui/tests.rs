@@ -415,7 +415,26 @@ fn frame(app: &mut App) -> ratatui::buffer::Buffer {
         super::draw::draw(f, app);
     })
     .unwrap();
-    t.backend().buffer().clone()
+    let mut b = t.backend().buffer().clone();
+    // Ages ("7 s ago") as 0 s, as `timeless` says them: two apps made a second apart show the same.
+    for y in 0..b.area.height {
+        let row: Vec<String> = (0..b.area.width).map(|x| b[(x, y)].symbol().to_string()).collect();
+        let text = row.concat();
+        let Some(byte) = text.find(" s ago") else { continue };
+        // The cell the text's byte is in (a cell may hold several bytes, or none after a wide one).
+        let mut at = 0;
+        let mut len = 0;
+        while len < byte {
+            len += row[at].len();
+            at += 1;
+        }
+        let mut x = at;
+        while x > 0 && row[x - 1].chars().all(|c| c.is_ascii_digit()) && !row[x - 1].is_empty() {
+            x -= 1;
+            b[(x as u16, y)].set_symbol(if x + 1 == at { "0" } else { " " });
+        }
+    }
+    b
 }
 
 /// A key as the command list writes it, as crossterm reports it.
