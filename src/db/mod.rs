@@ -9,6 +9,7 @@ pub mod export;
 pub mod import;
 pub mod index;
 pub mod library;
+pub mod lookup;
 pub mod meta;
 pub mod postgres;
 pub mod provenance;

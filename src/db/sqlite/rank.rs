@@ -1,25 +1,17 @@
-//! A ranked query's reads on SQLite, each by an index whatever the library's size: a value found by
-//! its text or its trigrams ([`super::values`]) and then the rows holding it, a number by its range.
-//! Only a test that no index orders (`!=`, `~` of a number, a comparison of a value that is not a
-//! number) reads every newest row of its attribute.
+//! A ranked query's reads on SQLite ([`Lookup`]), each by an index whatever the library's size: a
+//! value found by its text or its trigrams ([`super::values`]) and then the rows holding it, a number
+//! by its range.
 
 use std::collections::HashMap;
 
 use rusqlite::{OptionalExtension, params};
 
 use super::SqliteStore;
-use super::values::{VALUE_ID, fold, gram_text};
-use crate::db::query::{self, Cond, FuzzyTerm, Op, Test, Value};
-use crate::db::rank::{Degrees, Rows, mark};
+use super::values::VALUE_ID;
+use crate::db::lookup::{self, Lookup};
+use crate::db::query::Cond;
+use crate::db::rank::{Degrees, Rows};
 use crate::db::{Kind, ObjectId, Result};
-
-/// Past this many matching values, their rows are found by one pass over the attribute's rows rather
-/// than a lookup a value (a lookup costs about what a pass costs for 4 to 5 rows).
-const MANY_VALUES: usize = 20_000;
-
-/// Past this many candidates for `~`, the attribute's values are read in one pass rather than one by
-/// one.
-const MANY_CANDIDATES: usize = 512;
 
 const VALUES_OF_KEY: &str = "SELECT id, folded FROM meta_value WHERE key = ?1";
 /// The values of a key whose trigrams are not kept (see `meta_value.grams`).
@@ -64,104 +56,65 @@ pub(super) fn statements() -> Vec<String> {
     out
 }
 
-impl SqliteStore {
-    /// The values of `key` that meet `score` (above 0), each with its score.
-    fn values_where(&self, key: &str, mut score: impl FnMut(&str) -> f64) -> Result<Vec<(i64, f64)>> {
-        self.values_by(VALUES_OF_KEY, key, |_, t| score(t))
+/// Each row `rows` gives, to `each`.
+fn each_row(mut rows: rusqlite::Rows, mut each: impl FnMut(&rusqlite::Row) -> rusqlite::Result<()>) -> Result<()> {
+    while let Some(r) = rows.next()? {
+        each(r)?;
+    }
+    Ok(())
+}
+
+fn text<'r>(r: &'r rusqlite::Row, i: usize) -> rusqlite::Result<&'r str> {
+    Ok(r.get_ref(i)?.as_str().unwrap_or(""))
+}
+
+// On SQLite a statement is a call, not a round trip: the reads of many ids or grams are a statement
+// each.
+impl Lookup for SqliteStore {
+    fn value_id(&self, key: &str, folded: &str) -> Result<Option<i64>> {
+        Ok(self.conn.prepare_cached(VALUE_ID)?.query_row(params![key, folded], |r| r.get(0)).optional()?)
     }
 
-    /// The values `sql` reads of `key` that meet `score` (given each value's id and text).
-    fn values_by(&self, sql: &str, key: &str, mut score: impl FnMut(i64, &str) -> f64) -> Result<Vec<(i64, f64)>> {
-        let mut st = self.conn.prepare_cached(sql)?;
-        let mut rows = st.query([key])?;
-        let mut out = Vec::new();
-        while let Some(r) = rows.next()? {
-            let id = r.get(0)?;
-            let s = score(id, r.get_ref(1)?.as_str().unwrap_or(""));
-            if s > 0.0 {
-                out.push((id, s));
-            }
-        }
-        Ok(out)
+    fn values_of_key(&self, key: &str, bare: bool, each: &mut dyn FnMut(i64, &str)) -> Result<()> {
+        let mut st = self.conn.prepare_cached(if bare { BARE_VALUES } else { VALUES_OF_KEY })?;
+        each_row(st.query([key])?, |r| Ok(each(r.get(0)?, text(r, 1)?)))
     }
 
-    /// The values of `key` that `term` may match. Every value it matches shares at least `need` of
-    /// the term's `T` padded trigrams, so of the `k` rarest lists it is in at least
-    /// `need - (T - k)`: from `k = T - need + 1` (in one at least) every match is among those lists'
-    /// values, and one list more (in two at least) leaves out most values that share a common
-    /// trigram alone. Only what passes the count is read and scored exactly.
-    fn fuzzy_values(&self, key: &str, term: &FuzzyTerm) -> Result<Vec<(i64, f64)>> {
-        let need = term.shared_trigrams();
-        if need == 0 {
-            return self.values_where(key, |t| term.similarity(t));
-        }
-        let grams: Vec<String> = query::padded_trigrams(term.text()).iter().map(gram_text).collect();
-        let mut count = self.conn.prepare_cached(GRAM_COUNT)?;
-        let mut counted: Vec<(i64, &String)> = Vec::with_capacity(grams.len());
-        for g in &grams {
-            counted.push((count.query_row(params![key, g], |r| r.get(0))?, g));
-        }
-        counted.sort();
-        let t = grams.len();
-        let fewest = t.saturating_sub(need) + 1;
-        let k = (fewest + 1).min(t);
-        let at_least = (need + k).saturating_sub(t).max(1);
-        let mut list = self.conn.prepare_cached(GRAM_LIST)?;
-        let mut lists_in: HashMap<i64, usize> = HashMap::new();
-        for (_, g) in counted.into_iter().take(k) {
-            let mut rows = list.query(params![key, g])?;
-            while let Some(r) = rows.next()? {
-                *lists_in.entry(r.get(0)?).or_default() += 1;
-            }
-        }
-        // The values whose trigrams are not kept are scored all.
-        let mut out = self.values_by(BARE_VALUES, key, |_, t| term.similarity(t))?;
-        lists_in.retain(|_, n| *n >= at_least);
-        if lists_in.len() > MANY_CANDIDATES {
-            // Many candidates (a short term): the key's values read in one pass, not one by one.
-            let candidate = |id, t: &str| if lists_in.contains_key(&id) { term.similarity(t) } else { 0.0 };
-            out.extend(self.values_by(VALUES_OF_KEY, key, candidate)?);
-            return Ok(out);
-        }
-        let mut text = self.conn.prepare_cached(VALUE_TEXT)?;
-        for id in lists_in.into_keys() {
-            let s = text.query_row([id], |r| Ok(term.similarity(r.get_ref(0)?.as_str().unwrap_or(""))))?;
-            if s > 0.0 {
-                out.push((id, s));
-            }
-        }
-        Ok(out)
+    fn gram_counts(&self, key: &str, grams: &[&str]) -> Result<Vec<i64>> {
+        let mut st = self.conn.prepare_cached(GRAM_COUNT)?;
+        Ok(grams.iter().map(|g| st.query_row(params![key, g], |r| r.get(0))).collect::<rusqlite::Result<_>>()?)
     }
 
-    /// The newest objects of `kind` whose rows of `key` hold one of `values`, each by its value's
-    /// score.
-    fn holding_values(&self, kind: Kind, key: &str, values: &[(i64, f64)]) -> Result<Degrees> {
-        let mut out = Degrees::default();
-        if values.len() > MANY_VALUES {
-            let score: HashMap<i64, f64> = values.iter().copied().collect();
-            let mut st = self.conn.prepare_cached(VALUES_OF_ROWS)?;
-            let mut rows = st.query(params![kind.as_str(), key])?;
-            while let Some(r) = rows.next()? {
-                if let Some(s) = r.get::<_, Option<i64>>(1)?.and_then(|v| score.get(&v)) {
-                    mark(&mut out, ObjectId(r.get(0)?), *s);
-                }
-            }
-            return Ok(out);
+    fn gram_values(&self, key: &str, grams: &[&str], each: &mut dyn FnMut(i64)) -> Result<()> {
+        let mut st = self.conn.prepare_cached(GRAM_LIST)?;
+        for g in grams {
+            each_row(st.query(params![key, g])?, |r| Ok(each(r.get(0)?)))?;
         }
+        Ok(())
+    }
+
+    fn value_texts(&self, ids: &[i64], each: &mut dyn FnMut(i64, &str)) -> Result<()> {
+        let mut st = self.conn.prepare_cached(VALUE_TEXT)?;
+        for &id in ids {
+            st.query_row([id], |r| Ok(each(id, text(r, 0)?)))?;
+        }
+        Ok(())
+    }
+
+    fn holding(&self, kind: Kind, values: &[i64], each: &mut dyn FnMut(ObjectId, i64)) -> Result<()> {
         let mut st = self.conn.prepare_cached(HOLDING_VALUE)?;
-        for (v, s) in values {
-            let mut rows = st.query(params![v, kind.as_str()])?;
-            while let Some(r) = rows.next()? {
-                mark(&mut out, ObjectId(r.get(0)?), *s);
-            }
+        for &v in values {
+            each_row(st.query(params![v, kind.as_str()])?, |r| Ok(each(ObjectId(r.get(0)?), v)))?;
         }
-        Ok(out)
+        Ok(())
     }
 
-    /// The newest rows of `kind`'s `key` whose number may lie in `lo..=hi`, and those with no number
-    /// (whose text may read as one), each judged by `test`.
-    fn numbers_in(&self, kind: Kind, key: &str, lo: f64, hi: f64, test: &Test) -> Result<Degrees> {
-        let mut out = Degrees::default();
+    fn row_values(&self, kind: Kind, key: &str, each: &mut dyn FnMut(ObjectId, Option<i64>)) -> Result<()> {
+        let mut st = self.conn.prepare_cached(VALUES_OF_ROWS)?;
+        each_row(st.query(params![kind.as_str(), key])?, |r| Ok(each(ObjectId(r.get(0)?), r.get(1)?)))
+    }
+
+    fn numbers(&self, kind: Kind, key: &str, lo: f64, hi: f64, each: &mut dyn FnMut(ObjectId, f64)) -> Result<()> {
         let (bound, ends): (&str, Vec<f64>) = match (lo.is_finite(), hi.is_finite()) {
             (true, true) => (BOUNDS[0], vec![lo, hi]),
             (true, false) => (BOUNDS[1], vec![lo]),
@@ -172,85 +125,23 @@ impl SqliteStore {
         let kind_name = kind.as_str();
         let mut args: Vec<&dyn rusqlite::ToSql> = vec![&kind_name, &key];
         args.extend(ends.iter().map(|e| e as &dyn rusqlite::ToSql));
-        let mut rows = st.query(&args[..])?;
-        while let Some(r) = rows.next()? {
-            mark(&mut out, ObjectId(r.get(0)?), query::degree(test, "", r.get(1)?));
-        }
-        drop(rows);
-        // A row without a number may hold text that reads as one.
+        each_row(st.query(&args[..])?, |r| Ok(each(ObjectId(r.get(0)?), r.get(1)?)))
+    }
+
+    fn without_number(&self, kind: Kind, key: &str, each: &mut dyn FnMut(ObjectId, &str)) -> Result<()> {
         let mut st = self.conn.prepare_cached(WITHOUT_NUMBER)?;
-        let mut rows = st.query(params![kind.as_str(), key])?;
-        while let Some(r) = rows.next()? {
-            let d = query::degree(test, r.get_ref(1)?.as_str().unwrap_or(""), None);
-            mark(&mut out, ObjectId(r.get(0)?), d);
-        }
-        Ok(out)
+        each_row(st.query(params![kind.as_str(), key])?, |r| Ok(each(ObjectId(r.get(0)?), text(r, 1)?)))
     }
 
-    /// Every newest row of `kind`'s `key`, judged by `test`.
-    fn every_row(&self, kind: Kind, key: &str, test: &Test) -> Result<Degrees> {
-        let mut out = Degrees::default();
+    fn every_row(&self, kind: Kind, key: &str, each: &mut dyn FnMut(ObjectId, Option<f64>, &str)) -> Result<()> {
         let mut st = self.conn.prepare_cached(EVERY_ROW)?;
-        let mut rows = st.query(params![kind.as_str(), key])?;
-        while let Some(r) = rows.next()? {
-            let d = query::degree(test, r.get_ref(2)?.as_str().unwrap_or(""), r.get(1)?);
-            mark(&mut out, ObjectId(r.get(0)?), d);
-        }
-        Ok(out)
+        each_row(st.query(params![kind.as_str(), key])?, |r| Ok(each(ObjectId(r.get(0)?), r.get(1)?, text(r, 2)?)))
     }
-}
-
-/// How the rows that meet a condition are found.
-enum Finder {
-    /// The rows holding one of these values (id and score).
-    Values(Vec<(i64, f64)>),
-    /// The rows whose number may lie between these.
-    Numbers(f64, f64),
-    /// Every row of the attribute.
-    Every,
 }
 
 impl Rows for SqliteStore {
     fn meeting(&self, kinds: &[Kind], cond: &Cond) -> Result<Vec<Degrees>> {
-        let key = cond.attr.as_str();
-        let finder = match &cond.test {
-            Test::Compare(Op::Eq, Value::Text(t)) => {
-                let v: Option<i64> =
-                    self.conn.prepare_cached(VALUE_ID)?.query_row(params![key, fold(t)], |r| r.get(0)).optional()?;
-                Finder::Values(v.map(|v| vec![(v, 1.0)]).unwrap_or_default())
-            }
-            Test::Compare(Op::Fuzzy, Value::Text(t)) => {
-                Finder::Values(self.fuzzy_values(key, &FuzzyTerm::new(&fold(t)))?)
-            }
-            Test::Compare(Op::Like, v) => {
-                let pattern = match v {
-                    Value::Text(t) => t.clone(),
-                    Value::Number(n) => n.to_string(),
-                };
-                Finder::Values(self.values_where(key, |t| if query::like(t, &pattern) { 1.0 } else { 0.0 })?)
-            }
-            // A text is never less or more than another: nothing meets these.
-            Test::Compare(Op::Lt | Op::Le | Op::Gt | Op::Ge, Value::Text(_)) => Finder::Values(Vec::new()),
-            Test::Compare(op @ (Op::Eq | Op::Lt | Op::Le | Op::Gt | Op::Ge), Value::Number(v)) => {
-                // A little wider than the test at its ends: the test itself decides there.
-                let near = 2e-9 * v.abs().max(1.0);
-                match op {
-                    Op::Eq => Finder::Numbers(v - near, v + near),
-                    Op::Lt | Op::Le => Finder::Numbers(f64::NEG_INFINITY, *v),
-                    _ => Finder::Numbers(*v, f64::INFINITY),
-                }
-            }
-            Test::Between(a, b) => Finder::Numbers(*a, *b),
-            _ => Finder::Every,
-        };
-        kinds
-            .iter()
-            .map(|&kind| match &finder {
-                Finder::Values(values) => self.holding_values(kind, key, values),
-                Finder::Numbers(lo, hi) => self.numbers_in(kind, key, *lo, *hi, &cond.test),
-                Finder::Every => self.every_row(kind, key, &cond.test),
-            })
-            .collect()
+        lookup::meeting(self, kinds, cond)
     }
 
     fn scenes_holding(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, Vec<ObjectId>>> {

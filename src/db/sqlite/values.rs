@@ -8,25 +8,10 @@ use std::collections::HashMap;
 
 use rusqlite::{Connection, OptionalExtension, params};
 
-use crate::db::query::padded_trigrams;
-
-/// How a value is compared: in lower case, as the queries' `=`, `~` and LIKE compare it.
-pub fn fold(text: &str) -> String {
-    text.to_lowercase()
-}
-
-/// A trigram as the gram table holds it: its three characters.
-pub fn gram_text(g: &[char; 3]) -> String {
-    g.iter().collect()
-}
+use crate::db::lookup::{fold, grams_of};
 
 /// A value's id, by its key and folded text.
 pub const VALUE_ID: &str = "SELECT id FROM meta_value WHERE key = ?1 AND folded = ?2";
-
-/// Whether a value's trigrams are kept: it has a letter (see `meta_value.grams`).
-pub fn has_grams(folded: &str) -> bool {
-    folded.chars().any(char::is_alphabetic)
-}
 
 /// The value ids of one write, remembered: an import stores the same few values (a colour, a type)
 /// thousands of times.
@@ -48,16 +33,13 @@ impl Values {
         let id = match found {
             Some(id) => id,
             None => {
-                let grams = has_grams(&folded);
+                let grams = grams_of(&folded);
                 conn.prepare_cached("INSERT INTO meta_value (key, folded, grams) VALUES (?1, ?2, ?3)")?
-                    .execute(params![key, folded, grams])?;
+                    .execute(params![key, folded, !grams.is_empty()])?;
                 let id = conn.last_insert_rowid();
-                if grams {
-                    let mut st =
-                        conn.prepare_cached("INSERT OR IGNORE INTO meta_gram (key, gram, value) VALUES (?1, ?2, ?3)")?;
-                    for g in padded_trigrams(&folded) {
-                        st.execute(params![key, gram_text(&g), id])?;
-                    }
+                let mut st = conn.prepare_cached("INSERT OR IGNORE INTO meta_gram (key, gram, value) VALUES (?1, ?2, ?3)")?;
+                for g in grams {
+                    st.execute(params![key, g, id])?;
                 }
                 id
             }
