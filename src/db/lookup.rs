@@ -117,7 +117,9 @@ pub fn meeting(l: &dyn Lookup, kinds: &[Kind], cond: &Cond) -> Result<Vec<Degree
             match &finder {
                 Finder::Values(values) => holding_values(l, kind, key, values, &mut out)?,
                 Finder::Numbers(lo, hi) => {
-                    l.numbers(kind, key, *lo, *hi, &mut |id, n| mark(&mut out, id, query::degree(&cond.test, "", Some(n))))?;
+                    l.numbers(kind, key, *lo, *hi, &mut |id, n| {
+                        mark(&mut out, id, query::degree(&cond.test, "", Some(n)))
+                    })?;
                     // A row without a number may hold text that reads as one.
                     l.without_number(kind, key, &mut |id, t| mark(&mut out, id, query::degree(&cond.test, t, None)))?;
                 }

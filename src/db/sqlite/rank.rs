@@ -77,7 +77,10 @@ impl Lookup for SqliteStore {
 
     fn values_of_key(&self, key: &str, bare: bool, each: &mut dyn FnMut(i64, &str)) -> Result<()> {
         let mut st = self.conn.prepare_cached(if bare { BARE_VALUES } else { VALUES_OF_KEY })?;
-        each_row(st.query([key])?, |r| Ok(each(r.get(0)?, text(r, 1)?)))
+        each_row(st.query([key])?, |r| {
+            each(r.get(0)?, text(r, 1)?);
+            Ok(())
+        })
     }
 
     fn gram_counts(&self, key: &str, grams: &[&str]) -> Result<Vec<i64>> {
@@ -88,7 +91,10 @@ impl Lookup for SqliteStore {
     fn gram_values(&self, key: &str, grams: &[&str], each: &mut dyn FnMut(i64)) -> Result<()> {
         let mut st = self.conn.prepare_cached(GRAM_LIST)?;
         for g in grams {
-            each_row(st.query(params![key, g])?, |r| Ok(each(r.get(0)?)))?;
+            each_row(st.query(params![key, g])?, |r| {
+                each(r.get(0)?);
+                Ok(())
+            })?;
         }
         Ok(())
     }
@@ -96,7 +102,10 @@ impl Lookup for SqliteStore {
     fn value_texts(&self, ids: &[i64], each: &mut dyn FnMut(i64, &str)) -> Result<()> {
         let mut st = self.conn.prepare_cached(VALUE_TEXT)?;
         for &id in ids {
-            st.query_row([id], |r| Ok(each(id, text(r, 0)?)))?;
+            st.query_row([id], |r| {
+                each(id, text(r, 0)?);
+                Ok(())
+            })?;
         }
         Ok(())
     }
@@ -104,14 +113,20 @@ impl Lookup for SqliteStore {
     fn holding(&self, kind: Kind, values: &[i64], each: &mut dyn FnMut(ObjectId, i64)) -> Result<()> {
         let mut st = self.conn.prepare_cached(HOLDING_VALUE)?;
         for &v in values {
-            each_row(st.query(params![v, kind.as_str()])?, |r| Ok(each(ObjectId(r.get(0)?), v)))?;
+            each_row(st.query(params![v, kind.as_str()])?, |r| {
+                each(ObjectId(r.get(0)?), v);
+                Ok(())
+            })?;
         }
         Ok(())
     }
 
     fn row_values(&self, kind: Kind, key: &str, each: &mut dyn FnMut(ObjectId, Option<i64>)) -> Result<()> {
         let mut st = self.conn.prepare_cached(VALUES_OF_ROWS)?;
-        each_row(st.query(params![kind.as_str(), key])?, |r| Ok(each(ObjectId(r.get(0)?), r.get(1)?)))
+        each_row(st.query(params![kind.as_str(), key])?, |r| {
+            each(ObjectId(r.get(0)?), r.get(1)?);
+            Ok(())
+        })
     }
 
     fn numbers(&self, kind: Kind, key: &str, lo: f64, hi: f64, each: &mut dyn FnMut(ObjectId, f64)) -> Result<()> {
@@ -125,17 +140,26 @@ impl Lookup for SqliteStore {
         let kind_name = kind.as_str();
         let mut args: Vec<&dyn rusqlite::ToSql> = vec![&kind_name, &key];
         args.extend(ends.iter().map(|e| e as &dyn rusqlite::ToSql));
-        each_row(st.query(&args[..])?, |r| Ok(each(ObjectId(r.get(0)?), r.get(1)?)))
+        each_row(st.query(&args[..])?, |r| {
+            each(ObjectId(r.get(0)?), r.get(1)?);
+            Ok(())
+        })
     }
 
     fn without_number(&self, kind: Kind, key: &str, each: &mut dyn FnMut(ObjectId, &str)) -> Result<()> {
         let mut st = self.conn.prepare_cached(WITHOUT_NUMBER)?;
-        each_row(st.query(params![kind.as_str(), key])?, |r| Ok(each(ObjectId(r.get(0)?), text(r, 1)?)))
+        each_row(st.query(params![kind.as_str(), key])?, |r| {
+            each(ObjectId(r.get(0)?), text(r, 1)?);
+            Ok(())
+        })
     }
 
     fn every_row(&self, kind: Kind, key: &str, each: &mut dyn FnMut(ObjectId, Option<f64>, &str)) -> Result<()> {
         let mut st = self.conn.prepare_cached(EVERY_ROW)?;
-        each_row(st.query(params![kind.as_str(), key])?, |r| Ok(each(ObjectId(r.get(0)?), r.get(1)?, text(r, 2)?)))
+        each_row(st.query(params![kind.as_str(), key])?, |r| {
+            each(ObjectId(r.get(0)?), r.get(1)?, text(r, 2)?);
+            Ok(())
+        })
     }
 }
 

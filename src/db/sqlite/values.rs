@@ -37,7 +37,8 @@ impl Values {
                 conn.prepare_cached("INSERT INTO meta_value (key, folded, grams) VALUES (?1, ?2, ?3)")?
                     .execute(params![key, folded, !grams.is_empty()])?;
                 let id = conn.last_insert_rowid();
-                let mut st = conn.prepare_cached("INSERT OR IGNORE INTO meta_gram (key, gram, value) VALUES (?1, ?2, ?3)")?;
+                let mut st =
+                    conn.prepare_cached("INSERT OR IGNORE INTO meta_gram (key, gram, value) VALUES (?1, ?2, ?3)")?;
                 for g in grams {
                     st.execute(params![key, g, id])?;
                 }
