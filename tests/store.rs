@@ -82,8 +82,44 @@ const QUERIES: &[&str] = &[
     "QUERY MODEL",
 ];
 
+/// Queries of the values [`tricky`] sets, which a query may trip on: upper case and accents, a number
+/// written as text, a word list; each test an index answers, and those it does not.
+const TRICKY: &[&str] = &[
+    "QUERY MODEL WHERE name ~ 'dgo'",
+    "QUERY MODEL WHERE name ~ 'an' LIMIT 4",
+    "QUERY MODEL WHERE name ~ 'barmiad'",
+    "QUERY MOTION WHERE name ~ 'walkin'",
+    "QUERY MODEL WHERE category = 'ANIMAL'",
+    "QUERY MODEL WHERE category LIKE 'b%'",
+    "QUERY SCENE WHERE category LIKE '%o%' LIMIT 3",
+    "QUERY MODEL WHERE size <= 0.092 OR joints = 17",
+    "QUERY MODEL WHERE size BETWEEN 0.5 AND 2",
+    "QUERY SCENE WHERE duration >= 1.5 OR category = 'sport'",
+    "QUERY MODEL WHERE type != 'humanoid'",
+    "QUERY MODEL WHERE size ~ 2",
+    "QUERY MODEL WHERE keywords ~ 'kik'",
+    "QUERY MODEL WHERE keywords ~ 'cafe'",
+    "QUERY MODEL WHERE keywords = 'kick ball' OR rating > 4",
+    "QUERY MODEL WHERE rating ~ 'hihg' OR rating = 4.5",
+    "QUERY SCENE WHERE keywords ~ 'fetch' AND size > 1",
+];
+
+/// Values set on the sample library that a query may trip on, carried up to the scenes.
+fn tricky(s: &mut dyn Store) {
+    let dog = s.find(Some(Kind::Model), "dog").unwrap().unwrap().id;
+    s.set_attribute(dog, "keywords", Some("Fetch, KICK, Café")).unwrap();
+    s.set_attribute(dog, "rating", Some("4.5")).unwrap();
+    let ball = s.find(Some(Kind::Model), "ball1").unwrap().unwrap().id;
+    s.set_attribute(ball, "keywords", Some("kick ball")).unwrap();
+    s.set_attribute(ball, "rating", Some("high")).unwrap();
+}
+
 fn ranked(s: &dyn Store) -> Vec<Vec<(String, String, Option<String>)>> {
-    QUERIES
+    ranked_by(s, QUERIES)
+}
+
+fn ranked_by(s: &dyn Store, queries: &[&str]) -> Vec<Vec<(String, String, Option<String>)>> {
+    queries
         .iter()
         .map(|q| {
             let hits = s.query(&parse_query(q).unwrap()).unwrap();
@@ -94,12 +130,16 @@ fn ranked(s: &dyn Store) -> Vec<Vec<(String, String, Option<String>)>> {
 
 fn ranked_queries_give_the_sqlite_store_s_order_and_scores(s: &mut dyn Store) {
     seeded(s);
+    tricky(s);
     let dir = tempfile::tempdir().unwrap();
     let mut reference = SqliteStore::open(&dir.path().join("ref.db"), true).unwrap();
     seeded(&mut reference);
-    let (got, want) = (ranked(s), ranked(&reference));
-    for (k, q) in QUERIES.iter().enumerate() {
+    tricky(&mut reference);
+    let every: Vec<&str> = QUERIES.iter().chain(TRICKY).copied().collect();
+    let (got, want) = (ranked_by(s, &every), ranked_by(&reference, &every));
+    for (k, q) in every.iter().enumerate() {
         assert_eq!(got[k], want[k], "{q}");
+        assert!(!got[k].is_empty(), "{q} finds something");
     }
     assert!(!got[0].is_empty());
     // Weights change the order on every store alike.

@@ -1,6 +1,6 @@
-//! The metadata of the newest objects, held in memory column by column, so that a ranked query costs a
-//! scan of a few arrays rather than a round trip to the server a condition. The PostgreSQL store
-//! builds it on the first query and drops it whenever the library changes (its `generation`).
+//! The ranking as every query once made it: the newest objects' metadata held in memory column by
+//! column, each condition a scan. The stores now find rows by their indexes ([`super::lookup`]);
+//! the tests hold them to this, the plain reading of the rules.
 
 use std::collections::HashMap;
 use std::sync::OnceLock;

@@ -7,6 +7,7 @@
 pub mod copy;
 pub mod export;
 pub mod import;
+#[cfg(test)]
 pub mod index;
 pub mod library;
 pub mod lookup;

@@ -7,6 +7,7 @@ use ::postgres::{GenericClient, Transaction};
 
 use super::{ObjectRow, Restore, Row, kind_of, not_empty, sorted};
 use crate::db::meta::{MetaEntry, Origin};
+use crate::db::postgres::Values;
 use crate::db::{ChannelRow, NodeRow, ObjectId, ObjectInfo, Result};
 
 /// Every row of the library `c` reads, in [`Row`]'s order: streamed from the server, never a whole
@@ -99,18 +100,23 @@ pub(crate) struct PgRestore<'a> {
     meta: Vec<(ObjectId, MetaEntry, Option<i64>)>,
     keys: Vec<String>,
     weights: Vec<(String, f64)>,
+    values: Values,
 }
 
 impl<'a> PgRestore<'a> {
     pub(crate) fn begin(mut tx: Transaction<'a>, replace: bool) -> Result<PgRestore<'a>> {
-        tx.batch_execute("LOCK TABLE object, contains, node, channel, meta, meta_key, weight IN EXCLUSIVE MODE")?;
+        tx.batch_execute(
+            "LOCK TABLE object, contains, node, channel, meta, meta_key, weight, meta_value, meta_gram IN EXCLUSIVE MODE",
+        )?;
         let objects: i64 = tx.query_one("SELECT COUNT(*) FROM object", &[])?.get(0);
         if objects > 0 && !replace {
             return Err(not_empty(objects));
         }
         // What an object holds goes with it (ON DELETE CASCADE). Not TRUNCATE: that would stop
         // every reader until the copy is committed; these go on reading the library as it was.
-        tx.batch_execute("DELETE FROM object; DELETE FROM meta_key; DELETE FROM weight;")?;
+        tx.batch_execute(
+            "DELETE FROM object; DELETE FROM meta_key; DELETE FROM weight; DELETE FROM meta_value; DELETE FROM meta_gram;",
+        )?;
         Ok(PgRestore {
             tx,
             kinds: HashMap::new(),
@@ -122,6 +128,7 @@ impl<'a> PgRestore<'a> {
             meta: Vec::new(),
             keys: Vec::new(),
             weights: Vec::new(),
+            values: Default::default(),
         })
     }
 
@@ -201,11 +208,13 @@ impl<'a> PgRestore<'a> {
             let num: Vec<Option<f64>> = m.iter().map(|(_, e, _)| e.num).collect();
             let origin: Vec<i16> = m.iter().map(|(_, e, _)| e.origin.code() as i16).collect();
             let via: Vec<Option<i64>> = m.iter().map(|(_, _, v)| *v).collect();
+            let pairs: Vec<(&str, &str)> = key.iter().copied().zip(text.iter().copied()).collect();
+            let value = self.values.ids(tx, &pairs)?;
             tx.execute(
-                "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
-                 SELECT o, k, l, y, t, n, g, v FROM UNNEST($1::bigint[], $2::text[], $3::bool[], $4::text[], $5::text[], \
-                 $6::float8[], $7::int2[], $8::bigint[]) WITH ORDINALITY AS u(o, k, l, y, t, n, g, v, at) ORDER BY at",
-                &[&object, &kind, &live, &key, &text, &num, &origin, &via],
+                "INSERT INTO meta (object, kind, live, key, text, num, origin, via, value) \
+                 SELECT o, k, l, y, t, n, g, v, w FROM UNNEST($1::bigint[], $2::text[], $3::bool[], $4::text[], $5::text[], \
+                 $6::float8[], $7::int2[], $8::bigint[], $9::bigint[]) WITH ORDINALITY AS u(o, k, l, y, t, n, g, v, w, at) ORDER BY at",
+                &[&object, &kind, &live, &key, &text, &num, &origin, &via, &value],
             )?;
         }
         if !self.keys.is_empty() {

@@ -1,6 +1,7 @@
 //! The [`Store`] on a PostgreSQL server (the `postgres` crate): a studio's library, shared by users on
-//! many machines. The same tables as the SQLite store's, in PostgreSQL's types; the same in-memory
-//! index serves ranked queries, read again when the `generation` counter says another client wrote.
+//! many machines. The same tables as the SQLite store's, in PostgreSQL's types, and the same indexes
+//! serve ranked queries ([`crate::db::lookup`]); the `generation` counter says when another client
+//! wrote.
 //!
 //! A write is one transaction; the newest version of a name is unique (a partial unique index), so
 //! two clients storing the same name at once cannot both make "the newest": the second waits for the
@@ -14,9 +15,11 @@ use ::postgres::fallible_iterator::FallibleIterator;
 use ::postgres::{IsolationLevel, Row};
 
 mod prepared;
+mod rank;
+mod values;
 use prepared::{Prepared, PreparedTx};
+pub(crate) use values::Values;
 
-use super::index::MetaIndex;
 use super::meta::{MetaEntry, Origin};
 use super::query::Query;
 use super::{
@@ -24,9 +27,24 @@ use super::{
     Store,
 };
 
+/// One version of the schema: what brings a database from the version before to this one, what
+/// fills what it adds, and the indexes made after.
+struct Migration {
+    sql: &'static str,
+    then: Option<fn(&mut ::postgres::Transaction) -> Result<()>>,
+    indexes: &'static str,
+}
+
+impl Migration {
+    const fn sql(sql: &'static str) -> Migration {
+        Migration { sql, then: None, indexes: "" }
+    }
+}
+
 /// The schema, one entry a version: what brings a database from the version before to this one.
-const MIGRATIONS: &[&str] = &[
-    r#"
+const MIGRATIONS: &[Migration] = &[
+    Migration::sql(
+        r#"
 CREATE TABLE object (
     id BIGSERIAL PRIMARY KEY,
     kind TEXT NOT NULL CHECK (kind IN ('scene', 'model', 'motion')),
@@ -100,18 +118,51 @@ INSERT INTO weight (attribute, weight) VALUES
 CREATE TABLE generation (n BIGINT NOT NULL);
 INSERT INTO generation (n) VALUES (0);
 "#,
+    ),
     // A name looked up regardless of case (`find`'s second try, what every name an import stores goes
     // through) by an index, not a scan of every object.
-    "CREATE INDEX object_by_lower_name ON object (kind, lower(name)) WHERE latest;",
+    Migration::sql("CREATE INDEX object_by_lower_name ON object (kind, lower(name)) WHERE latest;"),
     // A new library's first import into it took seven times the next one's, growing with the square
     // of its size: planned on tables the server had never measured, the lookups of one name's newest
     // version (its version, the rows it retires) went by this index of every newest object of a
     // kind, read whole for each name stored. Every lookup it served has a narrower index (by name,
     // or by kind and folded name for a listing).
-    "DROP INDEX IF EXISTS object_latest;",
+    Migration::sql("DROP INDEX IF EXISTS object_latest;"),
     // An object's own and derived rows, without those carried up into it (a scene of 20,000 models
     // carries 280,000): what a listing and `show` read of it.
-    "CREATE INDEX meta_own ON meta (object, id) INCLUDE (key, text, num) WHERE origin <> 2;",
+    Migration::sql("CREATE INDEX meta_own ON meta (object, id) INCLUDE (key, text, num) WHERE origin <> 2;"),
+    // What a ranked query reads by an index instead of every metadata row, as SQLite's schema 4 (issue
+    // 29: each client read every newest row into memory, seconds a query at 100,000 objects): each
+    // attribute's distinct values in lower case, the trigrams of those with a letter, each row's
+    // value; the newest rows by value, and by kind and attribute in order of number. A value is
+    // unique by its hash: a text may be longer than an index entry may be. The indexes of rows are
+    // made after the rows have their values (one sort each), and the index the in-memory read took
+    // goes.
+    Migration {
+        sql: r#"
+CREATE TABLE meta_value (
+    id BIGSERIAL PRIMARY KEY,
+    key TEXT NOT NULL,
+    folded TEXT NOT NULL,
+    grams BOOLEAN NOT NULL
+);
+CREATE UNIQUE INDEX meta_value_of ON meta_value (key, md5(folded));
+CREATE INDEX meta_value_bare ON meta_value (key) WHERE NOT grams;
+CREATE TABLE meta_gram (
+    key TEXT NOT NULL,
+    gram TEXT NOT NULL,
+    value BIGINT NOT NULL,
+    PRIMARY KEY (key, gram, value)
+);
+ALTER TABLE meta ADD COLUMN value BIGINT;
+"#,
+        then: Some(values::fill),
+        indexes: r#"
+CREATE INDEX meta_by_value ON meta (value, kind, object) WHERE live;
+CREATE INDEX meta_by_key ON meta (kind, key, num, object) WHERE live;
+DROP INDEX IF EXISTS meta_live;
+"#,
+    },
 ];
 
 /// A name ($2) as the lookups of a kind's newest object of it say it: the name itself, and its folded
@@ -162,7 +213,6 @@ pub fn shown(url: &str) -> String {
 pub struct PgStore {
     client: RefCell<Prepared>,
     url: String,
-    index: RefCell<Option<MetaIndex>>,
     /// Whether this open made the schema (the database had never held a library).
     made_now: bool,
     /// Who this client is, as stored with each version it writes.
@@ -270,7 +320,11 @@ impl PgStore {
                 return Err(DbError::TooNew { path: shown(url), found, supported: latest_version() });
             }
             for (k, m) in MIGRATIONS.iter().enumerate().skip(found as usize) {
-                tx.batch_execute(m)?;
+                tx.batch_execute(m.sql)?;
+                if let Some(fill) = m.then {
+                    fill(&mut tx)?;
+                }
+                tx.batch_execute(m.indexes)?;
                 tx.execute("UPDATE animdb_schema SET version = $1", &[&(k as i64 + 1)])?;
             }
             tx.commit()?;
@@ -278,13 +332,7 @@ impl PgStore {
         };
         let server_user: String = client.query_one("SELECT current_user", &[])?.get(0);
         let by = client_name(&server_user);
-        Ok(PgStore {
-            client: RefCell::new(Prepared::new(client, url)),
-            url: url.to_string(),
-            index: Default::default(),
-            made_now: found == 0,
-            by,
-        })
+        Ok(PgStore { client: RefCell::new(Prepared::new(client, url)), url: url.to_string(), made_now: found == 0, by })
     }
 
     pub fn made_now(&self) -> bool {
@@ -312,38 +360,6 @@ impl PgStore {
         Ok(self.client.borrow_mut().query_one("SELECT n FROM generation", &[])?.get(0))
     }
 
-    fn index(&self) -> Result<std::cell::Ref<'_, MetaIndex>> {
-        let version = self.data_version()?;
-        let stale = self.index.borrow().as_ref().is_none_or(|ix| ix.data_version != version);
-        if stale {
-            let mut ix = MetaIndex { data_version: version, ..MetaIndex::default() };
-            {
-                // Streamed a row at a time: the rows of 100,000 objects' metadata, held at once as
-                // the driver's rows, took more memory than the index built from them.
-                let mut client = self.client.borrow_mut();
-                let sql = "SELECT object, kind, key, text, num FROM meta WHERE live";
-                let mut rows = client.client()?.query_raw(sql, std::iter::empty::<i32>())?;
-                while let Some(r) = rows.next()? {
-                    let Some(kind) = Kind::parse(r.get::<_, &str>(1)) else { continue };
-                    let key: &str = r.get(2);
-                    ix.kinds.entry(kind).or_default().push(ObjectId(r.get(0)), key, r.get::<_, String>(3), r.get(4));
-                }
-            }
-            let rows = self.client.borrow_mut().query(
-                "SELECT c.child, c.parent FROM contains c JOIN object o ON o.id = c.parent \
-                 WHERE o.kind = 'scene' AND o.latest ORDER BY c.child, c.parent",
-                &[],
-            )?;
-            for r in rows {
-                ix.scenes_holding.entry(ObjectId(r.get(0))).or_default().push(ObjectId(r.get(1)));
-            }
-            ix.weights = self.weights()?.into_iter().collect();
-            ix.attributes = self.attributes()?;
-            *self.index.borrow_mut() = Some(ix);
-        }
-        Ok(std::cell::Ref::map(self.index.borrow(), |ix| ix.as_ref().expect("built above")))
-    }
-
     /// An object's metadata rows that meet `cond` besides, in the order they were stored.
     fn meta_where(&self, cond: &str, id: ObjectId) -> Result<Vec<MetaEntry>> {
         let sql = format!("SELECT key, text, num, origin FROM meta WHERE object = $1 {cond} ORDER BY id");
@@ -365,7 +381,6 @@ impl PgStore {
 
     /// A write transaction: every one counts in `generation`, so other clients see it.
     fn write(&mut self) -> Result<PreparedTx<'_>> {
-        *self.index.get_mut() = None;
         let mut tx = self.client.get_mut().transaction()?;
         tx.execute("UPDATE generation SET n = n + 1", &[])?;
         Ok(tx)
@@ -416,8 +431,8 @@ fn link_children(
          linked AS (INSERT INTO contains (parent, child, node) SELECT $1, c, n FROM u ORDER BY k \
                     ON CONFLICT DO NOTHING RETURNING child), \
          first AS (SELECT c, MIN(k) AS k FROM u GROUP BY c) \
-         INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
-         SELECT $1, o.kind, o.latest, m.key, m.text, m.num, 2, m.object \
+         INSERT INTO meta (object, kind, live, key, text, num, origin, via, value) \
+         SELECT $1, o.kind, o.latest, m.key, m.text, m.num, 2, m.object, m.value \
          FROM linked l JOIN first f ON f.c = l.child JOIN meta m ON m.object = l.child JOIN object o ON o.id = $1 \
          ORDER BY f.k, m.key COLLATE \"C\", m.id",
         &[&id.0, &ids, &nodes],
@@ -459,7 +474,20 @@ impl Store for PgStore {
         }
         let mut ids: Vec<ObjectId> = Vec::with_capacity(batch.len());
         let mut made: Vec<bool> = Vec::with_capacity(batch.len());
-        for obj in &batch {
+        // Each object's own rows, its name first, and their values: those of the whole batch at once
+        // (a statement an object was a round trip each).
+        let owns: Vec<Vec<MetaEntry>> = batch
+            .iter()
+            .map(|obj| {
+                std::iter::once(MetaEntry::text("name", obj.name.clone(), Origin::Own))
+                    .chain(obj.meta.iter().filter(|m| m.key != "name").cloned())
+                    .collect()
+            })
+            .collect();
+        let pairs: Vec<(&str, &str)> = owns.iter().flatten().map(|m| (m.key.as_str(), m.text.as_str())).collect();
+        let mut values = values::Values::default().ids(&mut tx, &pairs)?.into_iter();
+        for (obj, own) in batch.iter().zip(&owns) {
+            let value: Vec<i64> = values.by_ref().take(own.len()).collect();
             let kind = obj.kind.as_str();
             // The name's newest row is locked, so that a writer storing the same name waits for this one.
             let newest = tx.query_opt(
@@ -529,18 +557,16 @@ impl Store for PgStore {
                     &[&id.0, &interp, &ckind, &target, &field, &keys],
                 )?;
             }
-            let own = std::iter::once(MetaEntry::text("name", obj.name.clone(), Origin::Own))
-                .chain(obj.meta.iter().filter(|m| m.key != "name").cloned())
-                .collect::<Vec<_>>();
             let mkey: Vec<&str> = own.iter().map(|m| m.key.as_str()).collect();
             let mtext: Vec<&str> = own.iter().map(|m| m.text.as_str()).collect();
             let mnum: Vec<Option<f64>> = own.iter().map(|m| m.num).collect();
             let morigin: Vec<i16> = own.iter().map(|m| m.origin.code() as i16).collect();
             tx.execute(
-                "INSERT INTO meta (object, kind, live, key, text, num, origin) \
-                 SELECT $1::bigint, $2::text, TRUE, k, t, n, o FROM UNNEST($3::text[], $4::text[], $5::float8[], $6::int2[]) \
-                 WITH ORDINALITY AS u(k, t, n, o, i) ORDER BY i",
-                &[&id.0, &kind, &mkey, &mtext, &mnum, &morigin],
+                "INSERT INTO meta (object, kind, live, key, text, num, origin, value) \
+                 SELECT $1::bigint, $2::text, TRUE, k, t, n, o, v \
+                 FROM UNNEST($3::text[], $4::text[], $5::float8[], $6::int2[], $7::bigint[]) \
+                 WITH ORDINALITY AS u(k, t, n, o, v, i) ORDER BY i",
+                &[&id.0, &kind, &mkey, &mtext, &mnum, &morigin, &value],
             )?;
             note_keys(&mut tx, mkey.iter().copied())?;
             link_children(&mut tx, id, &obj.children, &ids)?;
@@ -705,7 +731,7 @@ impl Store for PgStore {
     }
 
     fn query(&self, q: &Query) -> Result<Vec<Hit>> {
-        super::rank::answer(self, q, &*self.index()?, |ids| self.infos(ids))
+        super::rank::answer(self, q, self, |ids| self.infos(ids))
     }
 
     fn weights(&self) -> Result<Vec<(String, f64)>> {
@@ -741,18 +767,19 @@ impl Store for PgStore {
         let mut tx = self.write()?;
         tx.execute("DELETE FROM meta WHERE object = $1 AND key = $2 AND origin = 0", &[&id.0, &key])?;
         if let Some(e) = &entry {
+            let value = values::Values::default().ids(&mut tx, &[(key.as_str(), e.text.as_str())])?[0];
             tx.execute(
-                "INSERT INTO meta (object, kind, live, key, text, num, origin) \
-                 SELECT id, kind, latest, $2::text, $3::text, $4::float8, 0 FROM object WHERE id = $1",
-                &[&id.0, &key, &e.text, &e.num],
+                "INSERT INTO meta (object, kind, live, key, text, num, origin, value) \
+                 SELECT id, kind, latest, $2::text, $3::text, $4::float8, 0, $5::bigint FROM object WHERE id = $1",
+                &[&id.0, &key, &e.text, &e.num, &value],
             )?;
             note_keys(&mut tx, [key.as_str()])?;
         }
         for parent in super::rank::containers_bottom_up(id, |at| parents_in(&mut tx, at))? {
             tx.execute("DELETE FROM meta WHERE object = $1 AND key = $2 AND origin = 2", &[&parent.0, &key])?;
             tx.execute(
-                "INSERT INTO meta (object, kind, live, key, text, num, origin, via) \
-                 SELECT c.parent, o.kind, o.latest, m.key, m.text, m.num, 2, c.child \
+                "INSERT INTO meta (object, kind, live, key, text, num, origin, via, value) \
+                 SELECT c.parent, o.kind, o.latest, m.key, m.text, m.num, 2, c.child, m.value \
                  FROM contains c JOIN meta m ON m.object = c.child JOIN object o ON o.id = c.parent \
                  WHERE c.parent = $1 AND m.key = $2 ORDER BY c.child, m.id",
                 &[&parent.0, &key],
@@ -844,6 +871,101 @@ mod tests {
             assert!(plan.iter().any(|l| l.contains(index)), "exact {exact}: {plan:?}");
             assert!(!plan.iter().any(|l| l.contains("Seq Scan on object")), "{plan:?}");
         }
+    }
+
+    /// What the server plans for `sql` with `args`: each line.
+    fn plan(lib: &mut ::postgres::Client, sql: &str, args: &[&(dyn ::postgres::types::ToSql + Sync)]) -> Vec<String> {
+        lib.query(&format!("EXPLAIN {sql}"), args).unwrap().iter().map(|r| r.get(0)).collect()
+    }
+
+    /// Issue 29: on a library of 20,000 models, every read a ranked query makes, and the write that
+    /// gives rows their values, goes by an index: no sequential scan of a table that grows with the
+    /// library. (An argument reads few rows: a read of a whole attribute may rightly scan.)
+    #[test]
+    fn every_read_of_a_ranked_query_is_by_an_index() {
+        let Some(new) = NewLibrary::make("rank") else { return };
+        let mut lib = prepared::connect(&new.url).unwrap();
+        lib.batch_execute(
+            r#"INSERT INTO object (kind, name, version, vrml, created)
+                 SELECT 'model', 'M' || g, 1, '', 0 FROM generate_series(1, 20000) g;
+               INSERT INTO meta (object, kind, live, key, text, num, origin)
+                 SELECT id, 'model', TRUE, 'name', name, NULL::float8, 0 FROM object
+                 UNION ALL SELECT id, 'model', TRUE, 'color', 'c' || (id % 10), NULL, 1 FROM object
+                 UNION ALL SELECT id, 'model', TRUE, 'size', (id / 1000.0)::text, (id / 1000.0)::float8, 1 FROM object
+                 UNION ALL SELECT id, 'model', TRUE, 'rating', 'r' || id, NULL, 0 FROM object WHERE id % 1000 = 0;
+               INSERT INTO meta_value (key, folded, grams) SELECT DISTINCT key, lower(text), num IS NULL FROM meta;
+               UPDATE meta m SET value = v.id FROM meta_value v WHERE v.key = m.key AND v.folded = lower(m.text);
+               INSERT INTO meta_gram (key, gram, value) SELECT DISTINCT key, substr(folded, i, 3), id
+                 FROM meta_value, generate_series(1, 8) i WHERE grams AND i <= length(folded) - 2;
+               INSERT INTO contains (parent, child) SELECT 1, id FROM object WHERE id > 1;
+               ANALYZE;"#,
+        )
+        .unwrap();
+        let (name, rating, model, size) = ("name", "rating", "model", "size");
+        let grams: Vec<&str> = vec!["m12", "123"];
+        let ids: Vec<i64> = vec![1, 2, 3];
+        let (lo, hi) = (1.0f64, 1.5f64);
+        let (m1234, r1000) = ("m1234", "r1000");
+        type Args<'a> = Vec<&'a (dyn ::postgres::types::ToSql + Sync)>;
+        let args: Vec<Args> = vec![
+            vec![&name, &m1234],
+            vec![&rating],
+            vec![&rating],
+            vec![&name, &grams],
+            vec![&name, &grams],
+            vec![&ids],
+            vec![&ids, &model],
+            vec![&model, &rating],
+            vec![&model, &size, &lo, &hi],
+            vec![&model, &rating],
+            vec![&model, &rating],
+            vec![&ids],
+        ];
+        let statements = rank::statements();
+        assert_eq!(statements.len(), args.len());
+        let (keys, texts, has) = (vec!["rating"], vec![r1000], vec![true]);
+        let (at, gram): (Vec<i64>, Vec<&str>) = (vec![1], vec!["r10"]);
+        let ids_args: Args = vec![&keys, &texts, &has, &at, &gram];
+        for (sql, a) in statements.iter().zip(&args).chain([(&values::IDS, &ids_args)]) {
+            let steps = plan(&mut lib, sql, a);
+            let scans: Vec<&String> = steps.iter().filter(|l| l.contains("Seq Scan on")).collect();
+            assert!(scans.is_empty(), "{sql}: {steps:#?}");
+            assert!(steps.iter().any(|l| l.contains("Index")), "{sql}: {steps:#?}");
+        }
+    }
+
+    /// A library of schema 4 (whose metadata rows have no values) is answered after its migration as
+    /// it was before.
+    #[test]
+    fn a_version_4_library_gets_the_values_its_queries_find() {
+        let Some(new) = NewLibrary::make("v4") else { return };
+        let mut lib = prepared::connect(&new.url).unwrap();
+        // Back to schema 4, as a library made by the build before: what schema 5 added dropped.
+        lib.batch_execute(
+            "DROP TABLE meta_value, meta_gram; DROP INDEX meta_by_key; ALTER TABLE meta DROP COLUMN value; \
+             CREATE INDEX meta_live ON meta (kind) WHERE live; UPDATE animdb_schema SET version = 4;
+             INSERT INTO object (id, kind, name, version, vrml, created) VALUES
+                 (1, 'model', 'Wolf', 1, '', 0), (2, 'model', 'Dog', 1, '', 0);
+             INSERT INTO meta (object, kind, live, key, text, num, origin) VALUES
+                 (1, 'model', TRUE, 'name', 'Wolf', NULL, 0), (1, 'model', TRUE, 'category', 'Animal', NULL, 0),
+                 (1, 'model', TRUE, 'size', '1.5', 1.5, 1),
+                 (2, 'model', TRUE, 'name', 'Dog', NULL, 0), (2, 'model', TRUE, 'category', 'animal', NULL, 0),
+                 (2, 'model', TRUE, 'size', '0.6', 0.6, 1);
+             INSERT INTO meta_key (key) VALUES ('name'), ('category'), ('size');",
+        )
+        .unwrap();
+        let store = PgStore::open(&new.url).unwrap();
+        assert_eq!(store.schema_version().unwrap(), latest_version());
+        let names = |q: &str| -> Vec<String> {
+            let q = crate::db::query::parse_query(q).unwrap();
+            store.query(&q).unwrap().into_iter().map(|h| h.object.name).collect()
+        };
+        assert_eq!(names("QUERY MODEL WHERE name ~ 'wulf'"), ["Wolf"]);
+        assert_eq!(names("QUERY MODEL WHERE category = 'ANIMAL'"), ["Wolf", "Dog"]);
+        assert_eq!(names("QUERY MODEL WHERE name LIKE 'd%'"), ["Dog"]);
+        assert_eq!(names("QUERY MODEL WHERE size < 1"), ["Dog"]);
+        let unvalued: i64 = lib.query_one("SELECT COUNT(*) FROM meta WHERE value IS NULL", &[]).unwrap().get(0);
+        assert_eq!(unvalued, 0);
     }
 
     #[test]
