@@ -190,7 +190,7 @@ fn listed(s: &dyn Store, kind: Option<Kind>) -> Vec<Listed> {
         .unwrap()
         .into_iter()
         .map(|(o, m)| {
-            let m = m.into_iter().map(|m| (m.key, m.text)).collect();
+            let m = m.iter().map(|(k, t)| (k.to_string(), t.to_string())).collect();
             (o.kind.as_str().to_string(), o.name, o.version, m)
         })
         .collect()

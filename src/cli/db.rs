@@ -241,17 +241,24 @@ pub fn ls(args: &DbArgs, kind: Option<Kind>, as_json: bool) -> Result<ExitCode, 
     let list = store.listing(kind).map_err(err)?;
     // The name column as wide as the longest name, so that long names do not break the columns.
     let width = list.iter().map(|(o, _)| o.name.chars().count()).max().unwrap_or(0).max(4);
-    super::out::lines(list.iter().map(|(o, shown)| {
-        let extra: Vec<String> = shown
-            .iter()
-            .map(|m| match m.key.as_str() {
-                "duration" => format!("{}={} s", m.key, m.text),
-                "size" => format!("{}={} m", m.key, m.text),
-                _ => format!("{}={}", m.key, m.text),
-            })
-            .collect();
-        format!("{:<6} {:<width$}  v{:<3} {}", o.kind.as_str(), o.name, o.version, extra.join(" "))
-    }));
+    // Written into one text as it goes: a line and a value an allocation each were most of what
+    // a listing of a whole library cost.
+    let mut text = String::with_capacity(list.len() * 64);
+    for (o, shown) in &list {
+        use std::fmt::Write;
+        let inert = animdb::text::inert_line;
+        let _ = write!(text, "{:<6} {:<width$}  v{:<3} ", o.kind.as_str(), inert(&o.name), o.version);
+        for (k, (key, value)) in shown.iter().enumerate() {
+            let unit = match key {
+                "duration" => " s",
+                "size" => " m",
+                _ => "",
+            };
+            let _ = write!(text, "{}{key}={}{unit}", if k > 0 { " " } else { "" }, inert(value));
+        }
+        text.push('\n');
+    }
+    super::out::block(&text);
     Ok(ExitCode::SUCCESS)
 }
 

@@ -27,15 +27,8 @@ pub fn line(args: std::fmt::Arguments) {
     }
 }
 
-/// Many lines on standard output, each made inert, written in one go: a listing of a whole library
-/// written a line at a time spent more in the writes (standard output flushes each line) than in
-/// reading the library.
-pub fn lines(lines: impl IntoIterator<Item = String>) {
-    let mut text = String::new();
-    for l in lines {
-        text.push_str(&animdb::text::inert(&l));
-        text.push('\n');
-    }
+/// Lines made inert already, on standard output in one go.
+pub fn block(text: &str) {
     let mut out = std::io::stdout().lock();
     if let Err(e) = out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
         fail("standard output", e);

@@ -87,7 +87,7 @@ impl Store for Library {
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>> {
         each!(self, s => s.list(kind))
     }
-    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
+    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, super::meta::Shown)>> {
         each!(self, s => s.listing(kind))
     }
     fn list_first(&self, kind: Kind, limit: usize) -> Result<Vec<ObjectInfo>> {

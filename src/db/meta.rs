@@ -82,19 +82,57 @@ fn fmt_num(x: f64) -> String {
 }
 
 /// What a listing of the library shows of each object, beside its kind, name and version: its own
-/// or derived values of these (the SQLite store keeps an index of every object's own rows).
+/// or derived values of these (each store keeps an index of these rows).
 pub const LISTED: [&str; 5] = ["category", "type", "size", "duration", "joints"];
 
-/// What a listing shows of an object from its rows, in the order they were stored: of each key of
-/// [`LISTED`], the first own or derived row.
-pub fn listed<'m>(rows: impl IntoIterator<Item = &'m MetaEntry>) -> Vec<MetaEntry> {
-    let mut first: [Option<&MetaEntry>; LISTED.len()] = Default::default();
-    for m in rows.into_iter().filter(|m| m.origin != Origin::Propagated) {
-        if let Some(k) = LISTED.iter().position(|l| *l == m.key) {
-            first[k].get_or_insert(m);
+/// What a listing shows of an object: of each key of [`LISTED`], the text of its first own or
+/// derived row in the order they were stored.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Shown([Option<String>; LISTED.len()]);
+
+impl Shown {
+    /// What is shown of an object with these rows, in the order they were stored.
+    pub fn of<'m>(rows: impl IntoIterator<Item = &'m MetaEntry>) -> Shown {
+        let mut out = Shown::default();
+        for m in rows.into_iter().filter(|m| m.origin != Origin::Propagated) {
+            if let Some(k) = LISTED.iter().position(|l| *l == m.key) {
+                out.0[k].get_or_insert_with(|| m.text.clone());
+            }
+        }
+        out
+    }
+
+    /// Each key shown and its text, in [`LISTED`]'s order.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static str, &str)> {
+        LISTED.iter().zip(&self.0).filter_map(|(k, t)| Some((*k, t.as_deref()?)))
+    }
+}
+
+/// What a listing shows of many objects, read from their own and derived rows in any order, each
+/// row with its place in the order stored: a whole library's in one pass.
+#[derive(Default)]
+pub struct Listings(foldhash::HashMap<i64, ([i64; LISTED.len()], Shown)>);
+
+impl Listings {
+    /// For about `n` objects.
+    pub fn with_capacity(n: usize) -> Listings {
+        Listings(foldhash::HashMap::with_capacity_and_hasher(n, Default::default()))
+    }
+
+    /// Takes a row of `object`: shown where its key is listed and no row of it stored before is.
+    pub fn take(&mut self, object: i64, key: &str, text: &str, order: i64) {
+        let Some(k) = LISTED.iter().position(|l| *l == key) else { return };
+        let (orders, shown) = self.0.entry(object).or_insert_with(|| ([i64::MAX; LISTED.len()], Shown::default()));
+        if order < orders[k] {
+            orders[k] = order;
+            shown.0[k] = Some(text.to_string());
         }
     }
-    first.into_iter().flatten().cloned().collect()
+
+    /// What is shown of `object` (nothing where no row of it was taken).
+    pub fn remove(&mut self, object: i64) -> Shown {
+        self.0.remove(&object).map(|(_, s)| s).unwrap_or_default()
+    }
 }
 
 /// The standard attributes, with what each means; stored data may add free keys.

@@ -261,12 +261,12 @@ pub trait Store {
 
     /// The newest objects as [`Store::list`] orders them, each with what a listing shows of it: its
     /// own or derived value of each of [`meta::LISTED`] it has (the first stored), in that order.
-    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
+    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, meta::Shown)>> {
         self.list(kind)?
             .into_iter()
             .map(|o| {
                 let meta = self.meta(o.id)?;
-                Ok((o, meta::listed(&meta)))
+                Ok((o, meta::Shown::of(&meta)))
             })
             .collect()
     }

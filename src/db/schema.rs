@@ -134,13 +134,26 @@ fn v4_values(tx: &rusqlite::Transaction) -> rusqlite_migration::HookResult {
     Ok(())
 }
 
+/// A listing of the whole library (`ls`) read in one pass over what it shows, where it read every
+/// own row (1.4 million on 100,000 objects, for 300,000 shown), and its objects in their order with
+/// when each was stored from one index, where each object's row was read past its VRML. The keys are
+/// [`super::meta::LISTED`], written as the listing's statement writes them (SQLite uses a partial
+/// index only for a condition it finds written in its own); `origin` is held too, as SQLite reads
+/// the table for a column the statement names that its index does not hold.
+const V5: &str = r#"
+CREATE INDEX meta_listed ON meta (object, key, text, origin)
+    WHERE origin <> 2 AND key IN ('category', 'type', 'size', 'duration', 'joints');
+DROP INDEX object_by_folded_name;
+CREATE INDEX object_by_folded_name ON object (kind, latest, name COLLATE NOCASE, name, version, created);
+"#;
+
 pub fn migrations() -> Migrations<'static> {
-    Migrations::new(vec![M::up(V1), M::up(V2), M::up(V3), M::up_with_hook(V4, v4_values)])
+    Migrations::new(vec![M::up(V1), M::up(V2), M::up(V3), M::up_with_hook(V4, v4_values), M::up(V5)])
 }
 
 /// The schema version this build writes.
 pub fn latest_version() -> i64 {
-    4
+    5
 }
 
 const SQLITE_MAGIC: &[u8] = b"SQLite format 3\0";

@@ -687,27 +687,26 @@ impl Store for PgStore {
         self.meta_where("AND origin <> 2", id)
     }
 
-    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
+    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, super::meta::Shown)>> {
         let list = self.list(kind)?;
         // The listed rows of every object at once, by the index of own rows (meta_own), in the order
         // they were stored: one statement, where a statement an object was a round trip each.
         let ids: Vec<i64> = list.iter().map(|o| o.id.0).collect();
         let keys: Vec<&str> = super::meta::LISTED.to_vec();
-        let mut rows: HashMap<i64, Vec<MetaEntry>> = HashMap::new();
+        let mut shown = super::meta::Listings::with_capacity(list.len());
         let mut client = self.client.borrow_mut();
         let mut found = client.client()?.query_raw(
-            "SELECT object, key, text FROM meta WHERE object = ANY($1) AND origin <> 2 AND key = ANY($2) ORDER BY object, id",
+            "SELECT object, key, text, id FROM meta WHERE object = ANY($1) AND origin <> 2 AND key = ANY($2)",
             [&ids as &(dyn ::postgres::types::ToSql + Sync), &keys],
         )?;
         while let Some(r) = found.next()? {
-            rows.entry(r.get(0)).or_default().push(MetaEntry::text(r.get(1), r.get::<_, String>(2), Origin::Own));
+            shown.take(r.get(0), r.get(1), r.get(2), r.get(3));
         }
         Ok(list
             .into_iter()
             .map(|o| {
-                let own = rows.remove(&o.id.0).unwrap_or_default();
-                let shown = super::meta::listed(&own);
-                (o, shown)
+                let s = shown.remove(o.id.0);
+                (o, s)
             })
             .collect())
     }

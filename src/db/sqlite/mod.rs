@@ -39,18 +39,22 @@ fn find_sql(folded: bool) -> String {
     )
 }
 
-/// The newest objects of a kind (?1), in a listing's order.
+/// The newest objects of a kind (?1), in a listing's order: who each is, from the index of that order
+/// alone (it holds when each was stored).
 fn list_sql() -> String {
-    format!(
-        "SELECT {INFO_COLS} FROM object o WHERE o.kind = ?1 AND o.latest = 1 ORDER BY o.name COLLATE NOCASE, o.name"
-    )
+    "SELECT o.id, o.kind, o.name, o.version, o.latest, o.created FROM object o \
+     WHERE o.kind = ?1 AND o.latest = 1 ORDER BY o.name COLLATE NOCASE, o.name"
+        .to_string()
 }
 
 /// What a listing shows of one object (?1), or of every object: rows meta_own holds.
 fn listing_sql(one: bool) -> String {
     let keys = super::meta::LISTED.map(|k| format!("'{k}'")).join(", ");
     let which = if one { "object = ?1 AND " } else { "" };
-    format!("SELECT object, key, text, rowid FROM meta WHERE {which}origin <> 2 AND key IN ({keys})")
+    // Named: without statistics the planner may take meta_own, which holds every own row.
+    format!(
+        "SELECT object, key, text, rowid FROM meta INDEXED BY meta_listed WHERE {which}origin <> 2 AND key IN ({keys})"
+    )
 }
 
 /// An object's own and derived rows, as stored (meta_own).
@@ -476,19 +480,17 @@ impl Store for SqliteStore {
         Ok(rows.collect::<rusqlite::Result<_>>()?)
     }
 
-    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, Vec<MetaEntry>)>> {
+    fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, super::meta::Shown)>> {
         let list = self.list(kind)?;
-        // Each object's listed rows with the order they were stored in (rowid), which the index
-        // does not keep.
-        let mut rows: HashMap<i64, Vec<(i64, MetaEntry)>> = HashMap::new();
+        // Each row with the order it was stored in (rowid), which the index does not keep.
+        let mut shown = super::meta::Listings::with_capacity(list.len());
         let mut take = |r: &rusqlite::Row| -> rusqlite::Result<()> {
-            let key: String = r.get(1)?;
-            let entry = MetaEntry::text(&key, r.get::<_, String>(2)?, Origin::Own);
-            rows.entry(r.get(0)?).or_default().push((r.get(3)?, entry));
+            let text = |i| r.get_ref(i).map(|v| v.as_str().unwrap_or(""));
+            shown.take(r.get(0)?, text(1)?, text(2)?, r.get(3)?);
             Ok(())
         };
-        // By index (meta_own) either way: a few objects each on their own, a whole library in one
-        // pass.
+        // By index (meta_listed) either way: a few objects each on their own, a whole library in
+        // one pass.
         if list.len() < 1000 {
             let mut st = self.conn.prepare_cached(&listing_sql(true))?;
             for o in &list {
@@ -507,10 +509,8 @@ impl Store for SqliteStore {
         Ok(list
             .into_iter()
             .map(|o| {
-                let mut own = rows.remove(&o.id.0).unwrap_or_default();
-                own.sort_by_key(|(order, _)| *order);
-                let shown = super::meta::listed(own.iter().map(|(_, m)| m));
-                (o, shown)
+                let s = shown.remove(o.id.0);
+                (o, s)
             })
             .collect())
     }
@@ -663,6 +663,8 @@ mod tests {
             assert!(steps.iter().any(|s| s.contains("INDEX") || s.contains("PRIMARY KEY")), "{sql}: {steps:?}");
         }
         let whole = plan(&store, &listing_sql(false));
-        assert_eq!(whole, ["SCAN meta USING COVERING INDEX meta_own"], "{whole:?}");
+        assert_eq!(whole, ["SCAN meta USING COVERING INDEX meta_listed"], "{whole:?}");
+        let kind = plan(&store, &list_sql());
+        assert_eq!(kind, ["SEARCH o USING COVERING INDEX object_by_folded_name (kind=? AND latest=?)"], "{kind:?}");
     }
 }
