@@ -110,28 +110,47 @@ impl Shown {
 
 /// What a listing shows of many objects, read from their own and derived rows in any order, each
 /// row with its place in the order stored: a whole library's in one pass.
-#[derive(Default)]
-pub struct Listings(foldhash::HashMap<i64, ([i64; LISTED.len()], Shown)>);
+pub struct Listings {
+    /// Each object's place in the listing.
+    at: foldhash::HashMap<i64, u32>,
+    /// Of each object listed, the order of the row shown for each key, and what is shown.
+    shown: Vec<([i64; LISTED.len()], Shown)>,
+    /// The object the last row was of, and its place: rows come grouped by object.
+    last: Option<(i64, Option<u32>)>,
+}
 
 impl Listings {
-    /// For about `n` objects.
-    pub fn with_capacity(n: usize) -> Listings {
-        Listings(foldhash::HashMap::with_capacity_and_hasher(n, Default::default()))
+    /// For the objects `ids`, in the listing's order.
+    pub fn new(ids: impl ExactSizeIterator<Item = i64>) -> Listings {
+        let n = ids.len();
+        let mut at = foldhash::HashMap::with_capacity_and_hasher(n, Default::default());
+        at.extend(ids.enumerate().map(|(k, id)| (id, k as u32)));
+        Listings { at, shown: vec![([i64::MAX; LISTED.len()], Shown::default()); n], last: None }
     }
 
-    /// Takes a row of `object`: shown where its key is listed and no row of it stored before is.
+    /// Takes a row of `object`: shown where the object is listed, its key is, and no row of it
+    /// stored before is.
     pub fn take(&mut self, object: i64, key: &str, text: &str, order: i64) {
         let Some(k) = LISTED.iter().position(|l| *l == key) else { return };
-        let (orders, shown) = self.0.entry(object).or_insert_with(|| ([i64::MAX; LISTED.len()], Shown::default()));
+        let at = match self.last {
+            Some((o, at)) if o == object => at,
+            _ => {
+                let at = self.at.get(&object).copied();
+                self.last = Some((object, at));
+                at
+            }
+        };
+        let Some(at) = at else { return };
+        let (orders, shown) = &mut self.shown[at as usize];
         if order < orders[k] {
             orders[k] = order;
             shown.0[k] = Some(text.to_string());
         }
     }
 
-    /// What is shown of `object` (nothing where no row of it was taken).
-    pub fn remove(&mut self, object: i64) -> Shown {
-        self.0.remove(&object).map(|(_, s)| s).unwrap_or_default()
+    /// What is shown of each object, in the listing's order.
+    pub fn shown(self) -> impl Iterator<Item = Shown> {
+        self.shown.into_iter().map(|(_, s)| s)
     }
 }
 

@@ -693,7 +693,7 @@ impl Store for PgStore {
         // they were stored: one statement, where a statement an object was a round trip each.
         let ids: Vec<i64> = list.iter().map(|o| o.id.0).collect();
         let keys: Vec<&str> = super::meta::LISTED.to_vec();
-        let mut shown = super::meta::Listings::with_capacity(list.len());
+        let mut shown = super::meta::Listings::new(list.iter().map(|o| o.id.0));
         let mut client = self.client.borrow_mut();
         let mut found = client.client()?.query_raw(
             "SELECT object, key, text, id FROM meta WHERE object = ANY($1) AND origin <> 2 AND key = ANY($2)",
@@ -702,13 +702,7 @@ impl Store for PgStore {
         while let Some(r) = found.next()? {
             shown.take(r.get(0), r.get(1), r.get(2), r.get(3));
         }
-        Ok(list
-            .into_iter()
-            .map(|o| {
-                let s = shown.remove(o.id.0);
-                (o, s)
-            })
-            .collect())
+        Ok(list.into_iter().zip(shown.shown()).collect())
     }
 
     fn history(&self, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>> {

@@ -483,7 +483,7 @@ impl Store for SqliteStore {
     fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, super::meta::Shown)>> {
         let list = self.list(kind)?;
         // Each row with the order it was stored in (rowid), which the index does not keep.
-        let mut shown = super::meta::Listings::with_capacity(list.len());
+        let mut shown = super::meta::Listings::new(list.iter().map(|o| o.id.0));
         let mut take = |r: &rusqlite::Row| -> rusqlite::Result<()> {
             let text = |i| r.get_ref(i).map(|v| v.as_str().unwrap_or(""));
             shown.take(r.get(0)?, text(1)?, text(2)?, r.get(3)?);
@@ -506,13 +506,7 @@ impl Store for SqliteStore {
                 take(r)?;
             }
         }
-        Ok(list
-            .into_iter()
-            .map(|o| {
-                let s = shown.remove(o.id.0);
-                (o, s)
-            })
-            .collect())
+        Ok(list.into_iter().zip(shown.shown()).collect())
     }
 
     fn info(&self, id: ObjectId) -> Result<ObjectInfo> {
