@@ -298,6 +298,20 @@ impl PgStore {
 
     fn connect(url: &str, create: bool) -> Result<PgStore> {
         let mut client = prepared::connect(url).map_err(|e| connect_error(url, e))?;
+        // A library at this build's schema, as nearly every open finds it: who this client is and
+        // the version in one round trip (a command's own reads are a few more), without the lock
+        // and the checks a migration takes.
+        if let Ok(messages) = client.simple_query("SELECT current_user, version FROM animdb_schema") {
+            let row = messages.iter().find_map(|m| match m {
+                ::postgres::SimpleQueryMessage::Row(r) => Some((r.get(0)?.to_string(), r.get(1)?.parse::<i64>().ok()?)),
+                _ => None,
+            });
+            if let Some((server_user, _)) = row.filter(|(_, v)| *v == latest_version()) {
+                let by = client_name(&server_user);
+                let client = RefCell::new(Prepared::new(client, url));
+                return Ok(PgStore { client, url: url.to_string(), made_now: false, by });
+            }
+        }
         let found = {
             let mut tx = client.transaction()?;
             if !create && tx.query_one("SELECT to_regclass('animdb_schema') IS NULL", &[])?.get(0) {
