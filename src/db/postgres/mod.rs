@@ -163,6 +163,17 @@ CREATE INDEX meta_by_key ON meta (kind, key, num, object) WHERE live;
 DROP INDEX IF EXISTS meta_live;
 "#,
     },
+    // A listing in its order from an index (a sort of the whole library's names spilled to disk), and
+    // the rows it shows from one of their own (300,000 of 1.4 million own rows at 100,000 objects).
+    // Names in order of their bytes, as SQLite orders them, whatever the server's locale.
+    Migration::sql(
+        r#"
+CREATE INDEX object_listing ON object (kind, (lower(name) COLLATE "C"), (name COLLATE "C"))
+    INCLUDE (id, version, created) WHERE latest;
+CREATE INDEX meta_listed ON meta (object, id) INCLUDE (key, text)
+    WHERE origin <> 2 AND key IN ('category', 'type', 'size', 'duration', 'joints');
+"#,
+    ),
 ];
 
 /// A name ($2) as the lookups of a kind's newest object of it say it: the name itself, and its folded
@@ -172,6 +183,26 @@ DROP INDEX IF EXISTS meta_live;
 /// read every newest object of the kind for each name an import stores: an import into a new
 /// library grew with the square of its size.
 const NEWEST_NAMED: &str = "name = $2 AND lower(name) = lower($2)";
+
+/// The newest objects of a kind ($1) in a listing's order, the first $2 of them where `first`: by
+/// name regardless of case, then as written, both by their bytes (as SQLite's NOCASE and binary
+/// orders, and not the server's locale), from object_listing.
+fn list_sql(first: bool) -> String {
+    format!(
+        "SELECT {INFO_COLS} FROM object o WHERE o.latest AND o.kind = $1 \
+         ORDER BY lower(o.name) COLLATE \"C\", o.name COLLATE \"C\"{}",
+        if first { " LIMIT $2" } else { "" }
+    )
+}
+
+/// What a listing shows of the objects $1, or of every object: the rows meta_listed holds. Its keys
+/// are written out, as the server uses a partial index only where it can prove the statement's
+/// condition implies the index's.
+fn listing_sql(some: bool) -> String {
+    let keys = super::meta::LISTED.map(|k| format!("'{k}'")).join(", ");
+    let which = if some { "object = ANY($1) AND " } else { "" };
+    format!("SELECT object, key, text, id FROM meta WHERE {which}origin <> 2 AND key IN ({keys})")
+}
 
 /// The newest object of a kind ($1) and name ($2), the name as written or regardless of case.
 fn find_sql(exact: bool) -> String {
@@ -678,13 +709,20 @@ impl Store for PgStore {
     }
 
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>> {
-        let rows = self.client.borrow_mut().query(
-            &format!(
-                "SELECT {INFO_COLS} FROM object o WHERE o.latest AND ($1::text IS NULL OR o.kind = $1) \
-                 ORDER BY CASE o.kind WHEN 'scene' THEN 0 WHEN 'model' THEN 1 ELSE 2 END, lower(o.name), o.name COLLATE \"C\""
-            ),
-            &[&kind.map(|k| k.as_str())],
-        )?;
+        // A kind at a time, each in its order by the index of that order (object_listing): a sort of
+        // the whole library spilled to disk.
+        let mut out = Vec::new();
+        for k in Kind::ALL.into_iter().filter(|k| kind.is_none_or(|want| want == *k)) {
+            out.extend(self.client.borrow_mut().query(&list_sql(false), &[&k.as_str()])?.iter().map(info_row));
+        }
+        Ok(out)
+    }
+
+    fn list_first(&self, kind: Kind, limit: usize) -> Result<Vec<ObjectInfo>> {
+        let rows = self
+            .client
+            .borrow_mut()
+            .query(&list_sql(true), &[&kind.as_str(), &i64::try_from(limit).unwrap_or(i64::MAX)])?;
         Ok(rows.iter().map(info_row).collect())
     }
 
@@ -706,13 +744,12 @@ impl Store for PgStore {
         // The listed rows of every object at once, by the index of own rows (meta_own), in the order
         // they were stored: one statement, where a statement an object was a round trip each.
         let ids: Vec<i64> = list.iter().map(|o| o.id.0).collect();
-        let keys: Vec<&str> = super::meta::LISTED.to_vec();
         let mut shown = super::meta::Listings::new(list.iter().map(|o| o.id.0));
         let mut client = self.client.borrow_mut();
-        let mut found = client.client()?.query_raw(
-            "SELECT object, key, text, id FROM meta WHERE object = ANY($1) AND origin <> 2 AND key = ANY($2)",
-            [&ids as &(dyn ::postgres::types::ToSql + Sync), &keys],
-        )?;
+        // A few objects by their ids; many (a whole library) in one pass, those not listed left out.
+        let few = ids.len() < 1000;
+        let args: Vec<&(dyn ::postgres::types::ToSql + Sync)> = if few { vec![&ids] } else { vec![] };
+        let mut found = client.client()?.query_raw(&listing_sql(few), args)?;
         while let Some(r) = found.next()? {
             shown.take(r.get(0), r.get(1), r.get(2), r.get(3));
         }
@@ -933,12 +970,19 @@ mod tests {
         let (keys, texts, has) = (vec!["rating"], vec![r1000], vec![true]);
         let (at, gram): (Vec<i64>, Vec<&str>) = (vec![1], vec!["r10"]);
         let ids_args: Args = vec![&keys, &texts, &has, &at, &gram];
-        for (sql, a) in statements.iter().zip(&args).chain([(&values::IDS, &ids_args)]) {
+        // And a listing: a kind's objects in order, a few objects' listed rows.
+        let (list, listing) = (list_sql(false), listing_sql(true));
+        let (model_args, ids_only): (Args, Args) = (vec![&model], vec![&ids]);
+        let more = [(&values::IDS, &ids_args), (&list.as_str(), &model_args), (&listing.as_str(), &ids_only)];
+        for (sql, a) in statements.iter().zip(&args).chain(more) {
             let steps = plan(&mut lib, sql, a);
             let scans: Vec<&String> = steps.iter().filter(|l| l.contains("Seq Scan on")).collect();
             assert!(scans.is_empty(), "{sql}: {steps:#?}");
             assert!(steps.iter().any(|l| l.contains("Index")), "{sql}: {steps:#?}");
         }
+        // The listing's order is the index's: nothing is sorted.
+        let steps = plan(&mut lib, &list, &model_args);
+        assert!(!steps.iter().any(|l| l.contains("Sort")), "{steps:#?}");
     }
 
     /// A library of schema 4 (whose metadata rows have no values) is answered after its migration as
