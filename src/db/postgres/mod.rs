@@ -15,6 +15,7 @@ use ::postgres::fallible_iterator::FallibleIterator;
 use ::postgres::{IsolationLevel, Row};
 
 mod prepared;
+mod put;
 mod rank;
 mod values;
 use prepared::{Prepared, PreparedTx};
@@ -530,93 +531,23 @@ impl Store for PgStore {
             })
             .collect();
         let pairs: Vec<(&str, &str)> = owns.iter().flatten().map(|m| (m.key.as_str(), m.text.as_str())).collect();
-        let mut values = values::Values::default().ids(&mut tx, &pairs)?.into_iter();
-        for (obj, own) in batch.iter().zip(&owns) {
-            let value: Vec<i64> = values.by_ref().take(own.len()).collect();
-            let kind = obj.kind.as_str();
-            // The name's newest row is locked, so that a writer storing the same name waits for this one.
-            let newest = tx.query_opt(
-                &format!(
-                    "SELECT id, version, vrml = $3 FROM object WHERE kind = $1 AND {NEWEST_NAMED} AND latest FOR UPDATE"
-                ),
-                &[&kind, &obj.name, &obj.vrml],
-            )?;
-            if let Some(r) = &newest {
-                let (existing, same): (i64, bool) = (r.get(0), r.get(2));
-                if same && same_own_meta(&mut tx, ObjectId(existing), &obj.meta)? {
-                    let id = ObjectId(existing);
-                    link_children(&mut tx, id, &obj.children, &ids)?;
-                    ids.push(id);
-                    made.push(false);
-                    continue;
-                }
-            }
-            let version: i32 = tx
-                .query_one(
-                    "SELECT COALESCE(MAX(version), 0) + 1 FROM object WHERE kind = $1 AND name = $2",
-                    &[&kind, &obj.name],
-                )?
-                .get(0);
-            // Always: a writer that waited for another's lock finds that one's newest row here, which
-            // its first read could not see.
-            tx.execute(
-                &format!("UPDATE meta SET live = FALSE WHERE object IN (SELECT id FROM object WHERE kind = $1 AND {NEWEST_NAMED} AND latest)"),
-                &[&kind, &obj.name],
-            )?;
-            tx.execute(
-                &format!("UPDATE object SET latest = FALSE WHERE kind = $1 AND {NEWEST_NAMED} AND latest"),
-                &[&kind, &obj.name],
-            )?;
-            let id = ObjectId(
-                tx.query_one(
-                    "INSERT INTO object (kind, name, version, latest, vrml, created, stored_by) \
-                     VALUES ($1, $2, $3, TRUE, $4, $5, $6) RETURNING id",
-                    &[&kind, &obj.name, &version, &obj.vrml, &now(), &by],
-                )?
-                .get(0),
-            );
-            let idx: Vec<i32> = obj.nodes.iter().map(|n| n.index as i32).collect();
-            let parent: Vec<Option<i32>> = obj.nodes.iter().map(|n| n.parent.map(|p| p as i32)).collect();
-            let types: Vec<&str> = obj.nodes.iter().map(|n| n.node_type).collect();
-            let defs: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.def).collect();
-            let names: Vec<Option<&str>> = obj.nodes.iter().map(|n| n.name).collect();
-            // Nothing sent for nothing: each statement is a round trip.
-            if !idx.is_empty() {
-                tx.execute(
-                    "INSERT INTO node (object, idx, parent, type, def, name) \
-                     SELECT $1::bigint, * FROM UNNEST($2::int[], $3::int[], $4::text[], $5::text[], $6::text[])",
-                    &[&id.0, &idx, &parent, &types, &defs, &names],
-                )?;
-            }
-            let c = &obj.channels;
-            let interp: Vec<&str> = c.iter().map(|c| c.interpolator.as_str()).collect();
-            let ckind: Vec<&str> = c.iter().map(|c| c.kind.as_str()).collect();
-            let target: Vec<&str> = c.iter().map(|c| c.target.as_str()).collect();
-            let field: Vec<&str> = c.iter().map(|c| c.field.as_str()).collect();
-            let keys: Vec<i32> = c.iter().map(|c| c.keys as i32).collect();
-            if !keys.is_empty() {
-                tx.execute(
-                    "INSERT INTO channel (object, interpolator, kind, target, field, keys) \
-                     SELECT $1::bigint, i, k, t, f, n \
-                     FROM UNNEST($2::text[], $3::text[], $4::text[], $5::text[], $6::int[]) WITH ORDINALITY AS u(i, k, t, f, n, o) ORDER BY o",
-                    &[&id.0, &interp, &ckind, &target, &field, &keys],
-                )?;
-            }
-            let mkey: Vec<&str> = own.iter().map(|m| m.key.as_str()).collect();
-            let mtext: Vec<&str> = own.iter().map(|m| m.text.as_str()).collect();
-            let mnum: Vec<Option<f64>> = own.iter().map(|m| m.num).collect();
-            let morigin: Vec<i16> = own.iter().map(|m| m.origin.code() as i16).collect();
-            tx.execute(
-                "INSERT INTO meta (object, kind, live, key, text, num, origin, value) \
-                 SELECT $1::bigint, $2::text, TRUE, k, t, n, o, v \
-                 FROM UNNEST($3::text[], $4::text[], $5::float8[], $6::int2[], $7::bigint[]) \
-                 WITH ORDINALITY AS u(k, t, n, o, v, i) ORDER BY i",
-                &[&id.0, &kind, &mkey, &mtext, &mnum, &morigin, &value],
-            )?;
-            note_keys(&mut tx, mkey.iter().copied())?;
+        let values = values::Values::default().ids(&mut tx, &pairs)?;
+        let mut at = 0;
+        let puts: Vec<put::Put> = batch
+            .iter()
+            .zip(&owns)
+            .map(|(obj, own)| {
+                at += own.len();
+                put::Put { obj, own, values: &values[at - own.len()..at] }
+            })
+            .collect();
+        let stored = put::store(&mut tx, &puts, &by)?;
+        // Then what each holds, in the batch's order: an object's children come before it, their
+        // own carried-up rows with them.
+        for (obj, (id, m)) in batch.iter().zip(stored) {
             link_children(&mut tx, id, &obj.children, &ids)?;
             ids.push(id);
-            made.push(true);
+            made.push(m);
         }
         tx.commit().map_err(|e| match e.code() {
             Some(c) if *c == SqlState::UNIQUE_VIOLATION => DbError::Invalid(

@@ -64,6 +64,8 @@ macro_rules! prepared_calls {
             })
         }
 
+        // Not every one reads exactly one row (a write's transaction does not, now).
+        #[allow(dead_code)]
         pub fn query_one(&mut self, sql: &str, params: Params) -> Result<Row, Error> {
             $again!(self, {
                 let s = statement(&mut self.statements, |q| self.$client.prepare(q), sql)?;
