@@ -631,13 +631,14 @@ fn doctor_says_what_it_finds_and_what_it_will_use() {
     let o = animdb(&["--db", db.to_str().unwrap(), "doctor"]);
     let text = stdout(&o);
     assert!(o.status.success());
+    let schema = format!("schema           version {}", animdb::db::schema::latest_version());
     for want in [
         "TERM",
         "NO_COLOR",
         "tmux",
         "ssh",
         "not a terminal",
-        "schema           version 4",
+        &schema,
         "integrity        ok",
         "objects          37",
         "keymap",
