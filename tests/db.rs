@@ -280,11 +280,11 @@ fn a_newer_database_is_refused_untouched() {
     let before = sha(&p);
     let out = run(&p, &["ls"]);
     assert!(!out.status.success());
-    assert!(
-        stderr(&out).contains("schema version 7, newer than this animdb (which knows up to 4)"),
-        "{}",
-        stderr(&out)
+    let said = format!(
+        "schema version 7, newer than this animdb (which knows up to {})",
+        animdb::db::schema::latest_version()
     );
+    assert!(stderr(&out).contains(&said), "{}", stderr(&out));
     assert_eq!(sha(&p), before);
 }
 

@@ -922,9 +922,10 @@ mod tests {
     fn a_version_4_library_gets_the_values_its_queries_find() {
         let Some(new) = NewLibrary::make("v4") else { return };
         let mut lib = prepared::connect(&new.url).unwrap();
-        // Back to schema 4, as a library made by the build before: what schema 5 added dropped.
+        // Back to schema 4, as a library made by the build before: what schemas 5 and 6 added dropped.
         lib.batch_execute(
-            "DROP TABLE meta_value, meta_gram; DROP INDEX meta_by_key; ALTER TABLE meta DROP COLUMN value; \
+            "DROP TABLE meta_value, meta_gram; DROP INDEX meta_by_key, object_listing, meta_listed; \
+             ALTER TABLE meta DROP COLUMN value; \
              CREATE INDEX meta_live ON meta (kind) WHERE live; UPDATE animdb_schema SET version = 4;
              INSERT INTO object (id, kind, name, version, vrml, created) VALUES
                  (1, 'model', 'Wolf', 1, '', 0), (2, 'model', 'Dog', 1, '', 0);
