@@ -206,3 +206,17 @@ fn holding_values(l: &dyn Lookup, kind: Kind, key: &str, values: &[(i64, f64)], 
     let ids: Vec<i64> = values.iter().map(|v| v.0).collect();
     l.holding(kind, &ids, &mut |id, v| mark(out, id, score.get(&v).copied().unwrap_or(0.0)))
 }
+
+/// What a library migrated to the values must answer, on either store: two models, Wolf (category
+/// Animal, size 1.5) and Dog (animal, 0.6), stored before values were kept.
+#[cfg(test)]
+pub(crate) fn answers_wolf_and_dog(store: &dyn super::Store) {
+    let names = |q: &str| -> Vec<String> {
+        let q = query::parse_query(q).unwrap();
+        store.query(&q).unwrap().into_iter().map(|h| h.object.name).collect()
+    };
+    assert_eq!(names("QUERY MODEL WHERE name ~ 'wulf'"), ["Wolf"]);
+    assert_eq!(names("QUERY MODEL WHERE category = 'ANIMAL'"), ["Wolf", "Dog"]);
+    assert_eq!(names("QUERY MODEL WHERE name LIKE 'd%'"), ["Dog"]);
+    assert_eq!(names("QUERY MODEL WHERE size < 1"), ["Dog"]);
+}

@@ -356,7 +356,6 @@ mod tests {
     /// it was before: by `=`, `~` (through the trigrams made for it), LIKE and numbers.
     #[test]
     fn a_version_3_library_gets_the_values_its_queries_find() {
-        use crate::db::Store;
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("v3.db");
         {
@@ -375,14 +374,7 @@ mod tests {
             .unwrap();
         }
         let store = crate::db::SqliteStore::open(&path, false).unwrap();
-        let names = |q: &str| -> Vec<String> {
-            let q = crate::db::query::parse_query(q).unwrap();
-            store.query(&q).unwrap().into_iter().map(|h| h.object.name).collect()
-        };
-        assert_eq!(names("QUERY MODEL WHERE name ~ 'wulf'"), ["Wolf"]);
-        assert_eq!(names("QUERY MODEL WHERE category = 'ANIMAL'"), ["Wolf", "Dog"]);
-        assert_eq!(names("QUERY MODEL WHERE name LIKE 'd%'"), ["Dog"]);
-        assert_eq!(names("QUERY MODEL WHERE size < 1"), ["Dog"]);
+        crate::db::lookup::answers_wolf_and_dog(&store);
         let unvalued: i64 =
             store.connection().query_row("SELECT COUNT(*) FROM meta WHERE value IS NULL", [], |r| r.get(0)).unwrap();
         assert_eq!(unvalued, 0);

@@ -169,19 +169,7 @@ impl<'a> PgRestore<'a> {
         }
         if !self.channels.is_empty() {
             let c = std::mem::take(&mut self.channels);
-            let object: Vec<i64> = c.iter().map(|(o, _)| o.0).collect();
-            let interp: Vec<&str> = c.iter().map(|(_, c)| c.interpolator.as_str()).collect();
-            let kind: Vec<&str> = c.iter().map(|(_, c)| c.kind.as_str()).collect();
-            let target: Vec<&str> = c.iter().map(|(_, c)| c.target.as_str()).collect();
-            let field: Vec<&str> = c.iter().map(|(_, c)| c.field.as_str()).collect();
-            let keys: Vec<i32> = c.iter().map(|(_, c)| c.keys as i32).collect();
-            // In their order: a channel's id is its place among its object's.
-            tx.execute(
-                "INSERT INTO channel (object, interpolator, kind, target, field, keys) \
-                 SELECT o, i, k, t, f, n FROM UNNEST($1::bigint[], $2::text[], $3::text[], $4::text[], $5::text[], $6::int[]) \
-                 WITH ORDINALITY AS u(o, i, k, t, f, n, at) ORDER BY at",
-                &[&object, &interp, &kind, &target, &field, &keys],
-            )?;
+            crate::db::postgres::insert_channels(tx, c.iter().map(|(o, c)| (o.0, c)))?;
         }
         if !self.contains.is_empty() {
             let c = std::mem::take(&mut self.contains);

@@ -19,6 +19,7 @@ mod put;
 mod rank;
 mod values;
 use prepared::{Prepared, PreparedTx};
+pub(crate) use put::insert_channels;
 pub(crate) use values::Values;
 
 use super::meta::{MetaEntry, Origin};
@@ -939,14 +940,7 @@ mod tests {
         .unwrap();
         let store = PgStore::open(&new.url).unwrap();
         assert_eq!(store.schema_version().unwrap(), latest_version());
-        let names = |q: &str| -> Vec<String> {
-            let q = crate::db::query::parse_query(q).unwrap();
-            store.query(&q).unwrap().into_iter().map(|h| h.object.name).collect()
-        };
-        assert_eq!(names("QUERY MODEL WHERE name ~ 'wulf'"), ["Wolf"]);
-        assert_eq!(names("QUERY MODEL WHERE category = 'ANIMAL'"), ["Wolf", "Dog"]);
-        assert_eq!(names("QUERY MODEL WHERE name LIKE 'd%'"), ["Dog"]);
-        assert_eq!(names("QUERY MODEL WHERE size < 1"), ["Dog"]);
+        crate::db::lookup::answers_wolf_and_dog(&store);
         let unvalued: i64 = lib.query_one("SELECT COUNT(*) FROM meta WHERE value IS NULL", &[]).unwrap().get(0);
         assert_eq!(unvalued, 0);
     }

@@ -6,9 +6,10 @@
 use std::collections::HashSet;
 
 use super::prepared::PreparedTx;
+use super::values::Sql;
 use super::{note_keys, now, same_own_meta};
 use crate::db::meta::MetaEntry;
-use crate::db::{NewObject, ObjectId, Result};
+use crate::db::{ChannelRow, NewObject, ObjectId, Result};
 
 /// An object of the batch, with its own rows (its name first) and their values.
 pub struct Put<'b> {
@@ -146,7 +147,15 @@ fn nodes(tx: &mut PreparedTx, stored: &[(i64, &Put)]) -> Result<()> {
 }
 
 fn channels(tx: &mut PreparedTx, stored: &[(i64, &Put)]) -> Result<()> {
-    let each = || stored.iter().flat_map(|(id, p)| p.obj.channels.iter().map(move |c| (*id, c)));
+    insert_channels(tx, stored.iter().flat_map(|(id, p)| p.obj.channels.iter().map(move |c| (*id, c))))
+}
+
+/// Each channel with its object's id, in their order: a channel's id is its place among its object's.
+pub(crate) fn insert_channels<'c>(
+    tx: &mut dyn Sql,
+    each: impl Iterator<Item = (i64, &'c ChannelRow)> + Clone,
+) -> Result<()> {
+    let each = || each.clone();
     if each().next().is_none() {
         return Ok(());
     }
@@ -156,8 +165,7 @@ fn channels(tx: &mut PreparedTx, stored: &[(i64, &Put)]) -> Result<()> {
     let target: Vec<&str> = each().map(|(_, c)| c.target.as_str()).collect();
     let field: Vec<&str> = each().map(|(_, c)| c.field.as_str()).collect();
     let keys: Vec<i32> = each().map(|(_, c)| c.keys as i32).collect();
-    // In their order: a channel's id is its place among its object's.
-    tx.execute(
+    tx.run(
         "INSERT INTO channel (object, interpolator, kind, target, field, keys) \
          SELECT o, i, k, t, f, n FROM UNNEST($1::bigint[], $2::text[], $3::text[], $4::text[], $5::text[], $6::int[]) \
          WITH ORDINALITY AS u(o, i, k, t, f, n, at) ORDER BY at",

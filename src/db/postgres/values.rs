@@ -11,20 +11,29 @@ use super::prepared::PreparedTx;
 use crate::db::Result;
 use crate::db::lookup::{fold, grams_of};
 
-/// What reads rows: a write's transaction, prepared or not.
+/// What reads and writes rows: a write's transaction, prepared or not.
 pub trait Sql {
     fn rows(&mut self, sql: &str, params: &[&(dyn ToSql + Sync)]) -> std::result::Result<Vec<Row>, Error>;
+    fn run(&mut self, sql: &str, params: &[&(dyn ToSql + Sync)]) -> std::result::Result<u64, Error>;
 }
 
 impl Sql for PreparedTx<'_> {
     fn rows(&mut self, sql: &str, params: &[&(dyn ToSql + Sync)]) -> std::result::Result<Vec<Row>, Error> {
         self.query(sql, params)
     }
+
+    fn run(&mut self, sql: &str, params: &[&(dyn ToSql + Sync)]) -> std::result::Result<u64, Error> {
+        self.execute(sql, params)
+    }
 }
 
 impl Sql for ::postgres::Transaction<'_> {
     fn rows(&mut self, sql: &str, params: &[&(dyn ToSql + Sync)]) -> std::result::Result<Vec<Row>, Error> {
         GenericClient::query(self, sql, params)
+    }
+
+    fn run(&mut self, sql: &str, params: &[&(dyn ToSql + Sync)]) -> std::result::Result<u64, Error> {
+        GenericClient::execute(self, sql, params)
     }
 }
 
