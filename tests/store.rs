@@ -260,6 +260,23 @@ fn a_saved_scene_is_stored_in_one_transaction(s: &mut dyn Store) {
     assert_eq!(s.list(None).unwrap().len(), before + 1);
 }
 
+/// An object's outline is its source without the VRML: who it is, its channels, what it holds and
+/// what holds it, for a scene, a model in three scenes and a motion on a model.
+fn an_outline_is_the_source_without_its_vrml(s: &mut dyn Store) {
+    seeded(s);
+    for (kind, name) in [(Kind::Scene, "Croquet"), (Kind::Model, "dog"), (Kind::Motion, "walking")] {
+        let id = s.find(Some(kind), name).unwrap().unwrap().id;
+        let (outline, source) = (s.outline(id).unwrap(), s.source(id).unwrap());
+        assert_eq!(outline.info, source.info, "{name}");
+        assert_eq!(outline.channels, source.channels, "{name}");
+        assert_eq!(outline.children, source.children, "{name}");
+        assert_eq!(outline.parents, source.parents, "{name}");
+        assert!(!source.vrml.is_empty(), "{name}");
+        assert!(!outline.children.is_empty() || !outline.parents.is_empty(), "{name} holds or is held");
+    }
+    assert!(s.outline(animdb::db::ObjectId(1 << 40)).is_err(), "no such object");
+}
+
 fn s_find_scene(s: &dyn Store, name: &str) -> animdb::db::ObjectId {
     s.find(Some(Kind::Scene), name).unwrap().unwrap().id
 }
@@ -322,6 +339,7 @@ on_every_store!(
     every_object_holds_what_it_holds_on_the_sqlite_store,
     a_listing_is_the_sqlite_store_s_and_shows_no_carried_value,
     remove_takes_every_version,
+    an_outline_is_the_source_without_its_vrml,
     an_export_reads_back_as_the_stored_scene,
     a_saved_scene_is_stored_in_one_transaction,
     a_copy_into_a_library_that_holds_objects_is_refused_and_changes_nothing,

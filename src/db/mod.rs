@@ -152,6 +152,16 @@ pub struct Source {
     pub placed: Vec<(ObjectId, Option<String>)>,
 }
 
+/// Who an object is, the channels that bind a motion to its model, what it holds and what holds it:
+/// a [`Source`] without its VRML (megabytes for a scene of 20,000 models) and where each child sits.
+#[derive(Debug, Clone)]
+pub struct Outline {
+    pub info: ObjectInfo,
+    pub channels: Vec<ChannelRow>,
+    pub children: Vec<ObjectInfo>,
+    pub parents: Vec<ObjectInfo>,
+}
+
 /// A stored object with everything about it.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Object {
@@ -256,6 +266,10 @@ pub trait Store {
     /// The part of [`Store::load`] a scene graph is built from.
     fn source(&self, id: ObjectId) -> Result<Source>;
 
+    /// What [`Store::source`] says of an object without its VRML: what a view of the library shows
+    /// of it, and who holds it.
+    fn outline(&self, id: ObjectId) -> Result<Outline>;
+
     /// Objects, newest versions only, by kind then name.
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>>;
 
@@ -346,7 +360,7 @@ pub fn suggest_name(store: &dyn Store, kind: Option<Kind>, name: &str) -> Option
 pub fn users(store: &dyn Store, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>> {
     let mut out: Vec<ObjectInfo> = Vec::new();
     for v in store.history(kind, name)? {
-        for p in store.source(v.id)?.parents {
+        for p in store.outline(v.id)?.parents {
             if !out.iter().any(|o| o.id == p.id) {
                 out.push(p);
             }

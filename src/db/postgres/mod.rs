@@ -25,8 +25,8 @@ pub(crate) use values::Values;
 use super::meta::{MetaEntry, Origin};
 use super::query::Query;
 use super::{
-    ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source,
-    Store,
+    ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Outline,
+    Result, Source, Store,
 };
 
 /// One version of the schema: what brings a database from the version before to this one, what
@@ -595,12 +595,24 @@ impl Store for PgStore {
     }
 
     fn source(&self, id: ObjectId) -> Result<Source> {
-        let (info, vrml) = {
+        let Outline { info, channels, children, parents } = self.outline(id)?;
+        let mut client = self.client.borrow_mut();
+        let vrml: String = client.query_one("SELECT vrml FROM object WHERE id = $1", &[&id.0])?.get(0);
+        let placed = client
+            .query("SELECT child, node FROM contains WHERE parent = $1", &[&id.0])?
+            .iter()
+            .map(|r| (ObjectId(r.get(0)), r.get(1)))
+            .collect();
+        Ok(Source { info, vrml, channels, children, parents, placed })
+    }
+
+    fn outline(&self, id: ObjectId) -> Result<Outline> {
+        let info = {
             let mut client = self.client.borrow_mut();
             let row = client
-                .query_opt(&format!("SELECT {INFO_COLS}, o.vrml FROM object o WHERE o.id = $1"), &[&id.0])?
+                .query_opt(&format!("SELECT {INFO_COLS} FROM object o WHERE o.id = $1"), &[&id.0])?
                 .ok_or_else(|| DbError::Invalid(format!("no object with id {}", id.0)))?;
-            (info_row(&row), row.get::<_, String>(6))
+            info_row(&row)
         };
         let channels = self
             .client
@@ -618,9 +630,8 @@ impl Store for PgStore {
                 keys: r.get::<_, i32>(4) as u32,
             })
             .collect();
-        Ok(Source {
+        Ok(Outline {
             info,
-            vrml,
             channels,
             children: self.related(
                 &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = $1 ORDER BY o.kind, o.name"),
@@ -630,13 +641,6 @@ impl Store for PgStore {
                 &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.parent WHERE c.child = $1 ORDER BY o.kind, o.name"),
                 id,
             )?,
-            placed: self
-                .client
-                .borrow_mut()
-                .query("SELECT child, node FROM contains WHERE parent = $1", &[&id.0])?
-                .iter()
-                .map(|r| (ObjectId(r.get(0)), r.get(1)))
-                .collect(),
         })
     }
 

@@ -8,8 +8,8 @@ use rusqlite::{Connection, OptionalExtension, params};
 use super::meta::{MetaEntry, Origin};
 use super::query::Query;
 use super::{
-    ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Result, Source,
-    Store,
+    ChannelRow, ChildRef, DbError, Expect, Hit, Kind, NewObject, NodeRow, Object, ObjectId, ObjectInfo, Outline,
+    Result, Source, Store,
 };
 
 mod rank;
@@ -61,10 +61,11 @@ fn listing_sql(one: bool) -> String {
 const OWN_META: &str = "SELECT key, text, num, origin FROM meta WHERE object = ?1 AND origin <> 2 ORDER BY rowid";
 
 fn info_row(r: &rusqlite::Row) -> rusqlite::Result<ObjectInfo> {
-    let kind: String = r.get(1)?;
+    // Read in place: a listing makes 100,000 of these.
+    let kind = Kind::parse(r.get_ref(1)?.as_str().unwrap_or("")).unwrap_or(Kind::Model);
     Ok(ObjectInfo {
         id: ObjectId(r.get(0)?),
-        kind: Kind::parse(&kind).unwrap_or(Kind::Model),
+        kind,
         name: r.get(2)?,
         version: r.get(3)?,
         latest: r.get::<_, i64>(4)? == 1,
@@ -413,10 +414,22 @@ impl Store for SqliteStore {
     }
 
     fn source(&self, id: ObjectId) -> Result<Source> {
-        let (info, vrml) = self
+        let Outline { info, channels, children, parents } = self.outline(id)?;
+        let vrml: String =
+            self.conn.prepare_cached("SELECT vrml FROM object WHERE id = ?1")?.query_row([id.0], |r| r.get(0))?;
+        let placed = self
             .conn
-            .prepare_cached(&format!("SELECT {INFO_COLS}, o.vrml FROM object o WHERE o.id = ?1"))?
-            .query_row([id.0], |r| Ok((info_row(r)?, r.get::<_, String>(6)?)))
+            .prepare_cached("SELECT child, node FROM contains WHERE parent = ?1")?
+            .query_map([id.0], |r| Ok((ObjectId(r.get(0)?), r.get(1)?)))?
+            .collect::<rusqlite::Result<_>>()?;
+        Ok(Source { info, vrml, channels, children, parents, placed })
+    }
+
+    fn outline(&self, id: ObjectId) -> Result<Outline> {
+        let info = self
+            .conn
+            .prepare_cached(&format!("SELECT {INFO_COLS} FROM object o WHERE o.id = ?1"))?
+            .query_row([id.0], info_row)
             .optional()?
             .ok_or_else(|| DbError::Invalid(format!("no object with id {}", id.0)))?;
         let mut st = self.conn.prepare_cached(
@@ -433,9 +446,8 @@ impl Store for SqliteStore {
                 })
             })?
             .collect::<rusqlite::Result<_>>()?;
-        Ok(Source {
+        Ok(Outline {
             info,
-            vrml,
             channels,
             children: self.related(
                 &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = ?1 ORDER BY o.kind, o.name"),
@@ -445,11 +457,6 @@ impl Store for SqliteStore {
                 &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.parent WHERE c.child = ?1 ORDER BY o.kind, o.name"),
                 id,
             )?,
-            placed: self
-                .conn
-                .prepare_cached("SELECT child, node FROM contains WHERE parent = ?1")?
-                .query_map([id.0], |r| Ok((ObjectId(r.get(0)?), r.get(1)?)))?
-                .collect::<rusqlite::Result<_>>()?,
         })
     }
 

@@ -92,7 +92,7 @@ impl DbView {
 /// What the view shows of an object: who it is, its metadata (carried-up values only when it holds
 /// few objects, see [`CARRIED_SHOWN`]), what it holds and what holds it; not its scene graph.
 fn detail(store: &dyn Store, id: ObjectId) -> animdb::db::Result<Object> {
-    let src = store.source(id)?;
+    let src = store.outline(id)?;
     let meta = if src.children.len() <= CARRIED_SHOWN { store.meta(id)? } else { store.own_meta(id)? };
     Ok(Object {
         info: src.info,

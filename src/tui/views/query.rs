@@ -149,7 +149,7 @@ impl QueryView {
         match o.kind {
             Kind::Motion => {
                 let Some(from) =
-                    store.source(o.id).ok().and_then(|s| s.parents.into_iter().find(|p| p.kind == Kind::Model))
+                    store.outline(o.id).ok().and_then(|s| s.parents.into_iter().find(|p| p.kind == Kind::Model))
                 else {
                     return Vec::new();
                 };
