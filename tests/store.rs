@@ -277,6 +277,31 @@ fn an_outline_is_the_source_without_its_vrml(s: &mut dyn Store) {
     assert!(s.outline(animdb::db::ObjectId(1 << 40)).is_err(), "no such object");
 }
 
+/// A value of many kilobytes that does not compress (a long description) is stored and read back
+/// whole, listed and found, as any other.
+fn a_long_value_is_stored_whole(s: &mut dyn Store) {
+    seeded(s);
+    // Hexadecimal of a simple generator: 12 kB that compresses little.
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let long: String = (0..1500)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            format!("{:08x}", x as u32)
+        })
+        .collect();
+    let dog = s.find(Some(Kind::Model), "dog").unwrap().unwrap().id;
+    s.set_attribute(dog, "category", Some(&long)).unwrap();
+    s.set_attribute(dog, "keywords", Some(&long)).unwrap();
+    assert_eq!(own(s, Kind::Model, "dog", "keywords").as_deref(), Some(long.as_str()));
+    let listed = s.listing(Some(Kind::Model)).unwrap();
+    let shown = &listed.iter().find(|(o, _)| o.name == "dog").unwrap().1;
+    assert!(shown.iter().any(|(k, t)| k == "category" && t == long), "listed whole");
+    let found = s.query(&parse_query(&format!("QUERY MODEL WHERE keywords = '{long}'")).unwrap()).unwrap();
+    assert_eq!(found.first().map(|h| h.object.name.as_str()), Some("dog"));
+}
+
 fn s_find_scene(s: &dyn Store, name: &str) -> animdb::db::ObjectId {
     s.find(Some(Kind::Scene), name).unwrap().unwrap().id
 }
@@ -340,6 +365,7 @@ on_every_store!(
     a_listing_is_the_sqlite_store_s_and_shows_no_carried_value,
     remove_takes_every_version,
     an_outline_is_the_source_without_its_vrml,
+    a_long_value_is_stored_whole,
     an_export_reads_back_as_the_stored_scene,
     a_saved_scene_is_stored_in_one_transaction,
     a_copy_into_a_library_that_holds_objects_is_refused_and_changes_nothing,

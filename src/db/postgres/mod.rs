@@ -167,13 +167,18 @@ DROP INDEX IF EXISTS meta_live;
     },
     // A listing in its order from an index (a sort of the whole library's names spilled to disk), and
     // the rows it shows from one of their own (300,000 of 1.4 million own rows at 100,000 objects).
-    // Names in order of their bytes, as SQLite orders them, whatever the server's locale.
+    // Names in order of their bytes, as SQLite orders them, whatever the server's locale. No index
+    // holds a row's text: an index entry holds a third of a page at most, and a value longer than
+    // that (a description of a few kilobytes) could not be stored (meta_own held it, and is made
+    // again without it).
     Migration::sql(
         r#"
 CREATE INDEX object_listing ON object (kind, (lower(name) COLLATE "C"), (name COLLATE "C"))
     INCLUDE (id, version, created) WHERE latest;
-CREATE INDEX meta_listed ON meta (object, id) INCLUDE (key, text)
+CREATE INDEX meta_listed ON meta (object, id)
     WHERE origin <> 2 AND key IN ('category', 'type', 'size', 'duration', 'joints');
+DROP INDEX meta_own;
+CREATE INDEX meta_own ON meta (object, id) WHERE origin <> 2;
 "#,
     ),
 ];
