@@ -16,6 +16,16 @@ fn seeded(s: &mut dyn Store) {
     animdb::sample::seed(s).unwrap();
 }
 
+/// The sample library stored in `s`, and in an SQLite file beside it: the reference each store is
+/// compared with.
+fn seeded_with_reference(s: &mut dyn Store) -> (tempfile::TempDir, SqliteStore) {
+    seeded(s);
+    let dir = tempfile::tempdir().unwrap();
+    let mut reference = SqliteStore::open(&dir.path().join("ref.db"), true).unwrap();
+    seeded(&mut reference);
+    (dir, reference)
+}
+
 fn names(s: &dyn Store, kind: Kind) -> Vec<String> {
     s.list(Some(kind)).unwrap().into_iter().map(|o| o.name).collect()
 }
@@ -129,11 +139,8 @@ fn ranked_by(s: &dyn Store, queries: &[&str]) -> Vec<Vec<(String, String, Option
 }
 
 fn ranked_queries_give_the_sqlite_store_s_order_and_scores(s: &mut dyn Store) {
-    seeded(s);
+    let (_dir, mut reference) = seeded_with_reference(s);
     tricky(s);
-    let dir = tempfile::tempdir().unwrap();
-    let mut reference = SqliteStore::open(&dir.path().join("ref.db"), true).unwrap();
-    seeded(&mut reference);
     tricky(&mut reference);
     let every: Vec<&str> = QUERIES.iter().chain(TRICKY).copied().collect();
     let (got, want) = (ranked_by(s, &every), ranked_by(&reference, &every));
@@ -167,10 +174,7 @@ fn contents(s: &dyn Store) -> serde_json::Value {
 }
 
 fn every_object_holds_what_it_holds_on_the_sqlite_store(s: &mut dyn Store) {
-    seeded(s);
-    let dir = tempfile::tempdir().unwrap();
-    let mut reference = SqliteStore::open(&dir.path().join("ref.db"), true).unwrap();
-    seeded(&mut reference);
+    let (_dir, mut reference) = seeded_with_reference(s);
     // A scene of a new version over models stored before, and an attribute carried up.
     for s in [&mut *s, &mut reference as &mut dyn Store] {
         let (read, scene) = croquet_marked(s, "again");
@@ -197,10 +201,7 @@ fn listed(s: &dyn Store, kind: Option<Kind>) -> Vec<Listed> {
 }
 
 fn a_listing_is_the_sqlite_store_s_and_shows_no_carried_value(s: &mut dyn Store) {
-    seeded(s);
-    let dir = tempfile::tempdir().unwrap();
-    let mut reference = SqliteStore::open(&dir.path().join("ref.db"), true).unwrap();
-    seeded(&mut reference);
+    let (_dir, mut reference) = seeded_with_reference(s);
     // A value given to a model is carried up into its scenes, where a listing does not show it.
     for s in [&mut *s, &mut reference as &mut dyn Store] {
         let dog = s.find(Some(Kind::Model), "dog").unwrap().unwrap();

@@ -11,7 +11,7 @@
 use std::collections::HashMap;
 
 use super::query::{self, Cond, FuzzyTerm, Op, Test, Value};
-use super::rank::{Degrees, mark};
+use super::rank::{Degrees, Rows, mark};
 use super::{Kind, ObjectId, Result};
 
 /// How a value is compared: in lower case, as the queries' `=`, `~` and LIKE compare it. Folded here,
@@ -61,6 +61,27 @@ pub trait Lookup {
     fn without_number(&self, kind: Kind, key: &str, each: &mut dyn FnMut(ObjectId, &str)) -> Result<()>;
     /// Every newest row of `kind`'s `key`: its object, number and text.
     fn every_row(&self, kind: Kind, key: &str, each: &mut dyn FnMut(ObjectId, Option<f64>, &str)) -> Result<()>;
+    /// The newest scenes holding each of `ids` directly, lowest id first (see [`Rows::scenes_holding`]).
+    fn scenes_holding(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, Vec<ObjectId>>>;
+}
+
+/// A store that gives the reads ranks by them; its weights and attributes are the store's.
+impl<S: Lookup + super::Store> Rows for S {
+    fn meeting(&self, kinds: &[Kind], cond: &Cond) -> Result<Vec<Degrees>> {
+        meeting(self, kinds, cond)
+    }
+
+    fn scenes_holding(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, Vec<ObjectId>>> {
+        Lookup::scenes_holding(self, ids)
+    }
+
+    fn weights(&self) -> Result<HashMap<String, f64>> {
+        Ok(super::Store::weights(self)?.into_iter().collect())
+    }
+
+    fn attributes(&self) -> Result<Vec<String>> {
+        super::Store::attributes(self)
+    }
 }
 
 /// Past this many matching values, their rows are found by one pass over the attribute's rows rather

@@ -85,6 +85,12 @@ fn fmt_num(x: f64) -> String {
 /// or derived values of these (each store keeps an index of these rows).
 pub const LISTED: [&str; 5] = ["category", "type", "size", "duration", "joints"];
 
+/// [`LISTED`] as an SQL list (`'category', 'type', …`): written out in a listing's statement, as a
+/// store uses its partial index of listed rows only for a condition it finds written there.
+pub fn listed_in_sql() -> String {
+    LISTED.map(|k| format!("'{k}'")).join(", ")
+}
+
 /// What a listing shows of an object: of each key of [`LISTED`], the text of its first own or
 /// derived row in the order they were stored.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -206,7 +206,7 @@ fn list_sql(first: bool) -> String {
 /// are written out, as the server uses a partial index only where it can prove the statement's
 /// condition implies the index's.
 fn listing_sql(some: bool) -> String {
-    let keys = super::meta::LISTED.map(|k| format!("'{k}'")).join(", ");
+    let keys = super::meta::listed_in_sql();
     let which = if some { "object = ANY($1) AND " } else { "" };
     format!("SELECT object, key, text, id FROM meta WHERE {which}origin <> 2 AND key IN ({keys})")
 }

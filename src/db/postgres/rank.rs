@@ -8,9 +8,7 @@ use ::postgres::Row;
 
 use super::PgStore;
 use super::values::VALUE_ID;
-use crate::db::lookup::{self, Lookup};
-use crate::db::query::Cond;
-use crate::db::rank::{Degrees, Rows};
+use crate::db::lookup::Lookup;
 use crate::db::{Kind, ObjectId, Result};
 
 const VALUES_OF_KEY: &str = "SELECT id, folded FROM meta_value WHERE key = $1";
@@ -119,12 +117,6 @@ impl Lookup for PgStore {
         }
         Ok(())
     }
-}
-
-impl Rows for PgStore {
-    fn meeting(&self, kinds: &[Kind], cond: &Cond) -> Result<Vec<Degrees>> {
-        lookup::meeting(self, kinds, cond)
-    }
 
     fn scenes_holding(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, Vec<ObjectId>>> {
         let raw: Vec<i64> = ids.iter().map(|i| i.0).collect();
@@ -133,13 +125,5 @@ impl Rows for PgStore {
             out.entry(ObjectId(r.get(0))).or_default().push(ObjectId(r.get(1)));
         }
         Ok(out)
-    }
-
-    fn weights(&self) -> Result<HashMap<String, f64>> {
-        Ok(crate::db::Store::weights(self)?.into_iter().collect())
-    }
-
-    fn attributes(&self) -> Result<Vec<String>> {
-        crate::db::Store::attributes(self)
     }
 }

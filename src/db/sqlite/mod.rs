@@ -49,7 +49,7 @@ fn list_sql() -> String {
 
 /// What a listing shows of one object (?1), or of every object: rows meta_own holds.
 fn listing_sql(one: bool) -> String {
-    let keys = super::meta::LISTED.map(|k| format!("'{k}'")).join(", ");
+    let keys = super::meta::listed_in_sql();
     let which = if one { "object = ?1 AND " } else { "" };
     // Named: without statistics the planner may take meta_own, which holds every own row.
     format!(

@@ -8,9 +8,7 @@ use rusqlite::{OptionalExtension, params};
 
 use super::SqliteStore;
 use super::values::VALUE_ID;
-use crate::db::lookup::{self, Lookup};
-use crate::db::query::Cond;
-use crate::db::rank::{Degrees, Rows};
+use crate::db::lookup::Lookup;
 use crate::db::{Kind, ObjectId, Result};
 
 const VALUES_OF_KEY: &str = "SELECT id, folded FROM meta_value WHERE key = ?1";
@@ -161,12 +159,6 @@ impl Lookup for SqliteStore {
             Ok(())
         })
     }
-}
-
-impl Rows for SqliteStore {
-    fn meeting(&self, kinds: &[Kind], cond: &Cond) -> Result<Vec<Degrees>> {
-        lookup::meeting(self, kinds, cond)
-    }
 
     fn scenes_holding(&self, ids: &[ObjectId]) -> Result<HashMap<ObjectId, Vec<ObjectId>>> {
         let mut st = self.conn.prepare_cached(SCENES_HOLDING)?;
@@ -179,14 +171,6 @@ impl Rows for SqliteStore {
             }
         }
         Ok(out)
-    }
-
-    fn weights(&self) -> Result<HashMap<String, f64>> {
-        Ok(crate::db::Store::weights(self)?.into_iter().collect())
-    }
-
-    fn attributes(&self) -> Result<Vec<String>> {
-        crate::db::Store::attributes(self)
     }
 }
 
