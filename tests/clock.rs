@@ -179,11 +179,12 @@ fn story_of_table3(scene: &Scene) {
     let tip = |t: f64| tip_of(scene, t, "fl_wrist", "fl_elbow");
     let paw_velocity = (tip(launch + step) - tip(launch - step)) / (2.0 * step);
     let toward = (still - tip(launch)).normalize();
-    // Issue 26 asks for half the ball's speed; the paw of the dog at 0.6 of its size swings at 1.2 m/s
-    // along the ground, and the roll the script asks for (CHANGE SPEED BY 2) leaves at 3.2 m/s, so a
-    // third is what the scene allows. Before the kick was timed the paw moved toward the ball at 0.3.
+    // A struck ball leaves at most twice as fast as what strikes it: the roll the script asks for
+    // (CHANGE SPEED BY 2) leaves at 3.2 m/s, and the dog's swing (1.2 m/s at 0.6 of its size) is
+    // quickened into the strike to half that. Before the kick was timed the paw moved toward the ball
+    // at 0.3 m/s.
     assert!(
-        paw_velocity.dot(&toward) >= 1.0 && paw_velocity.dot(&toward) >= ball_speed / 3.0,
+        paw_velocity.dot(&toward) >= ball_speed / 2.0,
         "at the launch ({launch:.3} s) the paw moves toward the ball at {:.2} m/s, the ball goes off at {ball_speed:.2}",
         paw_velocity.dot(&toward)
     );

@@ -3,7 +3,7 @@
 
 mod common;
 
-use animdb::ops::timing::{change_speed, crop, duplicate, project};
+use animdb::ops::timing::{change_speed, crop, duplicate, project, quicken};
 use animdb::scene::Scene;
 use animdb::scene::motion::motions;
 use animdb::scene::summary::pose;
@@ -92,4 +92,28 @@ fn project_keeps_a_window() {
         assert!(near(knee(&s, t), knee(&orig, t + 0.3)), "t {t}");
     }
     assert!(project(&mut s.clone(), &m, 0.5, 3.0).is_err());
+}
+
+#[test]
+fn quicken_plays_faster_at_one_instant_and_as_before_away_from_it() {
+    let orig = walk();
+    let m = motions(&orig).remove(0);
+    let d = m.duration;
+    let (at, width) = (0.5, 0.03 / d);
+    let mut s = orig.clone();
+    quicken(&mut s, &m, at, 1.4, width);
+    let (t, h) = (at * d, 1.0 / 480.0);
+    // The pose at the instant is kept, and the ankle passes through it 1.4 times as fast.
+    assert!(near(knee(&s, t), knee(&orig, t)));
+    let speed = |s: &Scene| {
+        let (a, b) = (knee(s, t - h), knee(s, t + h));
+        (0..3).map(|k| (b[k] - a[k]).powi(2)).sum::<f64>().sqrt() / (2.0 * h)
+    };
+    let gain = speed(&s) / speed(&orig);
+    assert!((gain - 1.4).abs() < 0.05, "the ankle moves {gain:.3} times as fast");
+    // Far from it, and at the ends, it plays as it did; it lasts as long.
+    for t in [0.0, 0.1 * d, at * d - 0.15, at * d + 0.15, 0.9 * d, d] {
+        assert!(near(knee(&s, t), knee(&orig, t)), "t {t}");
+    }
+    assert!((info_duration(&s) - d).abs() < 1e-9);
 }

@@ -12,6 +12,7 @@ pub mod print;
 pub mod script;
 pub mod seam;
 pub mod session;
+pub mod strike;
 pub mod timing;
 
 pub use ast::{JoinWith, Keep, Path, Statement, Time, Window};

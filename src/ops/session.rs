@@ -673,6 +673,7 @@ impl<'s> Session<'s> {
                     if let Some((t0, t1)) = window {
                         edit::set_field(&mut target, sensor, "startTime", FieldValue::Time(t0));
                         edit::set_field(&mut target, sensor, "stopTime", FieldValue::Time(t1));
+                        self.strike(&mut target, sensor);
                     }
                 }
                 // The interpolators of joints the model lacks drive nothing: they do not come along.
@@ -1131,6 +1132,7 @@ impl<'s> Session<'s> {
                 let before = scene.clone();
                 f(&mut scene, &m)?;
                 self.note_travel(&scene, &m, motion.last());
+                self.strike(&mut scene, m.sensor);
                 // What a browser shows between the keys, against the motion before: a seam that jumps, a
                 // foot through the floor. (A change of speed only plays the same keys faster: it is not
                 // sampled.)
@@ -1153,6 +1155,19 @@ impl Session<'_> {
     /// What an adjusted motion (`m`, by its TimeSensor; `name` as the statement calls it) now does in
     /// `scene`, measured on it: how long a play lasts and how far it takes its model, so that a travel
     /// repeated is seen in full.
+    /// Where a limb starts the motion clocked by `sensor` by striking its object, makes it strike hard
+    /// enough ([`super::strike`]), saying so and how the quickened swing now plays.
+    fn strike(&mut self, scene: &mut Scene, sensor: NodeId) {
+        let before = scene.clone();
+        let Some(q) = super::strike::strike_hard_enough(scene, sensor) else { return };
+        self.notes.push(q.note);
+        for m in &q.limb {
+            if let Some(played) = crate::lint::against_source(&before, m, scene, None, &[], &self.plays) {
+                self.notes.extend(played.notes(4));
+            }
+        }
+    }
+
     fn note_travel(&mut self, scene: &Scene, m: &Motion, name: &str) {
         // A result the limits refuse (a translation to infinity) is not played: the statement fails.
         if super::limits::check(scene).is_err() {

@@ -219,6 +219,45 @@ pub fn change_speed(scene: &mut Scene, m: &Motion, factor: f64) -> Result<(), Ti
     Ok(())
 }
 
+/// Plays motion `m` `gain` times as fast at fraction `at` of its cycle, and a little slower on either
+/// side of it, so that every instant more than a few `width`s away (a fraction of the cycle) plays as
+/// before and the pose at `at` itself is kept: what an animator does to a swing that must strike
+/// harder. The retiming is τ(g) = g + (gain − 1)(g − at)·exp(−((g − at)/width)²), which goes forward
+/// everywhere for a gain below 3; the motion plays τ, sampled at the display's rate around `at`.
+pub fn quicken(scene: &mut Scene, m: &Motion, at: f64, gain: f64, width: f64) {
+    const REACH: f64 = 3.5;
+    let a = gain - 1.0;
+    if !(a.abs() > 1e-9 && a > -0.9 && a < 2.0 && width > 0.0) || at - REACH * width < 0.0 || at + REACH * width > 1.0 {
+        return;
+    }
+    let tau = |g: f64| {
+        let u = (g - at) / width;
+        if u.abs() >= REACH { g } else { g + a * (g - at) * (-u * u).exp() }
+    };
+    // τ goes forward, so its inverse is found by halving an interval that holds it.
+    let inverse = |f: f64| {
+        let (mut lo, mut hi) = (at - REACH * width, at + REACH * width);
+        if f <= lo || f >= hi {
+            return f;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if tau(mid) < f { lo = mid } else { hi = mid }
+        }
+        0.5 * (lo + hi)
+    };
+    let step = 1.0 / (240.0 * m.duration.max(1e-9));
+    let mut keys: Vec<f64> = all_keys(scene, m).into_iter().map(inverse).collect();
+    let mut g = at - REACH * width;
+    while g < at + REACH * width {
+        keys.push(g);
+        g += step;
+    }
+    keys.sort_by(f64::total_cmp);
+    keys.dedup_by(|x, y| (*x - *y).abs() < 1e-7);
+    remap(scene, m, &keys, tau);
+}
+
 /// `PROJECT motion WHEN (t0, t1)`: keeps only the window from `t0` to `t1` seconds.
 pub fn project(scene: &mut Scene, m: &Motion, t0: f64, t1: f64) -> Result<(), TimingError> {
     if !(t0 >= 0.0 && t1 > t0 && t1 <= m.duration + 1e-9) {

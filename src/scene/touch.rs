@@ -25,6 +25,9 @@ pub struct Touch {
     pub time: f64,
     /// The joint whose segment touches (its H-Anim name).
     pub joint: String,
+    /// That joint, and the one above it (which gives its bone's direction).
+    pub node: NodeId,
+    pub parent: Option<NodeId>,
 }
 
 /// Where the far end of limb end `end`'s segment is in the world: its vertex furthest along the bone
@@ -110,5 +113,30 @@ pub fn first_touch(scene: &Scene, object: NodeId, around: f64, within: f64) -> O
         })
         .collect();
     let (time, i) = starts.into_iter().min_by(|a, b| (a.0 - around).abs().total_cmp(&(b.0 - around).abs()))?;
-    Some(Touch { time, joint: ends[i].1.clone() })
+    Some(Touch { time, joint: ends[i].1.clone(), node: ends[i].0, parent: ends[i].2 })
+}
+
+/// How a touch strikes: how fast the limb's tip moves toward the object's centre as it meets it, and
+/// how fast the object goes off just after (m/s, each over the display's 1/120 s steps, as played).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Strike {
+    pub toward: f64,
+    pub launch: f64,
+}
+
+/// The [`Strike`] of `touch` on `object`; None where the scene does not place them then.
+pub fn strike(scene: &Scene, object: NodeId, touch: &Touch) -> Option<Strike> {
+    let prepared = Prepared::new(scene);
+    let step = 1.0 / RATE;
+    let look = |t: f64| -> Option<(Vec3, Vec3)> {
+        let ev = prepared.evaluate(t, &EvalOptions::default());
+        let pl = ev.placements();
+        let o = pl.iter().find(|p| p.node == object)?;
+        Some((tip(&ev, &pl, touch.node, touch.parent)?, ev.position(o)))
+    };
+    let t = touch.time;
+    let ((before, _), (now, centre), (after, gone), (_, further)) =
+        (look(t - step)?, look(t)?, look(t + step)?, look(t + 2.0 * step)?);
+    let toward = (centre - now).try_normalize(1e-9)?;
+    Some(Strike { toward: ((after - before) / (2.0 * step)).dot(&toward), launch: (further - gone).norm() / step })
 }
