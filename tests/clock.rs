@@ -115,19 +115,6 @@ fn to_box(p: &nalgebra::Vector3<f64>, (lo, hi): &(nalgebra::Vector3<f64>, nalgeb
     (p - p.sup(lo).inf(hi)).norm()
 }
 
-/// Where the far end of limb `end` (hanging from `parent`) is at `t`: what strikes or strokes.
-fn tip_of(scene: &Scene, t: f64, end: &str, parent: &str) -> nalgebra::Vector3<f64> {
-    let ev = evaluate(scene, t, &EvalOptions::default());
-    let pl = ev.placements();
-    let joint = |name: &str| {
-        pl.iter()
-            .find(|p| scene.node(p.node).field("name").and_then(|v| v.as_str()) == Some(name))
-            .map(|p| p.node)
-            .unwrap_or_else(|| panic!("no {name}"))
-    };
-    animdb::scene::touch::tip(&ev, &pl, joint(end), Some(joint(parent))).expect("the limb has a tip")
-}
-
 /// The picture the paper's Table 3 makes (Figs. 17–23): a woman sitting on the bed petting the dog, the
 /// dog kicking the ball, the ball rolling away over the floor. Checked on the file as a browser plays it.
 fn story_of_table3(scene: &Scene) {

@@ -184,7 +184,11 @@ fn the_correction_eases_out_after_the_contact_and_hold_keeps_it_until_the_end() 
     let held = run_script(&store, &format!("{text} HOLD"));
     let orig = run_script(&store, "OPEN Dog_kicking");
     let paw = |s: &Session, t: f64| joint_world(scene(s, "Dog_kicking"), t, "fl_wrist", Some("kicking"));
-    assert!((paw(&eased, 0.6) - paw(&held, 0.6)).norm() < 1e-3, "both reach at the contact");
+    // Both reach, as measured on the result played (the paw's own centre may be elsewhere: one turns
+    // the paw, one carries it).
+    for s in [&eased, &held] {
+        assert!(s.notes[0].contains("reaches (0.050, 0.350, 0.450) at the contact (0.600 s)"), "{:?}", s.notes);
+    }
     assert!((paw(&eased, 1.2) - paw(&orig, 1.2)).norm() < 1e-3, "the paw goes back to its own path");
     // Held, the paw stays at the target while the eased one has gone back down.
     let target = Vector3::new(0.05, 0.35, 0.45);
@@ -431,8 +435,14 @@ fn a_contact_at_the_end_and_a_chain_into_the_root_play_as_the_source_does() {
     // again (issue 26 measured 127° there).
     let orig = run_script(&store, "OPEN Dog_kicking");
     let end = run_script(&store, "RETARGET Dog_kicking.kicking TO nothing (0.05, 0.35, 0.45) CONTACT 1.5s");
-    let report = played(&orig, &end, "Dog_kicking", &["fl_shoulder", "fl_elbow", "fl_wrist"]);
-    assert!(report.passes(), "{}: {:?}", report.summary(), report.findings);
+    // Sent 15 cm higher, the contact inferred: carried there by the joints above, the paw is not spun
+    // (its own joint turning too, it turned 10.8° a step where the kick turns it 4.6°; 9.6° are allowed).
+    let higher = run_script(&store, "RETARGET Dog_kicking.kicking TO nothing (0.05, 0.35, 0.45)");
+    assert!(higher.notes[0].contains("reaches (0.050, 0.350, 0.450)"), "{:?}", higher.notes);
+    for s in [&end, &higher] {
+        let report = played(&orig, s, "Dog_kicking", &["fl_shoulder", "fl_elbow", "fl_wrist"]);
+        assert!(report.passes(), "{}: {:?}", report.summary(), report.findings);
+    }
     // Out of reach with CHAIN 4: the chain stops below the root that carries the feet, which stay on
     // the floor, and the note says how to move the figure instead.
     let orig = run_script(&store, "OPEN Barmaid_wiping_table");

@@ -40,6 +40,11 @@ pub struct Retargeted {
     pub frames: Vec<FrameResult>,
     /// The fraction of the motion at which the target is reached.
     pub contact: f64,
+    /// How it plays from key to key: the most any link turns between two keys (the last and the
+    /// first included, where the file's clock starts it again), and how far from the motion's own
+    /// pose the last key is where the correction should have eased out (radians).
+    pub roughest: f64,
+    pub left_over: f64,
 }
 
 /// The shortest a correction rises or falls over (seconds): quicker, and the limb would be flung.
@@ -55,6 +60,9 @@ const TRUST_SHARE: f64 = 0.5;
 /// JUMP_LEAST) from where the reach alone takes it from the frame before has jumped.
 const JUMP: f64 = 3.0;
 const JUMP_LEAST: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// A correction eased out leaves no link further than this from the motion's own pose (radians).
+const EASED_OUT: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
 /// A loop whose end turns no link more than this from its start has no seam (radians).
 const SEAM: f64 = 0.5 * std::f64::consts::PI / 180.0;
@@ -127,12 +135,65 @@ pub fn retarget(scene: &Scene, m: &Motion, opts: &RetargetOptions) -> Result<Ret
 }
 
 /// [`retarget`] on a plan made for the same scene, motion and options (the target aside).
+///
+/// A tip (a paw's, a hand's) is reached first with the end joint turning as it did: the joints
+/// above carry the piece there on their longer levers. Let turn too, the end joint would swing its
+/// short one round the tip, turning the paw over twice as fast as the motion does (a kick sent 15 cm
+/// higher turned it 10.8° a step against the source's 4.6°). Only where that cannot reach at the
+/// contact is the end joint turned as well.
 pub fn retarget_planned(
     scene: &Scene,
     m: &Motion,
     plan: &Plan,
     opts: &RetargetOptions,
 ) -> Result<Retargeted, RetargetError> {
+    if plan.tip != Vector3::zeros() && plan.chains.first().is_some_and(|c| c.links.len() > 2) {
+        let held = Plan {
+            end: plan.end,
+            chain_nodes: plan.chain_nodes.clone(),
+            chain_names: plan.chain_names.clone(),
+            fr: plan.fr.clone(),
+            chains: plan
+                .chains
+                .iter()
+                .map(|c| {
+                    let mut c = c.clone();
+                    if let Some(end) = c.links.last_mut() {
+                        end.axes = [false; 3];
+                    }
+                    c
+                })
+                .collect(),
+            original: plan.original.clone(),
+            tip: plan.tip,
+        };
+        let accept = SolveOptions::default().accept;
+        // Whether it can reach at all is seen at the contact alone, before the motion is solved.
+        let ck = plan.contact_frame(opts.contact, m.looping, opts.target);
+        let mut at_contact = held.chains[ck].clone();
+        let goal = within_reach(&at_contact, opts.target);
+        if solve(&mut at_contact, goal, &[], &SolveOptions::default()).error > accept {
+            return solve_planned(scene, m, plan, opts);
+        }
+        let r = solve_planned(scene, m, &held, opts)?;
+        let reaches =
+            r.frames.iter().find(|f| (f.fraction - r.contact).abs() < 1e-12).is_some_and(|f| f.error <= accept);
+        // Taken where it also plays as smoothly as the motion itself, give or take what a browser's
+        // steps allow (5° a 1/120 s step), and eases all the way out.
+        let own = plan
+            .chains
+            .windows(2)
+            .map(|w| w[0].rotations().iter().zip(w[1].rotations()).map(|(p, q)| p.angle_to(&q)).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        let allowed = own + (5.0f64).to_radians() * 120.0 / opts.fps.max(1.0);
+        if reaches && r.roughest <= allowed && r.left_over <= EASED_OUT {
+            return Ok(r);
+        }
+    }
+    solve_planned(scene, m, plan, opts)
+}
+
+fn solve_planned(scene: &Scene, m: &Motion, plan: &Plan, opts: &RetargetOptions) -> Result<Retargeted, RetargetError> {
     let ck = plan.contact_frame(opts.contact, m.looping, opts.target);
     let Plan { end, chain_nodes, chain_names, fr, chains, original, tip } = plan;
     let offset = opts.target - original[ck];
@@ -238,6 +299,18 @@ pub fn retarget_planned(
     {
         *last = first;
     }
+    let turn = |a: &[UnitQuaternion<f64>], b: &[UnitQuaternion<f64>]| {
+        a.iter().zip(b).map(|(p, q)| p.angle_to(q)).fold(0.0, f64::max)
+    };
+    let roughest = solved
+        .windows(2)
+        .map(|w| turn(&w[0], &w[1]))
+        .chain(solved.first().zip(solved.last()).map(|(a, b)| turn(a, b)))
+        .fold(0.0, f64::max);
+    let left_over = match (solved.last(), chains.last()) {
+        (Some(last), Some(c)) if weight.at(1.0) == 0.0 => turn(last, &c.rotations()),
+        _ => 0.0,
+    };
     let mut out = scene.clone();
     let keys: Vec<f32> = fr.iter().map(|f| *f as f32).collect();
     for (li, node) in chain_nodes.iter().enumerate() {
@@ -251,6 +324,8 @@ pub fn retarget_planned(
         chain: chain_names.clone(),
         frames,
         contact: fr[ck],
+        roughest,
+        left_over,
     })
 }
 

@@ -204,3 +204,17 @@ pub mod pg {
         format!("{base}/{name}")
     }
 }
+
+/// Where the tip of limb end `end` (below `parent`) is in the world at `t`: what a paw or a hand meets
+/// things with ([`animdb::scene::touch::tip`]).
+pub fn tip_of(scene: &animdb::scene::Scene, t: f64, end: &str, parent: &str) -> nalgebra::Vector3<f64> {
+    let ev = animdb::scene::eval::evaluate(scene, t, &animdb::scene::eval::EvalOptions::default());
+    let pl = ev.placements();
+    let joint = |name: &str| {
+        pl.iter()
+            .find(|p| scene.node(p.node).field("name").and_then(|v| v.as_str()) == Some(name))
+            .map(|p| p.node)
+            .unwrap_or_else(|| panic!("no {name}"))
+    };
+    animdb::scene::touch::tip(&ev, &pl, joint(end), Some(joint(parent))).expect("the limb has a tip")
+}
