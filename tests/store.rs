@@ -218,6 +218,34 @@ fn a_listing_is_the_sqlite_store_s_and_shows_no_carried_value(s: &mut dyn Store)
     assert!(!scene.3.iter().any(|(_, v)| v == "pet"), "{scene:?}");
 }
 
+/// What a listing shows of each object is what its own and derived metadata say (the rows first
+/// stored of each listed key), after every kind of write: stored with the object, a listed value
+/// given, changed and taken away, a scene stored again over its models.
+fn a_listing_shows_what_each_object_s_metadata_says(s: &mut dyn Store) {
+    seeded(s);
+    let said = |s: &dyn Store| {
+        for (o, shown) in s.listing(None).unwrap() {
+            let meta = s.own_meta(o.id).unwrap();
+            assert_eq!(shown, animdb::db::meta::Shown::of(&meta), "{} {}", o.kind.as_str(), o.name);
+        }
+    };
+    said(s);
+    let dog = s.find(Some(Kind::Model), "dog").unwrap().unwrap().id;
+    s.set_attribute(dog, "category", Some("pet\u{1f}=odd")).unwrap();
+    said(s);
+    s.set_attribute(dog, "category", Some("animal")).unwrap();
+    s.set_attribute(dog, "keywords", Some("tail")).unwrap();
+    said(s);
+    s.set_attribute(dog, "category", None).unwrap();
+    said(s);
+    let (read, scene) = croquet_marked(s, "again");
+    save_scene(s, "Croquet", &scene, None, Some(read)).unwrap();
+    said(s);
+    let listed = s.listing(Some(Kind::Model)).unwrap();
+    let dog = &listed.iter().find(|(o, _)| o.name == "dog").unwrap().1;
+    assert!(!dog.iter().any(|(k, _)| k == "category"), "{dog:?}");
+}
+
 fn remove_takes_every_version(s: &mut dyn Store) {
     seeded(s);
     let n = s.remove(Some(Kind::Scene), "Tennis").unwrap();
@@ -364,6 +392,7 @@ on_every_store!(
     ranked_queries_give_the_sqlite_store_s_order_and_scores,
     every_object_holds_what_it_holds_on_the_sqlite_store,
     a_listing_is_the_sqlite_store_s_and_shows_no_carried_value,
+    a_listing_shows_what_each_object_s_metadata_says,
     remove_takes_every_version,
     an_outline_is_the_source_without_its_vrml,
     a_long_value_is_stored_whole,

@@ -450,8 +450,15 @@ fn a_contact_at_the_end_and_a_chain_into_the_root_play_as_the_source_does() {
         run_script(&store, "RETARGET Barmaid_wiping_table.wiping TO nothing (-0.9, 1, 0.5) EFFECTOR r_wrist CHAIN 4");
     assert!(far.notes.iter().any(|n| n.contains("the chain stops at")), "{:?}", far.notes);
     assert!(far.notes.iter().any(|n| n.contains("EDIT Barmaid POSITION")), "{:?}", far.notes);
-    let report = played(&orig, &far, "Barmaid_wiping_table", &["r_shoulder", "r_elbow", "r_wrist"]);
-    assert!(report.passes(), "{}: {:?}", report.summary(), report.findings);
+    // And with CHAIN 3, 10 cm out of reach: the arm stretches toward it as smoothly as it wipes (issue
+    // 26 measured the elbow turning 23° a step, a wrist at 11.6 m/s).
+    let three =
+        run_script(&store, "RETARGET Barmaid_wiping_table.wiping TO nothing (-0.9, 1, 0.5) EFFECTOR r_wrist CHAIN 3");
+    assert!(three.notes[0].contains("comes within"), "{:?}", three.notes);
+    for s in [&far, &three] {
+        let report = played(&orig, s, "Barmaid_wiping_table", &["r_shoulder", "r_elbow", "r_wrist"]);
+        assert!(report.passes(), "{}: {:?}", report.summary(), report.findings);
+    }
 }
 
 #[test]

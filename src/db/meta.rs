@@ -112,7 +112,64 @@ impl Shown {
     pub fn iter(&self) -> impl Iterator<Item = (&'static str, &str)> {
         LISTED.iter().zip(&self.0).filter_map(|(k, t)| Some((*k, t.as_deref()?)))
     }
+
+    /// As one text, which a store keeps in the object's row so that a listing of a whole library reads
+    /// one row an object (100,000 objects show 300,000 values): each key's text after `=`, nothing for
+    /// a key without one, the keys apart by U+001F. Inside a text U+001E is written U+001E `0` and
+    /// U+001F as U+001E `1`, so that any text comes back as it was.
+    pub fn encode(&self) -> String {
+        let mut out = String::new();
+        for (k, t) in self.0.iter().enumerate() {
+            if k > 0 {
+                out.push(UNIT);
+            }
+            if let Some(t) = t {
+                out.push('=');
+                for c in t.chars() {
+                    match c {
+                        ESCAPE => out.push_str("\u{1e}0"),
+                        UNIT => out.push_str("\u{1e}1"),
+                        c => out.push(c),
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// What [`Shown::encode`] wrote; a text it could not have written shows nothing rather than
+    /// something wrong.
+    pub fn decode(text: &str) -> Shown {
+        let mut out = Shown::default();
+        let parts: Vec<&str> = text.split(UNIT).collect();
+        if parts.len() != LISTED.len() {
+            return out;
+        }
+        for (slot, part) in out.0.iter_mut().zip(parts) {
+            let Some(t) = part.strip_prefix('=') else { continue };
+            if !t.contains(ESCAPE) {
+                *slot = Some(t.to_string());
+                continue;
+            }
+            let mut s = String::with_capacity(t.len());
+            let mut chars = t.chars();
+            while let Some(c) = chars.next() {
+                s.push(match (c, c == ESCAPE) {
+                    (_, true) => match chars.next() {
+                        Some('1') => UNIT,
+                        _ => ESCAPE,
+                    },
+                    (c, false) => c,
+                });
+            }
+            *slot = Some(s);
+        }
+        out
+    }
 }
+
+const UNIT: char = '\u{1f}';
+const ESCAPE: char = '\u{1e}';
 
 /// What a listing shows of many objects, read from their own and derived rows in any order, each
 /// row with its place in the order stored: a whole library's in one pass.
@@ -408,4 +465,26 @@ pub fn scene_meta(scene: &Scene, models: usize, motions: &[Motion], rest: &AtRes
         out.push(MetaEntry::num("depth", s.z, D));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn what_a_listing_shows_comes_back_from_its_text_as_it_was() {
+        let texts = ["", "rigid", "a=b", "\u{1f}", "\u{1e}", "\u{1e}1\u{1f}0=", "ünïcode \\ 'quoted'", "0.5"];
+        for (k, a) in texts.iter().enumerate() {
+            for b in texts.iter().skip(k) {
+                let mut s = Shown::default();
+                s.0[0] = Some(a.to_string());
+                s.0[2] = Some(b.to_string());
+                s.0[4] = (a.len() % 2 == 0).then(|| format!("{b}{a}"));
+                assert_eq!(Shown::decode(&s.encode()), s, "{:?}", s.encode());
+            }
+        }
+        assert_eq!(Shown::decode(&Shown::default().encode()), Shown::default());
+        // What no store wrote shows nothing.
+        assert_eq!(Shown::decode("garbage"), Shown::default());
+    }
 }

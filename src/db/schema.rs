@@ -147,13 +147,35 @@ DROP INDEX object_by_folded_name;
 CREATE INDEX object_by_folded_name ON object (kind, latest, name COLLATE NOCASE, name, version, created);
 "#;
 
+/// What a listing shows of each object, kept in its row and at the end of the index of the
+/// listing's order, so that `ls` of a whole library reads that index alone, where it read 300,000
+/// metadata rows besides (245 ms on 100,000 objects). Written with each object, and again where its
+/// own rows change (`meta::Shown::encode`).
+const V6: &str = "ALTER TABLE object ADD COLUMN shown TEXT;";
+
+fn v6_shown(tx: &rusqlite::Transaction) -> rusqlite_migration::HookResult {
+    super::sqlite::keep_shown(tx, None).map_err(|e| rusqlite_migration::HookError::Hook(e.to_string()))?;
+    tx.execute_batch(
+        "DROP INDEX object_by_folded_name;
+         CREATE INDEX object_by_folded_name ON object (kind, latest, name COLLATE NOCASE, name, version, created, shown);",
+    )?;
+    Ok(())
+}
+
 pub fn migrations() -> Migrations<'static> {
-    Migrations::new(vec![M::up(V1), M::up(V2), M::up(V3), M::up_with_hook(V4, v4_values), M::up(V5)])
+    Migrations::new(vec![
+        M::up(V1),
+        M::up(V2),
+        M::up(V3),
+        M::up_with_hook(V4, v4_values),
+        M::up(V5),
+        M::up_with_hook(V6, v6_shown),
+    ])
 }
 
 /// The schema version this build writes.
 pub fn latest_version() -> i64 {
-    5
+    6
 }
 
 const SQLITE_MAGIC: &[u8] = b"SQLite format 3\0";

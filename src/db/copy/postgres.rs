@@ -266,6 +266,8 @@ impl Restore for PgRestore<'_> {
             "SELECT setval(pg_get_serial_sequence('object', 'id'), (SELECT COALESCE(MAX(id), 0) + 1 FROM object), false)",
             &[],
         )?;
+        // What a listing shows of each object, from the metadata it came with.
+        crate::db::postgres::keep_shown(&mut self.tx, None)?;
         Ok(self.tx.commit()?)
     }
 }

@@ -187,6 +187,8 @@ impl Restore for SqliteRestore<'_> {
     }
 
     fn commit(self: Box<Self>) -> Result<()> {
+        // What a listing shows of each object, from the metadata it came with.
+        crate::db::sqlite::keep_shown(&self.tx, None)?;
         Ok(self.tx.commit()?)
     }
 }

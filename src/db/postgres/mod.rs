@@ -11,7 +11,6 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 
 use ::postgres::error::SqlState;
-use ::postgres::fallible_iterator::FallibleIterator;
 use ::postgres::{IsolationLevel, Row};
 
 mod prepared;
@@ -181,7 +180,34 @@ DROP INDEX meta_own;
 CREATE INDEX meta_own ON meta (object, id) WHERE origin <> 2;
 "#,
     ),
+    // What a listing shows of each object kept in its row (`meta::Shown::encode`), so that a listing
+    // reads one row an object where it read 300,000 metadata rows besides at 100,000 objects. Not in
+    // an index: a value may be longer than an index entry may be.
+    Migration { sql: "ALTER TABLE object ADD COLUMN shown TEXT;", then: Some(fill_shown), indexes: "" },
 ];
+
+fn fill_shown(tx: &mut ::postgres::Transaction) -> Result<()> {
+    keep_shown(tx, None)
+}
+
+/// Writes into the rows of objects `ids` (every object's for None) what a listing shows of them, from
+/// their metadata: after a write that adds or removes own rows of an object already stored.
+pub(crate) fn keep_shown(tx: &mut impl values::Sql, ids: Option<&[i64]>) -> Result<()> {
+    let ids: Vec<i64> = match ids {
+        Some(ids) => ids.to_vec(),
+        None => tx.rows("SELECT id FROM object", &[])?.iter().map(|r| r.get(0)).collect(),
+    };
+    let mut shown = super::meta::Listings::new(ids.iter().copied());
+    for r in tx.rows(&listing_sql(true), &[&ids])? {
+        shown.take(r.get(0), r.get(1), r.get(2), r.get(3));
+    }
+    let texts: Vec<String> = shown.shown().map(|s| s.encode()).collect();
+    tx.run(
+        "UPDATE object SET shown = u.s FROM UNNEST($1::bigint[], $2::text[]) AS u(i, s) WHERE object.id = u.i",
+        &[&ids, &texts],
+    )?;
+    Ok(())
+}
 
 /// A name ($2) as the lookups of a kind's newest object of it say it: the name itself, and its folded
 /// form too, so that whatever the server's estimates (on a new library, tables it has never
@@ -200,6 +226,11 @@ fn list_sql(first: bool) -> String {
          ORDER BY lower(o.name) COLLATE \"C\", o.name COLLATE \"C\"{}",
         if first { " LIMIT $2" } else { "" }
     )
+}
+
+/// [`list_sql`] with what a listing shows of each (`shown`) after the columns of INFO_COLS.
+fn shown_list_sql() -> String {
+    list_sql(false).replace(" FROM object o", ", o.shown FROM object o")
 }
 
 /// What a listing shows of the objects $1, or of every object: the rows meta_listed holds. Its keys
@@ -258,6 +289,8 @@ pub struct PgStore {
 }
 
 const INFO_COLS: &str = "o.id, o.kind, o.name, o.version, o.latest, o.created";
+/// How many columns INFO_COLS names.
+const INFO_COUNT: usize = 6;
 
 fn info_row(r: &Row) -> ObjectInfo {
     let kind: String = r.get(1);
@@ -681,20 +714,16 @@ impl Store for PgStore {
     }
 
     fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, super::meta::Shown)>> {
-        let list = self.list(kind)?;
-        // The listed rows of every object at once, by the index of own rows (meta_own), in the order
-        // they were stored: one statement, where a statement an object was a round trip each.
-        let ids: Vec<i64> = list.iter().map(|o| o.id.0).collect();
-        let mut shown = super::meta::Listings::new(list.iter().map(|o| o.id.0));
+        // What each shows is kept in its row: a kind at a time in the listing's order, as `list`.
         let mut client = self.client.borrow_mut();
-        // A few objects by their ids; many (a whole library) in one pass, those not listed left out.
-        let few = ids.len() < 1000;
-        let args: Vec<&(dyn ::postgres::types::ToSql + Sync)> = if few { vec![&ids] } else { vec![] };
-        let mut found = client.client()?.query_raw(&listing_sql(few), args)?;
-        while let Some(r) = found.next()? {
-            shown.take(r.get(0), r.get(1), r.get(2), r.get(3));
+        let mut out = Vec::new();
+        for k in Kind::ALL.into_iter().filter(|k| kind.is_none_or(|want| want == *k)) {
+            for r in client.query(&shown_list_sql(), &[&k.as_str()])? {
+                let shown = super::meta::Shown::decode(r.get::<_, Option<&str>>(INFO_COUNT).unwrap_or(""));
+                out.push((info_row(&r), shown));
+            }
         }
-        Ok(list.into_iter().zip(shown.shown()).collect())
+        Ok(out)
     }
 
     fn history(&self, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>> {
@@ -760,6 +789,7 @@ impl Store for PgStore {
             )?;
             note_keys(&mut tx, [key.as_str()])?;
         }
+        keep_shown(&mut tx, Some(&[id.0]))?;
         for parent in super::rank::containers_bottom_up(id, |at| parents_in(&mut tx, at))? {
             tx.execute("DELETE FROM meta WHERE object = $1 AND key = $2 AND origin = 2", &[&parent.0, &key])?;
             tx.execute(
@@ -912,9 +942,14 @@ mod tests {
         let (at, gram): (Vec<i64>, Vec<&str>) = (vec![1], vec!["r10"]);
         let ids_args: Args = vec![&keys, &texts, &has, &at, &gram];
         // And a listing: a kind's objects in order, a few objects' listed rows.
-        let (list, listing) = (list_sql(false), listing_sql(true));
+        let (list, listing, shown) = (list_sql(false), listing_sql(true), shown_list_sql());
         let (model_args, ids_only): (Args, Args) = (vec![&model], vec![&ids]);
-        let more = [(&values::IDS, &ids_args), (&list.as_str(), &model_args), (&listing.as_str(), &ids_only)];
+        let more = [
+            (&values::IDS, &ids_args),
+            (&list.as_str(), &model_args),
+            (&shown.as_str(), &model_args),
+            (&listing.as_str(), &ids_only),
+        ];
         for (sql, a) in statements.iter().zip(&args).chain(more) {
             let steps = plan(&mut lib, sql, a);
             let scans: Vec<&String> = steps.iter().filter(|l| l.contains("Seq Scan on")).collect();
@@ -935,7 +970,7 @@ mod tests {
         // Back to schema 4, as a library made by the build before: what schemas 5 and 6 added dropped.
         lib.batch_execute(
             "DROP TABLE meta_value, meta_gram; DROP INDEX meta_by_key, object_listing, meta_listed; \
-             ALTER TABLE meta DROP COLUMN value; \
+             ALTER TABLE meta DROP COLUMN value; ALTER TABLE object DROP COLUMN shown; \
              CREATE INDEX meta_live ON meta (kind) WHERE live; UPDATE animdb_schema SET version = 4;
              INSERT INTO object (id, kind, name, version, vrml, created) VALUES
                  (1, 'model', 'Wolf', 1, '', 0), (2, 'model', 'Dog', 1, '', 0);
@@ -952,6 +987,15 @@ mod tests {
         crate::db::lookup::answers_wolf_and_dog(&store);
         let unvalued: i64 = lib.query_one("SELECT COUNT(*) FROM meta WHERE value IS NULL", &[]).unwrap().get(0);
         assert_eq!(unvalued, 0);
+        // And each lists what its rows say.
+        let listed: Vec<(String, Vec<(&str, String)>)> = store
+            .listing(None)
+            .unwrap()
+            .into_iter()
+            .map(|(o, s)| (o.name, s.iter().map(|(k, t)| (k, t.to_string())).collect()))
+            .collect();
+        let shown = |c: &str, s: &str| vec![("category", c.to_string()), ("size", s.to_string())];
+        assert_eq!(listed, [("Dog".to_string(), shown("animal", "0.6")), ("Wolf".to_string(), shown("Animal", "1.5"))]);
     }
 
     #[test]

@@ -105,12 +105,13 @@ fn run(tx: &mut PreparedTx, puts: &[Put], by: &str) -> Result<Vec<(ObjectId, boo
         .collect();
     ids.sort_unstable();
     let vrml: Vec<&str> = new.iter().map(|&k| vrml[k]).collect();
+    let shown: Vec<String> = new.iter().map(|&k| crate::db::meta::Shown::of(puts[k].own).encode()).collect();
     let (when, by) = (now(), by.to_string());
     tx.execute(
-        "INSERT INTO object (id, kind, name, version, latest, vrml, created, stored_by) \
-         SELECT i, k, n, v, TRUE, t, $6, $7 FROM UNNEST($1::bigint[], $2::text[], $3::text[], $4::int[], $5::text[]) \
-         AS u(i, k, n, v, t)",
-        &[&ids, &kinds, &names, &versions, &vrml, &when, &by],
+        "INSERT INTO object (id, kind, name, version, latest, vrml, created, stored_by, shown) \
+         SELECT i, k, n, v, TRUE, t, $6, $7, s \
+         FROM UNNEST($1::bigint[], $2::text[], $3::text[], $4::int[], $5::text[], $8::text[]) AS u(i, k, n, v, t, s)",
+        &[&ids, &kinds, &names, &versions, &vrml, &when, &by, &shown],
     )?;
     let stored: Vec<(i64, &Put)> = ids.iter().copied().zip(new.iter().map(|&k| &puts[k])).collect();
     nodes(tx, &stored)?;

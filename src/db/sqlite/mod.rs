@@ -21,6 +21,8 @@ pub struct SqliteStore {
     conn: Connection,
     path: PathBuf,
     read_only: bool,
+    /// The schema version of the file (older ones are read where opened read-only).
+    schema: i64,
 }
 
 /// Who an object is. Its time is read from an index: SQLite reads a row's columns in order, and
@@ -47,6 +49,11 @@ fn list_sql() -> String {
         .to_string()
 }
 
+/// [`list_sql`] with what a listing shows of each (`shown`, which the same index holds).
+fn shown_list_sql() -> String {
+    list_sql().replace("o.created FROM", "o.created, o.shown FROM")
+}
+
 /// What a listing shows of one object (?1), or of every object: rows meta_own holds.
 fn listing_sql(one: bool) -> String {
     let keys = super::meta::listed_in_sql();
@@ -59,6 +66,50 @@ fn listing_sql(one: bool) -> String {
 
 /// An object's own and derived rows, as stored (meta_own).
 const OWN_META: &str = "SELECT key, text, num, origin FROM meta WHERE object = ?1 AND origin <> 2 ORDER BY rowid";
+
+/// What a listing shows of each of the objects `ids`, read from their own and derived rows.
+fn shown_of(conn: &Connection, ids: &[i64]) -> Result<Vec<super::meta::Shown>> {
+    // Each row with the order it was stored in (rowid), which the index does not keep.
+    let mut shown = super::meta::Listings::new(ids.iter().copied());
+    let mut take = |r: &rusqlite::Row| -> rusqlite::Result<()> {
+        let text = |i| r.get_ref(i).map(|v| v.as_str().unwrap_or(""));
+        shown.take(r.get(0)?, text(1)?, text(2)?, r.get(3)?);
+        Ok(())
+    };
+    // By index (meta_listed) either way: a few objects each on their own, a whole library in one
+    // pass.
+    if ids.len() < 1000 {
+        let mut st = conn.prepare_cached(&listing_sql(true))?;
+        for id in ids {
+            let mut found = st.query([id])?;
+            while let Some(r) = found.next()? {
+                take(r)?;
+            }
+        }
+    } else {
+        let mut st = conn.prepare_cached(&listing_sql(false))?;
+        let mut found = st.query([])?;
+        while let Some(r) = found.next()? {
+            take(r)?;
+        }
+    }
+    Ok(shown.shown().collect())
+}
+
+/// Writes into the rows of objects `ids` (every object's for None) what a listing shows of them, from
+/// their metadata: after a write that adds or removes own rows of an object already stored.
+pub(crate) fn keep_shown(conn: &Connection, ids: Option<&[i64]>) -> Result<()> {
+    let ids: Vec<i64> = match ids {
+        Some(ids) => ids.to_vec(),
+        None => conn.prepare("SELECT id FROM object")?.query_map([], |r| r.get(0))?.collect::<rusqlite::Result<_>>()?,
+    };
+    let shown = shown_of(conn, &ids)?;
+    let mut st = conn.prepare_cached("UPDATE object SET shown = ?2 WHERE id = ?1")?;
+    for (id, s) in ids.iter().zip(shown) {
+        st.execute(params![id, s.encode()])?;
+    }
+    Ok(())
+}
 
 fn info_row(r: &rusqlite::Row) -> rusqlite::Result<ObjectInfo> {
     // Read in place: a listing makes 100,000 of these.
@@ -84,7 +135,8 @@ impl SqliteStore {
         // Every statement the store runs stays prepared: rusqlite keeps 16, fewer than a session uses.
         conn.set_prepared_statement_cache_capacity(64);
         let read_only = conn.is_readonly(rusqlite::MAIN_DB)?;
-        Ok(SqliteStore { conn, path: path.to_path_buf(), read_only })
+        let schema = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
+        Ok(SqliteStore { conn, path: path.to_path_buf(), read_only, schema })
     }
 
     /// Whether the file was opened for reading only (its user may not write it or its directory):
@@ -149,6 +201,14 @@ impl SqliteStore {
                 st.raw_execute()?;
             }
             note_keys(&tx, rows.iter().map(|(_, m)| m.key.as_str()))?;
+            let mut shown: Vec<i64> = rows
+                .iter()
+                .filter(|(_, m)| m.origin != Origin::Propagated && super::meta::LISTED.contains(&m.key.as_str()))
+                .map(|(id, _)| id.0)
+                .collect();
+            shown.sort_unstable();
+            shown.dedup();
+            keep_shown(&tx, Some(&shown))?;
         }
         tx.commit()?;
         Ok(())
@@ -347,10 +407,12 @@ impl Store for SqliteStore {
                 tx.prepare_cached("UPDATE object SET latest = 0 WHERE kind = ?1 AND name = ?2 AND latest = 1")?
                     .execute(params![obj.kind.as_str(), obj.name])?;
             }
+            let shown = super::meta::Shown::of(obj.meta.iter().filter(|m| m.key != "name")).encode();
             tx.prepare_cached(
-                "INSERT INTO object (kind, name, version, latest, vrml, created, stored_by) VALUES (?1, ?2, ?3, 1, ?4, ?5, ?6)",
+                "INSERT INTO object (kind, name, version, latest, vrml, created, stored_by, shown) \
+                 VALUES (?1, ?2, ?3, 1, ?4, ?5, ?6, ?7)",
             )?
-            .execute(params![obj.kind.as_str(), obj.name, version, obj.vrml, now(), by])?;
+            .execute(params![obj.kind.as_str(), obj.name, version, obj.vrml, now(), by, shown])?;
             let id = ObjectId(tx.last_insert_rowid());
             {
                 insert_nodes(&tx, id, &obj.nodes)?;
@@ -488,32 +550,23 @@ impl Store for SqliteStore {
     }
 
     fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, super::meta::Shown)>> {
-        let list = self.list(kind)?;
-        // Each row with the order it was stored in (rowid), which the index does not keep.
-        let mut shown = super::meta::Listings::new(list.iter().map(|o| o.id.0));
-        let mut take = |r: &rusqlite::Row| -> rusqlite::Result<()> {
-            let text = |i| r.get_ref(i).map(|v| v.as_str().unwrap_or(""));
-            shown.take(r.get(0)?, text(1)?, text(2)?, r.get(3)?);
-            Ok(())
-        };
-        // By index (meta_listed) either way: a few objects each on their own, a whole library in
-        // one pass.
-        if list.len() < 1000 {
-            let mut st = self.conn.prepare_cached(&listing_sql(true))?;
-            for o in &list {
-                let mut found = st.query([o.id.0])?;
-                while let Some(r) = found.next()? {
-                    take(r)?;
-                }
-            }
-        } else {
-            let mut st = self.conn.prepare_cached(&listing_sql(false))?;
-            let mut found = st.query([])?;
-            while let Some(r) = found.next()? {
-                take(r)?;
+        if self.schema < 6 {
+            let list = self.list(kind)?;
+            let shown = shown_of(&self.conn, &list.iter().map(|o| o.id.0).collect::<Vec<_>>())?;
+            return Ok(list.into_iter().zip(shown).collect());
+        }
+        // What each shows is kept in its row and in the index of the listing's order: one pass over
+        // that index a kind.
+        let mut st = self.conn.prepare_cached(&shown_list_sql())?;
+        let mut out = Vec::new();
+        for k in Kind::ALL.into_iter().filter(|k| kind.is_none_or(|want| want == *k)) {
+            let mut rows = st.query([k.as_str()])?;
+            while let Some(r) = rows.next()? {
+                let shown = super::meta::Shown::decode(r.get_ref(6)?.as_str().unwrap_or(""));
+                out.push((info_row(r)?, shown));
             }
         }
-        Ok(list.into_iter().zip(shown.shown()).collect())
+        Ok(out)
     }
 
     fn info(&self, id: ObjectId) -> Result<ObjectInfo> {
@@ -571,6 +624,7 @@ impl Store for SqliteStore {
             )?;
             note_keys(&tx, [key.as_str()])?;
         }
+        keep_shown(&tx, Some(&[id.0]))?;
         // Up through the containers, each after everything it contains, so that each takes the key
         // anew from its children as linking them did.
         for parent in super::rank::containers_bottom_up(id, |at| parents_in(&tx, at))? {
@@ -665,7 +719,37 @@ mod tests {
         }
         let whole = plan(&store, &listing_sql(false));
         assert_eq!(whole, ["SCAN meta USING COVERING INDEX meta_listed"], "{whole:?}");
-        let kind = plan(&store, &list_sql());
-        assert_eq!(kind, ["SEARCH o USING COVERING INDEX object_by_folded_name (kind=? AND latest=?)"], "{kind:?}");
+        for sql in [list_sql(), shown_list_sql()] {
+            let kind = plan(&store, &sql);
+            assert_eq!(kind, ["SEARCH o USING COVERING INDEX object_by_folded_name (kind=? AND latest=?)"], "{kind:?}");
+        }
+    }
+
+    /// A library of schema 5 gets what a listing shows of each object written into its row when it is
+    /// first opened, the same as its metadata says.
+    #[test]
+    fn a_version_5_library_lists_as_its_metadata_says() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.db");
+        let mut store = SqliteStore::open(&path, true).unwrap();
+        crate::sample::seed(&mut store).unwrap();
+        let before = store.listing(None).unwrap();
+        assert!(before.iter().any(|(_, s)| s.iter().count() > 1));
+        store
+            .conn
+            .execute_batch(
+                "DROP INDEX object_by_folded_name;
+                 CREATE INDEX object_by_folded_name ON object (kind, latest, name COLLATE NOCASE, name, version, created);
+                 ALTER TABLE object DROP COLUMN shown;
+                 PRAGMA user_version = 5;",
+            )
+            .unwrap();
+        drop(store);
+        let store = SqliteStore::open(&path, false).unwrap();
+        assert_eq!(store.schema, 6);
+        assert_eq!(store.listing(None).unwrap(), before);
+        for (o, shown) in &before {
+            assert_eq!(*shown, super::super::meta::Shown::of(&store.own_meta(o.id).unwrap()), "{}", o.name);
+        }
     }
 }
