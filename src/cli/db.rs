@@ -244,17 +244,34 @@ pub fn ls(args: &DbArgs, kind: Option<Kind>, as_json: bool) -> Result<ExitCode, 
     // Written into one text as it goes: a line and a value an allocation each were most of what
     // a listing of a whole library cost.
     let mut text = String::with_capacity(list.len() * 64);
+    // Pushed piece by piece: the formatting machinery's padding was a fifth of what a listing of a
+    // whole library cost.
+    let padded = |text: &mut String, s: &str, width: usize| {
+        text.push_str(s);
+        text.extend(std::iter::repeat_n(' ', width.saturating_sub(s.chars().count())));
+    };
+    let inert = animdb::text::inert_line;
     for (o, shown) in &list {
-        use std::fmt::Write;
-        let inert = animdb::text::inert_line;
-        let _ = write!(text, "{:<6} {:<width$}  v{:<3} ", o.kind.as_str(), inert(&o.name), o.version);
+        padded(&mut text, o.kind.as_str(), 6);
+        text.push(' ');
+        padded(&mut text, &inert(&o.name), width);
+        text.push_str("  v");
+        let at = text.len();
+        let _ = std::fmt::Write::write_fmt(&mut text, format_args!("{}", o.version));
+        text.extend(std::iter::repeat_n(' ', (at + 3).saturating_sub(text.len())));
+        text.push(' ');
         for (k, (key, value)) in shown.iter().enumerate() {
-            let unit = match key {
+            if k > 0 {
+                text.push(' ');
+            }
+            text.push_str(key);
+            text.push('=');
+            text.push_str(&inert(&value));
+            text.push_str(match key {
                 "duration" => " s",
                 "size" => " m",
                 _ => "",
-            };
-            let _ = write!(text, "{}{key}={}{unit}", if k > 0 { " " } else { "" }, inert(value));
+            });
         }
         text.push('\n');
     }

@@ -92,40 +92,41 @@ pub fn listed_in_sql() -> String {
 }
 
 /// What a listing shows of an object: of each key of [`LISTED`], the text of its first own or
-/// derived row in the order they were stored.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Shown([Option<String>; LISTED.len()]);
+/// derived row in the order they were stored. Held as the one text a store keeps in the object's row
+/// (see [`Shown::encode`]), so that a listing of a whole library makes one of them an object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shown(String);
+
+impl Default for Shown {
+    fn default() -> Shown {
+        Shown::from_fields::<&str>(&Default::default())
+    }
+}
 
 impl Shown {
     /// What is shown of an object with these rows, in the order they were stored.
     pub fn of<'m>(rows: impl IntoIterator<Item = &'m MetaEntry>) -> Shown {
-        let mut out = Shown::default();
+        let mut fields: [Option<&str>; LISTED.len()] = Default::default();
         for m in rows.into_iter().filter(|m| m.origin != Origin::Propagated) {
             if let Some(k) = LISTED.iter().position(|l| *l == m.key) {
-                out.0[k].get_or_insert_with(|| m.text.clone());
+                fields[k].get_or_insert(m.text.as_str());
             }
         }
-        out
+        Shown::from_fields(&fields)
     }
 
-    /// Each key shown and its text, in [`LISTED`]'s order.
-    pub fn iter(&self) -> impl Iterator<Item = (&'static str, &str)> {
-        LISTED.iter().zip(&self.0).filter_map(|(k, t)| Some((*k, t.as_deref()?)))
-    }
-
-    /// As one text, which a store keeps in the object's row so that a listing of a whole library reads
-    /// one row an object (100,000 objects show 300,000 values): each key's text after `=`, nothing for
-    /// a key without one, the keys apart by U+001F. Inside a text U+001E is written U+001E `0` and
-    /// U+001F as U+001E `1`, so that any text comes back as it was.
-    pub fn encode(&self) -> String {
+    /// Each key's text after `=`, nothing for a key without one, the keys apart by U+001F. Inside a
+    /// text U+001E is written U+001E `0` and U+001F as U+001E `1`, so that any text comes back as it
+    /// was.
+    fn from_fields<S: AsRef<str>>(fields: &[Option<S>; LISTED.len()]) -> Shown {
         let mut out = String::new();
-        for (k, t) in self.0.iter().enumerate() {
+        for (k, t) in fields.iter().enumerate() {
             if k > 0 {
                 out.push(UNIT);
             }
             if let Some(t) = t {
                 out.push('=');
-                for c in t.chars() {
+                for c in t.as_ref().chars() {
                     match c {
                         ESCAPE => out.push_str("\u{1e}0"),
                         UNIT => out.push_str("\u{1e}1"),
@@ -134,42 +135,53 @@ impl Shown {
                 }
             }
         }
-        out
+        Shown(out)
     }
 
-    /// What [`Shown::encode`] wrote; a text it could not have written shows nothing rather than
-    /// something wrong.
-    pub fn decode(text: &str) -> Shown {
-        let mut out = Shown::default();
-        let parts: Vec<&str> = text.split(UNIT).collect();
-        if parts.len() != LISTED.len() {
-            return out;
-        }
-        for (slot, part) in out.0.iter_mut().zip(parts) {
-            let Some(t) = part.strip_prefix('=') else { continue };
+    /// Each key shown and its text, in [`LISTED`]'s order.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static str, std::borrow::Cow<'_, str>)> {
+        LISTED.iter().zip(self.0.split(UNIT)).filter_map(|(k, part)| {
+            let t = part.strip_prefix('=')?;
             if !t.contains(ESCAPE) {
-                *slot = Some(t.to_string());
-                continue;
+                return Some((*k, std::borrow::Cow::Borrowed(t)));
             }
             let mut s = String::with_capacity(t.len());
             let mut chars = t.chars();
             while let Some(c) = chars.next() {
-                s.push(match (c, c == ESCAPE) {
-                    (_, true) => match chars.next() {
+                s.push(if c == ESCAPE {
+                    match chars.next() {
                         Some('1') => UNIT,
                         _ => ESCAPE,
-                    },
-                    (c, false) => c,
+                    }
+                } else {
+                    c
                 });
             }
-            *slot = Some(s);
+            Some((*k, std::borrow::Cow::Owned(s)))
+        })
+    }
+
+    /// The one text a store keeps in the object's row, from which a listing reads it back
+    /// ([`Shown::decode`]): 100,000 objects show 300,000 values, and a listing reads a row an object.
+    pub fn encode(&self) -> &str {
+        &self.0
+    }
+
+    /// [`Shown::encode`]'s text, taken.
+    pub fn into_encoded(self) -> String {
+        self.0
+    }
+
+    /// What [`Shown::encode`] gave; a text it could not have given shows nothing rather than
+    /// something wrong.
+    pub fn decode(text: &str) -> Shown {
+        if text.bytes().filter(|b| *b == UNIT as u8).count() == LISTED.len() - 1 {
+            Shown(text.to_string())
+        } else {
+            Shown::default()
         }
-        out
     }
 }
-
-const UNIT: char = '\u{1f}';
-const ESCAPE: char = '\u{1e}';
 
 /// What a listing shows of many objects, read from their own and derived rows in any order, each
 /// row with its place in the order stored: a whole library's in one pass.
@@ -177,7 +189,7 @@ pub struct Listings {
     /// Each object's place in the listing.
     at: foldhash::HashMap<i64, u32>,
     /// Of each object listed, the order of the row shown for each key, and what is shown.
-    shown: Vec<([i64; LISTED.len()], Shown)>,
+    shown: Vec<([i64; LISTED.len()], [Option<String>; LISTED.len()])>,
     /// The object the last row was of, and its place: rows come grouped by object.
     last: Option<(i64, Option<u32>)>,
 }
@@ -188,7 +200,7 @@ impl Listings {
         let n = ids.len();
         let mut at = foldhash::HashMap::with_capacity_and_hasher(n, Default::default());
         at.extend(ids.enumerate().map(|(k, id)| (id, k as u32)));
-        Listings { at, shown: vec![([i64::MAX; LISTED.len()], Shown::default()); n], last: None }
+        Listings { at, shown: vec![([i64::MAX; LISTED.len()], Default::default()); n], last: None }
     }
 
     /// Takes a row of `object`: shown where the object is listed, its key is, and no row of it
@@ -207,15 +219,18 @@ impl Listings {
         let (orders, shown) = &mut self.shown[at as usize];
         if order < orders[k] {
             orders[k] = order;
-            shown.0[k] = Some(text.to_string());
+            shown[k] = Some(text.to_string());
         }
     }
 
     /// What is shown of each object, in the listing's order.
     pub fn shown(self) -> impl Iterator<Item = Shown> {
-        self.shown.into_iter().map(|(_, s)| s)
+        self.shown.into_iter().map(|(_, s)| Shown::from_fields(&s))
     }
 }
+
+const UNIT: char = '\u{1f}';
+const ESCAPE: char = '\u{1e}';
 
 /// The standard attributes, with what each means; stored data may add free keys.
 pub const ATTRIBUTES: &[(&str, &str)] = &[
@@ -476,14 +491,21 @@ mod tests {
         let texts = ["", "rigid", "a=b", "\u{1f}", "\u{1e}", "\u{1e}1\u{1f}0=", "ünïcode \\ 'quoted'", "0.5"];
         for (k, a) in texts.iter().enumerate() {
             for b in texts.iter().skip(k) {
-                let mut s = Shown::default();
-                s.0[0] = Some(a.to_string());
-                s.0[2] = Some(b.to_string());
-                s.0[4] = (a.len() % 2 == 0).then(|| format!("{b}{a}"));
-                assert_eq!(Shown::decode(&s.encode()), s, "{:?}", s.encode());
+                let mut fields: [Option<String>; LISTED.len()] = Default::default();
+                fields[0] = Some(a.to_string());
+                fields[2] = Some(b.to_string());
+                fields[4] = (a.len() % 2 == 0).then(|| format!("{b}{a}"));
+                let s = Shown::from_fields(&fields);
+                let back = Shown::decode(s.encode());
+                assert_eq!(back, s, "{:?}", s.encode());
+                let read: Vec<(&str, String)> = back.iter().map(|(k, t)| (k, t.into_owned())).collect();
+                let want: Vec<(&str, String)> =
+                    LISTED.iter().zip(&fields).filter_map(|(k, t)| Some((*k, t.clone()?))).collect();
+                assert_eq!(read, want);
             }
         }
-        assert_eq!(Shown::decode(&Shown::default().encode()), Shown::default());
+        assert_eq!(Shown::decode(Shown::default().encode()), Shown::default());
+        assert_eq!(Shown::default().iter().count(), 0);
         // What no store wrote shows nothing.
         assert_eq!(Shown::decode("garbage"), Shown::default());
     }

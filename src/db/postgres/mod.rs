@@ -201,7 +201,7 @@ pub(crate) fn keep_shown(tx: &mut impl values::Sql, ids: Option<&[i64]>) -> Resu
     for r in tx.rows(&listing_sql(true), &[&ids])? {
         shown.take(r.get(0), r.get(1), r.get(2), r.get(3));
     }
-    let texts: Vec<String> = shown.shown().map(|s| s.encode()).collect();
+    let texts: Vec<String> = shown.shown().map(super::meta::Shown::into_encoded).collect();
     tx.run(
         "UPDATE object SET shown = u.s FROM UNNEST($1::bigint[], $2::text[]) AS u(i, s) WHERE object.id = u.i",
         &[&ids, &texts],

@@ -105,7 +105,7 @@ fn run(tx: &mut PreparedTx, puts: &[Put], by: &str) -> Result<Vec<(ObjectId, boo
         .collect();
     ids.sort_unstable();
     let vrml: Vec<&str> = new.iter().map(|&k| vrml[k]).collect();
-    let shown: Vec<String> = new.iter().map(|&k| crate::db::meta::Shown::of(puts[k].own).encode()).collect();
+    let shown: Vec<String> = new.iter().map(|&k| crate::db::meta::Shown::of(puts[k].own).into_encoded()).collect();
     let (when, by) = (now(), by.to_string());
     tx.execute(
         "INSERT INTO object (id, kind, name, version, latest, vrml, created, stored_by, shown) \

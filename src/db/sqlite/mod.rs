@@ -407,7 +407,8 @@ impl Store for SqliteStore {
                 tx.prepare_cached("UPDATE object SET latest = 0 WHERE kind = ?1 AND name = ?2 AND latest = 1")?
                     .execute(params![obj.kind.as_str(), obj.name])?;
             }
-            let shown = super::meta::Shown::of(obj.meta.iter().filter(|m| m.key != "name")).encode();
+            let shown = super::meta::Shown::of(obj.meta.iter().filter(|m| m.key != "name"));
+            let shown = shown.encode();
             tx.prepare_cached(
                 "INSERT INTO object (kind, name, version, latest, vrml, created, stored_by, shown) \
                  VALUES (?1, ?2, ?3, 1, ?4, ?5, ?6, ?7)",
