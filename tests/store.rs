@@ -9,7 +9,7 @@ use animdb::db::import::{ImportOptions, import_file, save_scene};
 use animdb::db::meta::{MetaEntry, Origin};
 use animdb::db::postgres::PgStore;
 use animdb::db::query::parse_query;
-use animdb::db::{ChildRef, Kind, NewObject, SqliteStore, Store, copy, export};
+use animdb::db::{ChildRef, Held, Kind, NewObject, SqliteStore, Store, copy, export};
 
 /// The sample library stored in `s`.
 fn seeded(s: &mut dyn Store) {
@@ -295,15 +295,23 @@ fn an_outline_is_the_source_without_its_vrml(s: &mut dyn Store) {
     seeded(s);
     for (kind, name) in [(Kind::Scene, "Croquet"), (Kind::Model, "dog"), (Kind::Motion, "walking")] {
         let id = s.find(Some(kind), name).unwrap().unwrap().id;
-        let (outline, source) = (s.outline(id).unwrap(), s.source(id).unwrap());
+        let (outline, source) = (s.outline(id, Held::All).unwrap(), s.source(id).unwrap());
         assert_eq!(outline.info, source.info, "{name}");
         assert_eq!(outline.channels, source.channels, "{name}");
         assert_eq!(outline.children, source.children, "{name}");
+        assert_eq!(outline.held, source.children.len(), "{name}");
         assert_eq!(outline.parents, source.parents, "{name}");
         assert!(!source.vrml.is_empty(), "{name}");
         assert!(!outline.children.is_empty() || !outline.parents.is_empty(), "{name} holds or is held");
+        // The first few it holds, in the order they were stored, and how many in all.
+        let brief = s.outline(id, Held::First(2)).unwrap();
+        let mut stored = source.children.clone();
+        stored.sort_by_key(|c| c.id.0);
+        stored.truncate(2);
+        assert_eq!(brief.children, stored, "{name}");
+        assert_eq!((brief.held, &brief.parents, &brief.info), (outline.held, &outline.parents, &outline.info));
     }
-    assert!(s.outline(animdb::db::ObjectId(1 << 40)).is_err(), "no such object");
+    assert!(s.outline(animdb::db::ObjectId(1 << 40), Held::All).is_err(), "no such object");
 }
 
 /// A value of many kilobytes that does not compress (a long description) is stored and read back

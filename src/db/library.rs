@@ -84,8 +84,8 @@ impl Store for Library {
     fn source(&self, id: ObjectId) -> Result<Source> {
         each!(self, s => s.source(id))
     }
-    fn outline(&self, id: ObjectId) -> Result<super::Outline> {
-        each!(self, s => s.outline(id))
+    fn outline(&self, id: ObjectId, held: super::Held) -> Result<super::Outline> {
+        each!(self, s => s.outline(id, held))
     }
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>> {
         each!(self, s => s.list(kind))

@@ -158,8 +158,21 @@ pub struct Source {
 pub struct Outline {
     pub info: ObjectInfo,
     pub channels: Vec<ChannelRow>,
+    /// What it holds, as [`Held`] asked: all of them by kind then name, or the first few stored.
     pub children: Vec<ObjectInfo>,
+    /// How many objects it holds in all.
+    pub held: usize,
     pub parents: Vec<ObjectInfo>,
+}
+
+/// Which of what an object holds an [`Outline`] lists.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Held {
+    /// Every one, by kind then name.
+    All,
+    /// The first n in the order they were stored (a scene of 20,000 models is named by a few: its
+    /// 20,000 took 35 ms to read in order).
+    First(usize),
 }
 
 /// A stored object with everything about it.
@@ -268,7 +281,7 @@ pub trait Store {
 
     /// What [`Store::source`] says of an object without its VRML: what a view of the library shows
     /// of it, and who holds it.
-    fn outline(&self, id: ObjectId) -> Result<Outline>;
+    fn outline(&self, id: ObjectId, held: Held) -> Result<Outline>;
 
     /// Objects, newest versions only, by kind then name.
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>>;
@@ -360,7 +373,7 @@ pub fn suggest_name(store: &dyn Store, kind: Option<Kind>, name: &str) -> Option
 pub fn users(store: &dyn Store, kind: Kind, name: &str) -> Result<Vec<ObjectInfo>> {
     let mut out: Vec<ObjectInfo> = Vec::new();
     for v in store.history(kind, name)? {
-        for p in store.outline(v.id)?.parents {
+        for p in store.outline(v.id, Held::First(0))?.parents {
             if !out.iter().any(|o| o.id == p.id) {
                 out.push(p);
             }

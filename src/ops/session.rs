@@ -306,7 +306,7 @@ impl<'s> Session<'s> {
             // Named as the paper's scripts do (GET kicking FROM Dog_kicking.dog): the model, in the
             // scene the motion came in where there is one.
             let store = self.store.borrow();
-            let on = store.outline(o.id).map(|o| o.parents).unwrap_or_default();
+            let on = store.outline(o.id, crate::db::Held::First(0)).map(|o| o.parents).unwrap_or_default();
             let scene = on.iter().find(|p| p.kind == Kind::Scene && p.latest);
             let from = on.iter().find(|p| p.kind == Kind::Model).map(|model| match scene {
                 Some(scene) => format!("{}.{}", scene.name, model.name),

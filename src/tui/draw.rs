@@ -311,18 +311,16 @@ fn database(f: &mut Frame, app: &mut App, area: Rect) {
                 Span::styled(origin, Style::default().fg(DIM)),
             ]));
         }
-        if o.children.len() > super::views::database::CARRIED_SHOWN {
+        if d.held > super::views::database::CARRIED_SHOWN {
             lines.push(Line::styled(
-                format!("  carried up from the {} objects it holds: a query finds them", o.children.len()),
+                format!("  carried up from the {} objects it holds: a query finds them", d.held),
                 Style::default().fg(DIM),
             ));
         }
         if !o.children.is_empty() {
-            // A few names, and how many more: a scene of 20,000 models is not one line of 20,000.
-            const NAMED: usize = 20;
-            let mut held = o.children.iter().take(NAMED).map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ");
-            if o.children.len() > NAMED {
-                held.push_str(&format!(" and {} more", o.children.len() - NAMED));
+            let mut held = o.children.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ");
+            if d.held > o.children.len() {
+                held.push_str(&format!(" and {} more", d.held - o.children.len()));
             }
             lines.push(Line::raw(format!("holds: {held}")));
         }

@@ -633,7 +633,7 @@ impl Store for PgStore {
     }
 
     fn source(&self, id: ObjectId) -> Result<Source> {
-        let Outline { info, channels, children, parents } = self.outline(id)?;
+        let Outline { info, channels, children, parents, .. } = self.outline(id, super::Held::All)?;
         let mut client = self.client.borrow_mut();
         let vrml: String = client.query_one("SELECT vrml FROM object WHERE id = $1", &[&id.0])?.get(0);
         let placed = client
@@ -644,7 +644,7 @@ impl Store for PgStore {
         Ok(Source { info, vrml, channels, children, parents, placed })
     }
 
-    fn outline(&self, id: ObjectId) -> Result<Outline> {
+    fn outline(&self, id: ObjectId, held: super::Held) -> Result<Outline> {
         let info = {
             let mut client = self.client.borrow_mut();
             let row = client
@@ -668,13 +668,37 @@ impl Store for PgStore {
                 keys: r.get::<_, i32>(4) as u32,
             })
             .collect();
+        let (children, held) = match held {
+            super::Held::All => {
+                let all = self.related(
+                    &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = $1 ORDER BY o.kind, o.name"),
+                    id,
+                )?;
+                let n = all.len();
+                (all, n)
+            }
+            super::Held::First(most) => {
+                let mut client = self.client.borrow_mut();
+                let first = client
+                    .query(
+                        &format!(
+                            "SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = $1 \
+                             ORDER BY c.child LIMIT $2"
+                        ),
+                        &[&id.0, &(most as i64)],
+                    )?
+                    .iter()
+                    .map(info_row)
+                    .collect();
+                let n: i64 = client.query_one("SELECT COUNT(*) FROM contains WHERE parent = $1", &[&id.0])?.get(0);
+                (first, n as usize)
+            }
+        };
         Ok(Outline {
             info,
             channels,
-            children: self.related(
-                &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = $1 ORDER BY o.kind, o.name"),
-                id,
-            )?,
+            children,
+            held,
             parents: self.related(
                 &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.parent WHERE c.child = $1 ORDER BY o.kind, o.name"),
                 id,

@@ -477,7 +477,7 @@ impl Store for SqliteStore {
     }
 
     fn source(&self, id: ObjectId) -> Result<Source> {
-        let Outline { info, channels, children, parents } = self.outline(id)?;
+        let Outline { info, channels, children, parents, .. } = self.outline(id, super::Held::All)?;
         let vrml: String =
             self.conn.prepare_cached("SELECT vrml FROM object WHERE id = ?1")?.query_row([id.0], |r| r.get(0))?;
         let placed = self
@@ -488,7 +488,7 @@ impl Store for SqliteStore {
         Ok(Source { info, vrml, channels, children, parents, placed })
     }
 
-    fn outline(&self, id: ObjectId) -> Result<Outline> {
+    fn outline(&self, id: ObjectId, held: super::Held) -> Result<Outline> {
         let info = self
             .conn
             .prepare_cached(&format!("SELECT {INFO_COLS} FROM object o WHERE o.id = ?1"))?
@@ -509,13 +509,33 @@ impl Store for SqliteStore {
                 })
             })?
             .collect::<rusqlite::Result<_>>()?;
+        let (children, held) = match held {
+            super::Held::All => {
+                let all = self.related(
+                    &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = ?1 ORDER BY o.kind, o.name"),
+                    id,
+                )?;
+                let n = all.len();
+                (all, n)
+            }
+            super::Held::First(most) => {
+                let mut st = self.conn.prepare_cached(&format!(
+                    "SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = ?1 \
+                     ORDER BY c.child LIMIT ?2"
+                ))?;
+                let first = st.query_map(params![id.0, most as i64], info_row)?.collect::<rusqlite::Result<_>>()?;
+                let n: i64 = self
+                    .conn
+                    .prepare_cached("SELECT COUNT(*) FROM contains WHERE parent = ?1")?
+                    .query_row([id.0], |r| r.get(0))?;
+                (first, n as usize)
+            }
+        };
         Ok(Outline {
             info,
             channels,
-            children: self.related(
-                &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = ?1 ORDER BY o.kind, o.name"),
-                id,
-            )?,
+            children,
+            held,
             parents: self.related(
                 &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.parent WHERE c.child = ?1 ORDER BY o.kind, o.name"),
                 id,

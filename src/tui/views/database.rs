@@ -9,6 +9,10 @@ use animdb::db::{Kind, Object, ObjectId, ObjectInfo, Store};
 /// a line says where the rest is.
 pub const CARRIED_SHOWN: usize = 100;
 
+/// How many of what the selected object holds are named (then how many more): a scene of 20,000
+/// models is not one line of 20,000.
+pub const NAMED: usize = 20;
+
 #[derive(Default)]
 pub struct DbView {
     /// None: every kind.
@@ -18,6 +22,8 @@ pub struct DbView {
     /// The rows the list showed at its last draw: a page, for PageUp and PageDown.
     pub page: usize,
     pub detail: Option<Object>,
+    /// How many objects the selected one holds (its detail names the first [`NAMED`]).
+    pub held: usize,
     pub history: Vec<ObjectInfo>,
     /// Each version of the selected name, newest first: (version, when stored, how it was made).
     pub versions: Vec<(u32, f64, String)>,
@@ -46,7 +52,9 @@ impl DbView {
     pub fn select(&mut self, store: &dyn Store) {
         self.cursor = self.cursor.min(self.objects.len().saturating_sub(1));
         let sel = self.objects.get(self.cursor);
-        self.detail = sel.and_then(|o| detail(store, o.id).ok());
+        let found = sel.and_then(|o| detail(store, o.id).ok());
+        self.held = found.as_ref().map_or(0, |(_, n)| *n);
+        self.detail = found.map(|(o, _)| o);
         self.history = sel.and_then(|o| store.history(o.kind, &o.name).ok()).unwrap_or_default();
         self.versions = self
             .history
@@ -90,11 +98,13 @@ impl DbView {
 }
 
 /// What the view shows of an object: who it is, its metadata (carried-up values only when it holds
-/// few objects, see [`CARRIED_SHOWN`]), what it holds and what holds it; not its scene graph.
-fn detail(store: &dyn Store, id: ObjectId) -> animdb::db::Result<Object> {
-    let src = store.outline(id)?;
-    let meta = if src.children.len() <= CARRIED_SHOWN { store.meta(id)? } else { store.own_meta(id)? };
-    Ok(Object {
+/// few objects, see [`CARRIED_SHOWN`]), the first it holds and how many, and what holds it; not its
+/// scene graph.
+fn detail(store: &dyn Store, id: ObjectId) -> animdb::db::Result<(Object, usize)> {
+    let src = store.outline(id, animdb::db::Held::First(NAMED))?;
+    let meta = if src.held <= CARRIED_SHOWN { store.meta(id)? } else { store.own_meta(id)? };
+    let held = src.held;
+    let object = Object {
         info: src.info,
         vrml: String::new(),
         nodes: Vec::new(),
@@ -102,5 +112,6 @@ fn detail(store: &dyn Store, id: ObjectId) -> animdb::db::Result<Object> {
         meta,
         children: src.children,
         parents: src.parents,
-    })
+    };
+    Ok((object, held))
 }

@@ -148,8 +148,10 @@ impl QueryView {
         let scene = self.target.as_ref().map(|t| t.scene.as_str()).or(current);
         match o.kind {
             Kind::Motion => {
-                let Some(from) =
-                    store.outline(o.id).ok().and_then(|s| s.parents.into_iter().find(|p| p.kind == Kind::Model))
+                let Some(from) = store
+                    .outline(o.id, animdb::db::Held::First(0))
+                    .ok()
+                    .and_then(|s| s.parents.into_iter().find(|p| p.kind == Kind::Model))
                 else {
                     return Vec::new();
                 };
