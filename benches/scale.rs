@@ -355,6 +355,9 @@ fn library(c: &mut Criterion) {
     for (name, db) in &runs {
         if name != "sample" {
             build_library(db, dir.path());
+            // The library at rest, as a user finds it: the commands are not timed against the kernel
+            // still writing the import's half gigabyte out.
+            let _ = std::process::Command::new("sync").status();
         }
         let mut g = c.benchmark_group(format!("library_{name}"));
         g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_millis(1));

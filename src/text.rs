@@ -25,7 +25,11 @@ pub fn inert(s: &str) -> Cow<'_, str> {
 
 /// The same for text that must stay on one line (a name in a list): newlines and tabs shown too.
 pub fn inert_line(s: &str) -> Cow<'_, str> {
-    if !s.chars().any(|c| is_active(c) || c == '\n' || c == '\t' || c == '\r') {
+    // Printable ASCII, what nearly every name is, is seen a byte at a time (a listing of a library
+    // passes 400,000 texts here).
+    if s.bytes().all(|b| (0x20..0x7f).contains(&b))
+        || !s.chars().any(|c| is_active(c) || c == '\n' || c == '\t' || c == '\r')
+    {
         return Cow::Borrowed(s);
     }
     Cow::Owned(
