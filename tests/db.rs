@@ -542,3 +542,42 @@ fn a_library_its_user_may_only_read_is_read_and_every_write_is_refused_saying_wh
     let out = run(&db, &["rm", "Bedroom"]);
     assert!(out.status.success(), "the owner can still write: {}", stderr(&out));
 }
+
+/// A library of an older schema that its user may only read cannot be brought up to date, and its
+/// reads go by what the newer schema adds: it is refused, saying what to do, and left as it was.
+#[test]
+fn an_older_library_its_user_may_only_read_is_refused_saying_why() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let db = db_in(&dir);
+    ok(&db, &["ls", "--kind", "scene"]);
+    {
+        // Back to schema 5, as the build before left it (what schema 6 added taken away).
+        let c = rusqlite::Connection::open(&db).unwrap();
+        c.execute_batch(
+            "DROP INDEX object_by_folded_name;
+             CREATE INDEX object_by_folded_name ON object (kind, latest, name COLLATE NOCASE, name, version, created);
+             ALTER TABLE object DROP COLUMN shown;
+             PRAGMA user_version = 5;
+             PRAGMA wal_checkpoint(TRUNCATE);",
+        )
+        .unwrap();
+    }
+    let bin = dir.path().join("animdb");
+    std::fs::copy(env!("CARGO_BIN_EXE_animdb"), &bin).unwrap();
+    let root = rustix::process::geteuid().is_root();
+    let (dir_mode, file_mode) = if root { (0o755, 0o644) } else { (0o555, 0o444) };
+    std::fs::set_permissions(&db, std::fs::Permissions::from_mode(file_mode)).unwrap();
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(dir_mode)).unwrap();
+    let before = sha(&db);
+    let out = as_a_reader(&bin, &db, &["ls"]);
+    let err = stderr(&out);
+    assert!(!out.status.success(), "{}", stdout(&out));
+    assert!(err.contains("at schema version 5, older than this animdb's 6"), "{err}");
+    assert!(err.contains("ask its owner to open it once") && !err.contains("panicked"), "{err}");
+    assert_eq!(sha(&db), before);
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    std::fs::set_permissions(&db, std::fs::Permissions::from_mode(0o644)).unwrap();
+    // Its owner opens it, and it is brought up to date and listed.
+    assert!(ok(&db, &["ls", "--kind", "scene"]).contains("Bedroom"));
+}

@@ -234,9 +234,10 @@ pub fn open(path: &Path, create: bool) -> Result<Connection> {
     conn.pragma_update(None, "temp_store", "MEMORY")?;
     if conn.is_readonly(rusqlite::MAIN_DB)? {
         // Read as it is: nothing is migrated or switched, and every write says why it cannot be. A
-        // library of an older version reads as well (what later versions add is for writing: who
-        // stored a version); an empty file holds nothing to read.
-        if found == 0 {
+        // library of an older version is not read: what later versions add is what its reads go by
+        // (the values a query finds, what a listing shows of each object); an empty file holds
+        // nothing to read.
+        if found < latest_version() {
             return Err(DbError::Invalid(format!(
                 "{shown} is read-only for you and {}: it cannot be made ready without writing to it; copy it somewhere you may write (cp {shown} mine.db; animdb --db mine.db …) or ask its owner to open it once",
                 if found == 0 {

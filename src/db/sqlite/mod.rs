@@ -21,8 +21,6 @@ pub struct SqliteStore {
     conn: Connection,
     path: PathBuf,
     read_only: bool,
-    /// The schema version of the file (older ones are read where opened read-only).
-    schema: i64,
 }
 
 /// Who an object is. Its time is read from an index: SQLite reads a row's columns in order, and
@@ -135,8 +133,7 @@ impl SqliteStore {
         // Every statement the store runs stays prepared: rusqlite keeps 16, fewer than a session uses.
         conn.set_prepared_statement_cache_capacity(64);
         let read_only = conn.is_readonly(rusqlite::MAIN_DB)?;
-        let schema = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
-        Ok(SqliteStore { conn, path: path.to_path_buf(), read_only, schema })
+        Ok(SqliteStore { conn, path: path.to_path_buf(), read_only })
     }
 
     /// Whether the file was opened for reading only (its user may not write it or its directory):
@@ -571,11 +568,6 @@ impl Store for SqliteStore {
     }
 
     fn listing(&self, kind: Option<Kind>) -> Result<Vec<(ObjectInfo, super::meta::Shown)>> {
-        if self.schema < 6 {
-            let list = self.list(kind)?;
-            let shown = shown_of(&self.conn, &list.iter().map(|o| o.id.0).collect::<Vec<_>>())?;
-            return Ok(list.into_iter().zip(shown).collect());
-        }
         // What each shows is kept in its row and in the index of the listing's order: one pass over
         // that index a kind.
         let mut st = self.conn.prepare_cached(&shown_list_sql())?;
@@ -767,7 +759,8 @@ mod tests {
             .unwrap();
         drop(store);
         let store = SqliteStore::open(&path, false).unwrap();
-        assert_eq!(store.schema, 6);
+        let schema: i64 = store.conn.query_row("PRAGMA user_version", [], |r| r.get(0)).unwrap();
+        assert_eq!(schema, 6);
         assert_eq!(store.listing(None).unwrap(), before);
         for (o, shown) in &before {
             assert_eq!(*shown, super::super::meta::Shown::of(&store.own_meta(o.id).unwrap()), "{}", o.name);
