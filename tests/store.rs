@@ -246,6 +246,40 @@ fn a_listing_shows_what_each_object_s_metadata_says(s: &mut dyn Store) {
     assert!(!dog.iter().any(|(k, _)| k == "category"), "{dog:?}");
 }
 
+/// The names a typed word may complete to: those of the newest objects that start so regardless of
+/// case, the first few in a listing's order, and how many in all; `%`, `_` and `\\` are a name's own.
+fn names_starting_so_are_found_and_counted(s: &mut dyn Store) {
+    seeded(s);
+    let model = |name: &str| NewObject {
+        kind: Kind::Model,
+        name: name.into(),
+        vrml: "#VRML V2.0 utf8\nGroup { }\n".into(),
+        nodes: Default::default(),
+        channels: Vec::new(),
+        meta: Vec::new(),
+        children: Vec::new(),
+    };
+    let odd = ["50%_off", "50x_off", "a\\b", "DOGGY"];
+    s.put_batch(odd.iter().map(|n| model(n)).collect()).unwrap();
+    let everything: Vec<String> = s.list(None).unwrap().into_iter().map(|o| o.name).collect();
+    for prefix in ["dog", "DOG", "Dog_k", "50%", "50x", "a\\", "nothing", "M"] {
+        let low = prefix.to_ascii_lowercase();
+        let want: Vec<&String> = everything.iter().filter(|n| n.to_ascii_lowercase().starts_with(&low)).collect();
+        let (first, all) = s.names_starting(prefix, 3).unwrap();
+        assert!(first.len() <= 3 && first.len() == want.len().min(3), "{prefix}: {first:?} of {want:?}");
+        assert!(first.iter().all(|n| want.contains(&n)), "{prefix}: {first:?} of {want:?}");
+        assert_eq!(all, want.len(), "{prefix}: {want:?}");
+        let (every, _) = s.names_starting(prefix, 1000).unwrap();
+        let mut sorted = every.clone();
+        sorted.sort();
+        let mut wanted: Vec<String> = want.iter().map(|n| n.to_string()).collect();
+        wanted.sort();
+        assert_eq!(sorted, wanted, "{prefix}");
+    }
+    let (dogs, _) = s.names_starting("dog", 1000).unwrap();
+    assert!(dogs.iter().any(|n| n == "dog") && dogs.iter().any(|n| n == "DOGGY"), "{dogs:?}");
+}
+
 fn remove_takes_every_version(s: &mut dyn Store) {
     seeded(s);
     let n = s.remove(Some(Kind::Scene), "Tennis").unwrap();
@@ -401,6 +435,7 @@ on_every_store!(
     every_object_holds_what_it_holds_on_the_sqlite_store,
     a_listing_is_the_sqlite_store_s_and_shows_no_carried_value,
     a_listing_shows_what_each_object_s_metadata_says,
+    names_starting_so_are_found_and_counted,
     remove_takes_every_version,
     an_outline_is_the_source_without_its_vrml,
     a_long_value_is_stored_whole,

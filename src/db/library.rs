@@ -96,6 +96,9 @@ impl Store for Library {
     fn list_first(&self, kind: Kind, limit: usize) -> Result<Vec<ObjectInfo>> {
         each!(self, s => s.list_first(kind, limit))
     }
+    fn names_starting(&self, prefix: &str, most: usize) -> Result<(Vec<String>, usize)> {
+        each!(self, s => s.names_starting(prefix, most))
+    }
     fn own_meta(&self, id: ObjectId) -> Result<Vec<MetaEntry>> {
         each!(self, s => s.own_meta(id))
     }

@@ -165,6 +165,13 @@ pub struct Outline {
     pub parents: Vec<ObjectInfo>,
 }
 
+/// The range of names that start with `prefix`, as a store's index of names regardless of case
+/// orders them (the prefix folded as that index folds it): from the prefix to the prefix and the
+/// last character there is, which sorts after every character a name goes on with.
+pub(crate) fn name_range(prefix: &str) -> (String, String) {
+    (prefix.to_string(), format!("{prefix}\u{10FFFF}"))
+}
+
 /// Which of what an object holds an [`Outline`] lists.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Held {
@@ -303,6 +310,17 @@ pub trait Store {
         let mut list = self.list(Some(kind))?;
         list.truncate(limit);
         Ok(list)
+    }
+
+    /// The names of the newest objects that start with `prefix` regardless of ASCII case, the first
+    /// `most` of them in a listing's order (a kind at a time), and how many there are in all: what a
+    /// name being typed may complete to, without reading a library of 100,000 names for each Tab.
+    fn names_starting(&self, prefix: &str, most: usize) -> Result<(Vec<String>, usize)> {
+        let low = prefix.to_ascii_lowercase();
+        let all: Vec<String> =
+            self.list(None)?.into_iter().map(|o| o.name).filter(|n| n.to_ascii_lowercase().starts_with(&low)).collect();
+        let n = all.len();
+        Ok((all.into_iter().take(most).collect(), n))
     }
 
     /// An object's own and derived metadata, without what is carried up from what it contains (a

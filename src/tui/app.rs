@@ -24,6 +24,10 @@ use super::views::{
     query::QueryView, retarget::RetargetView, text::TextView, timeline::TimelineView,
 };
 
+/// How many of the library's names a Tab on the `:` line reads at most: past that many starting so,
+/// it lists and counts them rather than completing.
+const NAMES_READ: usize = 200;
+
 /// The preview's turn about the vertical, as it opens and after a fit.
 const YAW: f64 = 35.0 * std::f64::consts::PI / 180.0;
 
@@ -1737,10 +1741,19 @@ impl<'s> App<'s> {
     /// scene's nodes and motions.
     /// Tab on a line: the word completed, and the names it could still be said where it is ambiguous.
     fn complete(&mut self, text: &str) -> String {
-        let (line, listed) = super::views::completion(text, &self.names());
+        let (names, unread) = self.names(super::views::completing(text));
+        let (mut line, mut listed) = super::views::completion(text, &names);
+        // More of the library's names start so than were read: the word stays as typed (what they all
+        // share is not known), and they are counted.
+        if unread > 0 {
+            line = text.to_string();
+            if listed.is_empty() {
+                listed = names;
+            }
+        }
         if !listed.is_empty() {
             const SHOWN: usize = 12;
-            let more = listed.len().saturating_sub(SHOWN);
+            let more = listed.len().saturating_sub(SHOWN) + unread;
             let mut said = listed.iter().take(SHOWN).cloned().collect::<Vec<_>>().join("  ");
             if more > 0 {
                 said.push_str(&format!("  … and {more} more"));
@@ -1750,13 +1763,20 @@ impl<'s> App<'s> {
         line
     }
 
-    /// What a word of the `:` line may complete to, in the order an ambiguous word lists them: the
-    /// session's results and the library's objects (what statements name most), the language's
-    /// words and the commands, then the current scene's nodes and motions.
-    pub fn names(&self) -> Vec<String> {
+    /// What a word of the `:` line starting with `start` may complete to, in the order an ambiguous
+    /// word lists them: the session's results and the library's objects (what statements name most),
+    /// the language's words and the commands, then the current scene's nodes and motions; and how many
+    /// of the library's names starting so were not read (it reads the first [`NAMES_READ`]).
+    pub fn names(&self, start: &str) -> (Vec<String>, usize) {
+        let (library, all) = if start.is_empty() {
+            (Vec::new(), 0)
+        } else {
+            self.store.borrow().names_starting(start, NAMES_READ).unwrap_or_default()
+        };
+        let unread = all.saturating_sub(library.len());
         let mut groups: Vec<Vec<String>> = vec![
             self.session.results.iter().map(|(n, _)| n.clone()).collect(),
-            self.store.borrow().list(None).unwrap_or_default().into_iter().map(|o| o.name).collect(),
+            library,
             animdb::ops::keywords().chain(commands::COMMANDS.iter().map(|c| c.name)).map(str::to_string).collect(),
         ];
         if let Some((_, s)) = self.current() {
@@ -1770,7 +1790,7 @@ impl<'s> App<'s> {
             g.sort();
             out.extend(g.into_iter().filter(|n| seen.insert(n.clone())));
         }
-        out
+        (out, unread)
     }
 
     /// When the current scene's animation ends.

@@ -282,6 +282,36 @@ fn the_line_completes_and_remembers() {
     assert!(matches!(&again.mode, super::app::Mode::Line { text, .. } if text == "OPEN Maggie_on_sofa "));
 }
 
+/// Tab reads the library's names starting so, not every name: past the first it reads, the word
+/// stays as typed (what they all share is not known) and the message counts them all.
+#[test]
+fn a_word_many_names_start_with_is_counted_not_completed() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = store(&dir);
+    if let Library::Sqlite(s) = &mut *db.borrow_mut() {
+        let model = |k: usize| animdb::db::NewObject {
+            kind: animdb::db::Kind::Model,
+            name: format!("Crowd{k}"),
+            vrml: "#VRML V2.0 utf8\nGroup { }\n".into(),
+            nodes: Default::default(),
+            channels: Vec::new(),
+            meta: Vec::new(),
+            children: Vec::new(),
+        };
+        animdb::db::Store::put_batch(s, (0..250).map(model).collect()).unwrap();
+    }
+    let mut app = App::new(&db, None);
+    keys(&mut app, ":OPEN Crow\t");
+    assert!(matches!(&app.mode, super::app::Mode::Line { text, .. } if text == "OPEN Crow"), "{:?}", app.mode);
+    let (m, _) = app.message.clone().expect("the names are listed");
+    assert!(m.starts_with("Crowd0  Crowd1  Crowd10") && m.ends_with("… and 238 more"), "{m}");
+    // Fewer, and it completes as before.
+    keys(&mut app, "d24\t");
+    assert!(matches!(&app.mode, super::app::Mode::Line { text, .. } if text == "OPEN Crowd24"), "{:?}", app.mode);
+    keys(&mut app, "9\t");
+    assert!(matches!(&app.mode, super::app::Mode::Line { text, .. } if text == "OPEN Crowd249 "), "{:?}", app.mode);
+}
+
 #[test]
 fn quit_asks_when_there_are_unsaved_changes() {
     let dir = tempfile::tempdir().unwrap();

@@ -706,6 +706,26 @@ impl Store for PgStore {
         })
     }
 
+    fn names_starting(&self, prefix: &str, most: usize) -> Result<(Vec<String>, usize)> {
+        let (from, to) = super::name_range(prefix);
+        let (mut names, mut n) = (Vec::new(), 0);
+        let mut client = self.client.borrow_mut();
+        // A range of object_listing, whose names are folded by the server and in order of their bytes.
+        let which = "FROM object o WHERE o.latest AND o.kind = $1 \
+             AND lower(o.name) COLLATE \"C\" >= lower($2) COLLATE \"C\" AND lower(o.name) COLLATE \"C\" < lower($3) COLLATE \"C\"";
+        for k in Kind::ALL {
+            let found = client.query(
+                &format!("SELECT o.name {which} ORDER BY lower(o.name) COLLATE \"C\", o.name COLLATE \"C\" LIMIT $4"),
+                &[&k.as_str(), &from, &to, &(most as i64)],
+            )?;
+            names.extend(found.iter().map(|r| r.get::<_, String>(0)));
+            n += client.query_one(&format!("SELECT COUNT(*) {which}"), &[&k.as_str(), &from, &to])?.get::<_, i64>(0)
+                as usize;
+        }
+        names.truncate(most);
+        Ok((names, n))
+    }
+
     fn list(&self, kind: Option<Kind>) -> Result<Vec<ObjectInfo>> {
         // A kind at a time, each in its order by the index of that order (object_listing): a sort of
         // the whole library spilled to disk.

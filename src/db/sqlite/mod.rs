@@ -47,6 +47,14 @@ fn list_sql() -> String {
         .to_string()
 }
 
+/// The newest names of a kind (?1) from ?2 up to ?3 regardless of ASCII case (`Store::names_starting`),
+/// in a listing's order, the first ?4: a range of the index of names regardless of case.
+const NAMES_STARTING: &str = "SELECT o.name FROM object o INDEXED BY object_by_folded_name \
+     WHERE o.kind = ?1 AND o.latest = 1 AND o.name >= ?2 COLLATE NOCASE AND o.name < ?3 COLLATE NOCASE \
+     ORDER BY o.name COLLATE NOCASE, o.name LIMIT ?4";
+const NAMES_COUNTED: &str = "SELECT COUNT(*) FROM object o INDEXED BY object_by_folded_name \
+     WHERE o.kind = ?1 AND o.latest = 1 AND o.name >= ?2 COLLATE NOCASE AND o.name < ?3 COLLATE NOCASE";
+
 /// [`list_sql`] with what a listing shows of each (`shown`, which the same index holds).
 fn shown_list_sql() -> String {
     list_sql().replace("o.created FROM", "o.created, o.shown FROM")
@@ -561,6 +569,20 @@ impl Store for SqliteStore {
         self.meta_by(OWN_META, id)
     }
 
+    fn names_starting(&self, prefix: &str, most: usize) -> Result<(Vec<String>, usize)> {
+        let (from, to) = super::name_range(prefix);
+        let (mut names, mut n) = (Vec::new(), 0);
+        let mut first = self.conn.prepare_cached(NAMES_STARTING)?;
+        let mut count = self.conn.prepare_cached(NAMES_COUNTED)?;
+        for k in Kind::ALL {
+            let found = first.query_map(params![k.as_str(), from, to, most as i64], |r| r.get::<_, String>(0))?;
+            names.extend(found.collect::<rusqlite::Result<Vec<_>>>()?);
+            n += count.query_row(params![k.as_str(), from, to], |r| r.get::<_, i64>(0))? as usize;
+        }
+        names.truncate(most);
+        Ok((names, n))
+    }
+
     fn list_first(&self, kind: Kind, limit: usize) -> Result<Vec<ObjectInfo>> {
         let mut st = self.conn.prepare_cached(&format!("{} LIMIT ?2", list_sql()))?;
         let rows = st.query_map(params![kind.as_str(), limit.min(i64::MAX as usize) as i64], info_row)?;
@@ -719,6 +741,8 @@ mod tests {
             list_sql(),
             format!("{} LIMIT ?2", list_sql()),
             listing_sql(true),
+            NAMES_STARTING.to_string(),
+            NAMES_COUNTED.to_string(),
             OWN_META.to_string(),
             format!("SELECT {INFO_COLS} FROM object o WHERE o.id = ?1"),
         ]);
@@ -732,6 +756,10 @@ mod tests {
         }
         let whole = plan(&store, &listing_sql(false));
         assert_eq!(whole, ["SCAN meta USING COVERING INDEX meta_listed"], "{whole:?}");
+        for sql in [NAMES_STARTING, NAMES_COUNTED] {
+            let range = plan(&store, sql);
+            assert!(range.iter().any(|s| s.contains("name>? AND name<?")), "a range of names: {range:?}");
+        }
         for sql in [list_sql(), shown_list_sql()] {
             let kind = plan(&store, &sql);
             assert_eq!(kind, ["SEARCH o USING COVERING INDEX object_by_folded_name (kind=? AND latest=?)"], "{kind:?}");

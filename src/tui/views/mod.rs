@@ -33,13 +33,7 @@ pub fn moved(cursor: usize, name: &str, len: usize, page: usize) -> Option<usize
 /// keyword `SCENE`); a word no name starts so in its case completes without regard to case (`ins` →
 /// `INSERT`). A name is written as stored.
 pub fn completion(line: &str, names: &[String]) -> (String, Vec<String>) {
-    let start = line.rfind(|c: char| c.is_whitespace() || c == '(' || c == ',').map(|k| k + 1).unwrap_or(0);
-    let (head, word) = line.split_at(start);
-    // A path completes its last segment.
-    let (prefix, seg) = match word.rfind('.') {
-        Some(k) => word.split_at(k + 1),
-        None => ("", word),
-    };
+    let (head, prefix, seg) = split_completed(line);
     if seg.is_empty() {
         return (line.to_string(), Vec::new());
     }
@@ -63,6 +57,23 @@ pub fn completion(line: &str, names: &[String]) -> (String, Vec<String>) {
     }
     let done = if hits.len() == 1 { format!("{common} ") } else { common };
     (format!("{head}{prefix}{done}"), listed)
+}
+
+/// What Tab completes on a statement line: the line before the last word, the last word's path up to
+/// its last segment, and that segment (a path completes its last segment).
+fn split_completed(line: &str) -> (&str, &str, &str) {
+    let start = line.rfind(|c: char| c.is_whitespace() || c == '(' || c == ',').map(|k| k + 1).unwrap_or(0);
+    let (head, word) = line.split_at(start);
+    let (prefix, seg) = match word.rfind('.') {
+        Some(k) => word.split_at(k + 1),
+        None => ("", word),
+    };
+    (head, prefix, seg)
+}
+
+/// The part of a statement line that Tab completes: its last word's last segment.
+pub fn completing(line: &str) -> &str {
+    split_completed(line).2
 }
 
 /// Tab completion of a file path: the one entry of its folder that starts so (a folder gets its `/`),
