@@ -185,6 +185,19 @@ fn every_object_holds_what_it_holds_on_the_sqlite_store(s: &mut dyn Store) {
     assert_eq!(contents(s), contents(&reference));
 }
 
+/// A model of an empty Group, holding `children`.
+fn empty_model(name: &str, children: Vec<(ChildRef, Option<String>)>) -> NewObject {
+    NewObject {
+        kind: Kind::Model,
+        name: name.into(),
+        vrml: "#VRML V2.0 utf8\nGroup { }\n".into(),
+        nodes: Default::default(),
+        channels: Vec::new(),
+        meta: Vec::new(),
+        children,
+    }
+}
+
 /// One line of a listing: kind, name, version and the values shown.
 type Listed = (String, String, u32, Vec<(String, String)>);
 
@@ -250,17 +263,8 @@ fn a_listing_shows_what_each_object_s_metadata_says(s: &mut dyn Store) {
 /// case, the first few in a listing's order, and how many in all; `%`, `_` and `\\` are a name's own.
 fn names_starting_so_are_found_and_counted(s: &mut dyn Store) {
     seeded(s);
-    let model = |name: &str| NewObject {
-        kind: Kind::Model,
-        name: name.into(),
-        vrml: "#VRML V2.0 utf8\nGroup { }\n".into(),
-        nodes: Default::default(),
-        channels: Vec::new(),
-        meta: Vec::new(),
-        children: Vec::new(),
-    };
     let odd = ["50%_off", "50x_off", "a\\b", "DOGGY"];
-    s.put_batch(odd.iter().map(|n| model(n)).collect()).unwrap();
+    s.put_batch(odd.iter().map(|n| empty_model(n, Vec::new())).collect()).unwrap();
     let everything: Vec<String> = s.list(None).unwrap().into_iter().map(|o| o.name).collect();
     for prefix in ["dog", "DOG", "Dog_k", "50%", "50x", "a\\", "nothing", "M"] {
         let low = prefix.to_ascii_lowercase();
@@ -308,16 +312,8 @@ fn a_saved_scene_is_stored_in_one_transaction(s: &mut dyn Store) {
     assert_eq!(s.list(None).unwrap().len(), before + 1, "a new scene; its models are the same objects");
     // A batch that fails part way (its second object names a container's child that comes after
     // it) leaves nothing of the first behind.
-    let object = |name: &str, children| NewObject {
-        kind: Kind::Model,
-        name: name.into(),
-        vrml: "#VRML V2.0 utf8\nGroup { }\n".into(),
-        nodes: Default::default(),
-        channels: Vec::new(),
-        meta: Vec::new(),
-        children,
-    };
-    let batch = vec![object("half_first", Vec::new()), object("half_second", vec![(ChildRef::Batch(5), None)])];
+    let batch =
+        vec![empty_model("half_first", Vec::new()), empty_model("half_second", vec![(ChildRef::Batch(5), None)])];
     assert!(s.put_batch(batch).is_err());
     assert!(s.find(None, "half_first").unwrap().is_none(), "the batch's first object was kept");
     assert_eq!(s.list(None).unwrap().len(), before + 1);
