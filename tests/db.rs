@@ -485,20 +485,27 @@ fn as_a_reader(bin: &Path, db: &Path, args: &[&str]) -> std::process::Output {
     cmd.output().expect("run animdb as a reader")
 }
 
+/// Makes the library `db` in `dir` one that [`as_a_reader`] may only read: the binary copied beside it
+/// (where the other user may run it whatever the build folder's permissions), and the modes of the
+/// file and its folder set. The binary, and the folder's mode.
+fn only_readable(dir: &tempfile::TempDir, db: &Path) -> (PathBuf, u32) {
+    use std::os::unix::fs::PermissionsExt;
+    let bin = dir.path().join("animdb");
+    std::fs::copy(env!("CARGO_BIN_EXE_animdb"), &bin).unwrap();
+    let root = rustix::process::geteuid().is_root();
+    let (dir_mode, file_mode) = if root { (0o755, 0o644) } else { (0o555, 0o444) };
+    std::fs::set_permissions(db, std::fs::Permissions::from_mode(file_mode)).unwrap();
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(dir_mode)).unwrap();
+    (bin, dir_mode)
+}
+
 #[test]
 fn a_library_its_user_may_only_read_is_read_and_every_write_is_refused_saying_why() {
     use std::os::unix::fs::PermissionsExt;
     let dir = tempfile::tempdir().unwrap();
     let db = db_in(&dir);
     ok(&db, &["ls"]);
-    // The binary beside the library, where the other user may run it whatever the build folder's
-    // permissions.
-    let bin = dir.path().join("animdb");
-    std::fs::copy(env!("CARGO_BIN_EXE_animdb"), &bin).unwrap();
-    let root = rustix::process::geteuid().is_root();
-    let (dir_mode, file_mode) = if root { (0o755, 0o644) } else { (0o555, 0o444) };
-    std::fs::set_permissions(&db, std::fs::Permissions::from_mode(file_mode)).unwrap();
-    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(dir_mode)).unwrap();
+    let (bin, dir_mode) = only_readable(&dir, &db);
     let before = sha(&db);
 
     let out = as_a_reader(&bin, &db, &["ls", "--kind", "scene"]);
@@ -563,12 +570,7 @@ fn an_older_library_its_user_may_only_read_is_refused_saying_why() {
         )
         .unwrap();
     }
-    let bin = dir.path().join("animdb");
-    std::fs::copy(env!("CARGO_BIN_EXE_animdb"), &bin).unwrap();
-    let root = rustix::process::geteuid().is_root();
-    let (dir_mode, file_mode) = if root { (0o755, 0o644) } else { (0o555, 0o444) };
-    std::fs::set_permissions(&db, std::fs::Permissions::from_mode(file_mode)).unwrap();
-    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(dir_mode)).unwrap();
+    let (bin, _) = only_readable(&dir, &db);
     let before = sha(&db);
     let out = as_a_reader(&bin, &db, &["ls"]);
     let err = stderr(&out);

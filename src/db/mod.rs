@@ -182,6 +182,24 @@ pub enum Held {
     First(usize),
 }
 
+impl Held {
+    /// What an outline lists of what an object holds and how many it holds: every one as `all`
+    /// reads them (the count is theirs), or what `first` reads of the first n stored with its count.
+    pub(crate) fn read(
+        self,
+        all: impl FnOnce() -> Result<Vec<ObjectInfo>>,
+        first: impl FnOnce(usize) -> Result<(Vec<ObjectInfo>, usize)>,
+    ) -> Result<(Vec<ObjectInfo>, usize)> {
+        match self {
+            Held::All => all().map(|a| {
+                let n = a.len();
+                (a, n)
+            }),
+            Held::First(most) => first(most),
+        }
+    }
+}
+
 /// A stored object with everything about it.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Object {

@@ -668,16 +668,14 @@ impl Store for PgStore {
                 keys: r.get::<_, i32>(4) as u32,
             })
             .collect();
-        let (children, held) = match held {
-            super::Held::All => {
-                let all = self.related(
+        let (children, held) = held.read(
+            || {
+                self.related(
                     &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = $1 ORDER BY o.kind, o.name"),
                     id,
-                )?;
-                let n = all.len();
-                (all, n)
-            }
-            super::Held::First(most) => {
+                )
+            },
+            |most| {
                 let mut client = self.client.borrow_mut();
                 let first = client
                     .query(
@@ -691,9 +689,9 @@ impl Store for PgStore {
                     .map(info_row)
                     .collect();
                 let n: i64 = client.query_one("SELECT COUNT(*) FROM contains WHERE parent = $1", &[&id.0])?.get(0);
-                (first, n as usize)
-            }
-        };
+                Ok((first, n as usize))
+            },
+        )?;
         Ok(Outline {
             info,
             channels,

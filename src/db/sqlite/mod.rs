@@ -514,16 +514,14 @@ impl Store for SqliteStore {
                 })
             })?
             .collect::<rusqlite::Result<_>>()?;
-        let (children, held) = match held {
-            super::Held::All => {
-                let all = self.related(
+        let (children, held) = held.read(
+            || {
+                self.related(
                     &format!("SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = ?1 ORDER BY o.kind, o.name"),
                     id,
-                )?;
-                let n = all.len();
-                (all, n)
-            }
-            super::Held::First(most) => {
+                )
+            },
+            |most| {
                 let mut st = self.conn.prepare_cached(&format!(
                     "SELECT {INFO_COLS} FROM contains c JOIN object o ON o.id = c.child WHERE c.parent = ?1 \
                      ORDER BY c.child LIMIT ?2"
@@ -533,9 +531,9 @@ impl Store for SqliteStore {
                     .conn
                     .prepare_cached("SELECT COUNT(*) FROM contains WHERE parent = ?1")?
                     .query_row([id.0], |r| r.get(0))?;
-                (first, n as usize)
-            }
-        };
+                Ok((first, n as usize))
+            },
+        )?;
         Ok(Outline {
             info,
             channels,
